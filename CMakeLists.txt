@@ -1,0 +1,79 @@
+cmake_minimum_required(VERSION 3.16)
+# C is enabled on purpose: PCL's visualization component pulls VTK::mpi, whose
+# MPI::MPI_C target needs the C language (DESIGN.md section 6).
+project(pcl_live_cluster VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+option(PCL_LIVE_CLUSTER_BUILD_TESTS "Build the gtest suites" ON)
+option(PCL_LIVE_CLUSTER_BUILD_APPS "Build the command-line apps" ON)
+option(PCL_LIVE_CLUSTER_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+# The components the library's public headers need; the exported package config
+# asks for the same list (cmake/pcl_live_clusterConfig.cmake.in).
+set(PCL_LIVE_CLUSTER_PCL_COMPONENTS common io search kdtree octree)
+find_package(PCL 1.13 REQUIRED COMPONENTS ${PCL_LIVE_CLUSTER_PCL_COMPONENTS})
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs video features2d)
+find_package(Threads REQUIRED)
+
+set(PLC_WARNINGS -Wall -Wextra -Wpedantic)
+
+# ---------------------------------------------------------------- library
+file(GLOB PLC_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/pcl_live_cluster/src/*.cpp)
+add_library(pcl_live_cluster SHARED ${PLC_SOURCES})
+add_library(pcl_live_cluster::pcl_live_cluster ALIAS pcl_live_cluster)
+target_include_directories(pcl_live_cluster PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/pcl_live_cluster/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# PCL 1.13 has no namespaced targets; its per-component targets carry the
+# include directories and definitions.
+target_include_directories(pcl_live_cluster SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
+target_link_libraries(pcl_live_cluster PUBLIC
+  pcl_common pcl_io pcl_search pcl_kdtree pcl_octree
+  opencv_core opencv_imgproc opencv_imgcodecs opencv_video opencv_features2d Threads::Threads)
+target_compile_options(pcl_live_cluster PRIVATE ${PLC_WARNINGS})
+set_target_properties(pcl_live_cluster PROPERTIES
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
+  EXPORT_NAME pcl_live_cluster)
+
+install(TARGETS pcl_live_cluster EXPORT pcl_live_clusterTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY pcl_live_cluster/include/pcl_live_cluster
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT pcl_live_clusterTargets NAMESPACE pcl_live_cluster::
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pcl_live_cluster)
+configure_package_config_file(cmake/pcl_live_clusterConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/pcl_live_clusterConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pcl_live_cluster)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/pcl_live_clusterConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/pcl_live_clusterConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/pcl_live_clusterConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/pcl_live_cluster)
+
+# ---------------------------------------------------------------- apps
+# Every apps/NAME.cpp becomes the program pcl_live_cluster_NAME.
+if(PCL_LIVE_CLUSTER_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+
+if(PCL_LIVE_CLUSTER_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()
+
+if(PCL_LIVE_CLUSTER_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,206 @@
+/*
+ * pcl_live_cluster_keyframe: clusters the features of one keyframe PCD
+ * (Angeli & Davison, BMVC 2010, section 2.1) and writes them labelled.
+ */
+#include <pcl_live_cluster/feature_detection.h>
+#include <pcl_live_cluster/keyframe_clustering.h>
+#include <pcl_live_cluster/keyframe_io.h>
+
+#include <pcl/console/parse.h>
+#include <pcl/console/print.h>
+#include <pcl/console/time.h>
+#include <pcl/io/pcd_io.h>
+
+#include <opencv2/imgcodecs.hpp>
+
+using namespace pcl::console;
+namespace plc = pcl::live_cluster;
+
+namespace
+{
+void
+printHelp (const char* name)
+{
+  print_error ("Syntax is: %s in.pcd out.pcd <options>\n", name);
+  print_info ("  in.pcd: a sparse feature cloud (viewpoint = camera pose) or an organized RGB-D cloud\n"
+              "          (features are then detected on its image)\n"
+              "  out.pcd: the features as PointXYZRGBL, label = cluster index (0 = largest), viewpoint kept\n"
+              "  where options are:\n"
+              "    -image img.png             : keyframe image the patches are read from (with -intrinsics)\n"
+              "    -intrinsics fx,fy,cx,cy    : pinhole intrinsics of -image, pixels\n"
+              "    -alpha A                   : weight of geometry in Eq. 2 (default 10)\n"
+              "    -beta B                    : weight of the number of clusters in the AIC (default 5)\n"
+              "    -sigma F                   : sigma as a fraction of each distance's range (default 0.4)\n"
+              "    -patch P                   : patch side, pixels (default 15)\n"
+              "    -bins N                    : histogram bins per channel (default 16)\n"
+              "    -max_features N            : features detected on an organized cloud (default 300)\n");
+}
+} // namespace
+
+int
+main (int argc, char** argv)
+{
+  print_info ("Cluster the features of a keyframe by appearance and 3D geometry. For more information, use: %s -h\n",
+              argv[0]);
+  if (argc < 3 || find_switch (argc, argv, "-h"))
+  {
+    printHelp (argv[0]);
+    return argc < 3 ? -1 : 0;
+  }
+  const std::vector<int> pcd_args = parse_file_extension_argument (argc, argv, ".pcd");
+  if (pcd_args.size () != 2)
+  {
+    print_error ("Need one input PCD file and one output PCD file.\n");
+    return -1;
+  }
+  const std::string in_path = argv[pcd_args[0]], out_path = argv[pcd_args[1]];
+
+  plc::KeyframeClustering<pcl::PointXYZRGBL> kc;
+  float alpha = kc.getAlpha (), sigma = kc.getSigmaFraction ();
+  double beta = kc.getBeta ();
+  int patch = kc.getPatchSize (), bins = kc.getBinsPerChannel ();
+  plc::FeatureDetectionParameters detection;
+  parse_argument (argc, argv, "-alpha", alpha);
+  parse_argument (argc, argv, "-beta", beta);
+  parse_argument (argc, argv, "-sigma", sigma);
+  parse_argument (argc, argv, "-patch", patch);
+  parse_argument (argc, argv, "-bins", bins);
+  parse_argument (argc, argv, "-max_features", detection.max_features);
+  if (!(alpha >= 0.0f) || !(beta >= 0.0) || !(sigma > 0.0f) || patch < 1 || bins < 1 || bins > 256 ||
+      detection.max_features < 1)
+  {
+    print_error ("Invalid parameters: alpha >= 0, beta >= 0, sigma > 0, patch >= 1, 1 <= bins <= 256, "
+                 "max_features >= 1.\n");
+    return -1;
+  }
+  detection.border = patch / 2;
+  kc.setAlpha (alpha);
+  kc.setBeta (beta);
+  kc.setSigmaFraction (sigma);
+  kc.setPatchSize (patch);
+  kc.setBinsPerChannel (bins);
+
+  TicToc tt;
+  tt.tic ();
+  pcl::PointCloud<pcl::PointXYZRGBL>::Ptr cloud (new pcl::PointCloud<pcl::PointXYZRGBL>);
+  plc::KeyframeFileInfo info;
+  std::string error;
+  if (!plc::loadKeyframePCD (in_path, *cloud, info, error))
+  {
+    print_error ("%s\n", error.c_str ());
+    return -1;
+  }
+  for (const auto& w : info.warnings)
+    print_warn ("%s\n", w.c_str ());
+  if (!info.has_colour)
+    print_warn ("%s: no rgb field; appearance compares black patches\n", in_path.c_str ());
+  print_info ("Loaded ");
+  print_value ("%s", in_path.c_str ());
+  print_info (" [done, ");
+  print_value ("%g", tt.toc ());
+  print_info (" ms : ");
+  print_value ("%u x %u", cloud->width, cloud->height);
+  print_info (" points]\n");
+
+  std::string image_path, intrinsics_text;
+  parse_argument (argc, argv, "-image", image_path);
+  parse_argument (argc, argv, "-intrinsics", intrinsics_text);
+  if (!image_path.empty () || !intrinsics_text.empty ())
+  {
+    plc::PinholeIntrinsics intrinsics;
+    if (image_path.empty () || !plc::parseIntrinsics (intrinsics_text, intrinsics))
+    {
+      print_error ("-image needs -intrinsics fx,fy,cx,cy (positive focal lengths) and vice versa.\n");
+      return -1;
+    }
+    const cv::Mat image = cv::imread (image_path, cv::IMREAD_COLOR);
+    if (image.empty ())
+    {
+      print_error ("%s: cannot read the image\n", image_path.c_str ());
+      return -1;
+    }
+    kc.setImage (image, intrinsics);
+  }
+
+  kc.setInputCloud (cloud);
+  const bool organized = cloud->isOrganized () && cloud->height > 1;
+  double detect_ms = 0.0;
+  if (organized)
+  {
+    tt.tic ();
+    pcl::IndicesPtr features (new pcl::Indices (plc::detectOrganizedFeatures (*cloud, detection)));
+    detect_ms = tt.toc ();
+    kc.setIndices (features);
+    print_info ("Detected ");
+    print_value ("%zu", features->size ());
+    print_info (" features on the %ux%u image in ", cloud->width, cloud->height);
+    print_value ("%g", detect_ms);
+    print_info (" ms\n");
+  }
+  else if (cloud->empty ())
+    print_warn ("%s: the cloud has no points\n", in_path.c_str ());
+
+  std::vector<pcl::PointIndices> clusters;
+  kc.extract (clusters);
+  const auto& t = kc.getTimings ();
+  const char* sources[] = {"image", "organized cloud", "point colour"};
+  print_info ("Features: ");
+  print_value ("%zu", kc.getFeatureIndices ().size ());
+  print_info (" (skipped non-finite: ");
+  print_value ("%zu", kc.getSkippedIndices ().size ());
+  print_info ("; patches from %s", sources[static_cast<int> (kc.getAppearanceSource ())]);
+  if (kc.getAppearanceSource () == plc::AppearanceSource::Image)
+    print_info (", %zu fell back to point colour", kc.getPatchFallbackCount ());
+  print_info (")\nMedoid-shift modes: ");
+  print_value ("%zu", kc.getMedoidShiftClusters ().size ());
+  print_info ("\nFinal clusters: ");
+  print_value ("%zu", clusters.size ());
+  print_info (" (sizes");
+  for (const auto& c : clusters)
+    print_info (" %zu", c.indices.size ());
+  print_info (")\nTime (ms): histograms ");
+  print_value ("%.2f", t.histograms_ms);
+  print_info (", distances ");
+  print_value ("%.2f", t.distances_ms);
+  print_info (", medoid-shift ");
+  print_value ("%.2f", t.medoid_shift_ms);
+  print_info (", agglomeration ");
+  print_value ("%.2f", t.agglomeration_ms);
+  print_info (", total ");
+  print_value ("%.2f", t.total_ms);
+  print_info ("\n");
+
+  pcl::PointCloud<pcl::PointXYZRGBL> out;
+  for (std::size_t c = 0; c < clusters.size (); ++c)
+    for (const auto idx : clusters[c].indices)
+    {
+      pcl::PointXYZRGBL p = (*cloud)[idx];
+      p.label = static_cast<std::uint32_t> (c);
+      out.push_back (p);
+    }
+  out.sensor_origin_ = cloud->sensor_origin_;
+  out.sensor_orientation_ = cloud->sensor_orientation_;
+  tt.tic ();
+  if (out.empty ())
+  {
+    // PCL refuses to write an empty binary cloud; an ASCII header-only file is valid.
+    if (pcl::io::savePCDFileASCII (out_path, out) < 0)
+    {
+      print_error ("%s: cannot write\n", out_path.c_str ());
+      return -1;
+    }
+  }
+  else if (pcl::io::savePCDFileBinary (out_path, out) < 0)
+  {
+    print_error ("%s: cannot write\n", out_path.c_str ());
+    return -1;
+  }
+  print_info ("Wrote ");
+  print_value ("%s", out_path.c_str ());
+  print_info (" [");
+  print_value ("%zu", out.size ());
+  print_info (" labelled features, ");
+  print_value ("%g", tt.toc ());
+  print_info (" ms]\n");
+  return 0;
+}

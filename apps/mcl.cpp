@@ -1,0 +1,187 @@
+/*
+ * pcl_live_cluster_mcl - Markov clustering of an abc graph file, a drop-in
+ * for `mcl FILE --abc -I 2 -o OUT` (van Dongen's mcl 22-282) computed with
+ * pcl::live_cluster::MarkovClustering (sequence clustering of Angeli &
+ * Davison, BMVC 2010, section 2.2).
+ */
+#include <pcl_live_cluster/abc_graph_io.h>
+#include <pcl_live_cluster/markov_clustering.h>
+
+#include <pcl/console/parse.h>
+#include <pcl/console/print.h>
+#include <pcl/console/time.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <exception>
+#include <string>
+#include <vector>
+
+using namespace pcl::console;
+
+namespace
+{
+const char* const kName = "pcl_live_cluster_mcl";
+
+void
+printHelp (const char* prog)
+{
+  print_info (stderr,
+              "Markov clustering (MCL, van Dongen 2000) of a graph in abc format.\n"
+              "Same partition as `mcl FILE --abc -I 2 -o OUT` (mcl 22-282).\n\n"
+              "Usage: %s graph.abc -o clusters.txt [options]\n"
+              "  graph.abc        lines 'label label weight', weights finite and >= 0\n"
+              "  -o FILE          output: one cluster per line, labels tab-separated,\n"
+              "                   largest cluster first (required)\n"
+              "  -I X             inflation (default 2.0)\n"
+              "  -te N            expansion threads (default 1; result does not depend on it)\n"
+              "  -P N, -S N, -R N, -pct N   pruning / selection / recovery, as mcl (10000, 1100, 1400, 90)\n"
+              "  --abc            accepted for compatibility with mcl (always on)\n"
+              "  -q               no progress output\n",
+              prog);
+}
+
+bool
+toDouble (const std::string& s, double& v)
+{
+  if (s.empty ())
+    return false;
+  char* end = nullptr;
+  errno = 0;
+  v = std::strtod (s.c_str (), &end);
+  return errno == 0 && end && *end == '\0' && std::isfinite (v);
+}
+
+bool
+toInt (const std::string& s, int& v)
+{
+  if (s.empty ())
+    return false;
+  char* end = nullptr;
+  errno = 0;
+  const long x = std::strtol (s.c_str (), &end, 10);
+  if (errno != 0 || !end || *end != '\0' || x < -2147483647L || x > 2147483647L)
+    return false;
+  v = static_cast<int> (x);
+  return true;
+}
+
+int
+fail (const std::string& message)
+{
+  print_error (stderr, "[%s] error: %s\n", kName, message.c_str ());
+  return 1;
+}
+
+int
+run (int argc, char** argv)
+{
+  if (argc < 2 || find_switch (argc, argv, "-h") || find_switch (argc, argv, "--help"))
+  {
+    printHelp (argv[0]);
+    return argc < 2 ? 1 : 0;
+  }
+
+  // Options that take a value; anything else starting with '-' is a switch.
+  const std::vector<std::string> valued = {"-o", "-I", "-te", "-P", "-S", "-R", "-pct", "-V", "-v"};
+  const std::vector<std::string> switches = {"--abc", "-q"};
+  std::string input;
+  for (int i = 1; i < argc; ++i)
+  {
+    const std::string a = argv[i];
+    if (std::find (valued.begin (), valued.end (), a) != valued.end ())
+    {
+      if (i + 1 >= argc)
+        return fail ("option " + a + " needs a value");
+      ++i;
+    }
+    else if (std::find (switches.begin (), switches.end (), a) != switches.end ())
+      continue;
+    else if (a.size () > 1 && a[0] == '-')
+      return fail ("unknown option '" + a + "' (see --help)");
+    else if (input.empty ())
+      input = a;
+    else
+      return fail ("more than one input file given ('" + input + "', '" + a + "')");
+  }
+  if (input.empty ())
+    return fail ("no input graph file given (see --help)");
+
+  std::string output;
+  if (parse_argument (argc, argv, "-o", output) < 0 || output.empty ())
+    return fail ("no output file given: use -o FILE");
+
+  pcl::live_cluster::MarkovClusteringParameters params;
+  std::string s;
+  if (parse_argument (argc, argv, "-I", s) >= 0 && (!toDouble (s, params.inflation) || params.inflation <= 1.0))
+    return fail ("-I expects a number > 1, got '" + s + "'");
+  if (parse_argument (argc, argv, "-te", s) >= 0 && (!toInt (s, params.num_threads) || params.num_threads < 1))
+    return fail ("-te expects a thread count >= 1, got '" + s + "'");
+  if (parse_argument (argc, argv, "-P", s) >= 0 && (!toInt (s, params.prune_number) || params.prune_number < 1))
+    return fail ("-P expects an integer >= 1, got '" + s + "'");
+  if (parse_argument (argc, argv, "-S", s) >= 0 && (!toInt (s, params.select_number) || params.select_number < 1))
+    return fail ("-S expects an integer >= 1, got '" + s + "'");
+  if (parse_argument (argc, argv, "-R", s) >= 0 && (!toInt (s, params.recover_number) || params.recover_number < 0))
+    return fail ("-R expects an integer >= 0, got '" + s + "'");
+  double pct = 90.0;
+  if (parse_argument (argc, argv, "-pct", s) >= 0 && (!toDouble (s, pct) || pct < 0.0 || pct > 100.0))
+    return fail ("-pct expects a percentage in [0, 100], got '" + s + "'");
+  params.recover_percentage = pct / 100.0;
+  const bool quiet = find_switch (argc, argv, "-q");
+
+  TicToc total, step;
+  total.tic ();
+  step.tic ();
+  pcl::live_cluster::AbcGraph graph;
+  std::string error;
+  if (!pcl::live_cluster::readAbcGraph (input, graph, error))
+    return fail (error);
+  const double read_ms = step.toc ();
+  if (!quiet)
+    print_info (stderr, "[%s] read %s: %zu nodes, %zu edge lines, %lld stored edges in %.1f ms\n", kName,
+                input.c_str (), graph.labels.size (), graph.num_edge_lines,
+                static_cast<long long> (graph.adjacency.nonZeros ()), read_ms);
+
+  pcl::live_cluster::MarkovClustering mcl;
+  mcl.setParameters (params);
+  std::vector<std::vector<int>> clusters;
+  step.tic ();
+  if (!mcl.cluster (graph.adjacency, clusters))
+    return fail (input + ": " + mcl.getLastError ());
+  const double cluster_ms = step.toc ();
+  if (!quiet)
+    print_info (stderr,
+                "[%s] %zu clusters, %d iterations (inflation %g, %d thread(s)) in %.1f ms "
+                "(set-up %.1f, iterations %.1f, interpretation %.1f)\n",
+                kName, clusters.size (), mcl.getIterations (), params.inflation, params.num_threads, cluster_ms,
+                1e3 * mcl.getSetupSeconds (), 1e3 * mcl.getIterationSeconds (), 1e3 * mcl.getInterpretSeconds ());
+
+  step.tic ();
+  if (!pcl::live_cluster::writeClusterFile (output, clusters, graph.labels, error))
+    return fail (error);
+  if (!quiet)
+    print_info (stderr, "[%s] wrote %s in %.1f ms; total %.1f ms\n", kName, output.c_str (), step.toc (),
+                total.toc ());
+  return 0;
+}
+} // namespace
+
+int
+main (int argc, char** argv)
+{
+  try
+  {
+    return run (argc, argv);
+  }
+  catch (const std::bad_alloc&)
+  {
+    return fail ("out of memory");
+  }
+  catch (const std::exception& e)
+  {
+    return fail (e.what ());
+  }
+}

@@ -1,0 +1,70 @@
+/*
+ * pcl_live_cluster - the agglomerative step of Angeli & Davison, BMVC 2010,
+ * sections 2.1.2 and 2.1.3: MinMaxCut linkage (Ding et al., ICDM 2001)
+ * merging of the medoid-shift clusters, with the level chosen by the Akaike
+ * Information Criterion (Eqs. 3 and 4).
+ */
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstddef>
+#include <utility>
+#include <vector>
+
+namespace pcl
+{
+namespace live_cluster
+{
+/** \brief One level of the merge hierarchy. */
+struct AgglomerationLevel
+{
+  /** k_n: number of clusters at this level. */
+  int num_clusters = 0;
+  /** -ln(L_n) of Eq. 4: sum over clusters C and members i of -ln s(i, medoid(C)). */
+  double residual = 0.0;
+  /** AIC_n = 2 beta k_n - 2 ln(L_n) (Eq. 3 with the paper's scaling beta). */
+  double aic = 0.0;
+};
+
+/** \brief The merge hierarchy and the level the AIC picked. */
+struct AgglomerationResult
+{
+  /** Labels of the points (0 .. k-1) at the chosen level; clusters numbered in
+    * order of their smallest member. */
+  std::vector<int> labels;
+  /** Medoid (point index) of each cluster of the chosen level. */
+  std::vector<int> medoids;
+  /** levels[l]: the hierarchy after l merges; levels[0] is the input. */
+  std::vector<AgglomerationLevel> levels;
+  /** Index into \a levels of the level returned in \a labels. */
+  std::size_t chosen_level = 0;
+  /** merges[l] = (a, b): the merge leading from level l to l + 1, as initial
+    * cluster ids; the merged cluster keeps the smaller id a. */
+  std::vector<std::pair<int, int>> merges;
+  /** The initial labels (medoid-shift basins). */
+  std::vector<int> initial_labels;
+
+  /** \brief Labels of the points at any level of the hierarchy (same
+    * numbering rule as \a labels). */
+  std::vector<int>
+  labelsAtLevel (std::size_t level) const;
+};
+
+/** \brief Agglomerates the clusters \a initial_labels (0 .. num_initial-1)
+  * by repeatedly merging the pair with the highest MinMaxCut linkage
+  * l(A, B) = sc(A, B) / (sc(A, A) sc(B, B)), sc(A, B) = sum_{i in A, j in B} s(i, j),
+  * until one cluster is left, and returns the level with the lowest
+  * AIC_n = 2 beta k_n + 2 sum_C sum_{i in C} D(i, medoid(C)), where
+  * D = -ln S and medoid(C) is the member with the smallest sum of D to the
+  * others. Ties (linkage, medoid, AIC) go to the smaller index / earlier level.
+  * \param[in] S similarity matrix (Eq. 2), n x n
+  * \param[in] D distance matrix, -ln S
+  * \param[in] beta weight of the number of clusters in the AIC (paper: 5)
+  */
+AgglomerationResult
+agglomerateMinMaxCut (const Eigen::MatrixXf& S, const Eigen::MatrixXf& D,
+                      const std::vector<int>& initial_labels, int num_initial, double beta);
+
+} // namespace live_cluster
+} // namespace pcl

@@ -1,0 +1,448 @@
+/*
+ * pcl_live_cluster - RGB-D front end (see feature_tracker.h).
+ */
+#include <pcl_live_cluster/feature_tracker.h>
+
+#include <pcl/console/print.h>
+#include <pcl/io/pcd_io.h>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace fs = std::filesystem;
+
+namespace pcl
+{
+namespace live_cluster
+{
+namespace
+{
+bool
+fail (std::string* error, const char* method, const std::string& message)
+{
+  PCL_ERROR ("[pcl::live_cluster::%s] %s\n", method, message.c_str ());
+  if (error)
+    *error = message;
+  return false;
+}
+} // namespace
+
+FeatureTracker::FeatureTracker (const Parameters& params) : params_ (params) {}
+
+void
+FeatureTracker::reset ()
+{
+  tracks_.clear ();
+  prev_pyramid_.clear ();
+  have_prev_ = false;
+  have_keyframe_ = false;
+  last_keyframe_pose_.setIdentity ();
+  frame_count_ = 0;
+  keyframe_count_ = 0;
+  next_id_ = 0;
+  keyframe_counts_.clear ();
+  stats_ = FrameStatistics ();
+}
+
+std::uint32_t
+FeatureTracker::keyframeObservations (std::uint64_t id) const
+{
+  const auto it = keyframe_counts_.find (id);
+  return it == keyframe_counts_.end () ? 0u : it->second;
+}
+
+float
+FeatureTracker::depthAt (const cv::Mat& depth_m, const cv::Point2f& p) const
+{
+  const int x = static_cast<int> (std::lround (p.x)), y = static_cast<int> (std::lround (p.y));
+  if (x < 0 || y < 0 || x >= depth_m.cols || y >= depth_m.rows)
+    return 0.0f;
+  const float d = depth_m.at<float> (y, x);
+  return (std::isfinite (d) && d >= params_.min_depth && d <= params_.max_depth) ? d : 0.0f;
+}
+
+bool
+FeatureTracker::insidePatchBorder (const cv::Point2f& p, int width, int height) const
+{
+  const int half = std::max (0, params_.patch_size / 2);
+  const long x = std::lround (p.x), y = std::lround (p.y);
+  return x - half >= 0 && y - half >= 0 && x - half + params_.patch_size - 1 <= width - 1 &&
+         y - half + params_.patch_size - 1 <= height - 1 && std::isfinite (p.x) && std::isfinite (p.y);
+}
+
+void
+FeatureTracker::detect (const cv::Mat& gray, const RgbdFrame& frame)
+{
+  const int wanted = params_.max_features - static_cast<int> (tracks_.size ());
+  if (wanted <= 0)
+    return;
+  const int W = gray.cols, H = gray.rows;
+  const int half = std::max (0, params_.patch_size / 2);
+  // Feasible pixels: patch inside, valid depth (and no depth step in 3x3).
+  cv::Mat mask (H, W, CV_8U, cv::Scalar (0));
+  const int x0 = std::max (half, 1), x1 = std::min (W - 1 - (params_.patch_size - 1 - half), W - 2);
+  const int y0 = std::max (half, 1), y1 = std::min (H - 1 - (params_.patch_size - 1 - half), H - 2);
+  const float lo = params_.min_depth, hi = params_.max_depth;
+  const double step = params_.max_detection_depth_step;
+  for (int y = y0; y <= y1; ++y)
+  {
+    const float* r0 = frame.depth_m.ptr<float> (y - 1);
+    const float* r1 = frame.depth_m.ptr<float> (y);
+    const float* r2 = frame.depth_m.ptr<float> (y + 1);
+    std::uint8_t* m = mask.ptr<std::uint8_t> (y);
+    for (int x = x0; x <= x1; ++x)
+    {
+      const float d = r1[x];
+      if (!(d >= lo && d <= hi))
+        continue;
+      if (step > 0.0)
+      {
+        float mn = d, mx = d;
+        bool ok = true;
+        for (int dx = -1; dx <= 1 && ok; ++dx)
+        {
+          const float a = r0[x + dx], b = r1[x + dx], c = r2[x + dx];
+          if (!(a >= lo && a <= hi) || !(b >= lo && b <= hi) || !(c >= lo && c <= hi))
+            ok = false;
+          mn = std::min ({mn, a, b, c});
+          mx = std::max ({mx, a, b, c});
+        }
+        if (!ok || (mx - mn) > step * d)
+          continue;
+      }
+      m[x] = 255;
+    }
+  }
+  const int radius = static_cast<int> (std::ceil (params_.min_distance));
+  for (const auto& t : tracks_)
+    cv::circle (mask, cv::Point (static_cast<int> (std::lround (t.pixel.x)), static_cast<int> (std::lround (t.pixel.y))),
+                radius, cv::Scalar (0), cv::FILLED);
+
+  std::vector<cv::Point2f> corners;
+  cv::goodFeaturesToTrack (gray, corners, wanted, params_.quality_level, params_.min_distance, mask,
+                           params_.block_size, false, 0.04);
+  if (corners.empty ())
+    return;
+  if (params_.subpixel)
+    cv::cornerSubPix (gray, corners, cv::Size (2, 2), cv::Size (-1, -1),
+                      cv::TermCriteria (cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 10, 0.03));
+
+  const Eigen::Isometry3d& T = frame.camera_to_world;
+  for (const auto& c : corners)
+  {
+    if (!insidePatchBorder (c, W, H))
+      continue;
+    const float d = depthAt (frame.depth_m, c);
+    if (d <= 0.0f)
+      continue;
+    FeatureTrack t;
+    t.id = next_id_++;
+    t.pixel = c;
+    t.depth = d;
+    t.world_first = T * backProject (frame.K, c.x, c.y, d);
+    t.world = t.world_first;
+    t.first_frame = frame_count_;
+    t.frames_tracked = 1;
+    t.keyframe_count = 0;
+    tracks_.push_back (t);
+    ++stats_.detected;
+  }
+}
+
+FeatureTracker::FrameStatus
+FeatureTracker::processFrame (const RgbdFrame& frame, TrackerKeyframe* keyframe, std::string* error)
+{
+  const char* method = "FeatureTracker::processFrame";
+  if (frame.bgr.empty () || frame.bgr.type () != CV_8UC3)
+    return fail (error, method, "frame '" + frame.name + "': colour image must be non-empty 8-bit BGR"),
+           FrameStatus::Invalid;
+  if (frame.depth_m.type () != CV_32FC1 || frame.depth_m.size () != frame.bgr.size ())
+    return fail (error, method, "frame '" + frame.name + "': depth must be CV_32F of the colour image's size"),
+           FrameStatus::Invalid;
+  if (!frame.K.valid ())
+    return fail (error, method, "frame '" + frame.name + "': invalid intrinsics"), FrameStatus::Invalid;
+  if (!frame.camera_to_world.matrix ().allFinite ())
+    return fail (error, method, "frame '" + frame.name + "': non-finite pose"), FrameStatus::Invalid;
+  if (params_.max_features <= 0 || params_.patch_size < 1 || params_.lk_window < 3 || params_.lk_levels < 0)
+    return fail (error, method, "invalid parameters"), FrameStatus::Invalid;
+
+  stats_ = FrameStatistics ();
+  stats_.tracks_in = tracks_.size ();
+  const int W = frame.bgr.cols, H = frame.bgr.rows;
+  cv::Mat gray;
+  cv::cvtColor (frame.bgr, gray, cv::COLOR_BGR2GRAY);
+  const cv::Size win (params_.lk_window, params_.lk_window);
+  std::vector<cv::Mat> pyramid;
+  cv::buildOpticalFlowPyramid (gray, pyramid, win, params_.lk_levels, true);
+
+  const Eigen::Isometry3d& T = frame.camera_to_world;
+  const Eigen::Isometry3d T_inv = T.inverse ();
+
+  // ---- track
+  if (have_prev_ && prev_size_ == gray.size () && !tracks_.empty ())
+  {
+    std::vector<cv::Point2f> p0 (tracks_.size ()), p1, pb;
+    for (std::size_t k = 0; k < tracks_.size (); ++k)
+      p0[k] = tracks_[k].pixel;
+    std::vector<unsigned char> st_f, st_b;
+    std::vector<float> err;
+    const cv::TermCriteria term (cv::TermCriteria::COUNT | cv::TermCriteria::EPS, params_.lk_max_iterations,
+                                 params_.lk_epsilon);
+    cv::calcOpticalFlowPyrLK (prev_pyramid_, pyramid, p0, p1, st_f, err, win, params_.lk_levels, term);
+    pb = p0; // initial guess for the backward flow
+    cv::calcOpticalFlowPyrLK (pyramid, prev_pyramid_, p1, pb, st_b, err, win, params_.lk_levels, term,
+                              cv::OPTFLOW_USE_INITIAL_FLOW);
+    const double fb2 = params_.max_forward_backward_error * params_.max_forward_backward_error;
+    const double rep2 = params_.max_reprojection_error * params_.max_reprojection_error;
+    std::size_t kept = 0;
+    for (std::size_t k = 0; k < tracks_.size (); ++k)
+    {
+      FeatureTrack& t = tracks_[k];
+      const cv::Point2f d = pb[k] - p0[k];
+      if (!st_f[k] || !st_b[k] || !(d.x * d.x + d.y * d.y <= fb2))
+      {
+        ++stats_.lost_flow;
+        continue;
+      }
+      const cv::Point2f p = p1[k];
+      if (!insidePatchBorder (p, W, H))
+      {
+        ++stats_.lost_border;
+        continue;
+      }
+      const float z = depthAt (frame.depth_m, p);
+      if (z <= 0.0f)
+      {
+        ++stats_.lost_depth;
+        continue;
+      }
+      double u, v;
+      if (!project (frame.K, T_inv * t.world_first, u, v) ||
+          (u - p.x) * (u - p.x) + (v - p.y) * (v - p.y) > rep2)
+      {
+        ++stats_.lost_reprojection;
+        continue;
+      }
+      const Eigen::Vector3d w = T * backProject (frame.K, p.x, p.y, z);
+      if ((w - t.world_first).norm () > params_.max_relative_3d_error * z)
+      {
+        ++stats_.lost_3d;
+        continue;
+      }
+      t.pixel = p;
+      t.depth = z;
+      t.world = w;
+      ++t.frames_tracked;
+      tracks_[kept++] = t;
+    }
+    tracks_.resize (kept);
+  }
+  else
+    tracks_.clear (); // first frame, or the image size changed
+
+  // ---- keyframe decision
+  bool is_keyframe = !have_keyframe_;
+  if (!is_keyframe)
+  {
+    const Eigen::Isometry3d rel = last_keyframe_pose_.inverse () * T;
+    const double dt = rel.translation ().norm ();
+    const double angle = Eigen::AngleAxisd (rel.rotation ()).angle () * 180.0 / M_PI;
+    is_keyframe = dt > params_.keyframe_translation || angle > params_.keyframe_rotation_deg;
+  }
+
+  // ---- refill
+  if (is_keyframe ||
+      static_cast<double> (tracks_.size ()) < params_.refill_ratio * params_.max_features)
+    detect (gray, frame);
+
+  prev_pyramid_ = std::move (pyramid);
+  prev_size_ = gray.size ();
+  have_prev_ = true;
+  stats_.tracks_out = tracks_.size ();
+  stats_.keyframe = is_keyframe;
+  const std::size_t this_frame = frame_count_++;
+  if (!is_keyframe)
+    return FrameStatus::Tracked;
+
+  have_keyframe_ = true;
+  last_keyframe_pose_ = T;
+  const std::size_t kf_index = keyframe_count_++;
+  for (auto& t : tracks_)
+    keyframe_counts_[t.id] = ++t.keyframe_count;
+
+  if (keyframe)
+  {
+    TrackerKeyframe& kf = *keyframe;
+    kf.keyframe_index = kf_index;
+    kf.frame_index = this_frame;
+    kf.timestamp = frame.timestamp;
+    kf.name = frame.name;
+    kf.cloud.reset (new pcl::PointCloud<pcl::PointXYZRGBL>);
+    kf.cloud->points.resize (tracks_.size ());
+    kf.cloud->width = static_cast<std::uint32_t> (tracks_.size ());
+    kf.cloud->height = 1;
+    kf.cloud->is_dense = true;
+    kf.ids.resize (tracks_.size ());
+    kf.pixels.resize (tracks_.size ());
+    kf.keyframe_counts.resize (tracks_.size ());
+    for (std::size_t k = 0; k < tracks_.size (); ++k)
+    {
+      const FeatureTrack& t = tracks_[k];
+      pcl::PointXYZRGBL& q = (*kf.cloud)[k];
+      q.x = static_cast<float> (t.world.x ());
+      q.y = static_cast<float> (t.world.y ());
+      q.z = static_cast<float> (t.world.z ());
+      const int x = static_cast<int> (std::lround (t.pixel.x)), y = static_cast<int> (std::lround (t.pixel.y));
+      const cv::Vec3b c = frame.bgr.at<cv::Vec3b> (y, x);
+      q.b = c[0];
+      q.g = c[1];
+      q.r = c[2];
+      q.a = 255;
+      q.label = static_cast<std::uint32_t> (t.id);
+      kf.ids[k] = t.id;
+      kf.pixels[k] = t.pixel;
+      kf.keyframe_counts[k] = t.keyframe_count;
+    }
+    kf.cloud->sensor_origin_ = Eigen::Vector4f (static_cast<float> (T.translation ().x ()),
+                                                static_cast<float> (T.translation ().y ()),
+                                                static_cast<float> (T.translation ().z ()), 0.0f);
+    kf.cloud->sensor_orientation_ = Eigen::Quaternionf (T.rotation ().cast<float> ());
+    kf.bgr = frame.bgr.clone ();
+    kf.K = frame.K;
+    kf.camera_to_world = T;
+  }
+  return FrameStatus::Keyframe;
+}
+
+// ------------------------------------------------------------------ I/O
+
+std::string
+keyframeStem (std::size_t index)
+{
+  char buf[64];
+  std::snprintf (buf, sizeof (buf), "keyframe-%06zu", index);
+  return buf;
+}
+
+bool
+saveKeyframe (const TrackerKeyframe& kf, const std::string& dir, const std::string& stem_in, std::string* error)
+{
+  const char* method = "saveKeyframe";
+  if (!kf.cloud)
+    return fail (error, method, "keyframe has no cloud");
+  if (kf.ids.size () != kf.cloud->size () || kf.pixels.size () != kf.cloud->size ())
+    return fail (error, method, "keyframe cloud, ids and pixels differ in size");
+  std::error_code ec;
+  fs::create_directories (dir, ec);
+  if (!fs::is_directory (dir, ec))
+    return fail (error, method, dir + ": cannot create folder");
+  const std::string stem = stem_in.empty () ? keyframeStem (kf.keyframe_index) : stem_in;
+  const fs::path base = fs::path (dir) / stem;
+  const std::string pcd = base.string () + ".pcd";
+  // savePCDFileBinaryCompressed refuses empty clouds; write ASCII then (the
+  // viewpoint is kept either way).
+  int rc = kf.cloud->empty () ? pcl::io::savePCDFileASCII (pcd, *kf.cloud)
+                              : pcl::io::savePCDFileBinaryCompressed (pcd, *kf.cloud);
+  if (rc != 0)
+    return fail (error, method, pcd + ": cannot write PCD");
+  if (!kf.bgr.empty () && !cv::imwrite (base.string () + ".png", kf.bgr))
+    return fail (error, method, base.string () + ".png: cannot write image");
+  if (kf.K.valid () && !writeIntrinsicsFile (base.string () + ".intrinsics.txt", kf.K, error))
+    return false;
+  std::ofstream f (base.string () + ".features.txt");
+  if (!f)
+    return fail (error, method, base.string () + ".features.txt: cannot open for writing");
+  f << "# id u v keyframe_count\n";
+  f.precision (9);
+  for (std::size_t k = 0; k < kf.ids.size (); ++k)
+    f << kf.ids[k] << ' ' << kf.pixels[k].x << ' ' << kf.pixels[k].y << ' '
+      << (k < kf.keyframe_counts.size () ? kf.keyframe_counts[k] : 0u) << '\n';
+  if (!f)
+    return fail (error, method, base.string () + ".features.txt: write failed");
+  return true;
+}
+
+bool
+loadKeyframe (const std::string& pcd_path, TrackerKeyframe& kf, std::string* error)
+{
+  const char* method = "loadKeyframe";
+  std::error_code ec;
+  if (!fs::exists (pcd_path, ec))
+    return fail (error, method, pcd_path + ": file does not exist");
+  TrackerKeyframe out;
+  out.cloud.reset (new pcl::PointCloud<pcl::PointXYZRGBL>);
+  if (pcl::io::loadPCDFile (pcd_path, *out.cloud) != 0)
+    return fail (error, method, pcd_path + ": cannot read PCD");
+  std::string base = pcd_path;
+  if (base.size () > 4 && base.compare (base.size () - 4, 4, ".pcd") == 0)
+    base.resize (base.size () - 4);
+  out.name = fs::path (base).filename ().string ();
+  out.camera_to_world.setIdentity ();
+  out.camera_to_world.linear () = out.cloud->sensor_orientation_.normalized ().toRotationMatrix ().cast<double> ();
+  out.camera_to_world.translation () = out.cloud->sensor_origin_.head<3> ().cast<double> ();
+  if (fs::exists (base + ".png", ec))
+  {
+    out.bgr = cv::imread (base + ".png", cv::IMREAD_COLOR);
+    if (out.bgr.empty ())
+      return fail (error, method, base + ".png: cannot decode image");
+  }
+  if (fs::exists (base + ".intrinsics.txt", ec) && !readIntrinsicsFile (base + ".intrinsics.txt", out.K, error))
+    return false;
+  const std::size_t n = out.cloud->size ();
+  out.ids.resize (n);
+  out.pixels.assign (n, cv::Point2f (-1.0f, -1.0f));
+  out.keyframe_counts.assign (n, 0u);
+  for (std::size_t k = 0; k < n; ++k)
+    out.ids[k] = (*out.cloud)[k].label;
+  const std::string feat = base + ".features.txt";
+  if (fs::exists (feat, ec))
+  {
+    std::ifstream f (feat);
+    std::string line;
+    std::size_t k = 0, line_no = 0;
+    while (std::getline (f, line))
+    {
+      ++line_no;
+      if (line.empty () || line[0] == '#')
+        continue;
+      std::istringstream s (line);
+      std::uint64_t id;
+      float u, v;
+      std::uint32_t c;
+      if (!(s >> id >> u >> v >> c))
+        return fail (error, method, feat + ":" + std::to_string (line_no) + ": expected 'id u v keyframe_count'");
+      if (k >= n)
+        return fail (error, method, feat + ": more lines than points in " + pcd_path);
+      if (static_cast<std::uint32_t> (id) != (*out.cloud)[k].label)
+        return fail (error, method, feat + ":" + std::to_string (line_no) + ": id does not match the point's label");
+      out.ids[k] = id;
+      out.pixels[k] = cv::Point2f (u, v);
+      out.keyframe_counts[k] = c;
+      ++k;
+    }
+    if (k != n)
+      return fail (error, method, feat + ": fewer lines than points in " + pcd_path);
+  }
+  else if (out.K.valid ())
+  {
+    const Eigen::Isometry3d inv = out.camera_to_world.inverse ();
+    for (std::size_t k = 0; k < n; ++k)
+    {
+      double u, v;
+      if (project (out.K, inv * (*out.cloud)[k].getVector3fMap ().cast<double> (), u, v))
+        out.pixels[k] = cv::Point2f (static_cast<float> (u), static_cast<float> (v));
+    }
+  }
+  kf = std::move (out);
+  return true;
+}
+} // namespace live_cluster
+} // namespace pcl

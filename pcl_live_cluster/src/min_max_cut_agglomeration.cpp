@@ -1,0 +1,174 @@
+#include <pcl_live_cluster/min_max_cut_agglomeration.h>
+
+#include <algorithm>
+#include <limits>
+#include <numeric>
+
+namespace pcl
+{
+namespace live_cluster
+{
+namespace
+{
+// Relabels cluster ids so that clusters are numbered by their smallest member.
+std::vector<int>
+compactLabels (const std::vector<int>& ids)
+{
+  std::vector<int> map (ids.size () + 1, -1);
+  std::vector<int> out (ids.size ());
+  int next = 0;
+  for (std::size_t i = 0; i < ids.size (); ++i)
+  {
+    int& m = map[static_cast<std::size_t> (ids[i])];
+    if (m < 0)
+      m = next++;
+    out[i] = m;
+  }
+  return out;
+}
+} // namespace
+
+std::vector<int>
+AgglomerationResult::labelsAtLevel (std::size_t level) const
+{
+  const int m = levels.empty () ? 0 : levels.front ().num_clusters;
+  std::vector<int> parent (static_cast<std::size_t> (m));
+  std::iota (parent.begin (), parent.end (), 0);
+  for (std::size_t l = 0; l < std::min (level, merges.size ()); ++l)
+    for (int& p : parent)
+      if (p == merges[l].second)
+        p = merges[l].first;
+  std::vector<int> ids (initial_labels.size ());
+  for (std::size_t i = 0; i < ids.size (); ++i)
+    ids[i] = parent[static_cast<std::size_t> (initial_labels[i])];
+  return compactLabels (ids);
+}
+
+AgglomerationResult
+agglomerateMinMaxCut (const Eigen::MatrixXf& S, const Eigen::MatrixXf& D,
+                      const std::vector<int>& initial_labels, int num_initial, double beta)
+{
+  AgglomerationResult out;
+  out.initial_labels = initial_labels;
+  const int n = static_cast<int> (initial_labels.size ());
+  const int m = num_initial;
+  if (n == 0 || m == 0)
+    return out;
+
+  std::vector<std::vector<int>> members (static_cast<std::size_t> (m));
+  for (int i = 0; i < n; ++i)
+    members[initial_labels[i]].push_back (i);
+
+  // sc(A, B) between the current clusters, kept up to date by merging rows.
+  Eigen::MatrixXd sc = Eigen::MatrixXd::Zero (m, m);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i)
+      sc (initial_labels[i], initial_labels[j]) += S (i, j);
+
+  // cost[j] = sum of D from j to the members of its cluster; the medoid is
+  // the member with the smallest cost, its cost the cluster's residual.
+  std::vector<double> cost (static_cast<std::size_t> (n), 0.0);
+  for (const auto& c : members)
+    for (int j : c)
+      for (int i : c)
+        cost[j] += D (i, j);
+  auto medoidOf = [&] (int c)
+  {
+    int best = members[c].front ();
+    for (int j : members[c])
+      if (cost[j] < cost[best] || (cost[j] == cost[best] && j < best))
+        best = j;
+    return best;
+  };
+  std::vector<double> residual (static_cast<std::size_t> (m));
+  double total_residual = 0.0;
+  for (int c = 0; c < m; ++c)
+  {
+    residual[c] = cost[medoidOf (c)];
+    total_residual += residual[c];
+  }
+  auto record = [&] (int k)
+  {
+    AgglomerationLevel level;
+    level.num_clusters = k;
+    level.residual = total_residual;
+    level.aic = 2.0 * beta * k + 2.0 * total_residual;
+    out.levels.push_back (level);
+  };
+  record (m);
+
+  std::vector<char> active (static_cast<std::size_t> (m), 1);
+  for (int k = m; k > 1; --k)
+  {
+    int best_a = -1, best_b = -1;
+    double best = -std::numeric_limits<double>::infinity ();
+    for (int a = 0; a < m; ++a)
+    {
+      if (!active[a])
+        continue;
+      for (int b = a + 1; b < m; ++b)
+      {
+        if (!active[b])
+          continue;
+        const double l = sc (a, b) / (sc (a, a) * sc (b, b));
+        if (l > best)
+        {
+          best = l;
+          best_a = a;
+          best_b = b;
+        }
+      }
+    }
+    const int a = best_a, b = best_b;
+    // Each point's cost gains its distances to the other side.
+    for (int j : members[a])
+      for (int i : members[b])
+        cost[j] += D (i, j);
+    for (int j : members[b])
+      for (int i : members[a])
+        cost[j] += D (i, j);
+    const double new_aa = sc (a, a) + sc (b, b) + 2.0 * sc (a, b);
+    sc.row (a) += sc.row (b);
+    sc.col (a) += sc.col (b);
+    sc (a, a) = new_aa;
+    active[b] = 0;
+    members[a].insert (members[a].end (), members[b].begin (), members[b].end ());
+    members[b].clear ();
+    total_residual -= residual[a] + residual[b];
+    residual[a] = cost[medoidOf (a)];
+    residual[b] = 0.0;
+    total_residual += residual[a];
+    out.merges.emplace_back (a, b);
+    record (k - 1);
+  }
+
+  out.chosen_level = 0;
+  for (std::size_t l = 1; l < out.levels.size (); ++l)
+    if (out.levels[l].aic < out.levels[out.chosen_level].aic)
+      out.chosen_level = l;
+  out.labels = out.labelsAtLevel (out.chosen_level);
+  // Medoids of the chosen level: recompute costs within its clusters.
+  const int k = out.levels[out.chosen_level].num_clusters;
+  out.medoids.assign (static_cast<std::size_t> (k), -1);
+  std::vector<std::vector<int>> chosen (static_cast<std::size_t> (k));
+  for (int i = 0; i < n; ++i)
+    chosen[out.labels[i]].push_back (i);
+  for (int c = 0; c < k; ++c)
+  {
+    double best = std::numeric_limits<double>::infinity ();
+    for (int j : chosen[c])
+    {
+      double s = 0.0;
+      for (int i : chosen[c])
+        s += D (i, j);
+      if (s < best)
+      {
+        best = s;
+        out.medoids[c] = j;
+      }
+    }
+  }
+  return out;
+}
+} // namespace live_cluster
+} // namespace pcl

@@ -1,0 +1,6 @@
+cmake_minimum_required(VERSION 3.16)
+project(plc_consumer LANGUAGES C CXX)
+set(CMAKE_CXX_STANDARD 17)
+find_package(pcl_live_cluster REQUIRED)
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE pcl_live_cluster::pcl_live_cluster)
