@@ -1,0 +1,132 @@
+// Keyframe clustering on real organized Kinect scenes (mOSD learn split).
+#include "test_support.h"
+
+#include <pcl_live_cluster/clustering_metrics.h>
+#include <pcl_live_cluster/feature_detection.h>
+#include <pcl_live_cluster/keyframe_clustering.h>
+#include <pcl_live_cluster/keyframe_io.h>
+#include <pcl_live_cluster/mosd.h>
+
+#include <map>
+
+namespace plc = pcl::live_cluster;
+
+namespace
+{
+struct SceneRun
+{
+  pcl::PointCloud<pcl::PointXYZRGBL>::Ptr cloud{new pcl::PointCloud<pcl::PointXYZRGBL>};
+  pcl::IndicesPtr features{new pcl::Indices};
+  std::vector<pcl::PointIndices> clusters;
+  std::vector<std::int64_t> truth;      // per-object label per feature
+  std::vector<std::int64_t> predicted;  // cluster per feature
+  std::size_t levels = 0;
+  plc::KeyframeClustering<pcl::PointXYZRGBL> kc;
+};
+
+void
+run (const std::string& file, SceneRun& r)
+{
+  plc::KeyframeFileInfo info;
+  std::string error;
+  ASSERT_TRUE (plc::loadKeyframePCD (file, *r.cloud, info, error)) << error;
+  ASSERT_TRUE (info.has_label);
+  *r.features = plc::detectOrganizedFeatures (*r.cloud, plc::FeatureDetectionParameters ());
+  ASSERT_GT (r.features->size (), 20u) << file;
+  r.kc.setInputCloud (r.cloud);
+  r.kc.setIndices (r.features);
+  r.kc.extract (r.clusters);
+  std::map<pcl::index_t, std::int64_t> label;
+  for (std::size_t c = 0; c < r.clusters.size (); ++c)
+    for (const auto i : r.clusters[c].indices)
+      label[i] = static_cast<std::int64_t> (c);
+  for (const auto i : *r.features)
+  {
+    r.truth.push_back (plc::mosdObjectLabel ((*r.cloud)[i].label));
+    r.predicted.push_back (label.at (i));
+  }
+  r.levels = r.kc.getAgglomeration ().levels.size ();
+}
+
+// Share of features whose cluster's majority (table or object) is their own.
+double
+tableObjectPurity (const SceneRun& r)
+{
+  std::map<std::int64_t, std::pair<int, int>> counts; // cluster -> (table, object)
+  for (std::size_t i = 0; i < r.truth.size (); ++i)
+    (r.truth[i] == 1 ? counts[r.predicted[i]].first : counts[r.predicted[i]].second)++;
+  int agree = 0;
+  for (const auto& c : counts)
+    agree += std::max (c.second.first, c.second.second);
+  return static_cast<double> (agree) / static_cast<double> (r.truth.size ());
+}
+} // namespace
+
+TEST (MosdRealScenes, ClustersSeparateTheTableFromTheObjects)
+{
+  PLC_REQUIRE_SHARED_DATA (dir, "mosd-learn");
+  // Every scene with at least 10 features on the table and 10 on objects.
+  int tested = 0;
+  for (int i = 0; i < 45; ++i)
+  {
+    const std::string scene = "learn" + std::to_string (i) + ".pcd";
+    SceneRun r;
+    run (dir + "/" + scene, r);
+    int table = 0;
+    for (const auto t : r.truth)
+      table += t == 1;
+    if (table < 10 || table > static_cast<int> (r.truth.size ()) - 10)
+      continue;
+    ++tested;
+    EXPECT_GE (tableObjectPurity (r), 0.9) << scene << ": clusters mix table and objects";
+    EXPECT_GT (r.clusters.size (), 1u);
+    // Not trivially pure: clusters hold several features each on average.
+    EXPECT_GE (r.truth.size (), 4 * r.clusters.size ()) << scene;
+    EXPECT_EQ (r.kc.getAppearanceSource (), plc::AppearanceSource::OrganizedCloud);
+  }
+  EXPECT_GE (tested, 10);
+}
+
+TEST (MosdRealScenes, PaperDefaultsReproduceTheIndependentImplementation)
+{
+  // The independent implementation of section 2.1 gives on the 45 learn
+  // scenes 18.7 clusters per scene (3.5 objects), mean ARI 0.13, and 0.85 for
+  // the best level of the same hierarchy: the defaults over-segment, the tree
+  // is good. Ours must land near those figures.
+  PLC_REQUIRE_SHARED_DATA (dir, "mosd-learn");
+  double clusters = 0.0, ari = 0.0, best = 0.0;
+  int scenes = 0;
+  for (int i = 0; i < 45; ++i)
+  {
+    SceneRun r;
+    run (dir + "/learn" + std::to_string (i) + ".pcd", r);
+    clusters += static_cast<double> (r.clusters.size ());
+    ari += plc::adjustedRandIndex (r.truth, r.predicted);
+    double b = -1.0;
+    for (std::size_t l = 0; l < r.levels; ++l)
+    {
+      std::map<pcl::index_t, std::int64_t> label;
+      const auto cl = r.kc.getClustersAtLevel (l);
+      for (std::size_t c = 0; c < cl.size (); ++c)
+        for (const auto k : cl[c].indices)
+          label[k] = static_cast<std::int64_t> (c);
+      std::vector<std::int64_t> p;
+      for (const auto k : *r.features)
+        p.push_back (label.at (k));
+      b = std::max (b, plc::adjustedRandIndex (r.truth, p));
+    }
+    best += b;
+    ++scenes;
+  }
+  clusters /= scenes;
+  ari /= scenes;
+  best /= scenes;
+  RecordProperty ("mean_clusters", std::to_string (clusters));
+  RecordProperty ("mean_ari", std::to_string (ari));
+  RecordProperty ("mean_best_level_ari", std::to_string (best));
+  std::cout << "mOSD learn, paper defaults: " << clusters << " clusters, ARI " << ari
+            << ", best level ARI " << best << std::endl;
+  EXPECT_NEAR (clusters, 18.7, 2.5);
+  EXPECT_NEAR (ari, 0.13, 0.05);
+  EXPECT_NEAR (best, 0.85, 0.06);
+}
