@@ -24,6 +24,14 @@ set(PCL_LIVE_CLUSTER_PCL_COMPONENTS common io search kdtree octree)
 find_package(PCL 1.13 REQUIRED COMPONENTS ${PCL_LIVE_CLUSTER_PCL_COMPONENTS})
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs video features2d)
 find_package(Threads REQUIRED)
+# The D * S product of medoid-shift dominates the keyframe stage. Debian's
+# OpenBLAS picks AVX2 / AVX-512 kernels at run time while the rest of the
+# code stays at the baseline ISA, as PCL is; the serial build keeps the
+# result independent of any thread setting.
+set(PLC_OPENBLAS_DIR /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/openblas-serial)
+find_library(PLC_OPENBLAS_LIBRARY openblas PATHS ${PLC_OPENBLAS_DIR} NO_DEFAULT_PATH REQUIRED)
+find_path(PLC_OPENBLAS_INCLUDE_DIR cblas.h
+  PATHS /usr/include/${CMAKE_LIBRARY_ARCHITECTURE}/openblas-serial NO_DEFAULT_PATH REQUIRED)
 
 set(PLC_WARNINGS -Wall -Wextra -Wpedantic)
 
@@ -41,6 +49,12 @@ target_link_libraries(pcl_live_cluster PUBLIC
   pcl_common pcl_io pcl_search pcl_kdtree pcl_octree
   opencv_core opencv_imgproc opencv_imgcodecs opencv_video opencv_features2d Threads::Threads)
 target_compile_options(pcl_live_cluster PRIVATE ${PLC_WARNINGS})
+target_include_directories(pcl_live_cluster PRIVATE ${PLC_OPENBLAS_INCLUDE_DIR})
+target_link_libraries(pcl_live_cluster PRIVATE ${PLC_OPENBLAS_LIBRARY})
+# Load the serial OpenBLAS even where the system's libopenblas.so.0
+# alternative is a threaded one.
+set_target_properties(pcl_live_cluster PROPERTIES
+  BUILD_RPATH ${PLC_OPENBLAS_DIR} INSTALL_RPATH ${PLC_OPENBLAS_DIR})
 set_target_properties(pcl_live_cluster PROPERTIES
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
   EXPORT_NAME pcl_live_cluster)

@@ -409,8 +409,8 @@ TEST (KeyframeClusteringBadInput, IdenticalFeaturesAreOneCluster)
   kc.extract (clusters);
   ASSERT_EQ (clusters.size (), 1u); // zero ranges: both cues left out, S = 1
   EXPECT_EQ (clusters[0].indices.size (), 30u);
-  EXPECT_EQ (kc.getPairwiseSimilarity ().sigma_rgb, 0.0f);
-  EXPECT_EQ (kc.getPairwiseSimilarity ().sigma_geom, 0.0f);
+  EXPECT_EQ (kc.getSimilarityScales ().sigma_rgb, 0.0f);
+  EXPECT_EQ (kc.getSimilarityScales ().sigma_geom, 0.0f);
 }
 
 TEST (KeyframeClusteringBadInput, NonFiniteFeaturesAreSkippedAndCounted)
@@ -425,7 +425,7 @@ TEST (KeyframeClusteringBadInput, NonFiniteFeaturesAreSkippedAndCounted)
   kc.extract (clusters);
   EXPECT_EQ (kc.getSkippedIndices (), (pcl::Indices{60, 61}));
   EXPECT_EQ (clusters.size (), 3u);
-  EXPECT_TRUE (kc.getPairwiseSimilarity ().similarity.allFinite ());
+  EXPECT_TRUE (kc.getSimilarityMatrix ().allFinite ());
   for (const auto& c : clusters)
     for (const auto i : c.indices)
       EXPECT_LT (i, 60);
@@ -497,7 +497,7 @@ TEST (KeyframeModel, WithoutImageAppearanceIsThePointColour)
   kc.extract (clusters);
   EXPECT_EQ (kc.getAppearanceSource (), plc::AppearanceSource::PointColour);
   // Point colours in different bins of all three channels: chi-squared 1.
-  EXPECT_FLOAT_EQ (kc.getPairwiseSimilarity ().distance.maxCoeff () > 0.0f, true);
+  EXPECT_GT (kc.getDistanceMatrix ().maxCoeff (), 0.0f);
   EXPECT_EQ (clusters.size (), 3u);
 }
 

@@ -59,20 +59,41 @@ chiSquaredDistance (const float* a, const float* b, int size)
 Eigen::MatrixXf
 chiSquaredDistanceMatrix (const HistogramMatrix& hists)
 {
-  const Eigen::Index n = hists.rows ();
-  const int size = static_cast<int> (hists.cols ());
-  Eigen::MatrixXf d = Eigen::MatrixXf::Zero (n, n);
-  for (Eigen::Index j = 0; j < n; ++j)
-  {
-    const float* hj = hists.row (j).data ();
-    for (Eigen::Index i = j + 1; i < n; ++i)
-    {
-      const float v = chiSquaredDistance (hists.row (i).data (), hj, size);
-      d (i, j) = v;
-      d (j, i) = v;
-    }
-  }
+  Eigen::MatrixXf d (hists.rows (), hists.rows ());
+  chiSquaredDistanceMatrix (hists, d);
   return d;
+}
+
+void
+chiSquaredDistanceMatrix (const HistogramMatrix& hists, Eigen::Ref<Eigen::MatrixXf> d)
+{
+  const Eigen::Index n = hists.rows ();
+  const Eigen::Index size = hists.cols ();
+  // Column-major copy: bin k of every feature is contiguous, so for a fixed i
+  // the loop over j is element-wise and vectorises; each entry still sums its
+  // bins in the same order, so the result does not depend on the vector width.
+  const Eigen::MatrixXf by_bin = hists;
+  d.setZero ();
+  for (Eigen::Index i = 0; i < n; ++i)
+  {
+    const Eigen::Index first = i + 1, count = n - first;
+    if (count <= 0)
+      break;
+    float* __restrict out = d.col (i).data () + first;
+    for (Eigen::Index k = 0; k < size; ++k)
+    {
+      const float a = by_bin (i, k);
+      const float* __restrict b = by_bin.col (k).data () + first;
+      for (Eigen::Index j = 0; j < count; ++j)
+      {
+        const float diff = a - b[j];
+        out[j] += diff * diff / (a + b[j] + 1e-30f);
+      }
+    }
+    for (Eigen::Index j = 0; j < count; ++j)
+      out[j] *= 0.5f;
+  }
+  d.triangularView<Eigen::StrictlyUpper> () = d.transpose ();
 }
 } // namespace live_cluster
 } // namespace pcl

@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <limits>
+#include <utility>
+#include <algorithm>
 
 namespace pcl
 {
@@ -9,35 +11,56 @@ namespace live_cluster
 {
 namespace
 {
-// Range (max - min) of f(m(i, j)) over the pairs i < j.
-template <typename F> float
-pairRange (const Eigen::MatrixXf& m, F&& f)
+// Smallest and largest m(i, j) over the pairs i < j (0, 0 without pairs).
+std::pair<float, float>
+pairExtremes (const Eigen::Ref<const Eigen::MatrixXf>& m)
 {
+  if (m.rows () < 2)
+    return {0.0f, 0.0f};
   float lo = std::numeric_limits<float>::infinity ();
   float hi = -lo;
   for (Eigen::Index j = 0; j < m.cols (); ++j)
-    for (Eigen::Index i = j + 1; i < m.rows (); ++i)
-    {
-      const float v = f (m (i, j));
-      lo = std::min (lo, v);
-      hi = std::max (hi, v);
-    }
-  return hi > lo ? hi - lo : 0.0f;
+  {
+    const Eigen::Index count = m.rows () - j - 1;
+    if (count <= 0)
+      break;
+    const auto tail = m.col (j).tail (count);
+    lo = std::min (lo, tail.minCoeff ());
+    hi = std::max (hi, tail.maxCoeff ());
+  }
+  return {lo, hi};
 }
 } // namespace
+
+SimilarityScales
+computePairwiseSimilarity (const Eigen::Ref<const Eigen::MatrixXf>& d_rgb,
+                           const Eigen::Ref<const Eigen::MatrixXf>& d_geom2, const SimilarityParameters& params,
+                           Eigen::Ref<Eigen::MatrixXf> distance, Eigen::Ref<Eigen::MatrixXf> similarity)
+{
+  SimilarityScales out;
+  const auto rgb = pairExtremes (d_rgb);
+  out.sigma_rgb = params.sigma_fraction * (rgb.second - rgb.first);
+  // sqrt is monotonic: the range of dGeom comes from the extremes of dGeom^2.
+  const auto geom = pairExtremes (d_geom2);
+  out.sigma_geom = params.sigma_fraction * (std::sqrt (geom.second) - std::sqrt (geom.first));
+  const float w_rgb = out.sigma_rgb > 0.0f ? 1.0f / (out.sigma_rgb * out.sigma_rgb) : 0.0f;
+  const float w_geom = out.sigma_geom > 0.0f ? params.alpha / (out.sigma_geom * out.sigma_geom) : 0.0f;
+  distance = w_rgb * d_rgb.array ().square ().matrix () + w_geom * d_geom2;
+  distance.diagonal ().setZero ();
+  similarity = (-distance.array ()).exp ().matrix ();
+  return out;
+}
 
 PairwiseSimilarity
 computePairwiseSimilarity (const Eigen::MatrixXf& d_rgb, const Eigen::MatrixXf& d_geom2,
                            const SimilarityParameters& params)
 {
   PairwiseSimilarity out;
-  out.sigma_rgb = params.sigma_fraction * pairRange (d_rgb, [] (float v) { return v; });
-  out.sigma_geom = params.sigma_fraction * pairRange (d_geom2, [] (float v) { return std::sqrt (v); });
-  const float w_rgb = out.sigma_rgb > 0.0f ? 1.0f / (out.sigma_rgb * out.sigma_rgb) : 0.0f;
-  const float w_geom = out.sigma_geom > 0.0f ? params.alpha / (out.sigma_geom * out.sigma_geom) : 0.0f;
-  out.distance = w_rgb * d_rgb.array ().square ().matrix () + w_geom * d_geom2;
-  out.distance.diagonal ().setZero ();
-  out.similarity = (-out.distance.array ()).exp ().matrix ();
+  out.distance.resize (d_rgb.rows (), d_rgb.cols ());
+  out.similarity.resize (d_rgb.rows (), d_rgb.cols ());
+  const SimilarityScales s = computePairwiseSimilarity (d_rgb, d_geom2, params, out.distance, out.similarity);
+  out.sigma_rgb = s.sigma_rgb;
+  out.sigma_geom = s.sigma_geom;
   return out;
 }
 } // namespace live_cluster

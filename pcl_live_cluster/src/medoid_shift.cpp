@@ -1,5 +1,7 @@
 #include <pcl_live_cluster/medoid_shift.h>
 
+#include <cblas.h>
+
 #include <algorithm>
 
 namespace pcl
@@ -7,12 +9,22 @@ namespace pcl
 namespace live_cluster
 {
 MedoidShiftResult
-medoidShift (const Eigen::MatrixXf& D, const Eigen::MatrixXf& S)
+medoidShift (const Eigen::Ref<const Eigen::MatrixXf>& D, const Eigen::Ref<const Eigen::MatrixXf>& S)
+{
+  Eigen::MatrixXf cost (D.rows (), D.rows ());
+  return medoidShift (D, S, cost);
+}
+
+MedoidShiftResult
+medoidShift (const Eigen::Ref<const Eigen::MatrixXf>& D, const Eigen::Ref<const Eigen::MatrixXf>& S,
+             Eigen::Ref<Eigen::MatrixXf> cost)
 {
   const Eigen::Index n = D.rows ();
-  Eigen::MatrixXf cost (n, n);
   // cost(j, i) = sum_k D(j, k) S(k, i): column i holds the candidates for i.
-  cost.noalias () = D * S;
+  if (n > 0)
+    cblas_sgemm (CblasColMajor, CblasNoTrans, CblasNoTrans, static_cast<int> (n), static_cast<int> (n),
+                 static_cast<int> (n), 1.0f, D.data (), static_cast<int> (D.outerStride ()), S.data (),
+                 static_cast<int> (S.outerStride ()), 0.0f, cost.data (), static_cast<int> (cost.outerStride ()));
   std::vector<int> successors (static_cast<std::size_t> (n));
   for (Eigen::Index i = 0; i < n; ++i)
   {

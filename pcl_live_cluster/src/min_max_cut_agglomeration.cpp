@@ -45,7 +45,7 @@ AgglomerationResult::labelsAtLevel (std::size_t level) const
 }
 
 AgglomerationResult
-agglomerateMinMaxCut (const Eigen::MatrixXf& S, const Eigen::MatrixXf& D,
+agglomerateMinMaxCut (const Eigen::Ref<const Eigen::MatrixXf>& S, const Eigen::Ref<const Eigen::MatrixXf>& D,
                       const std::vector<int>& initial_labels, int num_initial, double beta)
 {
   AgglomerationResult out;

@@ -89,8 +89,13 @@ float
 chiSquaredDistance (const float* a, const float* b, int size);
 
 /** \brief Symmetric matrix of chi-squared distances between all rows of
-  * \a hists (zero diagonal), computed once for all pairs.
+  * \a hists (zero diagonal), computed once for all pairs, into \a out
+  * (n x n, storage owned by the caller so that it can be reused).
   */
+void
+chiSquaredDistanceMatrix (const HistogramMatrix& hists, Eigen::Ref<Eigen::MatrixXf> out);
+
+/** \brief As above, into a new matrix. */
 Eigen::MatrixXf
 chiSquaredDistanceMatrix (const HistogramMatrix& hists);
 

@@ -38,6 +38,21 @@ struct PairwiseSimilarity
   float sigma_geom = 0.0f;
 };
 
+/** \brief sigma_RGB and sigma_Geom as computed for one keyframe. */
+struct SimilarityScales
+{
+  float sigma_rgb = 0.0f;
+  float sigma_geom = 0.0f;
+};
+
+/** \brief Builds D and S of Eq. 2 (see PairwiseSimilarity) into \a distance and
+  * \a similarity (n x n, storage owned by the caller so it can be reused).
+  * \a distance may alias \a d_geom2. */
+SimilarityScales
+computePairwiseSimilarity (const Eigen::Ref<const Eigen::MatrixXf>& d_rgb,
+                           const Eigen::Ref<const Eigen::MatrixXf>& d_geom2, const SimilarityParameters& params,
+                           Eigen::Ref<Eigen::MatrixXf> distance, Eigen::Ref<Eigen::MatrixXf> similarity);
+
 /** \brief Builds S and D of Eq. 2 from the chi-squared distances \a d_rgb and
   * Eq. 1's squared relative distances \a d_geom2 (both symmetric n x n).
   */

@@ -161,8 +161,20 @@ public:
   /** \brief Features of the last extract (Image source) whose patch missed
     * the image or that lie behind the camera: they fell back to their point colour. */
   std::size_t getPatchFallbackCount () const { return patch_fallbacks_; }
-  /** \brief Pairwise matrices of the last extract (canonical order). */
-  const PairwiseSimilarity& getPairwiseSimilarity () const { return pairwise_; }
+  /** \brief S of Eq. 2 from the last extract (canonical order, n x n). */
+  Eigen::Map<const Eigen::MatrixXf> getSimilarityMatrix () const
+  {
+    return {similarity_buf_.data (), static_cast<Eigen::Index> (features_.size ()),
+            static_cast<Eigen::Index> (features_.size ())};
+  }
+  /** \brief D = -ln S from the last extract (canonical order, n x n). */
+  Eigen::Map<const Eigen::MatrixXf> getDistanceMatrix () const
+  {
+    return {distance_buf_.data (), static_cast<Eigen::Index> (features_.size ()),
+            static_cast<Eigen::Index> (features_.size ())};
+  }
+  /** \brief sigma_RGB and sigma_Geom of the last extract. */
+  const SimilarityScales& getSimilarityScales () const { return scales_; }
   /** \brief Medoid-shift output of the last extract (canonical order). */
   const MedoidShiftResult& getMedoidShift () const { return medoid_shift_; }
   /** \brief Timing of each step of the last extract. */
@@ -173,6 +185,12 @@ protected:
   std::string getClassName () const { return "KeyframeClustering"; }
 
 private:
+  static Eigen::Map<Eigen::MatrixXf> squareView (std::vector<float>& buf, std::size_t n)
+  {
+    if (buf.size () < n * n)
+      buf.resize (n * n);
+    return {buf.data (), static_cast<Eigen::Index> (n), static_cast<Eigen::Index> (n)};
+  }
   void computeHistograms (HistogramMatrix& hists);
   std::vector<pcl::PointIndices> toPointIndices (const std::vector<int>& labels) const;
 
@@ -187,7 +205,12 @@ private:
   pcl::Indices skipped_;
   AppearanceSource source_ = AppearanceSource::PointColour;
   std::size_t patch_fallbacks_ = 0;
-  PairwiseSimilarity pairwise_;
+  // Grow-only storage of the n x n matrices, kept across keyframes: fresh
+  // multi-megabyte allocations cost more in page faults than the arithmetic.
+  std::vector<float> scratch_buf_;    // dRGB, then the medoid-shift product
+  std::vector<float> distance_buf_;   // dGeom^2, then D
+  std::vector<float> similarity_buf_; // S
+  SimilarityScales scales_;
   MedoidShiftResult medoid_shift_;
   AgglomerationResult agglomeration_;
   std::vector<pcl::PointIndices> medoid_shift_clusters_;

@@ -33,7 +33,13 @@ struct MedoidShiftResult
   * deterministic.
   */
 MedoidShiftResult
-medoidShift (const Eigen::MatrixXf& D, const Eigen::MatrixXf& S);
+medoidShift (const Eigen::Ref<const Eigen::MatrixXf>& D, const Eigen::Ref<const Eigen::MatrixXf>& S);
+
+/** \brief As above, with the n x n product stored in \a workspace (caller's
+  * storage, reused across calls). */
+MedoidShiftResult
+medoidShift (const Eigen::Ref<const Eigen::MatrixXf>& D, const Eigen::Ref<const Eigen::MatrixXf>& S,
+             Eigen::Ref<Eigen::MatrixXf> workspace);
 
 /** \brief The modes reached from given \a successors (as medoidShift does). */
 MedoidShiftResult

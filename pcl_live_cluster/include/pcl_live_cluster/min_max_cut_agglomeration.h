@@ -63,7 +63,7 @@ struct AgglomerationResult
   * \param[in] beta weight of the number of clusters in the AIC (paper: 5)
   */
 AgglomerationResult
-agglomerateMinMaxCut (const Eigen::MatrixXf& S, const Eigen::MatrixXf& D,
+agglomerateMinMaxCut (const Eigen::Ref<const Eigen::MatrixXf>& S, const Eigen::Ref<const Eigen::MatrixXf>& D,
                       const std::vector<int>& initial_labels, int num_initial, double beta);
 
 } // namespace live_cluster

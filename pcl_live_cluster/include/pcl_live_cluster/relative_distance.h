@@ -26,8 +26,14 @@ relativeSquaredDistance (const Eigen::Vector3f& xi, const Eigen::Vector3f& xj, c
 }
 
 /** \brief Symmetric matrix of Eq. 1's dGeom^2 between all columns of \a points
-  * (3 x n, world frame) seen from camera centre \a c; zero diagonal.
+  * (3 x n, world frame) seen from camera centre \a c; zero diagonal; into
+  * \a out (n x n, storage owned by the caller so that it can be reused).
   */
+void
+relativeSquaredDistanceMatrix (const Eigen::Matrix3Xf& points, const Eigen::Vector3f& c,
+                               Eigen::Ref<Eigen::MatrixXf> out);
+
+/** \brief As above, into a new matrix. */
 Eigen::MatrixXf
 relativeSquaredDistanceMatrix (const Eigen::Matrix3Xf& points, const Eigen::Vector3f& c);
 

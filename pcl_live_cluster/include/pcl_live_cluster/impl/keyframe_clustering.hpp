@@ -28,7 +28,7 @@ KeyframeClustering<PointT>::extract (std::vector<pcl::PointIndices>& clusters)
   features_.clear ();
   skipped_.clear ();
   patch_fallbacks_ = 0;
-  pairwise_ = PairwiseSimilarity ();
+  scales_ = SimilarityScales ();
   medoid_shift_ = MedoidShiftResult ();
   agglomeration_ = AgglomerationResult ();
   timings_ = KeyframeClusteringTimings ();
@@ -95,17 +95,21 @@ KeyframeClustering<PointT>::extract (std::vector<pcl::PointIndices>& clusters)
   for (std::size_t i = 0; i < n; ++i)
     points.col (static_cast<Eigen::Index> (i)) = (*input_)[features_[i]].getVector3fMap ();
   const Eigen::Vector3f centre = input_->sensor_origin_.template head<3> ();
-  pairwise_ = computePairwiseSimilarity (chiSquaredDistanceMatrix (hists),
-                                         relativeSquaredDistanceMatrix (points, centre), similarity_);
+  auto scratch = squareView (scratch_buf_, n);
+  auto distance = squareView (distance_buf_, n);
+  auto similarity = squareView (similarity_buf_, n);
+  chiSquaredDistanceMatrix (hists, scratch);
+  relativeSquaredDistanceMatrix (points, centre, distance);
+  scales_ = computePairwiseSimilarity (scratch, distance, similarity_, distance, similarity);
   timings_.distances_ms = step.getTime ();
 
   step.reset ();
-  medoid_shift_ = medoidShift (pairwise_.distance, pairwise_.similarity);
+  medoid_shift_ = medoidShift (distance, similarity, scratch);
   medoid_shift_clusters_ = toPointIndices (medoid_shift_.labels);
   timings_.medoid_shift_ms = step.getTime ();
 
   step.reset ();
-  agglomeration_ = agglomerateMinMaxCut (pairwise_.similarity, pairwise_.distance, medoid_shift_.labels,
+  agglomeration_ = agglomerateMinMaxCut (similarity, distance, medoid_shift_.labels,
                                          static_cast<int> (medoid_shift_.modes.size ()), beta_);
   clusters = toPointIndices (agglomeration_.labels);
   timings_.agglomeration_ms = step.getTime ();

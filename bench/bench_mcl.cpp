@@ -1,0 +1,173 @@
+/*
+ * Benchmark of pcl::live_cluster::MarkovClustering on co-occurrence-like
+ * graphs (the sequence clustering stage of Angeli & Davison, BMVC 2010,
+ * section 2.2): groups of features that are clustered together in most
+ * keyframes (high p(i,j)) and weaker edges between features of neighbouring
+ * groups that are co-observed but seldom clustered together.
+ *
+ *   pcl_live_cluster_bench_mcl [google benchmark options]
+ *   pcl_live_cluster_bench_mcl --generate NODES SEED OUT.abc   (graph for compare_mcl.sh)
+ */
+#include <pcl_live_cluster/markov_clustering.h>
+
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <random>
+#include <string>
+#include <thread>
+#include <tuple>
+#include <vector>
+
+namespace
+{
+struct WeightedEdge
+{
+  int a, b;
+  float w;
+};
+
+/** Co-occurrence-like graph of \a n features: groups of 30-60 features with
+  * inner co-occurrence probabilities in [0.3, 1] (85 % of the pairs present)
+  * and about 24 weak cross edges per feature, weights in (0.01, 0.2], to
+  * features of nearby groups (features seen from the same viewpoints). About
+  * 42 edges per node: ~85 000 edges at 2 000 nodes, ~850 000 at 20 000.
+  */
+std::vector<WeightedEdge>
+makeCooccurrenceGraph (int n, unsigned seed)
+{
+  std::mt19937 rng (seed);
+  std::uniform_int_distribution<int> group_size (30, 60);
+  std::uniform_real_distribution<float> u (0.0f, 1.0f);
+  std::vector<int> starts;
+  for (int s = 0; s < n; s += group_size (rng))
+    starts.push_back (s);
+  starts.push_back (n);
+  const int groups = static_cast<int> (starts.size ()) - 1;
+  std::vector<WeightedEdge> edges;
+  edges.reserve (static_cast<std::size_t> (n) * 44);
+  for (int g = 0; g < groups; ++g)
+    for (int i = starts[g]; i < starts[g + 1]; ++i)
+      for (int j = i + 1; j < starts[g + 1]; ++j)
+        if (u (rng) < 0.85f)
+          edges.push_back ({i, j, 0.3f + 0.7f * u (rng)});
+  // Cross edges to features of nearby groups (a 1D "map" of groups).
+  const char* env_r = std::getenv ("PLC_GEN_RANGE");
+  const char* env_k = std::getenv ("PLC_GEN_CROSS");
+  const int range = env_r ? std::atoi (env_r) : 8;
+  const int cross = env_k ? std::atoi (env_k) : 12;
+  const char* env_w = std::getenv ("PLC_GEN_W");
+  const float cross_scale = env_w ? static_cast<float> (std::atof (env_w)) : 0.19f;
+  std::uniform_int_distribution<int> offset (-range, range);
+  std::uniform_int_distribution<int> any_group (0, groups - 1);
+  for (int g = 0; g < groups; ++g)
+    for (int i = starts[g]; i < starts[g + 1]; ++i)
+      for (int k = 0; k < cross; ++k)
+      {
+        const int h = range > 0 ? g + offset (rng) : any_group (rng);
+        if (h == g || h < 0 || h >= groups)
+          continue;
+        std::uniform_int_distribution<int> member (starts[h], starts[h + 1] - 1);
+        edges.push_back ({i, member (rng), 0.01f + cross_scale * u (rng) * u (rng)});
+      }
+  // Features are numbered in order of first observation, not by group.
+  std::vector<int> perm (n);
+  for (int i = 0; i < n; ++i)
+    perm[i] = i;
+  std::shuffle (perm.begin (), perm.end (), rng);
+  for (auto& e : edges)
+  {
+    e.a = perm[e.a];
+    e.b = perm[e.b];
+  }
+  std::shuffle (edges.begin (), edges.end (), rng);
+  return edges;
+}
+
+Eigen::SparseMatrix<double>
+toMatrix (int n, const std::vector<WeightedEdge>& edges)
+{
+  std::vector<Eigen::Triplet<double>> t;
+  t.reserve (edges.size ());
+  for (const auto& e : edges)
+    t.emplace_back (e.a, e.b, e.w);
+  Eigen::SparseMatrix<double> m (n, n);
+  m.setFromTriplets (t.begin (), t.end (), [] (double x, double y) { return std::max (x, y); });
+  return m;
+}
+
+void
+BM_MarkovClustering (benchmark::State& state)
+{
+  const int n = static_cast<int> (state.range (0));
+  const auto edges = makeCooccurrenceGraph (n, 42);
+  const auto adjacency = toMatrix (n, edges);
+  pcl::live_cluster::MarkovClustering mcl;
+  pcl::live_cluster::MarkovClusteringParameters p;
+  const char* threads = std::getenv ("PLC_MCL_THREADS");
+  p.num_threads = threads ? std::max (1, std::atoi (threads)) : 1;
+  mcl.setParameters (p);
+  std::vector<std::vector<int>> clusters;
+  for (auto _ : state)
+  {
+    if (!mcl.cluster (adjacency, clusters))
+      state.SkipWithError (mcl.getLastError ().c_str ());
+    benchmark::DoNotOptimize (clusters.data ());
+  }
+  state.counters["edges"] = static_cast<double> (edges.size ());
+  state.counters["clusters"] = static_cast<double> (clusters.size ());
+  state.counters["iterations"] = mcl.getIterations ();
+  state.counters["threads"] = p.num_threads;
+}
+
+int
+generate (int argc, char** argv)
+{
+  if (argc != 5)
+  {
+    std::fprintf (stderr, "usage: %s --generate NODES SEED OUT.abc\n", argv[0]);
+    return 1;
+  }
+  const int n = std::atoi (argv[2]);
+  const unsigned seed = static_cast<unsigned> (std::strtoul (argv[3], nullptr, 10));
+  if (n < 2)
+  {
+    std::fprintf (stderr, "--generate: NODES must be >= 2\n");
+    return 1;
+  }
+  std::FILE* f = std::fopen (argv[4], "w");
+  if (!f)
+  {
+    std::fprintf (stderr, "--generate: cannot write %s\n", argv[4]);
+    return 1;
+  }
+  for (const auto& e : makeCooccurrenceGraph (n, seed))
+    std::fprintf (f, "f%d\tf%d\t%.6g\n", e.a, e.b, static_cast<double> (e.w));
+  return std::fclose (f) == 0 ? 0 : 1;
+}
+} // namespace
+
+// Argument: number of nodes. Threads: PLC_MCL_THREADS (default 1, as mcl).
+BENCHMARK (BM_MarkovClustering)
+  ->Arg (2000)
+  ->Arg (20000)
+  ->Arg (200000)
+  ->Unit (benchmark::kMillisecond)
+  ->MeasureProcessCPUTime ()
+  ->UseRealTime ();
+
+int
+main (int argc, char** argv)
+{
+  if (argc > 1 && std::strcmp (argv[1], "--generate") == 0)
+    return generate (argc, argv);
+  benchmark::Initialize (&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments (argc, argv))
+    return 1;
+  benchmark::RunSpecifiedBenchmarks ();
+  benchmark::Shutdown ();
+  return 0;
+}
