@@ -35,8 +35,34 @@ loadKeyframePCD (const std::string& path, pcl::PointCloud<pcl::PointXYZRGBL>& cl
   Eigen::Quaternionf orientation;
   try
   {
+    // Validate the header before reading: PCL 1.13's reader dereferences
+    // missing fields and reads past short binary data.
     pcl::PCDReader reader;
-    int pcd_version = 0;
+    int pcd_version = 0, data_type = 0;
+    unsigned int data_idx = 0;
+    pcl::PCLPointCloud2 header;
+    const auto level = pcl::console::getVerbosityLevel ();
+    pcl::console::setVerbosityLevel (pcl::console::L_ALWAYS);
+    const int rc = reader.readHeader (path, header, origin, orientation, pcd_version, data_type, data_idx);
+    pcl::console::setVerbosityLevel (level);
+    if (rc < 0 || header.fields.empty ())
+    {
+      error = path + ": not a PCD file (no valid header with FIELDS, SIZE, TYPE, COUNT, WIDTH, HEIGHT, POINTS, DATA)";
+      return false;
+    }
+    const std::uint64_t points = static_cast<std::uint64_t> (header.width) * header.height;
+    if (data_type == 1 &&
+        static_cast<std::uint64_t> (st.st_size) < data_idx + points * static_cast<std::uint64_t> (header.point_step))
+    {
+      error = path + ": truncated binary data (" + std::to_string (st.st_size) + " bytes, header announces " +
+              std::to_string (points) + " points of " + std::to_string (header.point_step) + " bytes)";
+      return false;
+    }
+    if (data_type == 2 && static_cast<std::uint64_t> (st.st_size) < data_idx + 8u)
+    {
+      error = path + ": truncated compressed data";
+      return false;
+    }
     if (reader.read (path, blob, origin, orientation, pcd_version) < 0)
     {
       error = path + ": not a readable PCD file (bad header, truncated or corrupt data)";

@@ -1,0 +1,142 @@
+// The pcl_live_cluster_keyframe program, run as a user runs it.
+#include "test_support.h"
+
+#include <pcl_live_cluster/keyframe_io.h>
+
+#include <pcl/io/pcd_io.h>
+
+#include <fstream>
+#include <set>
+
+namespace plc = pcl::live_cluster;
+namespace fs = std::filesystem;
+
+namespace
+{
+int
+runApp (const std::string& args, const fs::path& log)
+{
+  const std::string cmd = plc_test::appDir () + "/pcl_live_cluster_keyframe " + args + " > " + log.string () + " 2>&1";
+  const int rc = std::system (cmd.c_str ());
+  return WIFEXITED (rc) ? WEXITSTATUS (rc) : -1;
+}
+
+std::string
+slurp (const fs::path& p)
+{
+  std::ifstream in (p);
+  return std::string ((std::istreambuf_iterator<char> (in)), std::istreambuf_iterator<char> ());
+}
+
+// A sparse keyframe: three coloured groups, camera at (0.1, 0.2, -1) rotated.
+fs::path
+writeSparseKeyframe (const fs::path& dir)
+{
+  pcl::PointCloud<pcl::PointXYZRGBL> cloud;
+  const std::uint8_t colours[3][3] = {{220, 30, 30}, {30, 200, 40}, {40, 40, 230}};
+  for (int g = 0; g < 3; ++g)
+    for (int k = 0; k < 12; ++k)
+    {
+      pcl::PointXYZRGBL p;
+      p.x = -0.6f + 0.6f * g + 0.002f * k;
+      p.y = 0.001f * k;
+      p.z = 1.0f;
+      p.r = colours[g][0];
+      p.g = colours[g][1];
+      p.b = colours[g][2];
+      p.label = static_cast<std::uint32_t> (100 + 12 * g + k); // feature ids
+      cloud.push_back (p);
+    }
+  cloud.sensor_origin_ = Eigen::Vector4f (0.1f, 0.2f, -1.0f, 1.0f);
+  cloud.sensor_orientation_ = Eigen::Quaternionf (Eigen::AngleAxisf (0.1f, Eigen::Vector3f::UnitY ()));
+  const fs::path p = dir / "sparse.pcd";
+  pcl::io::savePCDFileBinary (p.string (), cloud);
+  return p;
+}
+} // namespace
+
+TEST (KeyframeApp, ClustersASparseKeyframeAndKeepsTheViewpoint)
+{
+  const fs::path dir = plc_test::tempDir ("kfapp");
+  const fs::path in = writeSparseKeyframe (dir), out = dir / "out.pcd", log = dir / "log.txt";
+  ASSERT_EQ (runApp (in.string () + " " + out.string (), log), 0) << slurp (log);
+  const std::string text = slurp (log);
+  EXPECT_NE (text.find ("Features: 36"), std::string::npos) << text;
+  EXPECT_NE (text.find ("Medoid-shift modes:"), std::string::npos) << text;
+  EXPECT_NE (text.find ("Final clusters: 3"), std::string::npos) << text;
+  EXPECT_NE (text.find ("medoid-shift"), std::string::npos) << text;
+
+  pcl::PointCloud<pcl::PointXYZRGBL> result;
+  ASSERT_EQ (pcl::io::loadPCDFile (out.string (), result), 0);
+  ASSERT_EQ (result.size (), 36u);
+  EXPECT_TRUE (result.sensor_origin_.head<3> ().isApprox (Eigen::Vector3f (0.1f, 0.2f, -1.0f)));
+  EXPECT_NEAR (result.sensor_orientation_.angularDistance (
+                   Eigen::Quaternionf (Eigen::AngleAxisf (0.1f, Eigen::Vector3f::UnitY ()))),
+               0.0f, 1e-5f);
+  std::set<std::uint32_t> labels;
+  for (const auto& p : result)
+  {
+    labels.insert (p.label);
+    // Same colour, same cluster.
+    for (const auto& q : result)
+    {
+      if (p.rgba == q.rgba)
+      {
+        EXPECT_EQ (p.label, q.label);
+      }
+    }
+  }
+  EXPECT_EQ (labels, (std::set<std::uint32_t>{0, 1, 2}));
+}
+
+TEST (KeyframeApp, ParametersAndImageOptions)
+{
+  const fs::path dir = plc_test::tempDir ("kfapp_opts");
+  const fs::path in = writeSparseKeyframe (dir), out = dir / "out.pcd", log = dir / "log.txt";
+  // A huge beta merges everything.
+  ASSERT_EQ (runApp (in.string () + " " + out.string () + " -beta 100000", log), 0) << slurp (log);
+  EXPECT_NE (slurp (log).find ("Final clusters: 1"), std::string::npos) << slurp (log);
+  // An image without intrinsics is refused.
+  EXPECT_NE (runApp (in.string () + " " + out.string () + " -image " + (dir / "x.png").string (), log), 0);
+  EXPECT_NE (runApp (in.string () + " " + out.string () + " -sigma 0", log), 0);
+}
+
+TEST (KeyframeApp, RealOrganizedSceneOpensAsPcd)
+{
+  PLC_REQUIRE_SHARED_DATA (dir, "mosd-learn");
+  const fs::path tmp = plc_test::tempDir ("kfapp_real");
+  const fs::path out = tmp / "learn20_clusters.pcd", log = tmp / "log.txt";
+  ASSERT_EQ (runApp (dir + "/learn20.pcd " + out.string (), log), 0) << slurp (log);
+  EXPECT_NE (slurp (log).find ("Detected "), std::string::npos);
+  pcl::PointCloud<pcl::PointXYZRGBL> result;
+  ASSERT_EQ (pcl::io::loadPCDFile (out.string (), result), 0);
+  EXPECT_GT (result.size (), 50u);
+  EXPECT_LE (result.size (), 300u);
+  for (const auto& p : result)
+    EXPECT_TRUE (std::isfinite (p.x) && std::isfinite (p.y) && std::isfinite (p.z));
+}
+
+TEST (KeyframeApp, BadInputGivesAClearErrorAndNonZeroExit)
+{
+  const fs::path dir = plc_test::tempDir ("kfapp_bad");
+  const fs::path out = dir / "out.pcd", log = dir / "log.txt";
+  // Missing file.
+  EXPECT_NE (runApp ((dir / "missing.pcd").string () + " " + out.string (), log), 0);
+  EXPECT_NE (slurp (log).find ("missing.pcd: no such file"), std::string::npos) << slurp (log);
+  // Not a PCD.
+  {
+    std::ofstream f (dir / "garbage.pcd");
+    f << "this is not a point cloud\n";
+  }
+  EXPECT_NE (runApp ((dir / "garbage.pcd").string () + " " + out.string (), log), 0);
+  EXPECT_NE (slurp (log).find ("garbage.pcd"), std::string::npos) << slurp (log);
+  // Truncated binary data.
+  const fs::path good = writeSparseKeyframe (dir);
+  const auto size = fs::file_size (good);
+  fs::copy_file (good, dir / "cut.pcd");
+  fs::resize_file (dir / "cut.pcd", size - 200);
+  EXPECT_NE (runApp ((dir / "cut.pcd").string () + " " + out.string (), log), 0);
+  EXPECT_NE (slurp (log).find ("cut.pcd"), std::string::npos) << slurp (log);
+  // Missing arguments.
+  EXPECT_NE (runApp ("", log), 0);
+}
