@@ -20,7 +20,7 @@ include(CMakePackageConfigHelpers)
 
 # The components the library's public headers need; the exported package config
 # asks for the same list (cmake/pcl_live_clusterConfig.cmake.in).
-set(PCL_LIVE_CLUSTER_PCL_COMPONENTS common io search kdtree octree)
+set(PCL_LIVE_CLUSTER_PCL_COMPONENTS common io search kdtree octree features filters sample_consensus segmentation)
 find_package(PCL 1.13 REQUIRED COMPONENTS ${PCL_LIVE_CLUSTER_PCL_COMPONENTS})
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs video features2d)
 find_package(Threads REQUIRED)
@@ -46,7 +46,8 @@ target_include_directories(pcl_live_cluster PUBLIC
 # include directories and definitions.
 target_include_directories(pcl_live_cluster SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
 target_link_libraries(pcl_live_cluster PUBLIC
-  pcl_common pcl_io pcl_search pcl_kdtree pcl_octree
+  pcl_common pcl_io pcl_search pcl_kdtree pcl_octree pcl_features pcl_filters
+  pcl_sample_consensus pcl_segmentation
   opencv_core opencv_imgproc opencv_imgcodecs opencv_video opencv_features2d Threads::Threads)
 target_compile_options(pcl_live_cluster PRIVATE ${PLC_WARNINGS})
 target_include_directories(pcl_live_cluster PRIVATE ${PLC_OPENBLAS_INCLUDE_DIR})

@@ -36,6 +36,25 @@ inCI ()
   } while (0)
 
 /** A fresh, empty folder per test. */
+/** Removes the scratch folders when the test program ends. */
+std::vector<fs::path>&
+scratchFolders ()
+{
+  static std::vector<fs::path> folders;
+  return folders;
+}
+
+struct ScratchCleanup : ::testing::Environment
+{
+  void TearDown () override
+  {
+    std::error_code ec;
+    for (const auto& p : scratchFolders ())
+      fs::remove_all (p, ec);
+  }
+};
+::testing::Environment* const scratch_cleanup = ::testing::AddGlobalTestEnvironment (new ScratchCleanup);
+
 fs::path
 scratch (const std::string& name)
 {
@@ -44,6 +63,7 @@ scratch (const std::string& name)
                ("plc_rgbd_" + std::to_string (::getpid ()) + "_" + info->name () + "_" + name);
   fs::remove_all (p);
   fs::create_directories (p);
+  scratchFolders ().push_back (p);
   return p;
 }
 
@@ -127,7 +147,7 @@ expectPoseNear (const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double t
 
 // ------------------------------------------------------------------ 7-Scenes
 
-TEST (SevenScenes, ReadsHandMadeFolder)
+TEST (RgbdSequence7Scenes, ReadsHandMadeFolder)
 {
   const fs::path dir = makeSevenScenes ("7s");
   std::string error;
@@ -163,7 +183,7 @@ TEST (SevenScenes, ReadsHandMadeFolder)
   EXPECT_NE (error.find ("out of range"), std::string::npos);
 }
 
-TEST (SevenScenes, MissingFolderAndUnknownLayout)
+TEST (RgbdSequence7Scenes, MissingFolderAndUnknownLayout)
 {
   std::string error;
   EXPECT_FALSE (RgbdSequence::open ("/nonexistent/plc/folder", &error));
@@ -180,7 +200,7 @@ TEST (SevenScenes, MissingFolderAndUnknownLayout)
   EXPECT_NE (error.find ("not a folder"), std::string::npos) << error;
 }
 
-TEST (SevenScenes, MissingOrBadIntrinsics)
+TEST (RgbdSequence7Scenes, MissingOrBadIntrinsics)
 {
   const fs::path dir = makeSevenScenes ("noK");
   fs::remove (dir / "camera-intrinsics.txt");
@@ -220,7 +240,7 @@ expectReadFails (const fs::path& dir, std::size_t i, const std::string& file, co
 }
 } // namespace
 
-TEST (SevenScenes, BadPoseFiles)
+TEST (RgbdSequence7Scenes, BadPoseFiles)
 {
   const fs::path dir = makeSevenScenes ("pose");
   const std::string pose = (dir / "frame-000007.pose.txt").string ();
@@ -256,7 +276,7 @@ TEST (SevenScenes, BadPoseFiles)
   EXPECT_TRUE (seq->read (1, f, &error)) << error;
 }
 
-TEST (SevenScenes, BadImages)
+TEST (RgbdSequence7Scenes, BadImages)
 {
   const fs::path dir = makeSevenScenes ("img");
   // Missing depth.
@@ -273,7 +293,7 @@ TEST (SevenScenes, BadImages)
   expectReadFails (dir, 2, "frame-000010.depth.png", "16-bit");
 }
 
-TEST (Helpers, RigidTransformAndIntrinsicsFiles)
+TEST (RgbdSequenceHelpers, RigidTransformAndIntrinsicsFiles)
 {
   Eigen::Matrix4d m = knownPose (3).matrix ();
   m (0, 0) += 5e-4; // slightly off: accepted and re-orthonormalised
@@ -352,7 +372,7 @@ makeTum (const std::string& name)
 }
 } // namespace
 
-TEST (Tum, AssociatesByNearestTimestamp)
+TEST (RgbdSequenceTum, AssociatesByNearestTimestamp)
 {
   const fs::path dir = makeTum ("tum");
   std::string error;
@@ -388,12 +408,12 @@ TEST (Tum, AssociatesByNearestTimestamp)
   }
 }
 
-TEST (Tum, OneToOneDepthAssociationAndWindow)
+TEST (RgbdSequenceTum, OneToOneDepthAssociationAndWindow)
 {
   const fs::path dir = makeTum ("tum11");
   // Two colour images compete for the depth at 1.004: 1.005 is nearer.
   writeText (dir / "rgb.txt", "1.000 rgb/0.png\n1.005 rgb/1.png\n1.0333 rgb/2.png\n");
-  writeText (dir / "depth.txt", "1.004 depth/0.png\n1.030 depth/1.png\n");
+  writeText (dir / "depth.txt", "1.004 depth/0.png\n1.025 depth/1.png\n");
   std::string error;
   auto seq = TumSequence::open (dir.string (), &error);
   ASSERT_TRUE (seq) << error;
@@ -401,11 +421,11 @@ TEST (Tum, OneToOneDepthAssociationAndWindow)
   EXPECT_DOUBLE_EQ (seq->association (0).t_rgb, 1.005);
   EXPECT_DOUBLE_EQ (seq->association (0).t_depth, 1.004);
   EXPECT_DOUBLE_EQ (seq->association (1).t_rgb, 1.0333);
-  EXPECT_DOUBLE_EQ (seq->association (1).t_depth, 1.030);
+  EXPECT_DOUBLE_EQ (seq->association (1).t_depth, 1.025);
 
-  // A tighter window drops the pair 3.3 ms apart.
+  // A tighter window drops the pair 8.3 ms apart (poses are 5 ms away).
   TumSequence::Options o;
-  o.max_time_difference = 0.003;
+  o.max_time_difference = 0.006;
   seq = TumSequence::open (dir.string (), o, &error);
   ASSERT_TRUE (seq) << error;
   ASSERT_EQ (seq->size (), 1u);
@@ -418,10 +438,10 @@ TEST (Tum, OneToOneDepthAssociationAndWindow)
   EXPECT_NE (error.find ("no colour image"), std::string::npos) << error;
 }
 
-TEST (Tum, IntrinsicsFromCalibrationAndFolderName)
+TEST (RgbdSequenceTum, IntrinsicsFromCalibrationAndFolderName)
 {
   fs::path dir = makeTum ("calib");
-  writeText (dir / "calibration.txt", "500 510 300 200\n");
+  writeText (dir / "calibration.txt", "500 510 300 200 0.2624 -0.9531 -0.0054 0.0026 1.1633\n");
   std::string error;
   auto seq = RgbdSequence::open (dir.string (), &error);
   ASSERT_TRUE (seq) << error;
@@ -442,7 +462,7 @@ TEST (Tum, IntrinsicsFromCalibrationAndFolderName)
   fs::remove_all (fr1);
 }
 
-TEST (Tum, BadInput)
+TEST (RgbdSequenceTum, BadInput)
 {
   const fs::path dir = makeTum ("bad");
   std::string error;
@@ -480,7 +500,7 @@ TEST (Tum, BadInput)
 
 // ------------------------------------------------------------------ real data
 
-TEST (Kitchen, ReadsAllFrames)
+TEST (RgbdSequenceKitchen, ReadsAllFrames)
 {
   const std::string dir = std::string (PLC_SHARED_DATA) + "/7scenes-kitchen";
   REQUIRE_SHARED_PATH (dir);
@@ -493,7 +513,7 @@ TEST (Kitchen, ReadsAllFrames)
   EXPECT_DOUBLE_EQ (seq->intrinsics ().fy, 585.0);
   EXPECT_DOUBLE_EQ (seq->intrinsics ().cx, 320.0);
   EXPECT_DOUBLE_EQ (seq->intrinsics ().cy, 240.0);
-  Eigen::Isometry3d prev;
+  Eigen::Isometry3d prev = Eigen::Isometry3d::Identity ();
   for (std::size_t i = 0; i < seq->size (); ++i)
   {
     RgbdFrame f;
@@ -510,7 +530,9 @@ TEST (Kitchen, ReadsAllFrames)
     cv::minMaxLoc (f.depth_m, &mn, &mx);
     EXPECT_LT (mx, 10.0) << f.name; // metres, not millimetres
     if (i > 0) // 30 Hz hand-held: consecutive poses are close
+    {
       EXPECT_LT ((f.camera_to_world.translation () - prev.translation ()).norm (), 0.1) << f.name;
+    }
     prev = f.camera_to_world;
   }
 }

@@ -65,8 +65,32 @@ FeatureTracker::depthAt (const cv::Mat& depth_m, const cv::Point2f& p) const
   const int x = static_cast<int> (std::lround (p.x)), y = static_cast<int> (std::lround (p.y));
   if (x < 0 || y < 0 || x >= depth_m.cols || y >= depth_m.rows)
     return 0.0f;
-  const float d = depth_m.at<float> (y, x);
-  return (std::isfinite (d) && d >= params_.min_depth && d <= params_.max_depth) ? d : 0.0f;
+  const float lo = params_.min_depth, hi = params_.max_depth;
+  const float centre = depth_m.at<float> (y, x);
+  if (!(centre >= lo && centre <= hi))
+    return 0.0f;
+  const int r = std::max (0, params_.depth_window / 2);
+  if (r == 0)
+    return centre;
+  // Median of the valid depths of the window around the pixel (robust to
+  // noise; the centre must be valid and at least half the window too).
+  float values[225];
+  int n = 0, total = 0;
+  const int rr = std::min (r, 7);
+  for (int yy = std::max (0, y - rr); yy <= std::min (depth_m.rows - 1, y + rr); ++yy)
+  {
+    const float* row = depth_m.ptr<float> (yy);
+    for (int xx = std::max (0, x - rr); xx <= std::min (depth_m.cols - 1, x + rr); ++xx)
+    {
+      ++total;
+      if (row[xx] >= lo && row[xx] <= hi)
+        values[n++] = row[xx];
+    }
+  }
+  if (2 * n < total)
+    return 0.0f;
+  std::nth_element (values, values + n / 2, values + n);
+  return values[n / 2];
 }
 
 bool
@@ -86,38 +110,31 @@ FeatureTracker::detect (const cv::Mat& gray, const RgbdFrame& frame)
     return;
   const int W = gray.cols, H = gray.rows;
   const int half = std::max (0, params_.patch_size / 2);
-  // Feasible pixels: patch inside, valid depth (and no depth step in 3x3).
+  // Feasible pixels: patch inside the image, valid depth over the depth
+  // window and no depth step in it (min / max filters: an invalid 0 in the
+  // window makes the minimum fail the range test).
+  const int r = std::max (0, std::min (params_.depth_window / 2, 7));
+  cv::Mat mn, mx;
+  const cv::Mat kernel = cv::getStructuringElement (cv::MORPH_RECT, cv::Size (2 * r + 1, 2 * r + 1));
+  cv::erode (frame.depth_m, mn, kernel, cv::Point (-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar (0));
+  cv::dilate (frame.depth_m, mx, kernel, cv::Point (-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar (0));
   cv::Mat mask (H, W, CV_8U, cv::Scalar (0));
-  const int x0 = std::max (half, 1), x1 = std::min (W - 1 - (params_.patch_size - 1 - half), W - 2);
-  const int y0 = std::max (half, 1), y1 = std::min (H - 1 - (params_.patch_size - 1 - half), H - 2);
+  const int x0 = half, x1 = W - 1 - (params_.patch_size - 1 - half);
+  const int y0 = half, y1 = H - 1 - (params_.patch_size - 1 - half);
   const float lo = params_.min_depth, hi = params_.max_depth;
-  const double step = params_.max_detection_depth_step;
+  const float step = static_cast<float> (params_.max_detection_depth_step);
   for (int y = y0; y <= y1; ++y)
   {
-    const float* r0 = frame.depth_m.ptr<float> (y - 1);
-    const float* r1 = frame.depth_m.ptr<float> (y);
-    const float* r2 = frame.depth_m.ptr<float> (y + 1);
+    const float* d = frame.depth_m.ptr<float> (y);
+    const float* a = mn.ptr<float> (y);
+    const float* b = mx.ptr<float> (y);
     std::uint8_t* m = mask.ptr<std::uint8_t> (y);
     for (int x = x0; x <= x1; ++x)
     {
-      const float d = r1[x];
-      if (!(d >= lo && d <= hi))
+      if (!(d[x] >= lo && d[x] <= hi))
         continue;
-      if (step > 0.0)
-      {
-        float mn = d, mx = d;
-        bool ok = true;
-        for (int dx = -1; dx <= 1 && ok; ++dx)
-        {
-          const float a = r0[x + dx], b = r1[x + dx], c = r2[x + dx];
-          if (!(a >= lo && a <= hi) || !(b >= lo && b <= hi) || !(c >= lo && c <= hi))
-            ok = false;
-          mn = std::min ({mn, a, b, c});
-          mx = std::max ({mx, a, b, c});
-        }
-        if (!ok || (mx - mn) > step * d)
-          continue;
-      }
+      if (step > 0.0f && !(a[x] >= lo && b[x] <= hi && b[x] - a[x] <= step * d[x]))
+        continue;
       m[x] = 255;
     }
   }
@@ -147,8 +164,10 @@ FeatureTracker::detect (const cv::Mat& gray, const RgbdFrame& frame)
     t.id = next_id_++;
     t.pixel = c;
     t.depth = d;
-    t.world_first = T * backProject (frame.K, c.x, c.y, d);
+    t.world_first = T * backProjectPixel (frame.K, c.x, c.y, d);
     t.world = t.world_first;
+    t.world_reference = t.world_first;
+    t.pixel_reference = c;
     t.first_frame = frame_count_;
     t.frames_tracked = 1;
     t.keyframe_count = 0;
@@ -225,14 +244,26 @@ FeatureTracker::processFrame (const RgbdFrame& frame, TrackerKeyframe* keyframe,
         continue;
       }
       double u, v;
-      if (!project (frame.K, T_inv * t.world_first, u, v) ||
-          (u - p.x) * (u - p.x) + (v - p.y) * (v - p.y) > rep2)
+      bool ok = projectPoint (frame.K, T_inv * t.world_reference, u, v);
+      if (ok)
+      {
+        const double e2 = (u - p.x) * (u - p.x) + (v - p.y) * (v - p.y);
+        if (params_.max_reprojection_error_ratio > 0.0)
+        {
+          const double moved = std::hypot (u - t.pixel_reference.x, v - t.pixel_reference.y);
+          const double lim = params_.max_reprojection_error + params_.max_reprojection_error_ratio * moved;
+          ok = e2 <= lim * lim;
+        }
+        else
+          ok = e2 <= rep2;
+      }
+      if (!ok)
       {
         ++stats_.lost_reprojection;
         continue;
       }
-      const Eigen::Vector3d w = T * backProject (frame.K, p.x, p.y, z);
-      if ((w - t.world_first).norm () > params_.max_relative_3d_error * z)
+      const Eigen::Vector3d w = T * backProjectPixel (frame.K, p.x, p.y, z);
+      if ((w - t.world_reference).norm () > params_.max_relative_3d_error * z)
       {
         ++stats_.lost_3d;
         continue;
@@ -240,6 +271,11 @@ FeatureTracker::processFrame (const RgbdFrame& frame, TrackerKeyframe* keyframe,
       t.pixel = p;
       t.depth = z;
       t.world = w;
+      if (params_.reference == Parameters::Reference::PreviousFrame)
+      {
+        t.world_reference = w;
+        t.pixel_reference = p;
+      }
       ++t.frames_tracked;
       tracks_[kept++] = t;
     }
@@ -276,7 +312,14 @@ FeatureTracker::processFrame (const RgbdFrame& frame, TrackerKeyframe* keyframe,
   last_keyframe_pose_ = T;
   const std::size_t kf_index = keyframe_count_++;
   for (auto& t : tracks_)
+  {
     keyframe_counts_[t.id] = ++t.keyframe_count;
+    if (params_.reference == Parameters::Reference::LastKeyframe)
+    {
+      t.world_reference = t.world;
+      t.pixel_reference = t.pixel;
+    }
+  }
 
   if (keyframe)
   {
@@ -437,7 +480,7 @@ loadKeyframe (const std::string& pcd_path, TrackerKeyframe& kf, std::string* err
     for (std::size_t k = 0; k < n; ++k)
     {
       double u, v;
-      if (project (out.K, inv * (*out.cloud)[k].getVector3fMap ().cast<double> (), u, v))
+      if (projectPoint (out.K, inv * (*out.cloud)[k].getVector3fMap ().cast<double> (), u, v))
         out.pixels[k] = cv::Point2f (static_cast<float> (u), static_cast<float> (v));
     }
   }

@@ -305,25 +305,25 @@ readIntrinsicsFile (const std::string& path, PinholeIntrinsics& K, std::string* 
     if (!std::isfinite (x))
       return fail (error, method, path + ": intrinsics have non-finite values");
   PinholeIntrinsics k;
-  if (v.size () == 9)
+  const bool is_matrix = v.size () == 9 && v[1] == 0.0 && v[3] == 0.0 && v[6] == 0.0 && v[7] == 0.0 && v[8] == 1.0;
+  if (is_matrix)
   {
-    if (v[1] != 0.0 || v[3] != 0.0 || v[6] != 0.0 || v[7] != 0.0 || v[8] != 1.0)
-      return fail (error, method, path + ": 3x3 K must read fx 0 cx / 0 fy cy / 0 0 1");
     k.fx = v[0];
     k.cx = v[2];
     k.fy = v[4];
     k.cy = v[5];
   }
-  else if (v.size () >= 4 && v.size () <= 8)
+  else if (v.size () >= 4 && v.size () <= 9)
   {
+    // "fx fy cx cy" followed by up to 5 distortion coefficients (ignored).
     k.fx = v[0];
     k.fy = v[1];
     k.cx = v[2];
     k.cy = v[3];
   }
   else
-    return fail (error, method, path + ": expected a 3x3 K (9 numbers) or fx fy cx cy, found " +
-                                  std::to_string (v.size ()) + " numbers");
+    return fail (error, method, path + ": expected a 3x3 K (fx 0 cx / 0 fy cy / 0 0 1) or fx fy cx cy "
+                                  "[up to 5 distortion coefficients], found " + std::to_string (v.size ()) + " numbers");
   if (!k.valid ())
     return fail (error, method, path + ": focal lengths must be positive");
   K = k;

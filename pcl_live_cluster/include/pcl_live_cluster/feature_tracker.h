@@ -11,11 +11,17 @@
  *  1. grey image + LK pyramid (built once, reused for forward and backward flow);
  *  2. pyramidal Lucas-Kanade from the previous frame, forward-backward check;
  *  3. geometric checks against the pose: the feature's world point from its
- *     FIRST observation (depth there) is projected with the new pose; a track
- *     is dropped when its tracked pixel is further than max_reprojection_error
- *     from that prediction, or when the world point back-projected with this
- *     frame's depth is further than max_relative_3d_error x depth from the
- *     first one; also when it has no valid depth or its patch leaves the image;
+ *     FIRST observation (depth there; Parameters::reference selects another
+ *     anchor) is projected with the new pose; a track is dropped when its
+ *     tracked pixel is further than max_reprojection_error +
+ *     max_reprojection_error_ratio x (predicted image motion since the
+ *     anchor) from that prediction, or when the world point back-projected
+ *     with this frame's depth is further than max_relative_3d_error x depth
+ *     from the anchor's; also when it has no valid depth or its patch leaves
+ *     the image. The motion-proportional part tolerates calibration errors
+ *     that grow with the motion: on the 7-Scenes kitchen frames (colour and
+ *     depth unregistered, one K for both) a fixed 5-8 px bound ends most
+ *     tracks within 2 keyframes;
  *  4. keyframe when the camera moved more than keyframe_translation (m) or
  *     keyframe_rotation_deg since the last keyframe (the first frame is one);
  *  5. refill: at every keyframe, and at any frame where fewer than
@@ -69,9 +75,12 @@ struct FeatureTrackerParameters
   /** Depth outside [min_depth, max_depth] (m) is treated as invalid. */
   float min_depth = 0.1f;
   float max_depth = 10.0f;
-  /** At detection the 3x3 depth neighbourhood must be valid and its spread
-    * below this fraction of the depth (avoids corners on depth edges, whose
-    * back-projection is unstable). <= 0 disables the test. */
+  /** Side of the depth window, px (odd, <= 15): a feature's depth is the
+    * median of the valid depths in it (centre valid, at least half valid). */
+  int depth_window = 5;
+  /** At detection the depth window must be fully valid and its spread
+    * (max - min) below this fraction of the depth (avoids corners on depth
+    * edges, whose back-projection is unstable). <= 0 disables the test. */
   double max_detection_depth_step = 0.05;
 
   // --- tracking (cv::calcOpticalFlowPyrLK)
@@ -81,10 +90,27 @@ struct FeatureTrackerParameters
   double lk_epsilon = 0.01;
   /** Forward-backward error limit, px. */
   double max_forward_backward_error = 1.0;
-  /** Limit on |tracked pixel - projection of the first world point|, px. */
-  double max_reprojection_error = 8.0;
-  /** Limit on |world point now - world point at first observation| as a
-    * fraction of the depth now. */
+  /** Which observation anchors the geometric checks. */
+  enum class Reference
+  {
+    /** The feature's first observation (the world point never moves). */
+    FirstObservation,
+    /** Its observation in the last keyframe it appeared in (first
+      * observation until then): bounds the inconsistency between consecutive
+      * keyframes instead of accumulating it over the whole track. */
+    LastKeyframe,
+    /** The previous frame (frame-to-frame consistency only). */
+    PreviousFrame
+  };
+  Reference reference = Reference::FirstObservation;
+  /** Limit on |tracked pixel - projection of the reference world point|, px. */
+  double max_reprojection_error = 5.0;
+  /** Adds this fraction of the predicted image motion since the reference
+    * observation to max_reprojection_error (tolerates errors proportional to
+    * the motion: slightly wrong focal length, unregistered colour/depth). */
+  double max_reprojection_error_ratio = 0.15;
+  /** Limit on |world point now - reference world point| as a fraction of
+    * the depth now. */
   double max_relative_3d_error = 0.05;
 
   // --- keyframes
@@ -105,6 +131,9 @@ struct FeatureTrack
   /** World point back-projected at the first observation (reference of the
     * geometric checks). */
   Eigen::Vector3d world_first = Eigen::Vector3d::Zero ();
+  /** World point and pixel of the reference observation (Parameters::reference). */
+  Eigen::Vector3d world_reference = Eigen::Vector3d::Zero ();
+  cv::Point2f pixel_reference;
   /** World point back-projected with the current frame's depth. */
   Eigen::Vector3d world = Eigen::Vector3d::Zero ();
   /** Frame (processFrame call) of the first observation. */
@@ -224,14 +253,14 @@ private:
 
 /** \brief Back-projects pixel (u, v) with depth z (m) into the camera frame. */
 inline Eigen::Vector3d
-backProject (const PinholeIntrinsics& K, double u, double v, double z)
+backProjectPixel (const PinholeIntrinsics& K, double u, double v, double z)
 {
   return Eigen::Vector3d ((u - K.cx) / K.fx * z, (v - K.cy) / K.fy * z, z);
 }
 
 /** \brief Projects a camera-frame point; \return false when z <= 0. */
 inline bool
-project (const PinholeIntrinsics& K, const Eigen::Vector3d& p, double& u, double& v)
+projectPoint (const PinholeIntrinsics& K, const Eigen::Vector3d& p, double& u, double& v)
 {
   if (!(p.z () > 0.0))
     return false;

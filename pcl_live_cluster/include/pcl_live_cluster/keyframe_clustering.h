@@ -18,6 +18,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <functional>
 #include <vector>
 
 namespace pcl
@@ -81,6 +82,16 @@ struct KeyframeClusteringTimings
 template <typename PointT>
 class KeyframeClustering : public pcl::PCLBase<PointT>
 {
+public:
+  /** \brief An extra pairwise cue: adds to D (so S = exp(-D) shrinks) for the
+    * features \a features (cloud indices, in the order of the rows of
+    * \a distance). Used by dense keyframes, e.g. to cut pairs whose segment
+    * crosses a depth discontinuity of the organized cloud. Must keep D
+    * symmetric, non-negative and finite (use a large value, not infinity). */
+  using PairwiseTerm = std::function<void (const pcl::PointCloud<PointT>& cloud, const pcl::Indices& features,
+                                           Eigen::Ref<Eigen::MatrixXf> distance)>;
+
+private:
   using BasePCLBase = pcl::PCLBase<PointT>;
 
 public:
@@ -121,6 +132,9 @@ public:
     * seconds); above it extract fails at once with an error. */
   void setMaxFeatures (std::size_t max_features) { max_features_ = max_features; }
   std::size_t getMaxFeatures () const { return max_features_; }
+
+  /** \brief Sets an extra pairwise cue added to D after Eq. 2 (none by default). */
+  void setPairwiseTerm (PairwiseTerm term) { pairwise_term_ = std::move (term); }
 
   /** \brief Sets the keyframe image (8-bit BGR) and its intrinsics: patches are
     * then read from it, each feature projected with the cloud's viewpoint. */
@@ -198,6 +212,7 @@ private:
   HistogramParameters histogram_;
   double beta_ = 5.0;
   std::size_t max_features_ = 5000;
+  PairwiseTerm pairwise_term_;
   cv::Mat image_;
   PinholeIntrinsics intrinsics_;
 

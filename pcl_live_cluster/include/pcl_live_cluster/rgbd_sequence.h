@@ -71,9 +71,9 @@ bool
 toRigidTransform (const Eigen::Matrix4d& m, Eigen::Isometry3d& rigid, std::string* error = nullptr,
                   double tolerance = 1e-3);
 
-/** \brief Reads intrinsics: either a 3x3 K (9 numbers, 7-Scenes
-  * camera-intrinsics.txt) or "fx fy cx cy" (4 numbers, possibly followed by
-  * distortion coefficients: 4 to 8 numbers). */
+/** \brief Reads intrinsics: either a 3x3 K (9 numbers "fx 0 cx 0 fy cy 0 0 1",
+  * 7-Scenes camera-intrinsics.txt) or "fx fy cx cy" possibly followed by up to
+  * 5 distortion coefficients, which are ignored (TUM calibration lines). */
 bool
 readIntrinsicsFile (const std::string& path, PinholeIntrinsics& K, std::string* error = nullptr);
 

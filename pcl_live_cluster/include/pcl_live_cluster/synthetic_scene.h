@@ -78,6 +78,7 @@ struct SyntheticObject
   int id = 0;
   /** Short name, e.g. "table", "red_box". */
   std::string name;
+  /** Solid type; decides how size is read. */
   SyntheticShape shape = SyntheticShape::Box;
   /** Centre of the solid in world coordinates, metres. */
   Eigen::Vector3d centre = Eigen::Vector3d::Zero ();
@@ -85,6 +86,7 @@ struct SyntheticObject
   Eigen::Vector3d size = Eigen::Vector3d::Ones ();
   /** Rotation about the world Z axis, radians. */
   double yaw = 0.0;
+  /** Procedural texture of the surface. */
   SyntheticPattern pattern = SyntheticPattern::Checks;
   /** Main colour (albedo), RGB in [0, 1]. */
   Eigen::Vector3d colour = Eigen::Vector3d::Ones ();
@@ -207,6 +209,8 @@ public:
 
 private:
   std::vector<SyntheticObject> objects_;
+  // cos and sin of each object's yaw: the ray loop would otherwise spend its time in trigonometry.
+  std::vector<Eigen::Vector2d> yaw_cos_sin_;
   std::uint32_t seed_;
 };
 
@@ -215,15 +219,17 @@ private:
   * Figure 4: approaching the objects). */
 enum class CameraPath
 {
-  /** Left-to-right sweep in front of the table, 0.9 m away, 0.55 m high. */
+  /** Left-to-right sweep (x from -0.55 to 0.55 m) 0.85 m in front of the table centre, 0.55 m high. */
   Sweep,
-  /** Arc orbit of +-55 degrees around the table centre, radius 1.0 m. */
+  /** Arc orbit of +-55 degrees around the table centre, radius 1.0 m, 0.6 m high. */
   Orbit,
-  /** Forward-backward dolly (1.25 m -> 0.75 m -> 1.25 m) with a sideways sway. */
+  /** Forward-backward dolly along a 30 degree line of sight (1.25 m -> 0.75 m -> 1.25 m
+    * from the target) with a +-0.15 m sideways sway. */
   Dolly,
-  /** High, steep (about 65 degrees down) sweep over the table. */
+  /** High, steep (about 65 degrees down) sweep over the table: x from -0.3 to 0.3 m, 1.0 m high. */
   TopDown,
-  /** Straight approach towards the objects, from 1.5 m to 0.65 m. */
+  /** Straight approach towards the objects along a 28 degree line of sight, from 1.5 m
+    * to 0.65 m from the target. */
   Approach
 };
 

@@ -101,6 +101,11 @@ KeyframeClustering<PointT>::extract (std::vector<pcl::PointIndices>& clusters)
   chiSquaredDistanceMatrix (hists, scratch);
   relativeSquaredDistanceMatrix (points, centre, distance);
   scales_ = computePairwiseSimilarity (scratch, distance, similarity_, distance, similarity);
+  if (pairwise_term_)
+  {
+    pairwise_term_ (*input_, features_, distance);
+    similarity = (-distance.array ()).exp ().matrix ();
+  }
   timings_.distances_ms = step.getTime ();
 
   step.reset ();

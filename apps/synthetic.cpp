@@ -1,0 +1,230 @@
+/*
+ * pcl_live_cluster_synthetic: renders the synthetic tabletop scene (ground
+ * truth included) as one organized keyframe PCD or as 7-Scenes sequences
+ * along the camera paths of the consistency experiments (Angeli & Davison,
+ * BMVC 2010, Figures 3 and 4).
+ */
+#include <pcl_live_cluster/synthetic_scene.h>
+
+#include <pcl/console/parse.h>
+#include <pcl/console/print.h>
+#include <pcl/console/time.h>
+#include <pcl/io/pcd_io.h>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+using namespace pcl::console;
+namespace plc = pcl::live_cluster;
+namespace fs = std::filesystem;
+
+namespace
+{
+void
+printHelp (const char* name)
+{
+  print_error ("Syntax is: %s keyframe out.pcd <options>\n"
+               "       or: %s sequence OUTDIR <options>\n",
+               name, name);
+  print_info ("  keyframe out.pcd : one organized PointXYZRGBL cloud in the world frame, label = object id,\n"
+              "                     viewpoint = camera pose (binary_compressed PCD)\n"
+              "  sequence OUTDIR  : a 7-Scenes folder (frame-NNNNNN.color/depth/pose/label + camera-intrinsics.txt,\n"
+              "                     scene.txt); with -path all, one sub-folder per path\n"
+              "  where options are:\n"
+              "    -path NAME   : sweep | orbit | dolly | topdown | approach (sequence also: all)\n"
+              "                   (default: sweep for keyframe, all for sequence)\n"
+              "    -frames N    : frames per path (default 40)\n"
+              "    -frame I     : keyframe: which frame of the path (default N / 2)\n"
+              "    -seed S      : texture seed (default 42; the geometry does not change)\n"
+              "    -image F.png : keyframe: also write the colour image\n");
+}
+
+bool
+writeKeyframe (const plc::SyntheticScene& scene, plc::CameraPath path, int frames, int frame_index,
+               const std::string& out_path, const std::string& image_path)
+{
+  TicToc tt;
+  tt.tic ();
+  const std::vector<Eigen::Isometry3d> poses = plc::makeCameraPath (path, static_cast<std::size_t> (frames));
+  plc::SyntheticFrame frame;
+  if (!scene.render (poses[static_cast<std::size_t> (frame_index)], plc::syntheticDefaultIntrinsics (), frame))
+  {
+    print_error ("Rendering failed.\n");
+    return false;
+  }
+  const double render_ms = tt.toc ();
+  pcl::PointCloud<pcl::PointXYZRGBL> cloud;
+  plc::syntheticFrameToCloud (frame, cloud);
+  tt.tic ();
+  int rc = -1;
+  try
+  {
+    rc = pcl::io::savePCDFileBinaryCompressed (out_path, cloud);
+  }
+  catch (const std::exception& e)
+  {
+    print_error ("%s: cannot write: %s\n", out_path.c_str (), e.what ());
+    return false;
+  }
+  if (rc < 0)
+  {
+    print_error ("%s: cannot write\n", out_path.c_str ());
+    return false;
+  }
+  const double write_ms = tt.toc ();
+  std::size_t valid = 0;
+  for (const auto& p : cloud)
+    valid += std::isfinite (p.z) ? 1 : 0;
+  print_info ("Wrote ");
+  print_value ("%s", out_path.c_str ());
+  print_info (" [");
+  print_value ("%u x %u", cloud.width, cloud.height);
+  print_info (" points, ");
+  print_value ("%zu", valid);
+  print_info (" with depth; path %s frame %d of %d; render ", plc::cameraPathName (path).c_str (), frame_index,
+              frames);
+  print_value ("%g", render_ms);
+  print_info (" ms, write ");
+  print_value ("%g", write_ms);
+  print_info (" ms]\n");
+  if (!image_path.empty ())
+  {
+    bool ok = false;
+    try
+    {
+      ok = cv::imwrite (image_path, frame.bgr);
+    }
+    catch (const cv::Exception&)
+    {
+      ok = false;
+    }
+    if (!ok)
+    {
+      print_error ("%s: cannot write the image\n", image_path.c_str ());
+      return false;
+    }
+    print_info ("Wrote ");
+    print_value ("%s", image_path.c_str ());
+    print_info ("\n");
+  }
+  return true;
+}
+
+bool
+writeSequence (const plc::SyntheticScene& scene, plc::CameraPath path, int frames, const std::string& dir)
+{
+  TicToc tt;
+  tt.tic ();
+  std::string error;
+  if (!plc::writeSyntheticSequence (scene, plc::makeCameraPath (path, static_cast<std::size_t> (frames)),
+                                    plc::syntheticDefaultIntrinsics (), dir, &error))
+  {
+    print_error ("%s\n", error.c_str ());
+    return false;
+  }
+  const double ms = tt.toc ();
+  print_info ("Wrote ");
+  print_value ("%s", dir.c_str ());
+  print_info (" [path %s: ", plc::cameraPathName (path).c_str ());
+  print_value ("%d", frames);
+  print_info (" frames in ");
+  print_value ("%g", ms);
+  print_info (" ms, %g ms per frame]\n", ms / frames);
+  return true;
+}
+} // namespace
+
+int
+main (int argc, char** argv)
+{
+  print_info ("Render the synthetic tabletop scene with ground truth. For more information, use: %s -h\n", argv[0]);
+  if (argc < 3 || find_switch (argc, argv, "-h"))
+  {
+    printHelp (argv[0]);
+    return argc < 3 ? -1 : 0;
+  }
+  const std::string mode = argv[1], target = argv[2];
+  if (mode != "keyframe" && mode != "sequence")
+  {
+    print_error ("Unknown mode '%s': use keyframe or sequence.\n", mode.c_str ());
+    return -1;
+  }
+  int frames = 40, seed = 42;
+  parse_argument (argc, argv, "-frames", frames);
+  parse_argument (argc, argv, "-seed", seed);
+  if (frames < 1)
+  {
+    print_error ("-frames must be at least 1.\n");
+    return -1;
+  }
+  if (seed < 0)
+  {
+    print_error ("-seed must be non-negative.\n");
+    return -1;
+  }
+  std::string path_name = mode == "keyframe" ? "sweep" : "all";
+  parse_argument (argc, argv, "-path", path_name);
+  std::vector<plc::CameraPath> paths;
+  plc::CameraPath one;
+  if (path_name == "all" && mode == "sequence")
+    paths = plc::allCameraPaths ();
+  else if (plc::parseCameraPath (path_name, one))
+    paths.push_back (one);
+  else
+  {
+    print_error ("Unknown path '%s': use sweep, orbit, dolly, topdown, approach%s.\n", path_name.c_str (),
+                 mode == "sequence" ? " or all" : "");
+    return -1;
+  }
+  const plc::SyntheticScene scene (static_cast<std::uint32_t> (seed));
+
+  if (mode == "keyframe")
+  {
+    if (fs::path (target).extension () != ".pcd")
+    {
+      print_error ("keyframe needs an output file ending in .pcd, got '%s'.\n", target.c_str ());
+      return -1;
+    }
+    int frame_index = frames / 2;
+    parse_argument (argc, argv, "-frame", frame_index);
+    if (frame_index < 0 || frame_index >= frames)
+    {
+      print_error ("-frame must be in [0, %d) (the path has %d frames).\n", frames, frames);
+      return -1;
+    }
+    std::string image_path;
+    parse_argument (argc, argv, "-image", image_path);
+    // Checked before rendering, so a typo in the folder fails at once and clearly.
+    for (const std::string& file : {target, image_path})
+    {
+      const fs::path parent = fs::path (file).parent_path ();
+      std::error_code ec;
+      if (!file.empty () && !parent.empty () && !fs::is_directory (parent, ec))
+      {
+        print_error ("%s: the output folder %s does not exist.\n", file.c_str (), parent.string ().c_str ());
+        return -1;
+      }
+    }
+    return writeKeyframe (scene, paths.front (), frames, frame_index, target, image_path) ? 0 : -1;
+  }
+
+  TicToc total;
+  total.tic ();
+  for (plc::CameraPath p : paths)
+  {
+    const std::string dir = paths.size () > 1 ? (fs::path (target) / plc::cameraPathName (p)).string () : target;
+    if (!writeSequence (scene, p, frames, dir))
+      return -1;
+  }
+  if (paths.size () > 1)
+  {
+    print_info ("Wrote %zu sequences in ", paths.size ());
+    print_value ("%g", total.toc ());
+    print_info (" ms\n");
+  }
+  return 0;
+}
