@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# The quick-start demo: generates a synthetic tabletop scene into
+# data/generated/ and clusters its features. Usage: data/demo.sh BUILD_DIR
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+build="$(cd "${1:-$here/../build}" && pwd)"
+apps="$build/apps"
+out="$here/generated"
+mkdir -p "$out"
+
+echo "== generating a synthetic organized RGB-D keyframe (tabletop, 6 objects)"
+"$apps/pcl_live_cluster_synthetic" keyframe "$out/tabletop_keyframe.pcd"
+
+echo "== clustering its features (paper defaults, section 2.1)"
+"$apps/pcl_live_cluster_keyframe" "$out/tabletop_keyframe.pcd" "$out/tabletop_keyframe_clusters.pcd"
+echo "== done: $out/tabletop_keyframe_clusters.pcd (label = cluster; open with pcl_viewer)"
