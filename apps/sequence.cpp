@@ -1,0 +1,477 @@
+/*
+ * pcl_live_cluster_sequence: the live pipeline of Angeli & Davison, BMVC 2010,
+ * over a whole sequence: keyframe clustering, co-occurrence accumulation and
+ * background MCL with persistent cluster ids.
+ *
+ *   pcl_live_cluster_sequence INPUT -o OUTDIR [-state file.ckpt] [options]
+ *
+ * INPUT is a folder of keyframe PCDs (sparse PointXYZRGBL, label = feature id,
+ * viewpoint = camera pose; optional <stem>.png + <stem>.intrinsics.txt), or a
+ * posed RGB-D sequence (7-Scenes or TUM layout) that the front end turns into
+ * keyframes.
+ */
+#include <pcl_live_cluster/feature_tracker.h>
+#include <pcl_live_cluster/keyframe_io.h>
+#include <pcl_live_cluster/live_clustering.h>
+#include <pcl_live_cluster/rgbd_sequence.h>
+
+#include <pcl/common/time.h>
+#include <pcl/console/parse.h>
+#include <pcl/console/print.h>
+#include <pcl/io/pcd_io.h>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+
+using namespace pcl::console;
+namespace plc = pcl::live_cluster;
+namespace fs = std::filesystem;
+using PointT = pcl::PointXYZRGBL;
+
+namespace
+{
+void
+printHelp (const char* name)
+{
+  print_error ("Syntax is: %s INPUT -o OUTDIR [options]\n", name);
+  print_info (
+      "  INPUT: a folder of keyframe PCDs in name order (PointXYZRGBL, label = feature id, viewpoint =\n"
+      "         camera pose; optional <stem>.png with <stem>.intrinsics.txt or intrinsics.txt), or a posed\n"
+      "         RGB-D sequence folder (7-Scenes or TUM RGB-D layout)\n"
+      "  OUTDIR: gets map.pcd (one point per feature in the global stage, label = persistent cluster id),\n"
+      "          keyframes/<stem>.csv (feature_id,cluster per keyframe) and timings.csv\n"
+      "  options:\n"
+      "    -state FILE          : resume from FILE if it exists, checkpoint to it after every keyframe\n"
+      "    -schedule S          : ordered (default: every keyframe's graph clustered in order, reproducible)\n"
+      "                           or latest (live: MCL on the newest graph, skipping states under load)\n"
+      "    -min_obs N           : keyframes a feature must be seen in for the global stage (default 2)\n"
+      "    -I F                 : MCL inflation (default 2)\n"
+      "    -alpha A -beta B -sigma F -patch P -bins N : keyframe clustering parameters (paper defaults)\n"
+      "    -max_features N      : features per keyframe of an RGB-D sequence (default 300)\n"
+      "    -keyframe_motion T,R : new RGB-D keyframe after T metres or R degrees (default 0.05,5)\n"
+      "    -write_keyframes DIR : also write the RGB-D keyframes as PCD + PNG (re-readable as INPUT)\n"
+      "    -export_abc FILE     : write the final co-occurrence graph in mcl's --abc format\n"
+      "    -stop_after N        : stop after N keyframes of this run (with -state: resume later)\n");
+}
+
+/** Yields keyframes from a folder of PCDs or from an RGB-D sequence. */
+class KeyframeSource
+{
+public:
+  virtual ~KeyframeSource () = default;
+  /** Next keyframe; false at the end; \a error set on failure. \a skip: the
+    * caller will not use it (resuming), so skip what can be skipped. */
+  virtual bool next (plc::Keyframe<PointT>& kf, std::string& stem, bool skip, std::string& error) = 0;
+  virtual std::string describe () const = 0;
+  virtual bool hasIds () const { return true; }
+};
+
+class PcdFolderSource : public KeyframeSource
+{
+public:
+  explicit PcdFolderSource (const fs::path& dir) : dir_ (dir)
+  {
+    for (const auto& e : fs::directory_iterator (dir))
+      if (e.is_regular_file () && e.path ().extension () == ".pcd")
+        files_.push_back (e.path ());
+    std::sort (files_.begin (), files_.end ());
+  }
+  bool empty () const { return files_.empty (); }
+  std::string describe () const override { return std::to_string (files_.size ()) + " keyframe PCDs"; }
+  bool hasIds () const override { return has_ids_; }
+
+  bool
+  next (plc::Keyframe<PointT>& kf, std::string& stem, bool skip, std::string& error) override
+  {
+    if (next_ >= files_.size ())
+      return false;
+    const fs::path file = files_[next_++];
+    stem = file.stem ().string ();
+    kf = plc::Keyframe<PointT> ();
+    if (skip)
+      return true;
+    pcl::PointCloud<PointT>::Ptr cloud (new pcl::PointCloud<PointT>);
+    plc::KeyframeFileInfo info;
+    if (!plc::loadKeyframePCD (file.string (), *cloud, info, error))
+      return false;
+    for (const auto& w : info.warnings)
+      print_warn ("%s\n", w.c_str ());
+    if (!info.has_label)
+    {
+      if (has_ids_)
+        print_warn ("%s: no label field: feature ids come from 3D association with the map\n", file.c_str ());
+      has_ids_ = false;
+    }
+    kf.cloud = cloud;
+    const fs::path png = dir_ / (stem + ".png");
+    if (fs::exists (png))
+    {
+      plc::PinholeIntrinsics K;
+      std::string why;
+      const fs::path own = dir_ / (stem + ".intrinsics.txt"), shared = dir_ / "intrinsics.txt";
+      const bool have_k = (fs::exists (own) && plc::readIntrinsicsFile (own.string (), K, &why)) ||
+                          (fs::exists (shared) && plc::readIntrinsicsFile (shared.string (), K, &why));
+      cv::Mat image = cv::imread (png.string (), cv::IMREAD_COLOR);
+      if (image.empty ())
+        print_warn ("%s: unreadable image; using point colours\n", png.c_str ());
+      else if (!have_k)
+        print_warn ("%s: no %s.intrinsics.txt or intrinsics.txt%s; using point colours\n", png.c_str (),
+                    stem.c_str (), why.empty () ? "" : (" (" + why + ")").c_str ());
+      else
+      {
+        kf.image = image;
+        kf.intrinsics = K;
+      }
+    }
+    return true;
+  }
+
+private:
+  fs::path dir_;
+  std::vector<fs::path> files_;
+  std::size_t next_ = 0;
+  bool has_ids_ = true;
+};
+
+class RgbdSource : public KeyframeSource
+{
+public:
+  RgbdSource (std::unique_ptr<plc::RgbdSequence> seq, const plc::FeatureTrackerParameters& params,
+              const std::string& write_dir)
+    : seq_ (std::move (seq)), tracker_ (params), write_dir_ (write_dir)
+  {}
+  std::string describe () const override
+  {
+    return std::to_string (seq_->size ()) + " RGB-D frames (" +
+           (seq_->layout () == plc::RgbdSequence::Layout::Tum ? "TUM" : "7-Scenes") + " layout)";
+  }
+
+  bool
+  next (plc::Keyframe<PointT>& kf, std::string& stem, bool /*skip: tracking must run anyway*/,
+        std::string& error) override
+  {
+    while (frame_ < seq_->size ())
+    {
+      plc::RgbdFrame frame;
+      if (!seq_->read (frame_++, frame, &error))
+        return false;
+      plc::TrackerKeyframe tkf;
+      std::string why;
+      const auto status = tracker_.processFrame (frame, &tkf, &why);
+      if (status == plc::FeatureTracker::FrameStatus::Invalid)
+      {
+        print_warn ("%s: frame skipped (%s)\n", frame.name.c_str (), why.c_str ());
+        continue;
+      }
+      if (status != plc::FeatureTracker::FrameStatus::Keyframe)
+        continue;
+      stem = plc::keyframeStem (tkf.keyframe_index);
+      kf = plc::Keyframe<PointT> ();
+      kf.cloud = tkf.cloud;
+      kf.ids = tkf.ids;
+      kf.image = tkf.bgr;
+      kf.intrinsics = tkf.K;
+      if (!write_dir_.empty () && !plc::saveKeyframe (tkf, write_dir_, stem, &error))
+        return false;
+      return true;
+    }
+    return false;
+  }
+
+private:
+  std::unique_ptr<plc::RgbdSequence> seq_;
+  plc::FeatureTracker tracker_;
+  std::string write_dir_;
+  std::size_t frame_ = 0;
+};
+} // namespace
+
+int
+main (int argc, char** argv)
+{
+  print_info ("Live feature clustering over a sequence. For more information, use: %s -h\n", argv[0]);
+  if (argc < 2 || find_switch (argc, argv, "-h"))
+  {
+    printHelp (argv[0]);
+    return argc < 2 ? -1 : 0;
+  }
+  const fs::path input = argv[1];
+  std::string out_text, state, schedule = "ordered", write_dir, abc_path, motion;
+  parse_argument (argc, argv, "-o", out_text);
+  parse_argument (argc, argv, "-state", state);
+  parse_argument (argc, argv, "-schedule", schedule);
+  parse_argument (argc, argv, "-write_keyframes", write_dir);
+  parse_argument (argc, argv, "-export_abc", abc_path);
+  parse_argument (argc, argv, "-keyframe_motion", motion);
+  if (out_text.empty ())
+  {
+    print_error ("Need -o OUTDIR.\n");
+    return -1;
+  }
+  if (schedule != "ordered" && schedule != "latest")
+  {
+    print_error ("-schedule must be ordered or latest, not %s\n", schedule.c_str ());
+    return -1;
+  }
+  int min_obs = 2, stop_after = -1;
+  double inflation = 2.0;
+  parse_argument (argc, argv, "-min_obs", min_obs);
+  parse_argument (argc, argv, "-stop_after", stop_after);
+  parse_argument (argc, argv, "-I", inflation);
+  if (min_obs < 0 || !(inflation > 1.0) || inflation > 100.0)
+  {
+    print_error ("Invalid -min_obs (>= 0) or -I (in (1, 100]).\n");
+    return -1;
+  }
+
+  plc::LiveClustering<PointT> live;
+  auto& kc = live.keyframeClustering ();
+  float alpha = kc.getAlpha (), sigma = kc.getSigmaFraction ();
+  double beta = kc.getBeta ();
+  int patch = kc.getPatchSize (), bins = kc.getBinsPerChannel ();
+  parse_argument (argc, argv, "-alpha", alpha);
+  parse_argument (argc, argv, "-beta", beta);
+  parse_argument (argc, argv, "-sigma", sigma);
+  parse_argument (argc, argv, "-patch", patch);
+  parse_argument (argc, argv, "-bins", bins);
+  if (!(alpha >= 0.0f) || !(beta >= 0.0) || !(sigma > 0.0f) || patch < 1 || bins < 1 || bins > 256)
+  {
+    print_error ("Invalid keyframe parameters: alpha >= 0, beta >= 0, sigma > 0, patch >= 1, 1 <= bins <= 256.\n");
+    return -1;
+  }
+  kc.setAlpha (alpha);
+  kc.setBeta (beta);
+  kc.setSigmaFraction (sigma);
+  kc.setPatchSize (patch);
+  kc.setBinsPerChannel (bins);
+  live.setMinObservations (static_cast<unsigned int> (min_obs));
+  plc::MarkovClusteringParameters mcl;
+  mcl.inflation = inflation;
+  live.setMarkovParameters (mcl);
+  live.setSchedule (schedule == "latest" ? plc::LiveClustering<PointT>::Schedule::Latest
+                                         : plc::LiveClustering<PointT>::Schedule::EveryKeyframe);
+
+  // The input.
+  std::unique_ptr<KeyframeSource> source;
+  if (!fs::is_directory (input))
+  {
+    print_error ("%s: not a folder\n", input.c_str ());
+    return -1;
+  }
+  {
+    auto pcds = std::make_unique<PcdFolderSource> (input);
+    if (!pcds->empty ())
+      source = std::move (pcds);
+    else
+    {
+      std::string error;
+      auto seq = plc::RgbdSequence::open (input.string (), &error);
+      if (!seq)
+      {
+        print_error ("%s: neither keyframe PCDs nor an RGB-D sequence (%s)\n", input.c_str (), error.c_str ());
+        return -1;
+      }
+      plc::FeatureTrackerParameters params;
+      parse_argument (argc, argv, "-max_features", params.max_features);
+      if (!motion.empty ())
+      {
+        double t = 0.0, r = 0.0;
+        char comma = 0;
+        std::stringstream ss (motion);
+        if (!(ss >> t >> comma >> r) || comma != ',' || !(t >= 0.0) || !(r >= 0.0))
+        {
+          print_error ("-keyframe_motion needs T,R (metres, degrees), not %s\n", motion.c_str ());
+          return -1;
+        }
+        params.keyframe_translation = t;
+        params.keyframe_rotation_deg = r;
+      }
+      if (!write_dir.empty ())
+        fs::create_directories (write_dir);
+      source = std::make_unique<RgbdSource> (std::move (seq), params, write_dir);
+    }
+  }
+
+  const fs::path out = out_text;
+  std::error_code ec;
+  fs::create_directories (out / "keyframes", ec);
+  if (ec)
+  {
+    print_error ("%s: cannot create the output folder (%s)\n", out.c_str (), ec.message ().c_str ());
+    return -1;
+  }
+
+  // Resume.
+  std::size_t resume = 0;
+  if (!state.empty () && fs::exists (state))
+  {
+    std::string error;
+    if (!live.loadState (state, &error))
+    {
+      print_error ("%s\n", error.c_str ());
+      return -1;
+    }
+    resume = live.keyframesAdded ();
+    print_info ("Resuming from ");
+    print_value ("%s", state.c_str ());
+    print_info (": %zu keyframes already done\n", resume);
+  }
+
+  std::mutex timings_mutex;
+  std::ofstream timings ((out / "timings.csv").string (), resume ? std::ios::app : std::ios::trunc);
+  if (!timings)
+  {
+    print_error ("%s: cannot write\n", (out / "timings.csv").c_str ());
+    return -1;
+  }
+  if (!resume)
+    timings << "type,index,keyframes,features,edges,clusters,ms,graph_ms,stability\n";
+  std::size_t global_runs = 0;
+  live.setResultCallback ([&] (const plc::SequenceClusteringResult& r)
+                          {
+                            std::lock_guard<std::mutex> lock (timings_mutex);
+                            timings << "global," << global_runs++ << "," << r.keyframes << "," << r.features << ","
+                                    << r.edges << "," << r.clusters << "," << r.mcl_ms << "," << r.graph_ms << ","
+                                    << r.stability << "\n";
+                          });
+
+  print_info ("Input: %s, %s\n", input.c_str (), source->describe ().c_str ());
+  pcl::StopWatch total;
+  std::size_t index = 0, added = 0;
+  double keyframe_ms = 0.0;
+  for (;;)
+  {
+    plc::Keyframe<PointT> kf;
+    std::string stem, error;
+    const bool skip = index < resume;
+    if (!source->next (kf, stem, skip, error))
+    {
+      if (!error.empty ())
+      {
+        print_error ("%s\n", error.c_str ());
+        return -1;
+      }
+      break;
+    }
+    if (skip)
+    {
+      ++index;
+      continue;
+    }
+    if (!source->hasIds ())
+      live.setIdSource (plc::LiveClustering<PointT>::IdSource::Association);
+    plc::KeyframeReport report;
+    if (!live.addKeyframe (kf, &report))
+    {
+      print_error ("keyframe %s: refused\n", stem.c_str ());
+      return -1;
+    }
+    keyframe_ms += report.timings.total_ms;
+    {
+      std::ofstream csv ((out / "keyframes" / (stem + ".csv")).string ());
+      csv << "feature_id,cluster\n";
+      for (std::size_t k = 0; k < report.ids.size (); ++k)
+        csv << report.ids[k] << "," << report.labels[k] << "\n";
+    }
+    {
+      std::lock_guard<std::mutex> lock (timings_mutex);
+      timings << "keyframe," << index << ",1," << report.features.size () << ",," << report.clusters.size ()
+              << "," << report.timings.total_ms << ",,\n";
+    }
+    const auto latest = live.clusterLabels ();
+    print_info ("[keyframe %zu] %s: ", index, stem.c_str ());
+    print_value ("%zu", report.features.size ());
+    print_info (" features, ");
+    print_value ("%zu", report.clusters.size ());
+    print_info (" clusters, %.1f ms | global (%zu keyframes): %zu features, %zu clusters\n",
+                report.timings.total_ms, latest->keyframes, latest->features, latest->clusters);
+    ++index;
+    ++added;
+    if (!state.empty ())
+    {
+      std::string why;
+      if (!live.saveState (state, &why))
+      {
+        print_error ("%s\n", why.c_str ());
+        return -1;
+      }
+    }
+    if (stop_after >= 0 && added >= static_cast<std::size_t> (stop_after))
+    {
+      print_info ("Stopping after %zu keyframes (-stop_after)\n", added);
+      break;
+    }
+  }
+  if (index < resume)
+  {
+    print_error ("%s: the state has %zu keyframes but the input only %zu\n", state.c_str (), resume, index);
+    return -1;
+  }
+
+  pcl::StopWatch flush_watch;
+  live.flush ();
+  const double flush_ms = flush_watch.getTime ();
+  const auto result = live.clusterLabels ();
+  const auto map = live.mapFeatures ();
+  std::vector<std::uint64_t> ids;
+  for (const auto& e : result->labels)
+    ids.push_back (e.first);
+  std::sort (ids.begin (), ids.end ());
+  pcl::PointCloud<PointT> cloud;
+  for (const auto id : ids)
+  {
+    const auto it = map.find (id);
+    if (it == map.end ())
+      continue;
+    PointT p;
+    p.getVector3fMap () = it->second.position ().cast<float> ();
+    p.r = it->second.r;
+    p.g = it->second.g;
+    p.b = it->second.b;
+    p.a = 255;
+    p.label = result->labels.at (id);
+    cloud.push_back (p);
+  }
+  const std::string map_path = (out / "map.pcd").string ();
+  if ((cloud.empty () ? pcl::io::savePCDFileASCII (map_path, cloud) : pcl::io::savePCDFileBinary (map_path, cloud)) < 0)
+  {
+    print_error ("%s: cannot write\n", map_path.c_str ());
+    return -1;
+  }
+  if (!abc_path.empty ())
+  {
+    std::ofstream abc (abc_path);
+    if (!abc || !plc::writeAbc (live.graph (), abc))
+    {
+      print_error ("%s: cannot write\n", abc_path.c_str ());
+      return -1;
+    }
+  }
+  std::size_t clusters = 0;
+  {
+    std::vector<std::uint32_t> labels;
+    for (const auto& e : result->labels)
+      labels.push_back (e.second);
+    std::sort (labels.begin (), labels.end ());
+    clusters = static_cast<std::size_t> (std::unique (labels.begin (), labels.end ()) - labels.begin ());
+  }
+  print_info ("Done: ");
+  print_value ("%zu", added);
+  print_info (" keyframes this run (%.1f ms keyframe stage on average), ", added ? keyframe_ms / added : 0.0);
+  print_value ("%zu", map.size ());
+  print_info (" features seen, ");
+  print_value ("%zu", cloud.size ());
+  print_info (" in the global stage, ");
+  print_value ("%zu", clusters);
+  print_info (" persistent clusters; waited %.1f ms for the last global run; total ", flush_ms);
+  print_value ("%.1f", total.getTime ());
+  print_info (" ms\nWrote ");
+  print_value ("%s", map_path.c_str ());
+  print_info (", %s, %s\n", (out / "keyframes").c_str (), (out / "timings.csv").c_str ());
+  return 0;
+}

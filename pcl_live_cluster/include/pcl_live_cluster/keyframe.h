@@ -1,0 +1,48 @@
+/*
+ * pcl_live_cluster - the keyframe model (DESIGN.md section 3): what one
+ * keyframe of a SLAM system or RGB-D front end hands to the pipeline.
+ */
+#pragma once
+
+#include <pcl_live_cluster/pinhole_intrinsics.h>
+
+#include <pcl/point_cloud.h>
+#include <pcl/types.h>
+
+#include <opencv2/core.hpp>
+
+#include <cstdint>
+#include <vector>
+
+namespace pcl
+{
+namespace live_cluster
+{
+/** \brief One keyframe: world-frame features, camera pose, persistent ids and
+  * the appearance source.
+  *
+  * - \a cloud holds the features in the world frame, or a whole organized
+  *   RGB-D frame with the features selected by \a indices. Its viewpoint
+  *   (sensor_origin_, sensor_orientation_; PCD field VIEWPOINT) is the camera
+  *   pose, camera-to-world: the camera centre of Eq. 1.
+  * - \a ids gives the persistent id of each feature (one per index, or per
+  *   point when \a indices is null): the same physical feature keeps its id
+  *   across keyframes. Empty: LiveClustering takes the ids from the `label`
+  *   field of point types that have one, else associates the features with
+  *   the map by 3D proximity (FeatureAssociation).
+  * - Appearance: \a image (8-bit BGR) with \a intrinsics, when given, is where
+  *   the 15x15 patches are read; otherwise an organized \a cloud's own
+  *   colours; otherwise (sparse cloud, no image) each feature's point colour
+  *   (see AppearanceSource).
+  */
+template <typename PointT>
+struct Keyframe
+{
+  typename pcl::PointCloud<PointT>::ConstPtr cloud;
+  pcl::IndicesConstPtr indices;
+  std::vector<std::uint64_t> ids;
+  cv::Mat image;
+  PinholeIntrinsics intrinsics;
+};
+} // namespace live_cluster
+} // namespace pcl

@@ -1,0 +1,467 @@
+// The live pipeline: persistent cluster ids, background global stage,
+// flush, checkpoints, and the sequence app.
+#include "test_support.h"
+
+#include <pcl_live_cluster/clustering_metrics.h>
+#include <pcl_live_cluster/cluster_id_tracker.h>
+#include <pcl_live_cluster/live_clustering.h>
+
+#include <pcl/io/pcd_io.h>
+
+#include <atomic>
+#include <fstream>
+#include <future>
+#include <map>
+#include <random>
+#include <set>
+
+namespace plc = pcl::live_cluster;
+namespace fs = std::filesystem;
+
+namespace
+{
+// A static scene of three objects (40 features each, distinct colours, 0.4 m
+// apart at 2 m) seen by a camera moving sideways; each keyframe sees 70 % of
+// the features with 2 mm of noise. truth[id] = object.
+struct SparseSequence
+{
+  std::vector<pcl::PointCloud<pcl::PointXYZRGBL>::Ptr> keyframes;
+  std::map<std::uint64_t, int> truth;
+};
+
+SparseSequence
+makeSequence (int keyframes, unsigned seed)
+{
+  SparseSequence s;
+  std::mt19937 rng (seed);
+  std::normal_distribution<float> blob (0.0f, 0.03f), noise (0.0f, 0.002f);
+  std::uniform_real_distribution<float> u (0.0f, 1.0f);
+  const std::uint8_t colours[3][3] = {{200, 40, 40}, {40, 180, 60}, {50, 60, 210}};
+  std::vector<Eigen::Vector3f> positions;
+  for (int o = 0; o < 3; ++o)
+    for (int k = 0; k < 40; ++k)
+    {
+      positions.emplace_back (-0.4f + 0.4f * o + blob (rng), blob (rng), 2.0f + blob (rng));
+      s.truth[static_cast<std::uint64_t> (1000 + 40 * o + k)] = o;
+    }
+  for (int f = 0; f < keyframes; ++f)
+  {
+    pcl::PointCloud<pcl::PointXYZRGBL>::Ptr cloud (new pcl::PointCloud<pcl::PointXYZRGBL>);
+    for (std::size_t i = 0; i < positions.size (); ++i)
+    {
+      if (u (rng) > 0.7f)
+        continue;
+      const int o = static_cast<int> (i / 40);
+      pcl::PointXYZRGBL p;
+      p.getVector3fMap () = positions[i] + Eigen::Vector3f (noise (rng), noise (rng), noise (rng));
+      p.r = colours[o][0];
+      p.g = colours[o][1];
+      p.b = colours[o][2];
+      p.label = static_cast<std::uint32_t> (1000 + i);
+      cloud->push_back (p);
+    }
+    cloud->sensor_origin_ = Eigen::Vector4f (-0.3f + 0.05f * f, 0.0f, 0.0f, 1.0f);
+    s.keyframes.push_back (cloud);
+  }
+  return s;
+}
+
+plc::Keyframe<pcl::PointXYZRGBL>
+keyframeOf (const pcl::PointCloud<pcl::PointXYZRGBL>::Ptr& cloud)
+{
+  plc::Keyframe<pcl::PointXYZRGBL> kf;
+  kf.cloud = cloud;
+  return kf;
+}
+
+double
+ariAgainstTruth (const std::unordered_map<std::uint64_t, std::uint32_t>& labels,
+                 const std::map<std::uint64_t, int>& truth)
+{
+  std::vector<std::int64_t> a, b;
+  for (const auto& e : labels)
+  {
+    a.push_back (truth.at (e.first));
+    b.push_back (e.second);
+  }
+  return plc::adjustedRandIndex (a, b);
+}
+
+// The partition of labels, as a set of sets of feature ids.
+std::set<std::set<std::uint64_t>>
+partition (const std::unordered_map<std::uint64_t, std::uint32_t>& labels)
+{
+  std::map<std::uint32_t, std::set<std::uint64_t>> groups;
+  for (const auto& e : labels)
+    groups[e.second].insert (e.first);
+  std::set<std::set<std::uint64_t>> out;
+  for (auto& g : groups)
+    out.insert (g.second);
+  return out;
+}
+} // namespace
+
+TEST (ClusterIdTracker, IdsPersistByOverlapAndNewClustersGetFreshIds)
+{
+  plc::ClusterIdTracker t;
+  EXPECT_EQ (t.update ({{1, 2, 3}, {4, 5}}), (std::vector<std::uint32_t>{0, 1}));
+  // Cluster order changes, one feature moves, a new cluster appears.
+  EXPECT_EQ (t.update ({{4, 5, 3}, {1, 2}, {9}}), (std::vector<std::uint32_t>{1, 0, 2}));
+  EXPECT_EQ (t.labels ().at (3), 1u);
+  EXPECT_EQ (t.lastSharedFeatures (), 5u);
+  EXPECT_DOUBLE_EQ (t.lastStability (), 4.0 / 5.0);
+  // Two clusters merge: the one with the larger overlap keeps its id; a split
+  // part with no free id gets a fresh one; ids never come back.
+  EXPECT_EQ (t.update ({{1, 2, 4, 5, 3}}), (std::vector<std::uint32_t>{1}));
+  EXPECT_EQ (t.update ({{1, 2}, {3, 4, 5}}), (std::vector<std::uint32_t>{3, 1}));
+  EXPECT_EQ (t.nextId (), 4u);
+  EXPECT_TRUE (t.labels ().count (9) == 0);
+}
+
+TEST (ClusterIdTracker, SerializeRoundTripAndRefusals)
+{
+  plc::ClusterIdTracker t;
+  t.update ({{10, 11}, {12}});
+  t.update ({{10, 11, 12}, {13}});
+  std::vector<std::uint8_t> bytes;
+  t.serialize (bytes);
+  plc::ClusterIdTracker u;
+  std::size_t used = 0;
+  std::string error;
+  ASSERT_TRUE (u.deserialize (bytes.data (), bytes.size (), &error, &used)) << error;
+  EXPECT_EQ (used, bytes.size ());
+  EXPECT_EQ (u.labels (), t.labels ());
+  EXPECT_EQ (u.nextId (), t.nextId ());
+  for (std::size_t cut = 0; cut < bytes.size (); ++cut)
+    EXPECT_FALSE (u.deserialize (bytes.data (), cut, &error)) << "accepted " << cut << " bytes";
+  EXPECT_EQ (u.labels (), t.labels ()) << "a refused state must leave the tracker as it was";
+}
+
+TEST (LiveClustering, FindsTheObjectsOfASequence)
+{
+  const SparseSequence s = makeSequence (12, 1);
+  plc::LiveClustering<pcl::PointXYZRGBL> live;
+  for (const auto& kf : s.keyframes)
+    ASSERT_TRUE (live.addKeyframe (keyframeOf (kf)));
+  live.flush ();
+  const auto r = live.clusterLabels ();
+  EXPECT_EQ (r->keyframes, 12u);
+  EXPECT_EQ (r->labels.size (), s.truth.size ());
+  EXPECT_DOUBLE_EQ (ariAgainstTruth (r->labels, s.truth), 1.0);
+  EXPECT_TRUE (r->ok);
+  EXPECT_GT (r->edges, 0u);
+}
+
+TEST (LiveClustering, OneOffFeaturesStayOutOfTheGlobalStage)
+{
+  SparseSequence s = makeSequence (6, 2);
+  pcl::PointXYZRGBL stray;
+  stray.getVector3fMap () = Eigen::Vector3f (0.0f, 0.3f, 2.0f);
+  stray.label = 99999;
+  s.keyframes[3]->push_back (stray);
+  plc::LiveClustering<pcl::PointXYZRGBL> live;
+  for (const auto& kf : s.keyframes)
+    live.addKeyframe (keyframeOf (kf));
+  live.flush ();
+  EXPECT_EQ (live.clusterLabels ()->labels.count (99999), 0u);
+  EXPECT_EQ (live.mapFeatures ().count (99999), 1u);
+}
+
+TEST (LiveClustering, TheCallerIsNeverBlockedByTheGlobalStage)
+{
+  const SparseSequence s = makeSequence (8, 3);
+  plc::LiveClustering<pcl::PointXYZRGBL> live;
+  std::promise<void> release;
+  std::shared_future<void> released = release.get_future ().share ();
+  std::atomic<int> runs{0};
+  // The first global run blocks until released: addKeyframe must go on.
+  live.setResultCallback ([&] (const plc::SequenceClusteringResult&)
+                          {
+                            if (runs++ == 0)
+                              released.wait ();
+                          });
+  for (const auto& kf : s.keyframes)
+    ASSERT_TRUE (live.addKeyframe (keyframeOf (kf)));
+  EXPECT_EQ (live.keyframesAdded (), 8u);
+  EXPECT_LE (live.clusterLabels ()->keyframes, 1u) << "no result may be published while the run is held";
+  release.set_value ();
+  live.flush ();
+  EXPECT_EQ (live.clusterLabels ()->keyframes, 8u);
+  // Latest schedule: the runs after the held one skipped intermediate states.
+  EXPECT_LT (runs.load (), 8);
+}
+
+TEST (LiveClustering, ConcurrentReadersSeeConsistentResults)
+{
+  const SparseSequence s = makeSequence (15, 4);
+  plc::LiveClustering<pcl::PointXYZRGBL> live;
+  std::atomic<bool> done{false};
+  std::atomic<std::size_t> reads{0}, bad{0};
+  std::thread reader ([&]
+                      {
+                        std::size_t last = 0;
+                        while (!done)
+                        {
+                          const auto r = live.clusterLabels ();
+                          if (r->keyframes < last)
+                            ++bad; // results only move forward
+                          last = r->keyframes;
+                          for (const auto& e : r->labels)
+                            if (e.second >= 1000000u)
+                              ++bad;
+                          ++reads;
+                        }
+                      });
+  for (const auto& kf : s.keyframes)
+    live.addKeyframe (keyframeOf (kf));
+  live.flush ();
+  done = true;
+  reader.join ();
+  EXPECT_EQ (bad.load (), 0u);
+  EXPECT_GT (reads.load (), 0u);
+  EXPECT_EQ (live.clusterLabels ()->keyframes, 15u);
+}
+
+TEST (LiveClustering, SchedulesAgreeOnTheFinalPartition)
+{
+  const SparseSequence s = makeSequence (10, 5);
+  plc::LiveClustering<pcl::PointXYZRGBL> latest, ordered;
+  ordered.setSchedule (plc::LiveClustering<pcl::PointXYZRGBL>::Schedule::EveryKeyframe);
+  std::atomic<int> ordered_runs{0};
+  ordered.setResultCallback ([&] (const plc::SequenceClusteringResult&) { ++ordered_runs; });
+  for (const auto& kf : s.keyframes)
+  {
+    latest.addKeyframe (keyframeOf (kf));
+    ordered.addKeyframe (keyframeOf (kf));
+  }
+  latest.flush ();
+  ordered.flush ();
+  EXPECT_EQ (ordered_runs.load (), 10) << "the ordered schedule clusters every keyframe's graph";
+  EXPECT_EQ (partition (latest.clusterLabels ()->labels), partition (ordered.clusterLabels ()->labels));
+}
+
+TEST (LiveClustering, ResumingFromACheckpointGivesTheUninterruptedResult)
+{
+  const SparseSequence s = makeSequence (12, 6);
+  using Live = plc::LiveClustering<pcl::PointXYZRGBL>;
+  Live whole;
+  whole.setSchedule (Live::Schedule::EveryKeyframe);
+  for (const auto& kf : s.keyframes)
+    whole.addKeyframe (keyframeOf (kf));
+  whole.flush ();
+
+  const fs::path dir = plc_test::tempDir ("live_resume");
+  const std::string ckpt = (dir / "state.ckpt").string ();
+  {
+    Live first;
+    first.setSchedule (Live::Schedule::EveryKeyframe);
+    for (int i = 0; i < 5; ++i)
+      first.addKeyframe (keyframeOf (s.keyframes[static_cast<std::size_t> (i)]));
+    std::string error;
+    ASSERT_TRUE (first.saveState (ckpt, &error)) << error;
+  }
+  Live second;
+  second.setSchedule (Live::Schedule::EveryKeyframe);
+  std::string error;
+  ASSERT_TRUE (second.loadState (ckpt, &error)) << error;
+  EXPECT_EQ (second.keyframesAdded (), 5u);
+  for (std::size_t i = 5; i < s.keyframes.size (); ++i)
+    second.addKeyframe (keyframeOf (s.keyframes[i]));
+  second.flush ();
+  EXPECT_EQ (second.clusterLabels ()->labels, whole.clusterLabels ()->labels) << "ids too, not only the partition";
+  const auto ma = whole.mapFeatures (), mb = second.mapFeatures ();
+  ASSERT_EQ (ma.size (), mb.size ());
+  for (const auto& e : ma)
+    EXPECT_TRUE (e.second.position ().isApprox (mb.at (e.first).position ()));
+
+  // A corrupt checkpoint is refused and the state stays.
+  {
+    std::fstream f (ckpt, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp (40);
+    f.put ('\x5a');
+  }
+  EXPECT_FALSE (second.loadState (ckpt, &error));
+  EXPECT_FALSE (error.empty ());
+  EXPECT_EQ (second.clusterLabels ()->labels, whole.clusterLabels ()->labels);
+}
+
+TEST (LiveClustering, WithheldIdsAreRecoveredByAssociation)
+{
+  // The same sequence as PointXYZRGB (no id field): features are associated
+  // with the map by 3D proximity and the persistent clusters still find the
+  // three objects.
+  const SparseSequence s = makeSequence (10, 7);
+  plc::LiveClustering<pcl::PointXYZRGB> live;
+  std::map<std::uint64_t, int> recovered_truth;
+  for (const auto& kf : s.keyframes)
+  {
+    pcl::PointCloud<pcl::PointXYZRGB>::Ptr cloud (new pcl::PointCloud<pcl::PointXYZRGB>);
+    pcl::copyPointCloud (*kf, *cloud);
+    cloud->sensor_origin_ = kf->sensor_origin_;
+    plc::Keyframe<pcl::PointXYZRGB> k;
+    k.cloud = cloud;
+    plc::KeyframeReport report;
+    ASSERT_TRUE (live.addKeyframe (k, &report));
+    for (std::size_t i = 0; i < report.ids.size (); ++i)
+    {
+      const int truth = s.truth.at ((*kf)[static_cast<std::size_t> (report.features[i])].label);
+      const auto it = recovered_truth.emplace (report.ids[i], truth).first;
+      EXPECT_EQ (it->second, truth) << "an associated id mixes two objects";
+    }
+  }
+  live.flush ();
+  const auto r = live.clusterLabels ();
+  EXPECT_GE (r->labels.size (), 110u);
+  EXPECT_GE (ariAgainstTruth (r->labels, recovered_truth), 0.99);
+  EXPECT_LE (recovered_truth.size (), 130u) << "most observations must find their map feature";
+}
+
+TEST (LiveClustering, RefusesBadKeyframes)
+{
+  plc::LiveClustering<pcl::PointXYZRGBL> live;
+  plc::Keyframe<pcl::PointXYZRGBL> none;
+  EXPECT_FALSE (live.addKeyframe (none));
+  const SparseSequence s = makeSequence (1, 8);
+  plc::Keyframe<pcl::PointXYZRGBL> wrong_ids = keyframeOf (s.keyframes[0]);
+  wrong_ids.ids = {1, 2, 3};
+  EXPECT_FALSE (live.addKeyframe (wrong_ids));
+  plc::Keyframe<pcl::PointXYZRGBL> bad_index = keyframeOf (s.keyframes[0]);
+  bad_index.indices.reset (new pcl::Indices{0, 100000});
+  EXPECT_FALSE (live.addKeyframe (bad_index));
+  EXPECT_EQ (live.keyframesAdded (), 0u);
+  live.flush (); // nothing to wait for
+}
+
+// ---- the sequence app
+
+namespace
+{
+int
+runSequenceApp (const std::string& args, const fs::path& log)
+{
+  const std::string cmd =
+      plc_test::appDir () + "/pcl_live_cluster_sequence " + args + " > " + log.string () + " 2>&1";
+  const int rc = std::system (cmd.c_str ());
+  return WIFEXITED (rc) ? WEXITSTATUS (rc) : -1;
+}
+
+std::string
+slurp (const fs::path& p)
+{
+  std::ifstream in (p, std::ios::binary);
+  return std::string ((std::istreambuf_iterator<char> (in)), std::istreambuf_iterator<char> ());
+}
+
+fs::path
+writeKeyframeFolder (const SparseSequence& s, const std::string& name)
+{
+  const fs::path dir = plc_test::tempDir (name) / "keyframes_in";
+  fs::create_directories (dir);
+  for (std::size_t i = 0; i < s.keyframes.size (); ++i)
+  {
+    char stem[32];
+    std::snprintf (stem, sizeof (stem), "kf-%04zu.pcd", i);
+    pcl::io::savePCDFileBinary ((dir / stem).string (), *s.keyframes[i]);
+  }
+  return dir;
+}
+} // namespace
+
+TEST (SequenceApp, RunsAFolderOfKeyframesAndWritesTheMap)
+{
+  const SparseSequence s = makeSequence (10, 9);
+  const fs::path in = writeKeyframeFolder (s, "seqapp"), out = in.parent_path () / "out", log = out.string () + ".log";
+  ASSERT_EQ (runSequenceApp (in.string () + " -o " + out.string (), log), 0) << slurp (log);
+  pcl::PointCloud<pcl::PointXYZRGBL> map;
+  ASSERT_EQ (pcl::io::loadPCDFile ((out / "map.pcd").string (), map), 0);
+  EXPECT_EQ (map.size (), s.truth.size ());
+  // Each object one persistent cluster: map points of an object share a label.
+  std::map<int, std::set<std::uint32_t>> labels_of_object;
+  std::set<std::uint32_t> all;
+  for (const auto& p : map)
+  {
+    // Find the object by position (x around -0.4, 0, 0.4).
+    const int object = p.x < -0.2f ? 0 : (p.x < 0.2f ? 1 : 2);
+    labels_of_object[object].insert (p.label);
+    all.insert (p.label);
+  }
+  EXPECT_EQ (all.size (), 3u);
+  for (const auto& e : labels_of_object)
+    EXPECT_EQ (e.second.size (), 1u);
+  EXPECT_TRUE (fs::exists (out / "keyframes" / "kf-0009.csv"));
+  const std::string timings = slurp (out / "timings.csv");
+  EXPECT_NE (timings.find ("keyframe,9,"), std::string::npos);
+  EXPECT_NE (timings.find ("global,9,10,"), std::string::npos) << timings;
+}
+
+TEST (SequenceApp, ResumeFromStateEqualsAnUninterruptedRun)
+{
+  const SparseSequence s = makeSequence (10, 10);
+  const fs::path in = writeKeyframeFolder (s, "seqapp_resume"), base = in.parent_path ();
+  ASSERT_EQ (runSequenceApp (in.string () + " -o " + (base / "whole").string (), base / "whole.log"), 0);
+  const std::string ckpt = (base / "state.ckpt").string ();
+  ASSERT_EQ (runSequenceApp (in.string () + " -o " + (base / "parts").string () + " -state " + ckpt + " -stop_after 4",
+                             base / "p1.log"),
+             0)
+      << slurp (base / "p1.log");
+  ASSERT_EQ (runSequenceApp (in.string () + " -o " + (base / "parts").string () + " -state " + ckpt + " -stop_after 3",
+                             base / "p2.log"),
+             0);
+  ASSERT_EQ (runSequenceApp (in.string () + " -o " + (base / "parts").string () + " -state " + ckpt, base / "p3.log"), 0)
+      << slurp (base / "p3.log");
+  EXPECT_NE (slurp (base / "p3.log").find ("7 keyframes already done"), std::string::npos) << slurp (base / "p3.log");
+  EXPECT_EQ (slurp (base / "whole" / "map.pcd"), slurp (base / "parts" / "map.pcd")) << "byte-identical maps";
+  // A corrupt state is refused with a message and a non-zero exit.
+  {
+    std::ofstream f (ckpt, std::ios::binary | std::ios::trunc);
+    f << "garbage";
+  }
+  EXPECT_NE (runSequenceApp (in.string () + " -o " + (base / "x").string () + " -state " + ckpt, base / "bad.log"), 0);
+  EXPECT_NE (slurp (base / "bad.log").find ("state.ckpt"), std::string::npos) << slurp (base / "bad.log");
+}
+
+TEST (SequenceApp, BadInputGivesAClearError)
+{
+  const fs::path dir = plc_test::tempDir ("seqapp_bad");
+  EXPECT_NE (runSequenceApp ((dir / "nowhere").string () + " -o " + (dir / "o").string (), dir / "a.log"), 0);
+  EXPECT_NE (slurp (dir / "a.log").find ("nowhere"), std::string::npos);
+  fs::create_directories (dir / "empty");
+  EXPECT_NE (runSequenceApp ((dir / "empty").string () + " -o " + (dir / "o").string (), dir / "b.log"), 0);
+  EXPECT_NE (runSequenceApp ((dir / "empty").string (), dir / "c.log"), 0); // no -o
+  {
+    std::ofstream f (dir / "empty" / "broken.pcd");
+    f << "VERSION 0.7\nFIELDS x y\n";
+  }
+  EXPECT_NE (runSequenceApp ((dir / "empty").string () + " -o " + (dir / "o").string (), dir / "d.log"), 0);
+  EXPECT_NE (slurp (dir / "d.log").find ("broken.pcd"), std::string::npos) << slurp (dir / "d.log");
+}
+
+TEST (SequenceApp, RealKitchenSequenceEndToEnd)
+{
+  PLC_REQUIRE_SHARED_DATA (kitchen, "7scenes-kitchen");
+  const fs::path dir = plc_test::tempDir ("seqapp_kitchen");
+  const fs::path out = dir / "out";
+  ASSERT_EQ (runSequenceApp (kitchen + " -o " + out.string () + " -schedule latest -write_keyframes " +
+                                 (dir / "kf").string () + " -export_abc " + (dir / "graph.abc").string (),
+                             dir / "log"),
+             0)
+      << slurp (dir / "log");
+  pcl::PointCloud<pcl::PointXYZRGBL> map;
+  ASSERT_EQ (pcl::io::loadPCDFile ((out / "map.pcd").string (), map), 0);
+  EXPECT_GT (map.size (), 200u);
+  std::set<std::uint32_t> clusters;
+  for (const auto& p : map)
+  {
+    clusters.insert (p.label);
+    EXPECT_TRUE (std::isfinite (p.x) && std::isfinite (p.y) && std::isfinite (p.z));
+  }
+  EXPECT_GT (clusters.size (), 3u);
+  EXPECT_LT (clusters.size (), map.size () / 3) << "persistent clusters must group features";
+  EXPECT_GT (fs::file_size (dir / "graph.abc"), 1000u);
+  // The keyframes written out re-run as a folder of keyframe PCDs.
+  ASSERT_EQ (runSequenceApp ((dir / "kf").string () + " -o " + (dir / "again").string (), dir / "log2"), 0)
+      << slurp (dir / "log2");
+  pcl::PointCloud<pcl::PointXYZRGBL> again;
+  ASSERT_EQ (pcl::io::loadPCDFile ((dir / "again" / "map.pcd").string (), again), 0);
+  EXPECT_EQ (again.size (), map.size ());
+}
