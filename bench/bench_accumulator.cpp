@@ -52,6 +52,7 @@ struct BuiltMap
   CooccurrenceAccumulator acc;
   std::uint64_t next_id = 0;  // first id not in the map
   double heap_bytes = 0.0;    // heap growth while building (mallinfo2)
+  double built_pairs = 0.0;   // pairs when the map was built
 };
 
 BuiltMap&
@@ -76,6 +77,7 @@ mapOfSize (std::uint64_t features)
     slot->acc.addKeyframe (ids, labels);
   }
   slot->heap_bytes = static_cast<double> (heapBytes () - before);
+  slot->built_pairs = static_cast<double> (slot->acc.numPairs ());
   slot->next_id = features;
   return *slot;
 }
@@ -88,7 +90,8 @@ mapCounters (benchmark::State& state, const BuiltMap& m)
   state.counters["pairs"] = pairs;
   state.counters["table_B/pair"] = static_cast<double> (m.acc.pairTableBytes ()) / pairs;
   state.counters["est_B/pair"] = static_cast<double> (m.acc.memoryBytes ()) / pairs;
-  state.counters["heap_B/pair"] = m.heap_bytes / pairs;
+  // measured once, on the freshly built map (all heap of the accumulator)
+  state.counters["heap_B/pair"] = m.heap_bytes / m.built_pairs;
 }
 
 /** A 300-feature keyframe revisiting a random window of existing features

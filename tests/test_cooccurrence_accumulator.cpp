@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <random>
@@ -39,6 +41,20 @@ scratchDir ()
   return dir;
 }
 
+/** Removes the scratch directory after the suites. */
+class ScratchCleanup : public ::testing::Environment
+{
+public:
+  void
+  TearDown () override
+  {
+    const std::string dir = scratchDir ();
+    if (dir != "/tmp")
+      std::filesystem::remove_all (dir);
+  }
+};
+const auto* const cleanup = ::testing::AddGlobalTestEnvironment (new ScratchCleanup);
+
 std::vector<std::uint8_t>
 readAll (const std::string& path)
 {
@@ -50,29 +66,33 @@ readAll (const std::string& path)
 void
 writeAll (const std::string& path, const std::vector<std::uint8_t>& bytes)
 {
+  // unlink first: on ext4, truncating an existing file forces a flush on close
+  ::unlink (path.c_str ());
   std::ofstream os (path, std::ios::binary | std::ios::trunc);
   os.write (reinterpret_cast<const char*> (bytes.data ()), static_cast<std::streamsize> (bytes.size ()));
 }
 
-std::uint64_t
-fnv1a (const std::uint8_t* p, std::size_t n)
+/** Bitwise CRC-32 (IEEE, as zlib), independent of the library's table version. */
+std::uint32_t
+crc32 (const std::uint8_t* p, std::size_t n)
 {
-  std::uint64_t h = 14695981039346656037ull;
+  std::uint32_t c = 0xFFFFFFFFu;
   for (std::size_t i = 0; i < n; ++i)
   {
-    h ^= p[i];
-    h *= 1099511628211ull;
+    c ^= p[i];
+    for (int k = 0; k < 8; ++k)
+      c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
   }
-  return h;
+  return ~c;
 }
 
 /** Recomputes the trailer so that only the deliberate edit is "wrong". */
 void
 fixChecksum (std::vector<std::uint8_t>& bytes)
 {
-  const std::uint64_t h = fnv1a (bytes.data (), bytes.size () - 8);
-  for (int i = 0; i < 8; ++i)
-    bytes[bytes.size () - 8 + i] = static_cast<std::uint8_t> (h >> (8 * i));
+  const std::uint32_t c = crc32 (bytes.data (), bytes.size () - 4);
+  for (int i = 0; i < 4; ++i)
+    bytes[bytes.size () - 4 + i] = static_cast<std::uint8_t> (c >> (8 * i));
 }
 
 /** The three keyframes computed by hand in HandComputedProbabilities. */
@@ -192,6 +212,28 @@ TEST (CooccurrenceAccumulator, HandComputedProbabilities)
   EXPECT_EQ (acc.pairCounts (2, 2).co_observations, 0u);
 }
 
+TEST (CooccurrenceAccumulator, SixtyFourBitIdsAndOrderIndependence)
+{
+  const std::uint64_t big = INVALID_FEATURE_ID - 1, mid = 1ull << 40;
+  CooccurrenceAccumulator a, b;
+  a.addKeyframe ({big, mid, 3}, {1, 1, 2});
+  a.addKeyframe ({3, big}, {0, 0});
+  b.addKeyframe ({3, big}, {0, 0});       // same keyframes, other order,
+  b.addKeyframe ({mid, 3, big}, {1, 2, 1});  // other feature order
+  EXPECT_TRUE (a.sameState (b));
+  EXPECT_DOUBLE_EQ (a.probability (mid, big), 1.0);
+  EXPECT_DOUBLE_EQ (a.probability (3, big), 0.5);
+  a.setMinObservations (1);
+  b.setMinObservations (1);
+  const CooccurrenceGraph ga = a.graph (), gb = b.graph ();
+  EXPECT_EQ (ga.ids, (std::vector<std::uint64_t>{3, mid, big}));
+  EXPECT_EQ (ga.ids, gb.ids);
+  EXPECT_EQ ((ga.probabilities - gb.probabilities).norm (), 0.0);
+  // different counts are told apart
+  b.addKeyframe ({3, mid}, {0, 1});
+  EXPECT_FALSE (a.sameState (b));
+}
+
 TEST (CooccurrenceAccumulator, MinObservationsFiltersTheGraph)
 {
   CooccurrenceAccumulator acc = threeKeyframes ();
@@ -276,6 +318,9 @@ TEST (CooccurrenceAccumulator, DuplicateIdsKeepTheFirstOccurrence)
   EXPECT_EQ (acc.pairCounts (7, 8).co_occurrences, 0u);  // first 7 has label 0
   EXPECT_EQ (acc.pairCounts (7, 9).co_occurrences, 1u);
   EXPECT_EQ (acc.pairCounts (7, 7).co_observations, 0u);
+  acc.addKeyframe ({8, 8}, {0, 0});
+  EXPECT_EQ (acc.numDuplicatesIgnored (), 3u);
+  EXPECT_EQ (acc.observations (8), 2u);
 
   // a skipped first occurrence does not count: the next one is "the first"
   CooccurrenceAccumulator acc2;
@@ -364,6 +409,9 @@ TEST (CooccurrenceAccumulator, WritesMclAbcFormat)
   std::ostringstream os;
   ASSERT_TRUE (acc.writeAbc (os));
   EXPECT_EQ (os.str (), "1\t2\t0.66666666666666663\n2\t3\t0.66666666666666663\n6\t6\t1\n");
+  std::ostringstream from_graph;
+  ASSERT_TRUE (pcl::live_cluster::writeAbc (acc.graph (), from_graph));
+  EXPECT_EQ (from_graph.str (), os.str ());
   std::ostringstream no_isolated;
   ASSERT_TRUE (acc.writeAbc (no_isolated, false));
   EXPECT_EQ (no_isolated.str (), "1\t2\t0.66666666666666663\n2\t3\t0.66666666666666663\n");
@@ -372,6 +420,60 @@ TEST (CooccurrenceAccumulator, WritesMclAbcFormat)
   ASSERT_TRUE (acc.writeAbc (path, &error)) << error;
   const auto bytes = readAll (path);
   EXPECT_EQ (std::string (bytes.begin (), bytes.end ()), os.str ());
+}
+
+TEST (CooccurrenceAccumulator, AbcExportIsReadByMcl)
+{
+  // planted groups: 4 x 20 features, keyframes see 30 random ones, labels =
+  // group with 10 % noise; one reliable feature (999) without edges.
+  if (std::system ("command -v mcl > /dev/null 2>&1") != 0)
+  {
+    const char* ci = std::getenv ("CI");
+    if (ci && std::string (ci) == "true")
+      FAIL () << "mcl (Debian package mcl) is required in CI";
+    GTEST_SKIP () << "mcl not installed";
+  }
+  CooccurrenceAccumulator acc;
+  std::mt19937 rng (1);
+  for (int k = 0; k < 60; ++k)
+  {
+    std::vector<std::uint64_t> ids;
+    std::vector<int> labels;
+    for (int i = 0; i < 30; ++i)
+    {
+      const std::uint64_t id = 100 + rng () % 80;
+      ids.push_back (id);
+      labels.push_back (rng () % 10 == 0 ? 7 : static_cast<int> ((id - 100) / 20));
+    }
+    acc.addKeyframe (ids, labels);
+  }
+  acc.addKeyframe ({999}, {0});
+  acc.addKeyframe ({999}, {0});
+  const std::string abc = scratchDir () + "/planted.abc", out = scratchDir () + "/planted.mcl";
+  ASSERT_TRUE (acc.writeAbc (abc, nullptr));
+  const std::string cmd = "mcl '" + abc + "' --abc -I 2 -o '" + out + "' > /dev/null 2>&1";
+  ASSERT_EQ (std::system (cmd.c_str ()), 0) << cmd;
+  std::ifstream is (out);
+  std::vector<std::set<std::uint64_t>> clusters;
+  for (std::string line; std::getline (is, line);)
+  {
+    std::istringstream ls (line);
+    std::set<std::uint64_t> c;
+    for (std::uint64_t id; ls >> id;)
+      c.insert (id);
+    clusters.push_back (c);
+  }
+  ASSERT_EQ (clusters.size (), 5u);
+  std::set<std::set<std::uint64_t>> expected;
+  for (std::uint64_t g = 0; g < 4; ++g)
+  {
+    std::set<std::uint64_t> c;
+    for (std::uint64_t i = 0; i < 20; ++i)
+      c.insert (100 + 20 * g + i);
+    expected.insert (c);
+  }
+  expected.insert ({999});
+  EXPECT_EQ (std::set<std::set<std::uint64_t>> (clusters.begin (), clusters.end ()), expected);
 }
 
 TEST (CooccurrenceAccumulator, SaveLoadRoundTrip)
@@ -422,8 +524,8 @@ TEST (CooccurrenceAccumulator, FileLayoutIsLittleEndianAsDocumented)
   const std::string path = scratchDir () + "/layout.plcc";
   ASSERT_TRUE (acc.save (path));
   const auto f = readAll (path);
-  // 24 header + payload (24 + 2*12 + 2*4 + 1*12 + 8 + 1 = 77) + 8 trailer
-  ASSERT_EQ (f.size (), 24u + 77u + 8u);
+  // 24 header + payload (24 + 2*12 + 2*4 + 1*12 + 8 + 1 = 77) + 4 trailer
+  ASSERT_EQ (f.size (), 24u + 77u + 4u);
   EXPECT_EQ (std::string (f.begin (), f.begin () + 7), "PLCCOOC");
   EXPECT_EQ (f[7], 0);
   EXPECT_EQ (f[8], 1);  // version 1, little-endian
@@ -432,13 +534,18 @@ TEST (CooccurrenceAccumulator, FileLayoutIsLittleEndianAsDocumented)
   EXPECT_EQ (f[24], 1);  // one keyframe
   EXPECT_EQ (f[32], 2);  // two features
   EXPECT_EQ (f[40], 1);  // one pair
-  EXPECT_EQ (f[48], 0x08);  // first id, lowest byte first
-  EXPECT_EQ (f[55], 0x01);
-  EXPECT_EQ (f[f.size () - 9], 0xAB);  // blob just before the trailer
-  std::uint64_t h = 0;
-  for (int i = 7; i >= 0; --i)
-    h = (h << 8) | f[f.size () - 8 + i];
-  EXPECT_EQ (h, fnv1a (f.data (), f.size () - 8));
+  // features in dense order: a keyframe's new ids are numbered in ascending id order
+  EXPECT_EQ (f[48], 9);
+  EXPECT_EQ (f[60], 0x08);  // second id, lowest byte first
+  EXPECT_EQ (f[67], 0x01);
+  EXPECT_EQ (f[f.size () - 5], 0xAB);  // blob just before the trailer
+  std::uint32_t c = 0;
+  for (int i = 3; i >= 0; --i)
+    c = (c << 8) | f[f.size () - 4 + i];
+  EXPECT_EQ (c, crc32 (f.data (), f.size () - 4));
+  // the standard check value of CRC-32
+  const std::string check = "123456789";
+  EXPECT_EQ (crc32 (reinterpret_cast<const std::uint8_t*> (check.data ()), 9), 0xCBF43926u);
 }
 
 class CheckpointRefusal : public ::testing::Test
@@ -469,7 +576,9 @@ protected:
     EXPECT_FALSE (current_.load (victim_, &error)) << what;
     EXPECT_NE (error.find (victim_), std::string::npos) << what << ": " << error;
     if (!message_part.empty ())
+    {
       EXPECT_NE (error.find (message_part), std::string::npos) << what << ": " << error;
+    }
     EXPECT_TRUE (current_.sameState (before_)) << what;
   }
 
@@ -518,7 +627,9 @@ TEST_F (CheckpointRefusal, EverySingleBitFlip)
     {
       auto bad = good_;
       bad[i] ^= static_cast<std::uint8_t> (1u << bit);
-      expectRefused (bad, "bit " + std::to_string (bit) + " of byte " + std::to_string (i));
+      // past the header, the checksum is what reports the corruption
+      expectRefused (bad, "bit " + std::to_string (bit) + " of byte " + std::to_string (i),
+                     i >= 24 ? "checksum mismatch" : "");
     }
   // and a flip in the payload is reported as corruption
   auto bad = good_;
@@ -602,7 +713,14 @@ TEST (CooccurrenceAccumulatorCheckpoint, KilledSaveLeavesOldOrNewCompleteFile)
   const std::string path = scratchDir () + "/killed.plcc";
   CooccurrenceAccumulator old_state = threeKeyframes ();
   CooccurrenceAccumulator new_state;
-  randomSequence (new_state, nullptr, 300, 3000, 150, 5u);  // a few MB on disk
+  randomSequence (new_state, nullptr, 100, 2000, 120, 5u);  // a few MB on disk
+  // kill moments spread over about three save durations
+  const auto t0 = std::chrono::steady_clock::now ();
+  ASSERT_TRUE (new_state.save (scratchDir () + "/killed_timing.plcc"));
+  const int save_us = static_cast<int> (std::chrono::duration_cast<std::chrono::microseconds> (
+                                            std::chrono::steady_clock::now () - t0)
+                                            .count ());
+  RecordProperty ("save_us", save_us);
   std::mt19937 rng (1);
   int saw_old = 0, saw_new = 0;
   for (int trial = 0; trial < 12; ++trial)
@@ -617,7 +735,7 @@ TEST (CooccurrenceAccumulatorCheckpoint, KilledSaveLeavesOldOrNewCompleteFile)
       ::_exit (0);
     }
     std::this_thread::sleep_for (std::chrono::microseconds (
-        std::uniform_int_distribution<int> (0, 60000) (rng)));
+        std::uniform_int_distribution<int> (0, 3 * save_us + 1000) (rng)));
     ::kill (child, SIGKILL);
     int status = 0;
     ::waitpid (child, &status, 0);

@@ -26,19 +26,48 @@ namespace live_cluster
 {
 namespace
 {
-// ------------------------------------------------------------------ hashing
-constexpr std::uint64_t FNV_OFFSET = 14695981039346656037ull;
-constexpr std::uint64_t FNV_PRIME = 1099511628211ull;
-
-inline std::uint64_t
-fnv1a (std::uint64_t h, const std::uint8_t* data, std::size_t n)
+// ------------------------------------------------------------------ CRC-32
+/** CRC-32 (IEEE 802.3 polynomial 0xEDB88320, reflected; the zlib / PNG / gzip
+  * checksum), slicing-by-8. It detects every error burst of up to 32 bits, so
+  * any change within one byte. crc32Update (0, data) == zlib's crc32. */
+struct Crc32Tables
 {
-  for (std::size_t i = 0; i < n; ++i)
+  std::uint32_t t[8][256];
+  Crc32Tables ()
   {
-    h ^= data[i];
-    h *= FNV_PRIME;
+    for (std::uint32_t i = 0; i < 256; ++i)
+    {
+      std::uint32_t c = i;
+      for (int k = 0; k < 8; ++k)
+        c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+      t[0][i] = c;
+    }
+    for (std::uint32_t i = 0; i < 256; ++i)
+      for (int s = 1; s < 8; ++s)
+        t[s][i] = (t[s - 1][i] >> 8) ^ t[0][t[s - 1][i] & 0xFFu];
   }
-  return h;
+};
+
+std::uint32_t
+crc32Update (std::uint32_t crc, const std::uint8_t* p, std::size_t n)
+{
+  static const Crc32Tables tables;
+  const auto& t = tables.t;
+  crc = ~crc;
+  while (n >= 8)
+  {
+    const std::uint32_t lo = crc ^ (static_cast<std::uint32_t> (p[0]) | static_cast<std::uint32_t> (p[1]) << 8 |
+                                    static_cast<std::uint32_t> (p[2]) << 16 | static_cast<std::uint32_t> (p[3]) << 24);
+    const std::uint32_t hi = static_cast<std::uint32_t> (p[4]) | static_cast<std::uint32_t> (p[5]) << 8 |
+                             static_cast<std::uint32_t> (p[6]) << 16 | static_cast<std::uint32_t> (p[7]) << 24;
+    crc = t[7][lo & 0xFFu] ^ t[6][(lo >> 8) & 0xFFu] ^ t[5][(lo >> 16) & 0xFFu] ^ t[4][lo >> 24] ^
+          t[3][hi & 0xFFu] ^ t[2][(hi >> 8) & 0xFFu] ^ t[1][(hi >> 16) & 0xFFu] ^ t[0][hi >> 24];
+    p += 8;
+    n -= 8;
+  }
+  while (n-- > 0)
+    crc = t[0][(crc ^ *p++) & 0xFFu] ^ (crc >> 8);
+  return ~crc;
 }
 
 inline std::uint32_t
@@ -79,7 +108,7 @@ getU64 (const std::uint8_t* p)
 }
 
 constexpr std::size_t HEADER_SIZE = 24;
-constexpr std::size_t TRAILER_SIZE = 8;
+constexpr std::size_t TRAILER_SIZE = 4;
 constexpr std::size_t IO_BUFFER = 1 << 20;
 
 std::string
@@ -88,57 +117,57 @@ errnoText ()
   return std::strerror (errno);
 }
 
-/** Buffered writer onto a POSIX file descriptor, hashing what it writes. */
+/** Buffered writer onto a POSIX file descriptor, computing the CRC-32 of
+  * what it writes. */
 class FileWriter
 {
 public:
-  explicit FileWriter (int fd) : fd_ (fd) { buffer_.reserve (IO_BUFFER); }
+  explicit FileWriter (int fd) : fd_ (fd), buffer_ (IO_BUFFER) {}
 
   void
   bytes (const std::uint8_t* data, std::size_t n)
   {
-    while (n > 0 && ok_)
+    while (n > 0)
     {
-      const std::size_t room = IO_BUFFER - buffer_.size ();
-      const std::size_t k = std::min (room, n);
-      buffer_.insert (buffer_.end (), data, data + k);
+      if (used_ == buffer_.size ())
+        flush ();
+      const std::size_t k = std::min (buffer_.size () - used_, n);
+      std::memcpy (buffer_.data () + used_, data, k);
+      used_ += k;
       data += k;
       n -= k;
-      if (buffer_.size () == IO_BUFFER)
-        flush ();
     }
   }
   void
   u32 (std::uint32_t v)
   {
-    std::uint8_t b[4];
-    putU32 (b, v);
-    bytes (b, 4);
+    putU32 (room (4), v);
+    used_ += 4;
   }
   void
   u64 (std::uint64_t v)
   {
-    std::uint8_t b[8];
-    putU64 (b, v);
-    bytes (b, 8);
+    putU64 (room (8), v);
+    used_ += 8;
   }
-  /** Writes the hash of everything written so far (not itself hashed). */
+  /** Writes the CRC-32 of everything written so far (itself not included). */
   void
   trailer ()
   {
     flush ();
-    std::uint8_t b[8];
-    putU64 (b, hash_);
-    writeRaw (b, 8);
+    std::uint8_t b[4];
+    putU32 (b, crc_);
+    writeRaw (b, 4);
   }
   void
   flush ()
   {
-    if (!ok_ || buffer_.empty ())
-      return;
-    hash_ = fnv1a (hash_, buffer_.data (), buffer_.size ());
-    writeRaw (buffer_.data (), buffer_.size ());
-    buffer_.clear ();
+    if (ok_ && used_ > 0)
+    {
+      crc_ = crc32Update (crc_, buffer_.data (), used_);
+      writeRaw (buffer_.data (), used_);
+    }
+    used_ = 0;
   }
   bool
   ok () const { return ok_; }
@@ -146,6 +175,13 @@ public:
   error () const { return error_; }
 
 private:
+  std::uint8_t*
+  room (std::size_t n)
+  {
+    if (used_ + n > buffer_.size ())
+      flush ();
+    return buffer_.data () + used_;
+  }
   void
   writeRaw (const std::uint8_t* data, std::size_t n)
   {
@@ -167,12 +203,14 @@ private:
 
   int fd_;
   std::vector<std::uint8_t> buffer_;
-  std::uint64_t hash_ = FNV_OFFSET;
+  std::size_t used_ = 0;
+  std::uint32_t crc_ = 0;
   bool ok_ = true;
   std::string error_;
 };
 
-/** Buffered sequential reader of a POSIX file descriptor. */
+/** Buffered sequential reader of a POSIX file descriptor that computes the
+  * CRC-32 of the bytes at file offsets [0, crc_limit) as they go by. */
 class FileReader
 {
 public:
@@ -184,11 +222,8 @@ public:
   {
     while (n > 0)
     {
-      if (pos_ == end_)
-      {
-        if (!fill ())
-          return false;
-      }
+      if (pos_ == end_ && !fill ())
+        return false;
       const std::size_t k = std::min (n, end_ - pos_);
       std::memcpy (out, buffer_.data () + pos_, k);
       pos_ += k;
@@ -200,6 +235,12 @@ public:
   bool
   u32 (std::uint32_t& v)
   {
+    if (end_ - pos_ >= 4)
+    {
+      v = getU32 (buffer_.data () + pos_);
+      pos_ += 4;
+      return true;
+    }
     std::uint8_t b[4];
     if (!bytes (b, 4))
       return false;
@@ -209,41 +250,55 @@ public:
   bool
   u64 (std::uint64_t& v)
   {
+    if (end_ - pos_ >= 8)
+    {
+      v = getU64 (buffer_.data () + pos_);
+      pos_ += 8;
+      return true;
+    }
     std::uint8_t b[8];
     if (!bytes (b, 8))
       return false;
     v = getU64 (b);
     return true;
   }
-  /** Hash of the next n bytes. */
+  void
+  setCrcLimit (std::uint64_t limit) { crc_limit_ = limit; }
+  /** Reads on to the CRC limit and returns the CRC-32 of [0, limit). */
   bool
-  hash (std::size_t n, std::uint64_t& h)
+  finishCrc (std::uint32_t& crc)
   {
-    h = FNV_OFFSET;
-    while (n > 0)
+    while (base_ + pos_ < crc_limit_)
     {
       if (pos_ == end_ && !fill ())
         return false;
-      const std::size_t k = std::min (n, end_ - pos_);
-      h = fnv1a (h, buffer_.data () + pos_, k);
-      pos_ += k;
-      n -= k;
+      pos_ += static_cast<std::size_t> (std::min<std::uint64_t> (end_ - pos_, crc_limit_ - (base_ + pos_)));
     }
+    crcUpTo (pos_);
+    crc = crc_;
     return true;
-  }
-  bool
-  rewind ()
-  {
-    pos_ = end_ = 0;
-    return ::lseek (fd_, 0, SEEK_SET) == 0;
   }
   const std::string&
   error () const { return error_; }
 
 private:
+  /** CRC of the buffered bytes [crc_done_, index) that lie below the limit. */
+  void
+  crcUpTo (std::size_t index)
+  {
+    if (base_ + crc_done_ < crc_limit_)
+    {
+      const std::size_t stop = static_cast<std::size_t> (
+          std::min<std::uint64_t> (index, crc_limit_ - base_));
+      if (stop > crc_done_)
+        crc_ = crc32Update (crc_, buffer_.data () + crc_done_, stop - crc_done_);
+    }
+    crc_done_ = std::max (crc_done_, index);
+  }
   bool
   fill ()
   {
+    crcUpTo (end_);
     if (buffer_.empty ())
       buffer_.resize (IO_BUFFER);
     for (;;)
@@ -261,7 +316,8 @@ private:
         error_ = "unexpected end of file";
         return false;
       }
-      pos_ = 0;
+      base_ += end_;
+      pos_ = crc_done_ = 0;
       end_ = static_cast<std::size_t> (r);
       return true;
     }
@@ -269,7 +325,10 @@ private:
 
   int fd_;
   std::vector<std::uint8_t> buffer_;
-  std::size_t pos_ = 0, end_ = 0;
+  std::uint64_t base_ = 0;  // file offset of buffer_[0]
+  std::size_t pos_ = 0, end_ = 0, crc_done_ = 0;
+  std::uint64_t crc_limit_ = std::numeric_limits<std::uint64_t>::max ();
+  std::uint32_t crc_ = 0;
   std::string error_;
 };
 
@@ -535,9 +594,20 @@ CooccurrenceAccumulator::addKeyframe (const std::vector<std::uint64_t>& ids,
     kept.push_back ({dense, cluster_labels[pos]});
   }
   if (result.duplicates > 0)
-    PCL_WARN ("[pcl::live_cluster::CooccurrenceAccumulator::addKeyframe] %zu duplicate feature "
-              "id(s) in keyframe %" PRIu64 "; only the first occurrence of each is counted.\n",
-              result.duplicates, num_keyframes_ - 1);
+  {
+    // warn once per accumulator, then at debug level (a front end that
+    // repeats ids would otherwise flood the console every keyframe)
+    if (duplicates_ignored_ == 0)
+      PCL_WARN ("[pcl::live_cluster::CooccurrenceAccumulator::addKeyframe] %zu duplicate feature "
+                "id(s) in keyframe %" PRIu64 "; only the first occurrence of each is counted "
+                "(further duplicates are reported at debug level).\n",
+                result.duplicates, num_keyframes_ - 1);
+    else
+      PCL_DEBUG ("[pcl::live_cluster::CooccurrenceAccumulator::addKeyframe] %zu duplicate feature "
+                 "id(s) in keyframe %" PRIu64 " ignored.\n",
+                 result.duplicates, num_keyframes_ - 1);
+    duplicates_ignored_ += result.duplicates;
+  }
   result.added = kept.size ();
 
   // 3. every pair {a < b}: one co-observation, one co-occurrence if same label
@@ -547,7 +617,6 @@ CooccurrenceAccumulator::addKeyframe (const std::vector<std::uint64_t>& ids,
   for (std::size_t i = 0; i + 1 < n; ++i)
   {
     NeighbourTable& table = tables_[kept[i].index];
-    table.reserve (static_cast<std::uint32_t> (table.size + (n - 1 - i)));
     const int label = kept[i].label;
     for (std::size_t j = i + 1; j < n; ++j)
     {
@@ -607,7 +676,12 @@ CooccurrenceAccumulator::graph () const
 bool
 CooccurrenceAccumulator::writeAbc (std::ostream& os, bool include_isolated) const
 {
-  const CooccurrenceGraph g = graph ();
+  return pcl::live_cluster::writeAbc (graph (), os, include_isolated);
+}
+
+bool
+writeAbc (const CooccurrenceGraph& g, std::ostream& os, bool include_isolated)
+{
   char line[96];
   for (Eigen::Index c = 0; c < g.probabilities.outerSize (); ++c)
   {
@@ -789,18 +863,18 @@ CooccurrenceAccumulator::load (const std::string& path, std::string* error)
     return fail (error, "load", where + "not a regular file");
   const std::uint64_t file_size = static_cast<std::uint64_t> (st.st_size);
 
+  // header: magic, version, flags, payload size (checked before any trust)
   FileReader r (file.fd);
   std::uint8_t header[HEADER_SIZE];
   const std::size_t head = static_cast<std::size_t> (std::min<std::uint64_t> (file_size, HEADER_SIZE));
   if (!r.bytes (header, head))
     return fail (error, "load", where + r.error ());
-  const std::string truncated_header = "file is truncated (" + std::to_string (file_size) +
-                                       " bytes, shorter than the " +
-                                       std::to_string (HEADER_SIZE) + "-byte header)";
   if (std::memcmp (header, CHECKPOINT_MAGIC, std::min<std::size_t> (head, 8)) != 0)
     return fail (error, "load", where + "not a co-occurrence checkpoint (bad magic)");
   if (head < HEADER_SIZE)
-    return fail (error, "load", where + truncated_header);
+    return fail (error, "load", where + "file is truncated (" + std::to_string (file_size) +
+                                    " bytes, shorter than the " + std::to_string (HEADER_SIZE) +
+                                    "-byte header)");
   const std::uint32_t version = getU32 (header + 8);
   if (version != CHECKPOINT_VERSION)
     return fail (error, "load", where + "unsupported format version " + std::to_string (version) +
@@ -821,92 +895,107 @@ CooccurrenceAccumulator::load (const std::string& path, std::string* error)
                                           : std::to_string (payload + HEADER_SIZE + TRAILER_SIZE)) +
                      ")");
   }
+  r.setCrcLimit (HEADER_SIZE + payload);
 
-  // pass 1: checksum of header + payload against the trailer
-  {
-    if (!r.rewind ())
-      return fail (error, "load", where + "seek failed: " + errnoText ());
-    std::uint64_t h = 0, stored = 0;
-    if (!r.hash (HEADER_SIZE + payload, h) || !r.u64 (stored))
-      return fail (error, "load", where + r.error ());
-    if (h != stored)
-      return fail (error, "load", where + "checksum mismatch (file is corrupted)");
-  }
-
-  // pass 2: parse and validate into a temporary
-  if (!r.rewind () || !r.bytes (header, HEADER_SIZE))
-    return fail (error, "load", where + "re-reading failed: " + r.error ());
-  const auto malformed = [&] (const std::string& what) {
-    return fail (error, "load", where + "inconsistent content (" + what + ")");
-  };
+  // payload, parsed and validated into a temporary while the CRC runs
   CooccurrenceAccumulator tmp;
-  std::uint64_t F = 0, N = 0;
-  if (!r.u64 (tmp.num_keyframes_) || !r.u64 (F) || !r.u64 (N))
-    return fail (error, "load", where + r.error ());
-  const std::uint64_t fixed = 8 + 8 + 8 + 8;
-  if (F >= EMPTY_SLOT || F > payload / 16 || N > payload / 12 || fixed + 16 * F + 12 * N > payload)
-    return malformed ("feature/pair counts do not fit the payload");
-  const std::uint64_t blob_expected = payload - (fixed + 16 * F + 12 * N);
-
-  tmp.ids_.resize (F);
-  tmp.observations_.resize (F);
-  tmp.tables_.resize (F);
-  tmp.index_.reserve (F);
-  for (std::uint64_t k = 0; k < F; ++k)
-  {
-    std::uint64_t id;
-    std::uint32_t obs;
-    if (!r.u64 (id) || !r.u32 (obs))
-      return fail (error, "load", where + r.error ());
-    if (id == INVALID_FEATURE_ID)
-      return malformed ("invalid feature id");
-    if (obs == 0 || obs > tmp.num_keyframes_)
-      return malformed ("observation count out of range");
-    if (!tmp.index_.emplace (id, static_cast<std::uint32_t> (k)).second)
-      return malformed ("duplicate feature id");
-    tmp.ids_[k] = id;
-    tmp.observations_[k] = obs;
-  }
-  std::uint64_t pairs = 0;
-  for (std::uint64_t a = 0; a < F; ++a)
-  {
-    std::uint32_t degree;
-    if (!r.u32 (degree))
-      return fail (error, "load", where + r.error ());
-    if (degree > F - 1 - a || pairs + degree > N)
-      return malformed ("neighbour count out of range");
-    pairs += degree;
-    NeighbourTable& table = tmp.tables_[a];
-    table.reserve (degree);
-    std::uint64_t previous = a;
-    for (std::uint32_t e = 0; e < degree; ++e)
+  std::string problem;  // structural problem found while parsing
+  const auto parse = [&] () -> bool {
+    std::uint64_t F = 0, N = 0;
+    if (!r.u64 (tmp.num_keyframes_) || !r.u64 (F) || !r.u64 (N))
+      return false;
+    const std::uint64_t fixed = 8 + 8 + 8 + 8;
+    if (F >= EMPTY_SLOT || F > payload / 16 || N > payload / 12 || fixed + 16 * F + 12 * N > payload)
     {
-      std::uint32_t b, co_obs, co_occ;
-      if (!r.u32 (b) || !r.u32 (co_obs) || !r.u32 (co_occ))
-        return fail (error, "load", where + r.error ());
-      if (b <= previous || b >= F)
-        return malformed ("neighbour index out of order");
-      if (co_obs == 0 || co_occ > co_obs ||
-          co_obs > std::min (tmp.observations_[a], tmp.observations_[b]))
-        return malformed ("pair counts out of range");
-      previous = b;
-      bool inserted = false;
-      Slot& s = table.findOrInsert (b, inserted);
-      s.co_observations = co_obs;
-      s.co_occurrences = co_occ;
+      problem = "feature/pair counts do not fit the payload";
+      return false;
     }
-  }
-  if (pairs != N)
-    return malformed ("pair count mismatch");
-  tmp.num_pairs_ = N;
-  std::uint64_t blob = 0;
-  if (!r.u64 (blob))
+    const std::uint64_t blob_expected = payload - (fixed + 16 * F + 12 * N);
+    tmp.ids_.resize (F);
+    tmp.observations_.resize (F);
+    tmp.tables_.resize (F);
+    tmp.index_.reserve (F);
+    for (std::uint64_t k = 0; k < F; ++k)
+    {
+      std::uint64_t id;
+      std::uint32_t obs;
+      if (!r.u64 (id) || !r.u32 (obs))
+        return false;
+      if (id == INVALID_FEATURE_ID)
+        problem = "invalid feature id";
+      else if (obs == 0 || obs > tmp.num_keyframes_)
+        problem = "observation count out of range";
+      else if (!tmp.index_.emplace (id, static_cast<std::uint32_t> (k)).second)
+        problem = "duplicate feature id";
+      if (!problem.empty ())
+        return false;
+      tmp.ids_[k] = id;
+      tmp.observations_[k] = obs;
+    }
+    std::uint64_t pairs = 0;
+    for (std::uint64_t a = 0; a < F; ++a)
+    {
+      std::uint32_t degree;
+      if (!r.u32 (degree))
+        return false;
+      if (degree > F - 1 - a || pairs + degree > N)
+      {
+        problem = "neighbour count out of range";
+        return false;
+      }
+      pairs += degree;
+      NeighbourTable& table = tmp.tables_[a];
+      table.reserve (degree);
+      std::uint64_t previous = a;
+      for (std::uint32_t e = 0; e < degree; ++e)
+      {
+        std::uint32_t b, co_obs, co_occ;
+        if (!r.u32 (b) || !r.u32 (co_obs) || !r.u32 (co_occ))
+          return false;
+        if (b <= previous || b >= F)
+          problem = "neighbour index out of order";
+        else if (co_obs == 0 || co_occ > co_obs ||
+                 co_obs > std::min (tmp.observations_[a], tmp.observations_[b]))
+          problem = "pair counts out of range";
+        if (!problem.empty ())
+          return false;
+        previous = b;
+        bool inserted = false;
+        Slot& s = table.findOrInsert (b, inserted);
+        s.co_observations = co_obs;
+        s.co_occurrences = co_occ;
+      }
+    }
+    if (pairs != N)
+    {
+      problem = "pair count mismatch";
+      return false;
+    }
+    tmp.num_pairs_ = N;
+    std::uint64_t blob = 0;
+    if (!r.u64 (blob))
+      return false;
+    if (blob != blob_expected)
+    {
+      problem = "user blob size mismatch";
+      return false;
+    }
+    tmp.user_blob_.resize (blob);
+    return blob == 0 || r.bytes (tmp.user_blob_.data (), blob);
+  };
+  const bool parsed = parse ();
+  if (!parsed && problem.empty ())
     return fail (error, "load", where + r.error ());
-  if (blob != blob_expected)
-    return malformed ("user blob size mismatch");
-  tmp.user_blob_.resize (blob);
-  if (blob > 0 && !r.bytes (tmp.user_blob_.data (), blob))
+
+  // the checksum decides first: a corrupted file is reported as such even
+  // when the corruption also broke the structure
+  std::uint32_t crc = 0, stored = 0;
+  if (!r.finishCrc (crc) || !r.u32 (stored))
     return fail (error, "load", where + r.error ());
+  if (crc != stored)
+    return fail (error, "load", where + "checksum mismatch (file is corrupted)");
+  if (!parsed)
+    return fail (error, "load", where + "inconsistent content (" + problem + ")");
 
   swapState (tmp);
   return true;

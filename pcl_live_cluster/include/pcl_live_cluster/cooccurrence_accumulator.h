@@ -44,6 +44,16 @@ struct CooccurrenceGraph
   Eigen::SparseMatrix<double> probabilities;
 };
 
+/** \brief Writes \a graph in mcl's label format (`mcl FILE --abc`, also read
+  * by HipMCL): one line "id_a<TAB>id_b<TAB>p" per undirected edge (id_a <
+  * id_b, p with 17 significant digits; mcl mirrors edges itself).
+  * \param[in] include_isolated also write "id id 1" for nodes without any
+  * edge, so that mcl knows them and lists them as singletons (mcl drops the
+  * given loop and adds its own); default true.
+  * \return false if the stream failed. */
+bool
+writeAbc (const CooccurrenceGraph& graph, std::ostream& os, bool include_isolated = true);
+
 /** \brief Counts of one pair of features. */
 struct PairCounts
 {
@@ -91,23 +101,29 @@ struct AddKeyframeResult
   * dense 32-bit internal index (in order of first appearance). Each pair
   * {a, b} (a < b in dense index) is stored once, in the neighbour table of a:
   * an open-addressing hash table of 12-byte slots (neighbour index,
-  * co-observations, co-occurrences as 32-bit counters) kept at most 7/8
-  * full. Memory grows with the pairs actually seen (about 14-27 bytes per
-  * pair, plus about 40 bytes per feature), never with features^2; adding a
-  * keyframe of n features costs O(n^2) expected hash look-ups in small
-  * per-feature tables, independent of the map size (bench_accumulator).
+  * co-observations, co-occurrences as 32-bit counters) kept between 7/16 and
+  * 7/8 full. Memory grows with the pairs actually seen (13.7 to 27.4 bytes
+  * of table per pair, plus about 90 bytes per feature; bench_accumulator
+  * measured 20-22 bytes of heap per pair on maps of 0.55 to 51 million
+  * pairs), never with features^2. Adding a keyframe of n features costs
+  * n(n-1)/2 expected O(1) look-ups in small per-feature tables, whatever the
+  * map size (measured: about 0.3-1.1 ms for n = 300; the time rises somewhat
+  * from 2 000 to 200 000 features only through cache misses).
   *
   * Counters are 32-bit: a pair would overflow after 4 294 967 295 keyframes.
   *
   * Checkpoint (save / load): a single versioned binary file, written
   * atomically (path.tmp, fsync, rename, fsync of the directory), with a
-  * checksum over the whole file; see save () for the layout. An opaque user
+  * CRC-32 over the whole file; see save () for the layout. An opaque user
   * blob (setUserBlob) is stored in the same file, so other stages (the
   * cluster-id tracker, the keyframe counter of the live pipeline, the map of
   * FeatureAssociation) can persist their state atomically with the counts.
   *
   * Thread safety: none internally. Concurrent const calls are safe; a
   * mutating call (addKeyframe, load, clear, set*) needs exclusive access.
+  * A background global stage should take graph () (or a copy of the
+  * accumulator) under the caller's lock: graph () scans every stored pair
+  * (about 1.4 s for 52 million pairs in bench_accumulator).
   */
 class CooccurrenceAccumulator
 {
@@ -130,8 +146,9 @@ public:
     *
     * Duplicate ids: among the features not skipped, only the first occurrence
     * of an id (lowest position in \a ids) is counted, with its label; later
-    * occurrences are ignored, counted in AddKeyframeResult::duplicates and
-    * reported with PCL_WARN. Nothing is ever counted twice.
+    * occurrences are ignored, counted in AddKeyframeResult::duplicates and in
+    * numDuplicatesIgnored (), and reported with PCL_WARN the first time
+    * (PCL_DEBUG afterwards). Nothing is ever counted twice.
     *
     * Each counted feature gains one observation; the keyframe counter grows by
     * one even when no feature is counted. If the two vectors differ in size the
@@ -146,13 +163,8 @@ public:
   CooccurrenceGraph
   graph () const;
 
-  /** \brief Writes graph () in mcl's label format (`mcl FILE --abc`, also read
-    * by HipMCL): one line "id_a id_b p" per undirected edge (id_a < id_b, p
-    * printed with 17 significant digits; mcl mirrors edges itself).
-    * \param[in] include_isolated also write "id id 1" for nodes without any
-    * edge, so that mcl knows them and lists them as singletons (mcl drops the
-    * given loop and adds its own); default true.
-    * \return false if the stream failed. */
+  /** \brief Writes graph () in mcl's --abc format: see the free function
+    * writeAbc (const CooccurrenceGraph&, std::ostream&, bool). */
   bool
   writeAbc (std::ostream& os, bool include_isolated = true) const;
 
@@ -182,8 +194,11 @@ public:
     *                   (pairs stored once, under their lower dense index;
     *                    neighbours strictly increasing; sum of d = N)
     *               u64 B = user blob size, B bytes of user blob
-    *  24+P   8    u64 FNV-1a 64 hash of bytes [0, 24+P)
+    *  24+P   4    u32 CRC-32 (IEEE 802.3 / zlib polynomial) of bytes [0, 24+P)
     * \endcode
+    * The CRC detects any corruption confined to 32 consecutive bits (any
+    * single-byte change, every bit flip), and other corruption with
+    * probability 1 - 2^-32; the structure is also validated on load.
     * The user blob is the documented slot for other stages' state; it is
     * opaque here and restored byte for byte. The file is a function of the
     * counts and of the order in which features were first seen.
@@ -195,7 +210,7 @@ public:
   /** \brief Restores the state saved by save (). A missing, truncated or
     * corrupted file (checksum mismatch: any single-byte change is detected),
     * a wrong magic, another version, non-zero flags or inconsistent counts
-    * are refused: the function returns false, sets \a error (if non-null),
+    * are refused (the file is read once, parsed while its CRC is computed): the function returns false, sets \a error (if non-null),
     * prints PCL_ERROR naming the file and the problem, and the accumulator is
     * left exactly as it was (the file is read into a temporary that is
     * swapped in only on success). The parameters are kept. */
@@ -237,6 +252,10 @@ public:
   /** \brief Number of keyframes accepted by addKeyframe. */
   std::uint64_t
   numKeyframes () const { return num_keyframes_; }
+  /** \brief Duplicate ids ignored by addKeyframe since construction (a
+    * diagnostic: not part of the state, not checkpointed, kept by clear ()). */
+  std::size_t
+  numDuplicatesIgnored () const { return duplicates_ignored_; }
   /** \brief Number of features with at least getMinObservations () observations. */
   std::size_t
   numReliableFeatures () const;
@@ -312,10 +331,9 @@ private:
   std::size_t num_pairs_ = 0;
   std::uint64_t num_keyframes_ = 0;
   std::vector<std::uint8_t> user_blob_;
+  std::size_t duplicates_ignored_ = 0;
 
   // scratch of addKeyframe (kept to avoid allocations per keyframe)
-  std::vector<std::uint32_t> scratch_index_;
-  std::vector<int> scratch_label_;
   std::vector<std::uint32_t> scratch_order_;
 };
 
