@@ -28,6 +28,8 @@ printHelp (const char* name)
               "  where options are:\n"
               "    -image img.png             : keyframe image the patches are read from (with -intrinsics)\n"
               "    -intrinsics fx,fy,cx,cy    : pinhole intrinsics of -image, pixels\n"
+              "    -method M                  : paper (the paper's defaults) or sparse (sigma 0.15, level by\n"
+              "                                 merge cost 0.2; chosen on mOSD learn); default paper\n"
               "    -alpha A                   : weight of geometry in Eq. 2 (default 10)\n"
               "    -beta B                    : weight of the number of clusters in the AIC (default 5)\n"
               "    -sigma F                   : sigma as a fraction of each distance's range (default 0.4)\n"
@@ -56,6 +58,15 @@ main (int argc, char** argv)
   const std::string in_path = argv[pcd_args[0]], out_path = argv[pcd_args[1]];
 
   plc::KeyframeClustering<pcl::PointXYZRGBL> kc;
+  std::string method = "paper";
+  parse_argument (argc, argv, "-method", method);
+  if (method == "sparse")
+    kc.useSparseMode ();
+  else if (method != "paper")
+  {
+    print_error ("-method must be paper or sparse, not %s\n", method.c_str ());
+    return -1;
+  }
   float alpha = kc.getAlpha (), sigma = kc.getSigmaFraction ();
   double beta = kc.getBeta ();
   int patch = kc.getPatchSize (), bins = kc.getBinsPerChannel ();
@@ -66,6 +77,9 @@ main (int argc, char** argv)
   parse_argument (argc, argv, "-patch", patch);
   parse_argument (argc, argv, "-bins", bins);
   parse_argument (argc, argv, "-max_features", detection.max_features);
+  double merge_cost = kc.getMergeCostFraction ();
+  parse_argument (argc, argv, "-merge_cost", merge_cost);
+  kc.setMergeCostFraction (merge_cost);
   if (!(alpha >= 0.0f) || !(beta >= 0.0) || !(sigma > 0.0f) || patch < 1 || bins < 1 || bins > 256 ||
       detection.max_features < 1)
   {

@@ -44,13 +44,15 @@ printHelp (const char* name)
       "         camera pose; optional <stem>.png with <stem>.intrinsics.txt or intrinsics.txt), or a posed\n"
       "         RGB-D sequence folder (7-Scenes or TUM RGB-D layout)\n"
       "  OUTDIR: gets map.pcd (one point per feature in the global stage, label = persistent cluster id),\n"
-      "          keyframes/<stem>.csv (feature_id,cluster per keyframe) and timings.csv\n"
+      "          map_features.csv (feature_id,x,y,z,cluster), keyframes/<stem>.csv (feature_id,cluster per\n"
+      "          keyframe; -1 = skipped) and timings.csv\n"
       "  options:\n"
       "    -state FILE          : resume from FILE if it exists, checkpoint to it after every keyframe\n"
       "    -schedule S          : ordered (default: every keyframe's graph clustered in order, reproducible)\n"
       "                           or latest (live: MCL on the newest graph, skipping states under load)\n"
       "    -min_obs N           : keyframes a feature must be seen in for the global stage (default 2)\n"
       "    -I F                 : MCL inflation (default 2)\n"
+      "    -method M            : keyframe stage: paper (default) or sparse (sigma 0.15, level by merge cost)\n"
       "    -alpha A -beta B -sigma F -patch P -bins N : keyframe clustering parameters (paper defaults)\n"
       "    -max_features N      : features per keyframe of an RGB-D sequence (default 300)\n"
       "    -keyframe_motion T,R : new RGB-D keyframe after T metres or R degrees (default 0.05,5)\n"
@@ -231,6 +233,15 @@ main (int argc, char** argv)
 
   plc::LiveClustering<PointT> live;
   auto& kc = live.keyframeClustering ();
+  std::string method = "paper";
+  parse_argument (argc, argv, "-method", method);
+  if (method == "sparse")
+    kc.useSparseMode ();
+  else if (method != "paper")
+  {
+    print_error ("-method must be paper or sparse, not %s\n", method.c_str ());
+    return -1;
+  }
   float alpha = kc.getAlpha (), sigma = kc.getSigmaFraction ();
   double beta = kc.getBeta ();
   int patch = kc.getPatchSize (), bins = kc.getBinsPerChannel ();
@@ -331,6 +342,10 @@ main (int argc, char** argv)
   }
   if (!resume)
     timings << "type,index,keyframes,features,edges,clusters,ms,graph_ms,stability\n";
+  std::ofstream trajectory ((out / "trajectory.csv").string (), resume ? std::ios::app : std::ios::trunc);
+  if (!resume)
+    trajectory << "keyframe,tx,ty,tz,qw,qx,qy,qz\n";
+  trajectory.precision (9);
   std::size_t global_runs = 0;
   live.setResultCallback ([&] (const plc::SequenceClusteringResult& r)
                           {
@@ -372,6 +387,13 @@ main (int argc, char** argv)
       return -1;
     }
     keyframe_ms += report.timings.total_ms;
+    {
+      const Eigen::Vector4f& c = kf.cloud->sensor_origin_;
+      const Eigen::Quaternionf& q = kf.cloud->sensor_orientation_;
+      trajectory << index << "," << c[0] << "," << c[1] << "," << c[2] << "," << q.w () << "," << q.x () << ","
+                 << q.y () << "," << q.z () << "\n"
+                 << std::flush;
+    }
     {
       std::ofstream csv ((out / "keyframes" / (stem + ".csv")).string ());
       csv << "feature_id,cluster\n";
@@ -436,6 +458,20 @@ main (int argc, char** argv)
     p.a = 255;
     p.label = result->labels.at (id);
     cloud.push_back (p);
+  }
+  {
+    // The same map with feature ids, for evaluation and for other tools.
+    std::ofstream csv ((out / "map_features.csv").string ());
+    csv << "feature_id,x,y,z,cluster\n";
+    csv.precision (9);
+    for (const auto id : ids)
+    {
+      const auto it = map.find (id);
+      if (it == map.end ())
+        continue;
+      const Eigen::Vector3d p = it->second.position ();
+      csv << id << "," << p.x () << "," << p.y () << "," << p.z () << "," << result->labels.at (id) << "\n";
+    }
   }
   const std::string map_path = (out / "map.pcd").string ();
   if ((cloud.empty () ? pcl::io::savePCDFileASCII (map_path, cloud) : pcl::io::savePCDFileBinary (map_path, cloud)) < 0)

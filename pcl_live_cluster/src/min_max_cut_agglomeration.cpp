@@ -44,10 +44,40 @@ AgglomerationResult::labelsAtLevel (std::size_t level) const
   return compactLabels (ids);
 }
 
+std::size_t
+selectLevel (const std::vector<AgglomerationLevel>& levels, const LevelSelectionParameters& params)
+{
+  std::size_t chosen = 0;
+  if (levels.empty ())
+    return chosen;
+  if (params.method == LevelSelection::MergeCost)
+  {
+    const double limit = params.merge_cost_fraction * levels.back ().residual;
+    while (chosen + 1 < levels.size () && levels[chosen + 1].residual - levels[chosen].residual <= limit)
+      ++chosen;
+    return chosen;
+  }
+  for (std::size_t l = 1; l < levels.size (); ++l)
+    if (levels[l].aic < levels[chosen].aic)
+      chosen = l;
+  return chosen;
+}
+
 AgglomerationResult
 agglomerateMinMaxCut (const Eigen::Ref<const Eigen::MatrixXf>& S, const Eigen::Ref<const Eigen::MatrixXf>& D,
                       const std::vector<int>& initial_labels, int num_initial, double beta)
 {
+  LevelSelectionParameters selection;
+  selection.beta = beta;
+  return agglomerateMinMaxCut (S, D, initial_labels, num_initial, selection);
+}
+
+AgglomerationResult
+agglomerateMinMaxCut (const Eigen::Ref<const Eigen::MatrixXf>& S, const Eigen::Ref<const Eigen::MatrixXf>& D,
+                      const std::vector<int>& initial_labels, int num_initial,
+                      const LevelSelectionParameters& selection)
+{
+  const double beta = selection.beta;
   AgglomerationResult out;
   out.initial_labels = initial_labels;
   const int n = static_cast<int> (initial_labels.size ());
@@ -142,10 +172,7 @@ agglomerateMinMaxCut (const Eigen::Ref<const Eigen::MatrixXf>& S, const Eigen::R
     record (k - 1);
   }
 
-  out.chosen_level = 0;
-  for (std::size_t l = 1; l < out.levels.size (); ++l)
-    if (out.levels[l].aic < out.levels[out.chosen_level].aic)
-      out.chosen_level = l;
+  out.chosen_level = selectLevel (out.levels, selection);
   out.labels = out.labelsAtLevel (out.chosen_level);
   // Medoids of the chosen level: recompute costs within its clusters.
   const int k = out.levels[out.chosen_level].num_clusters;

@@ -111,8 +111,35 @@ public:
 
   /** \brief Sets beta, the weight of the number of clusters in the AIC
     * (section 2.1.3; paper: 5). Larger values give fewer clusters. */
-  void setBeta (double beta) { beta_ = beta; }
-  double getBeta () const { return beta_; }
+  void setBeta (double beta) { selection_.beta = beta; }
+  double getBeta () const { return selection_.beta; }
+
+  /** \brief Sets how the level of the merge hierarchy is chosen (default:
+    * the paper's AIC; see LevelSelection). */
+  void setLevelSelection (LevelSelection method) { selection_.method = method; }
+  LevelSelection getLevelSelection () const { return selection_.method; }
+  /** \brief For LevelSelection::MergeCost: largest merge cost accepted, as a
+    * fraction of the one-cluster residual (default 0.2). */
+  void setMergeCostFraction (double fraction) { selection_.merge_cost_fraction = fraction; }
+  double getMergeCostFraction () const { return selection_.merge_cost_fraction; }
+
+  /** \brief Switches to the project's sparse mode: sigma 0.15 of the range,
+    * alpha 10, level chosen by merge cost (0.2). Chosen on the 45 mOSD learn
+    * scenes (features + image, no depth between features): mean ARI 0.75
+    * there against 0.13 for the paper's defaults. */
+  void useSparseMode ()
+  {
+    similarity_.alpha = 10.0f;
+    similarity_.sigma_fraction = 0.15f;
+    selection_.method = LevelSelection::MergeCost;
+    selection_.merge_cost_fraction = 0.2;
+  }
+  /** \brief Back to the paper's defaults (alpha 10, sigma 0.4, AIC with beta 5). */
+  void usePaperMode ()
+  {
+    similarity_ = SimilarityParameters ();
+    selection_ = LevelSelectionParameters ();
+  }
 
   /** \brief Sets sigma_RGB and sigma_Geom as a fraction of the range of dRGB and
     * dGeom over the keyframe's pairs (section 3; paper: 0.4). */
@@ -210,7 +237,7 @@ private:
 
   SimilarityParameters similarity_;
   HistogramParameters histogram_;
-  double beta_ = 5.0;
+  LevelSelectionParameters selection_;
   std::size_t max_features_ = 5000;
   PairwiseTerm pairwise_term_;
   cv::Mat image_;

@@ -51,6 +51,42 @@ struct AgglomerationResult
   labelsAtLevel (std::size_t level) const;
 };
 
+/** \brief How the level of the merge hierarchy is chosen. */
+enum class LevelSelection
+{
+  /** The paper's AIC (Eqs. 3, 4): lowest 2 beta k_n + 2 residual_n. Its
+    * penalty does not scale with the residual's units, so the level it picks
+    * depends on the number of features and on sigma. */
+  Aic,
+  /** Scale-free stop: merge until the next merge would raise the residual by
+    * more than merge_cost_fraction of the one-cluster residual. Both sides are
+    * in the residual's units, so rescaling D or doubling the features leaves
+    * the choice unchanged. */
+  MergeCost
+};
+
+/** \brief Parameters of the level choice. */
+struct LevelSelectionParameters
+{
+  LevelSelection method = LevelSelection::Aic;
+  /** beta of the AIC (paper: 5). */
+  double beta = 5.0;
+  /** For MergeCost: largest accepted merge cost as a fraction of the
+    * residual of the single cluster (default 0.2, chosen on the mOSD learn
+    * scenes). */
+  double merge_cost_fraction = 0.2;
+};
+
+/** \brief The level of \a levels that \a params choose. */
+std::size_t
+selectLevel (const std::vector<AgglomerationLevel>& levels, const LevelSelectionParameters& params);
+
+/** \brief As below, with the level chosen by \a selection. */
+AgglomerationResult
+agglomerateMinMaxCut (const Eigen::Ref<const Eigen::MatrixXf>& S, const Eigen::Ref<const Eigen::MatrixXf>& D,
+                      const std::vector<int>& initial_labels, int num_initial,
+                      const LevelSelectionParameters& selection);
+
 /** \brief Agglomerates the clusters \a initial_labels (0 .. num_initial-1)
   * by repeatedly merging the pair with the highest MinMaxCut linkage
   * l(A, B) = sc(A, B) / (sc(A, A) sc(B, B)), sc(A, B) = sum_{i in A, j in B} s(i, j),

@@ -39,11 +39,11 @@ KeyframeClustering<PointT>::extract (std::vector<pcl::PointIndices>& clusters)
     return;
   }
   if (!histogram_.valid () || !(similarity_.sigma_fraction > 0.0f) || !(similarity_.alpha >= 0.0f) ||
-      !std::isfinite (beta_))
+      !std::isfinite (selection_.beta) || !(selection_.merge_cost_fraction >= 0.0))
   {
     PCL_ERROR ("[pcl::live_cluster::%s::extract] Invalid parameters (patch %d, bins %d, sigma %g, "
                "alpha %g, beta %g)!\n", getClassName ().c_str (), histogram_.patch_size,
-               histogram_.bins_per_channel, similarity_.sigma_fraction, similarity_.alpha, beta_);
+               histogram_.bins_per_channel, similarity_.sigma_fraction, similarity_.alpha, selection_.beta);
     deinitCompute ();
     return;
   }
@@ -115,7 +115,7 @@ KeyframeClustering<PointT>::extract (std::vector<pcl::PointIndices>& clusters)
 
   step.reset ();
   agglomeration_ = agglomerateMinMaxCut (similarity, distance, medoid_shift_.labels,
-                                         static_cast<int> (medoid_shift_.modes.size ()), beta_);
+                                         static_cast<int> (medoid_shift_.modes.size ()), selection_);
   clusters = toPointIndices (agglomeration_.labels);
   timings_.agglomeration_ms = step.getTime ();
   timings_.total_ms = total.getTime ();
