@@ -35,8 +35,26 @@ find_path(PLC_OPENBLAS_INCLUDE_DIR cblas.h
 
 set(PLC_WARNINGS -Wall -Wextra -Wpedantic)
 
-# ---------------------------------------------------------------- library
+# ---------------------------------------------------------------- libraries
+# The graph stage (MCL and mcl's file formats) is a library of its own that
+# needs only Eigen and pcl_common: pcl_live_cluster_mcl then starts as fast as
+# mcl itself instead of loading OpenCV, VTK and their ~200 libraries.
+set(PLC_MCL_SOURCES
+  ${CMAKE_CURRENT_SOURCE_DIR}/pcl_live_cluster/src/markov_clustering.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/pcl_live_cluster/src/abc_graph_io.cpp)
+add_library(pcl_live_cluster_graph SHARED ${PLC_MCL_SOURCES})
+add_library(pcl_live_cluster::pcl_live_cluster_graph ALIAS pcl_live_cluster_graph)
+target_include_directories(pcl_live_cluster_graph PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/pcl_live_cluster/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(pcl_live_cluster_graph SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
+target_link_libraries(pcl_live_cluster_graph PUBLIC pcl_common Threads::Threads)
+target_compile_options(pcl_live_cluster_graph PRIVATE ${PLC_WARNINGS})
+set_target_properties(pcl_live_cluster_graph PROPERTIES
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR} EXPORT_NAME pcl_live_cluster_graph)
+
 file(GLOB PLC_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/pcl_live_cluster/src/*.cpp)
+list(REMOVE_ITEM PLC_SOURCES ${PLC_MCL_SOURCES})
 add_library(pcl_live_cluster SHARED ${PLC_SOURCES})
 add_library(pcl_live_cluster::pcl_live_cluster ALIAS pcl_live_cluster)
 target_include_directories(pcl_live_cluster PUBLIC
@@ -48,7 +66,8 @@ target_include_directories(pcl_live_cluster SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
 target_link_libraries(pcl_live_cluster PUBLIC
   pcl_common pcl_io pcl_search pcl_kdtree pcl_octree pcl_features pcl_filters
   pcl_sample_consensus pcl_segmentation
-  opencv_core opencv_imgproc opencv_imgcodecs opencv_video opencv_features2d Threads::Threads)
+  opencv_core opencv_imgproc opencv_imgcodecs opencv_video opencv_features2d Threads::Threads
+  pcl_live_cluster_graph)
 target_compile_options(pcl_live_cluster PRIVATE ${PLC_WARNINGS})
 target_include_directories(pcl_live_cluster PRIVATE ${PLC_OPENBLAS_INCLUDE_DIR})
 target_link_libraries(pcl_live_cluster PRIVATE ${PLC_OPENBLAS_LIBRARY})
@@ -60,7 +79,7 @@ set_target_properties(pcl_live_cluster PROPERTIES
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
   EXPORT_NAME pcl_live_cluster)
 
-install(TARGETS pcl_live_cluster EXPORT pcl_live_clusterTargets
+install(TARGETS pcl_live_cluster pcl_live_cluster_graph EXPORT pcl_live_clusterTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

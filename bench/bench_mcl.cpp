@@ -32,9 +32,9 @@ struct WeightedEdge
 
 /** Co-occurrence-like graph of \a n features: groups of 30-60 features with
   * inner co-occurrence probabilities in [0.3, 1] (85 % of the pairs present)
-  * and about 24 weak cross edges per feature, weights in (0.01, 0.2], to
-  * features of nearby groups (features seen from the same viewpoints). About
-  * 42 edges per node: ~85 000 edges at 2 000 nodes, ~850 000 at 20 000.
+  * and 24 weak cross edges per feature to features of other groups, weights
+  * in (0.01, 0.03]. About 43 edges per node: ~86 000 edges at 2 000 nodes,
+  * ~864 000 at 20 000, ~8.6 million at 200 000.
   */
 std::vector<WeightedEdge>
 makeCooccurrenceGraph (int n, unsigned seed)
@@ -54,24 +54,18 @@ makeCooccurrenceGraph (int n, unsigned seed)
       for (int j = i + 1; j < starts[g + 1]; ++j)
         if (u (rng) < 0.85f)
           edges.push_back ({i, j, 0.3f + 0.7f * u (rng)});
-  // Cross edges to features of nearby groups (a 1D "map" of groups).
-  const char* env_r = std::getenv ("PLC_GEN_RANGE");
-  const char* env_k = std::getenv ("PLC_GEN_CROSS");
-  const int range = env_r ? std::atoi (env_r) : 8;
-  const int cross = env_k ? std::atoi (env_k) : 12;
-  const char* env_w = std::getenv ("PLC_GEN_W");
-  const float cross_scale = env_w ? static_cast<float> (std::atof (env_w)) : 0.19f;
-  std::uniform_int_distribution<int> offset (-range, range);
+  // Weak cross edges: features co-observed with other groups' features but
+  // seldom clustered with them (p in (0.01, 0.03]).
   std::uniform_int_distribution<int> any_group (0, groups - 1);
   for (int g = 0; g < groups; ++g)
     for (int i = starts[g]; i < starts[g + 1]; ++i)
-      for (int k = 0; k < cross; ++k)
+      for (int k = 0; k < 24; ++k)
       {
-        const int h = range > 0 ? g + offset (rng) : any_group (rng);
-        if (h == g || h < 0 || h >= groups)
+        const int h = any_group (rng);
+        if (h == g)
           continue;
         std::uniform_int_distribution<int> member (starts[h], starts[h + 1] - 1);
-        edges.push_back ({i, member (rng), 0.01f + cross_scale * u (rng) * u (rng)});
+        edges.push_back ({i, member (rng), 0.01f + 0.02f * u (rng) * u (rng)});
       }
   // Features are numbered in order of first observation, not by group.
   std::vector<int> perm (n);
@@ -151,13 +145,8 @@ generate (int argc, char** argv)
 } // namespace
 
 // Argument: number of nodes. Threads: PLC_MCL_THREADS (default 1, as mcl).
-BENCHMARK (BM_MarkovClustering)
-  ->Arg (2000)
-  ->Arg (20000)
-  ->Arg (200000)
-  ->Unit (benchmark::kMillisecond)
-  ->MeasureProcessCPUTime ()
-  ->UseRealTime ();
+BENCHMARK (BM_MarkovClustering)->Arg (2000)->Arg (20000)->Unit (benchmark::kMillisecond);
+BENCHMARK (BM_MarkovClustering)->Arg (200000)->Unit (benchmark::kMillisecond)->Iterations (1);
 
 int
 main (int argc, char** argv)

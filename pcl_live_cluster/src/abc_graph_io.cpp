@@ -6,10 +6,11 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <memory>
-#include <sstream>
 #include <string_view>
 #include <system_error>
 
@@ -51,6 +52,101 @@ slurp (const std::string& path, std::string& text, std::string& error)
   return true;
 }
 
+/** Label -> node index, open addressing: graphs have up to millions of
+  * labels and two look-ups per line, where std::unordered_map's node chasing
+  * dominated the parse time.
+  */
+class LabelIndex
+{
+public:
+  explicit LabelIndex (std::vector<std::string>& labels) : labels_ (labels) { rebuild (1024); }
+
+  void
+  prefetch (std::uint64_t h) const
+  {
+    __builtin_prefetch (&slots_[h & mask_]);
+  }
+
+  int
+  findOrInsert (std::string_view label, std::uint64_t h)
+  {
+    const std::uint8_t tag = inlineTag (label);
+    std::size_t i = h & mask_;
+    while (true)
+    {
+      const Slot& slot = slots_[i];
+      if (slot.id == 0)
+        break;
+      // Labels of up to kInline bytes are compared inside the slot, which
+      // saves a cache miss on the label itself.
+      if (slot.len == tag &&
+          (tag != kLong ? std::memcmp (slot.key, label.data (), tag) == 0 : labels_[slot.id - 1] == label))
+        return static_cast<int> (slot.id - 1);
+      i = (i + 1) & mask_;
+    }
+    const int id = static_cast<int> (labels_.size ());
+    labels_.emplace_back (label);
+    place (i, label, static_cast<std::uint32_t> (id + 1));
+    if (2 * labels_.size () > slots_.size ())
+      rebuild (2 * slots_.size ());
+    return id;
+  }
+
+  static std::uint64_t
+  hash (std::string_view s)
+  {
+    // FNV-1a with a final mix.
+    std::uint64_t h = 1469598103934665603ull;
+    for (unsigned char c : s)
+      h = (h ^ c) * 1099511628211ull;
+    return h ^ (h >> 29);
+  }
+
+private:
+  static constexpr std::size_t kInline = 11;
+  static constexpr std::uint8_t kLong = 255;
+  struct Slot
+  {
+    std::uint32_t id;  // node index + 1; 0 = empty
+    std::uint8_t len;  // label length if <= kInline, else kLong
+    char key[kInline];
+  };
+
+  static std::uint8_t
+  inlineTag (std::string_view s)
+  {
+    return s.size () <= kInline ? static_cast<std::uint8_t> (s.size ()) : kLong;
+  }
+
+  void
+  place (std::size_t i, std::string_view label, std::uint32_t id)
+  {
+    Slot& slot = slots_[i];
+    slot.id = id;
+    slot.len = inlineTag (label);
+    if (slot.len != kLong)
+      std::memcpy (slot.key, label.data (), label.size ());
+  }
+
+  void
+  rebuild (std::size_t size)
+  {
+    slots_.assign (size, Slot{});
+    mask_ = size - 1;
+    for (std::size_t id = 0; id < labels_.size (); ++id)
+    {
+      std::size_t i = hash (labels_[id]) & mask_;
+      while (slots_[i].id != 0)
+        i = (i + 1) & mask_;
+      place (i, labels_[id], static_cast<std::uint32_t> (id + 1));
+    }
+  }
+
+  std::vector<std::string>& labels_;
+  std::vector<Slot> slots_;
+  std::size_t mask_ = 0;
+};
+
 std::string
 shorten (std::string_view s)
 {
@@ -60,29 +156,42 @@ shorten (std::string_view s)
 }
 } // namespace
 
-bool
-parseAbcGraph (const std::string& text, const std::string& name, AbcGraph& graph, std::string& error)
+namespace
 {
+bool
+parseAbc (const char* data, std::size_t len, const std::string& name, AbcGraph& graph, std::string& error)
+{
+  const std::string_view text (data, len);
   graph = AbcGraph ();
   error.clear ();
-  std::unordered_map<std::string_view, int> index;
+  LabelIndex index (graph.labels);
   struct Edge
   {
     int a, b;
     double w;
   };
   std::vector<Edge> edges;
+  // One edge per line at most: reserving avoids regrowing a large array.
+  edges.reserve (static_cast<std::size_t> (std::count (data, data + len, '\n')) + 1);
   std::size_t line_no = 0;
   std::size_t pos = 0;
-  const std::size_t len = text.size ();
-  auto label_index = [&] (std::string_view label) {
-    auto it = index.find (label);
-    if (it != index.end ())
-      return it->second;
-    const int id = static_cast<int> (graph.labels.size ());
-    graph.labels.emplace_back (label);
-    index.emplace (label, id);
-    return id;
+  // The label look-ups of a line are done one line late, after prefetching
+  // their hash slots: the table outgrows the caches on large graphs.
+  struct Pending
+  {
+    std::string_view a, b;
+    std::uint64_t ha = 0, hb = 0;
+    double w = 0.0;
+    bool valid = false;
+  } pending;
+  auto flush = [&] () {
+    if (!pending.valid)
+      return;
+    const int a = index.findOrInsert (pending.a, pending.ha);
+    const int b = index.findOrInsert (pending.b, pending.hb);
+    if (pending.w > 0.0)
+      edges.push_back ({a, b, pending.w});
+    pending.valid = false;
   };
   while (pos < len)
   {
@@ -110,11 +219,11 @@ parseAbcGraph (const std::string& text, const std::string& name, AbcGraph& graph
     pos = end + 1;
     if (count == 0)
       continue;
-    std::ostringstream where;
-    where << name << ":" << line_no << ": ";
+    // Built only on error: a stream per line would dominate the parse time.
+    auto where = [&] () { return name + ":" + std::to_string (line_no) + ": "; };
     if (count != 3)
     {
-      error = where.str () + "expected 3 fields (label label weight), found " + std::to_string (count);
+      error = where () + "expected 3 fields (label label weight), found " + std::to_string (count);
       return false;
     }
     double w = 0.0;
@@ -125,30 +234,32 @@ parseAbcGraph (const std::string& text, const std::string& name, AbcGraph& graph
     const auto res = std::from_chars (first, last, w);
     if (res.ec == std::errc::result_out_of_range)
     {
-      error = where.str () + "weight '" + shorten (fields[2]) + "' is out of range";
+      error = where () + "weight '" + shorten (fields[2]) + "' is out of range";
       return false;
     }
     if (res.ec != std::errc () || res.ptr != last)
     {
-      error = where.str () + "weight '" + shorten (fields[2]) + "' is not a number";
+      error = where () + "weight '" + shorten (fields[2]) + "' is not a number";
       return false;
     }
     if (!std::isfinite (w))
     {
-      error = where.str () + "weight '" + shorten (fields[2]) + "' is not a finite number";
+      error = where () + "weight '" + shorten (fields[2]) + "' is not a finite number";
       return false;
     }
     if (w < 0.0)
     {
-      error = where.str () + "negative weight '" + shorten (fields[2]) + "' (weights must be >= 0)";
+      error = where () + "negative weight '" + shorten (fields[2]) + "' (weights must be >= 0)";
       return false;
     }
-    const int a = label_index (fields[0]);
-    const int b = label_index (fields[1]);
+    const std::uint64_t ha = LabelIndex::hash (fields[0]), hb = LabelIndex::hash (fields[1]);
+    index.prefetch (ha);
+    index.prefetch (hb);
+    flush ();
+    pending = {fields[0], fields[1], ha, hb, w, true};
     ++graph.num_edge_lines;
-    if (w > 0.0)
-      edges.push_back ({a, b, w});
   }
+  flush ();
   if (graph.num_edge_lines == 0)
   {
     error = name + ": no edges (empty graph file)";
@@ -203,14 +314,44 @@ parseAbcGraph (const std::string& text, const std::string& name, AbcGraph& graph
   std::copy (vals.begin (), vals.begin () + nnz, graph.adjacency.valuePtr ());
   return true;
 }
+} // namespace
+
+bool
+parseAbcGraph (const std::string& text, const std::string& name, AbcGraph& graph, std::string& error)
+{
+  return parseAbc (text.data (), text.size (), name, graph, error);
+}
 
 bool
 readAbcGraph (const std::string& path, AbcGraph& graph, std::string& error)
 {
-  std::string text;
-  if (!slurp (path, text, error))
+  // Read into an uninitialised buffer: graph files reach hundreds of MB and
+  // a zero-filled std::string costs a full extra pass.
+  std::unique_ptr<std::FILE, int (*) (std::FILE*)> f (std::fopen (path.c_str (), "rb"), &std::fclose);
+  if (!f)
+  {
+    error = path + ": cannot open file";
     return false;
-  return parseAbcGraph (text, path, graph, error);
+  }
+  std::size_t size = 0;
+  if (std::fseek (f.get (), 0, SEEK_END) == 0)
+  {
+    const long end = std::ftell (f.get ());
+    std::rewind (f.get ());
+    if (end >= 0)
+    {
+      std::unique_ptr<char[]> buffer (new char[static_cast<std::size_t> (end) + 1]);
+      size = std::fread (buffer.get (), 1, static_cast<std::size_t> (end), f.get ());
+      if (std::ferror (f.get ()) || size != static_cast<std::size_t> (end))
+      {
+        error = path + ": cannot read file";
+        return false;
+      }
+      return parseAbc (buffer.get (), size, path, graph, error);
+    }
+  }
+  error = path + ": cannot read file (not a regular file?)";
+  return false;
 }
 
 bool

@@ -11,11 +11,14 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <numeric>
 #include <sstream>
 #include <thread>
+#include <tuple>
 #include <utility>
 
 namespace pcl
@@ -32,9 +35,9 @@ secondsSince (Clock::time_point start)
   return std::chrono::duration<double> (Clock::now () - start).count ();
 }
 
-/** Column-major sparse matrix of the MCL iterands. Scalar is float by default
-  * because mcl keeps its matrices in single precision; the double variant is
-  * only used to check that choice (PLC_MCL_PRECISION=double).
+/** Column-major sparse matrix of the MCL iterands. Scalar is float because
+  * mcl keeps its matrices in single precision (the template parameter only
+  * serves experiments with other precisions).
   */
 template <typename Scalar>
 using Matrix = Eigen::SparseMatrix<Scalar, Eigen::ColMajor, int>;
@@ -53,13 +56,14 @@ struct BlockOutput
 template <typename Scalar>
 struct Workspace
 {
-  explicit Workspace (int n) : acc (n, Scalar (0)), seen (n, 0) {}
-  std::vector<Scalar> acc;       // dense accumulator of the expanded column
-  std::vector<char> seen;        // which rows of acc are in use
-  std::vector<int> touched;      // rows in use, in order of first touch
-  std::vector<int> kept;         // rows surviving pruning
-  std::vector<int> dropped;      // rows removed by pruning or selection
-  std::vector<std::pair<Scalar, int>> order;
+  explicit Workspace (int n) : acc (n, 0.0), touched (n, 0) {}
+  std::vector<double> acc;       // dense accumulator of the expanded column
+  std::vector<int> touched;      // accumulator positions in use (acc != 0)
+  std::vector<int> idx;          // original rows of the expanded column
+  std::vector<double> x;         // its values (rounded to Scalar)
+  std::vector<int> kept;         // positions in idx / x surviving pruning
+  std::vector<int> dropped;      // positions removed by pruning or selection
+  std::vector<std::tuple<double, int, int>> order;
 };
 
 template <typename Scalar>
@@ -68,9 +72,32 @@ class Engine
 public:
   Engine (const MarkovClusteringParameters& p) : p_ (p) {}
 
+  /** Sets the accumulator position of every node (a permutation). */
+  void
+  setOrder (const std::vector<int>& position)
+  {
+    perm_ = position;
+    inv_.assign (position.size (), 0);
+    for (std::size_t i = 0; i < position.size (); ++i)
+      inv_[position[i]] = static_cast<int> (i);
+  }
+
+  /** Accumulator positions of the row indices of \a m. */
+  void
+  positions (const Matrix<Scalar>& m, std::vector<int>& ipos) const
+  {
+    const std::size_t nnz = static_cast<std::size_t> (m.nonZeros ());
+    ipos.assign (nnz + kPrefetch, 0);
+    const int* inner = m.innerIndexPtr ();
+    for (std::size_t q = 0; q < nnz; ++q)
+      ipos[q] = perm_[inner[q]];
+  }
+
+  static constexpr int kPrefetch = 16;
+
   /** One MCL iteration: next = inflate (prune (M * M)), column-wise. */
   double
-  iterate (const Matrix<Scalar>& m, Matrix<Scalar>& next, double inflation)
+  iterate (const Matrix<Scalar>& m, const std::vector<int>& ipos, Matrix<Scalar>& next, double inflation)
   {
     const int n = static_cast<int> (m.cols ());
     const int block = 128;
@@ -93,7 +120,7 @@ public:
         out.max_chaos = 0.0;
         const int end = std::min (n, (b + 1) * block);
         for (int j = b * block; j < end; ++j)
-          processColumn (m, j, inflation, ws, out);
+          processColumn (m, ipos.data (), j, inflation, ws, out);
       }
     };
     if (threads == 1)
@@ -140,73 +167,140 @@ public:
 
 private:
   void
-  processColumn (const Matrix<Scalar>& m, int j, double inflation, Workspace<Scalar>& ws,
+  processColumn (const Matrix<Scalar>& m, const int* ipos, int j, double inflation, Workspace<Scalar>& ws,
                  BlockOutput<Scalar>& out) const
   {
     const int* outer = m.outerIndexPtr ();
     const int* inner = m.innerIndexPtr ();
     const Scalar* val = m.valuePtr ();
-    std::vector<Scalar>& acc = ws.acc;
-    std::vector<char>& seen = ws.seen;
-    std::vector<int>& touched = ws.touched;
-    touched.clear ();
+    // touched has room for all n rows; filled through a raw pointer because
+    // the push_back calls were not inlined in these hot loops.
+    int* touched = ws.touched.data ();
+    std::size_t T = 0;
 
     // Expansion: column j of M * M as the sum over k (ascending) of
-    // M(k,j) * M(:,k), accumulated densely.
+    // M(k,j) * M(:,k), accumulated in double precision and then stored in
+    // Scalar. The double sum makes the stored value (almost always)
+    // independent of the summation order, so symmetric graphs stay symmetric
+    // as they do in mcl; a float sum breaks such ties differently per column.
+    // The accumulator is addressed through ipos (a locality-friendly
+    // renumbering of the rows): the order of the terms is unchanged.
+    // acc is all zeros between columns; products of positive weights are
+    // positive, so a zero entry is an untouched one.
+    std::size_t work = 0;
     for (int p = outer[j]; p < outer[j + 1]; ++p)
+      work += static_cast<std::size_t> (outer[inner[p] + 1] - outer[inner[p]]);
+    double* a = ws.acc.data ();
+    const int n = static_cast<int> (ws.acc.size ());
+    if (work >= static_cast<std::size_t> (n))
     {
-      const int k = inner[p];
-      const Scalar b = val[p];
-      for (int q = outer[k]; q < outer[k + 1]; ++q)
+      // Dense column: no bookkeeping in the inner loop, one scan at the end.
+      for (int p = outer[j]; p < outer[j + 1]; ++p)
       {
-        const int i = inner[q];
-        if (!seen[i])
-        {
-          seen[i] = 1;
-          touched.push_back (i);
-          acc[i] = val[q] * b;
-        }
-        else
-          acc[i] += val[q] * b;
+        const int k = inner[p];
+        const double b = val[p];
+        const int end = outer[k + 1];
+        for (int q = outer[k]; q < end; ++q)
+          a[ipos[q]] += static_cast<double> (val[q]) * b;
       }
+      // Collect the non-zeros, skipping zero runs four entries at a time
+      // (entries are >= 0, so a zero bit pattern is the only zero).
+      int i = 0;
+      for (; i + 4 <= n; i += 4)
+      {
+        std::uint64_t w[4];
+        std::memcpy (w, a + i, sizeof (w));
+        if ((w[0] | w[1] | w[2] | w[3]) == 0)
+          continue;
+        for (int t = 0; t < 4; ++t)
+          if (w[t] != 0)
+            touched[T++] = i + t;
+      }
+      for (; i < n; ++i)
+        if (a[i] != 0.0)
+          touched[T++] = i;
+    }
+    else
+    {
+      for (int p = outer[j]; p < outer[j + 1]; ++p)
+      {
+        const int k = inner[p];
+        const double b = val[p];
+        const int end = outer[k + 1];
+        for (int q = outer[k]; q < end; ++q)
+        {
+          // Large graphs: the accumulator does not fit in cache and these
+          // scattered accesses dominate; fetch a few entries ahead (ipos is
+          // padded, so reading past the column is safe).
+          __builtin_prefetch (a + ipos[q + kPrefetch], 1);
+          const int i = ipos[q];
+          if (a[i] == 0.0)
+            touched[T++] = i;
+          a[i] += static_cast<double> (val[q]) * b;
+        }
+      }
+    }
+
+    // Gather the expanded column (original row numbers, values rounded to
+    // Scalar) and clear the accumulator. Max and sum of squares are taken
+    // here, before any pruning: mcl's chaos is measured on them (see below).
+    std::vector<int>& idx = ws.idx;
+    std::vector<double>& x = ws.x;
+    idx.resize (T);
+    x.resize (T);
+    double exp_max = 0.0, exp_ssq = 0.0;
+    for (std::size_t t = 0; t < T; ++t)
+    {
+      const int i = touched[t];
+      const double v = static_cast<double> (static_cast<Scalar> (a[i]));
+      a[i] = 0.0;
+      idx[t] = inv_[i];
+      x[t] = v;
+      exp_max = std::max (exp_max, v);
+      exp_ssq += v * v;
     }
 
     // Rigid pruning: mcl's cutoff 1/P, applied with a small tolerance.
-    const Scalar cutoff = static_cast<Scalar> (0.99999 / p_.prune_number);
+    const double cutoff = 0.99999 / p_.prune_number;
     std::vector<int>& kept = ws.kept;
     std::vector<int>& dropped = ws.dropped;
-    kept.clear ();
-    dropped.clear ();
+    kept.resize (T);
+    dropped.resize (T);
+    std::size_t nk = 0, nd = 0;
     double mass = 0.0;
-    for (int i : touched)
+    for (std::size_t t = 0; t < T; ++t)
     {
-      if (acc[i] >= cutoff)
+      if (x[t] >= cutoff)
       {
-        kept.push_back (i);
-        mass += acc[i];
+        kept[nk++] = static_cast<int> (t);
+        mass += x[t];
       }
       else
-        dropped.push_back (i);
+        dropped[nd++] = static_cast<int> (t);
     }
+    kept.resize (nk);
+    dropped.resize (nd);
 
     const int R = p_.recover_number;
     const int S = p_.select_number;
     const double pct = p_.recover_percentage;
+    auto& ord = ws.order;  // (value, original row, position)
+    auto larger = [] (const std::tuple<double, int, int>& u, const std::tuple<double, int, int>& v) {
+      return std::get<0> (u) > std::get<0> (v) ||
+             (std::get<0> (u) == std::get<0> (v) && std::get<1> (u) < std::get<1> (v));
+    };
     auto recover = [&] () {
-      // Restore the largest discarded entries until R entries are held.
+      // Restore the largest discarded entries until R entries are held
+      // (equal values: the smaller row first).
       const std::size_t want = static_cast<std::size_t> (R) - kept.size ();
-      auto& ord = ws.order;
       ord.clear ();
-      for (int i : dropped)
-        ord.emplace_back (acc[i], i);
+      for (int t : dropped)
+        ord.emplace_back (x[t], idx[t], t);
       const std::size_t take = std::min (want, ord.size ());
-      auto larger = [] (const std::pair<Scalar, int>& a, const std::pair<Scalar, int>& b) {
-        return a.first > b.first || (a.first == b.first && a.second < b.second);
-      };
       if (take < ord.size ())
         std::nth_element (ord.begin (), ord.begin () + take, ord.end (), larger);
-      for (std::size_t t = 0; t < take; ++t)
-        kept.push_back (ord[t].second);
+      for (std::size_t r = 0; r < take; ++r)
+        kept.push_back (std::get<2> (ord[r]));
     };
 
     if (static_cast<int> (kept.size ()) < R && mass < pct)
@@ -214,35 +308,30 @@ private:
     else if (static_cast<int> (kept.size ()) > S)
     {
       // Selection: keep the S largest, plus entries tied with the S-th.
-      auto& ord = ws.order;
       ord.clear ();
-      for (int i : kept)
-        ord.emplace_back (acc[i], i);
-      std::nth_element (ord.begin (), ord.begin () + (S - 1), ord.end (),
-                        [] (const std::pair<Scalar, int>& a, const std::pair<Scalar, int>& b) {
-                          return a.first > b.first;
-                        });
-      const Scalar limit = ord[S - 1].first;
+      for (int t : kept)
+        ord.emplace_back (x[t], idx[t], t);
+      std::nth_element (ord.begin (), ord.begin () + (S - 1), ord.end (), larger);
+      const double limit = std::get<0> (ord[S - 1]);
       kept.clear ();
       mass = 0.0;
       for (const auto& e : ord)
       {
-        if (e.first >= limit)
+        if (std::get<0> (e) >= limit)
         {
-          kept.push_back (e.second);
-          mass += e.first;
+          kept.push_back (std::get<2> (e));
+          mass += std::get<0> (e);
         }
         else
-          dropped.push_back (e.second);
+          dropped.push_back (std::get<2> (e));
       }
       if (static_cast<int> (kept.size ()) < R && mass < pct)
         recover ();
     }
 
-    for (int i : touched)
-      seen[i] = 0;
-
-    std::sort (kept.begin (), kept.end ());
+    // Output in ascending original row order: the next expansion sums its
+    // terms in that order, as mcl does.
+    std::sort (kept.begin (), kept.end (), [&idx] (int u, int v) { return idx[u] < idx[v]; });
     const std::size_t first = out.rows.size ();
     if (kept.empty ())
     {
@@ -252,42 +341,56 @@ private:
     }
     else
     {
-      Scalar sum (0);
-      for (int i : kept)
-        sum += acc[i];
-      for (int i : kept)
+      double sum = 0.0;
+      for (int t : kept)
+        sum += x[t];
+      out.rows.resize (first + kept.size ());
+      out.values.resize (first + kept.size ());
+      int* r = out.rows.data () + first;
+      Scalar* w = out.values.data () + first;
+      for (std::size_t u = 0; u < kept.size (); ++u)
       {
-        out.rows.push_back (i);
-        out.values.push_back (acc[i] / sum);
+        r[u] = idx[kept[u]];
+        w[u] = static_cast<Scalar> (x[kept[u]] / sum);
       }
     }
     Scalar* v = out.values.data () + first;
     const std::size_t cnt = out.values.size () - first;
 
-    // Chaos of the rescaled column: 0 exactly when all its entries are equal.
-    Scalar mx (0), ssq (0);
-    for (std::size_t t = 0; t < cnt; ++t)
-    {
-      mx = std::max (mx, v[t]);
-      ssq += v[t] * v[t];
-    }
-    const double chaos = (static_cast<double> (mx) - static_cast<double> (ssq)) * static_cast<double> (cnt);
+    // Chaos: (max - sum of squares) of the expanded column, times the number
+    // of entries kept; 0 exactly when the column is homogeneous. Measuring
+    // before pruning (not on the rescaled column) is what makes mcl run one
+    // more iteration when pruning has just removed the last tiny entries.
+    const double chaos = (exp_max - exp_ssq) * static_cast<double> (cnt);
     out.max_chaos = std::max (out.max_chaos, chaos);
 
     // Inflation: entry-wise power, then rescaling.
-    Scalar isum (0);
-    for (std::size_t t = 0; t < cnt; ++t)
+    double isum = 0.0;
+    if (inflation == 2.0)
     {
-      v[t] = static_cast<Scalar> (std::pow (static_cast<double> (v[t]), inflation));
-      isum += v[t];
-    }
-    if (isum > Scalar (0))
+      // Same value as pow (x, 2): the square of a float is exact in double.
       for (std::size_t t = 0; t < cnt; ++t)
-        v[t] /= isum;
+      {
+        const double y = v[t];
+        v[t] = static_cast<Scalar> (y * y);
+        isum += v[t];
+      }
+    }
+    else
+      for (std::size_t t = 0; t < cnt; ++t)
+      {
+        v[t] = static_cast<Scalar> (std::pow (static_cast<double> (v[t]), inflation));
+        isum += v[t];
+      }
+    if (isum > 0.0)
+      for (std::size_t t = 0; t < cnt; ++t)
+        v[t] = static_cast<Scalar> (v[t] / isum);
     out.counts.push_back (static_cast<int> (cnt));
   }
 
   MarkovClusteringParameters p_;
+  std::vector<int> perm_;  // node -> accumulator position
+  std::vector<int> inv_;   // accumulator position -> node
   std::vector<BlockOutput<Scalar>> blocks_;
   std::vector<Workspace<Scalar>> work_;
 };
@@ -427,6 +530,57 @@ interpret (const Matrix<Scalar>& m)
   return clusters;
 }
 
+/** Accumulator position of every node: nodes joined by strong edges get
+  * neighbouring positions (a greedy maximum-weight traversal, like Prim's
+  * algorithm, following only edges of at least a quarter of a node's
+  * strongest one), so that the rows an expanded column touches share cache
+  * lines. Only memory locality depends on it, never a result.
+  */
+template <typename Scalar>
+std::vector<int>
+localityOrder (const Matrix<Scalar>& m)
+{
+  const int n = static_cast<int> (m.cols ());
+  const int* outer = m.outerIndexPtr ();
+  const int* inner = m.innerIndexPtr ();
+  const Scalar* val = m.valuePtr ();
+  std::vector<int> position (n, -1);
+  int next = 0;
+  std::vector<std::pair<Scalar, int>> heap;  // max-heap on (weight, -node)
+  auto cmp = [] (const std::pair<Scalar, int>& u, const std::pair<Scalar, int>& v) {
+    return u.first < v.first || (u.first == v.first && u.second > v.second);
+  };
+  for (int s = 0; s < n; ++s)
+  {
+    if (position[s] >= 0)
+      continue;
+    heap.assign (1, {Scalar (1), s});
+    while (!heap.empty ())
+    {
+      std::pop_heap (heap.begin (), heap.end (), cmp);
+      const int v = heap.back ().second;
+      heap.pop_back ();
+      if (position[v] >= 0)
+        continue;
+      position[v] = next++;
+      Scalar strongest (0);
+      for (int p = outer[v]; p < outer[v + 1]; ++p)
+        if (inner[p] != v)
+          strongest = std::max (strongest, val[p]);
+      for (int p = outer[v]; p < outer[v + 1]; ++p)
+      {
+        const int u = inner[p];
+        if (u != v && position[u] < 0 && val[p] * 4 >= strongest)
+        {
+          heap.emplace_back (val[p], u);
+          std::push_heap (heap.begin (), heap.end (), cmp);
+        }
+      }
+    }
+  }
+  return position;
+}
+
 template <typename Scalar>
 int
 runMcl (const Matrix<Scalar>& start, const MarkovClusteringParameters& params,
@@ -434,7 +588,9 @@ runMcl (const Matrix<Scalar>& start, const MarkovClusteringParameters& params,
         double& interpret_seconds)
 {
   Engine<Scalar> engine (params);
+  engine.setOrder (localityOrder (start));
   Matrix<Scalar> a = start, b;
+  std::vector<int> ipos;
   double inflation = params.inflation;
   int it = 0;
   final_chaos = 0.0;
@@ -442,9 +598,12 @@ runMcl (const Matrix<Scalar>& start, const MarkovClusteringParameters& params,
   while (it < params.max_iterations)
   {
     ++it;
-    if (params.inflation_bump_start > 0 && it >= params.inflation_bump_start)
+    // mcl 22-282 raises the inflation after each iteration past the 40th:
+    // iteration 41 uses I x 1.001, iteration 42 I x 1.001^2, ...
+    if (params.inflation_bump_start > 0 && it > params.inflation_bump_start)
       inflation *= params.inflation_bump_factor;
-    final_chaos = engine.iterate (a, b, inflation);
+    engine.positions (a, ipos);
+    final_chaos = engine.iterate (a, ipos, b, inflation);
     a.swap (b);
     if (final_chaos < params.chaos_threshold)
       break;
@@ -462,29 +621,47 @@ void
 buildStart (const Eigen::SparseMatrix<double>& adjacency, Matrix<Scalar>& start)
 {
   const int n = static_cast<int> (adjacency.rows ());
-  // Collect both directions of every off-diagonal non-zero edge.
-  std::vector<std::vector<std::pair<int, Scalar>>> cols (n);
+  using Entry = std::pair<int, Scalar>;
+  // Both directions of every off-diagonal positive edge, bucketed by column
+  // (counting sort: one pass to count, one to fill).
+  std::vector<std::size_t> offset (n + 1, 0);
   for (int k = 0; k < adjacency.outerSize (); ++k)
     for (Eigen::SparseMatrix<double>::InnerIterator it (adjacency, k); it; ++it)
-    {
-      const int r = static_cast<int> (it.row ()), c = static_cast<int> (it.col ());
-      const Scalar w = static_cast<Scalar> (it.value ());
-      if (r == c || !(w > Scalar (0)))
-        continue;
-      cols[c].emplace_back (r, w);
-      cols[r].emplace_back (c, w);
-    }
-  std::size_t nnz = 0;
-  for (auto& col : cols)
+      if (it.row () != it.col () && static_cast<Scalar> (it.value ()) > Scalar (0))
+      {
+        ++offset[it.col () + 1];
+        ++offset[it.row () + 1];
+      }
+  for (int j = 0; j < n; ++j)
+    offset[j + 1] += offset[j];
+  std::vector<Entry> entries (offset[n]);
   {
-    std::sort (col.begin (), col.end (), [] (const auto& x, const auto& y) {
+    std::vector<std::size_t> fill (offset.begin (), offset.end () - 1);
+    for (int k = 0; k < adjacency.outerSize (); ++k)
+      for (Eigen::SparseMatrix<double>::InnerIterator it (adjacency, k); it; ++it)
+      {
+        const int r = static_cast<int> (it.row ()), c = static_cast<int> (it.col ());
+        const Scalar w = static_cast<Scalar> (it.value ());
+        if (r == c || !(w > Scalar (0)))
+          continue;
+        entries[fill[c]++] = {r, w};
+        entries[fill[r]++] = {c, w};
+      }
+  }
+  // Sort each column by row; duplicates (and the mirrored copy) keep the
+  // largest weight.
+  std::vector<std::size_t> length (n, 0);
+  std::size_t nnz = 0;
+  for (int j = 0; j < n; ++j)
+  {
+    Entry* b = entries.data () + offset[j];
+    Entry* e = entries.data () + offset[j + 1];
+    std::sort (b, e, [] (const Entry& x, const Entry& y) {
       return x.first < y.first || (x.first == y.first && x.second > y.second);
     });
-    // Duplicates (and the mirrored copy) keep the largest weight.
-    col.erase (std::unique (col.begin (), col.end (),
-                            [] (const auto& x, const auto& y) { return x.first == y.first; }),
-               col.end ());
-    nnz += col.size () + 1;
+    e = std::unique (b, e, [] (const Entry& x, const Entry& y) { return x.first == y.first; });
+    length[j] = static_cast<std::size_t> (e - b);
+    nnz += length[j] + 1;
   }
   start.resize (n, n);
   start.resizeNonZeros (static_cast<Eigen::Index> (nnz));
@@ -495,37 +672,38 @@ buildStart (const Eigen::SparseMatrix<double>& adjacency, Matrix<Scalar>& start)
   outer[0] = 0;
   for (int j = 0; j < n; ++j)
   {
-    const auto& col = cols[j];
+    const Entry* col = entries.data () + offset[j];
+    const std::size_t len = length[j];
+    // The loop: the largest weight of the column, 1 for a node without edges.
     Scalar loop (0);
-    for (const auto& e : col)
-      loop = std::max (loop, e.second);
-    if (col.empty ())
+    for (std::size_t t = 0; t < len; ++t)
+      loop = std::max (loop, col[t].second);
+    if (len == 0)
       loop = Scalar (1);
     const std::size_t begin = pos;
     bool placed = false;
-    for (const auto& e : col)
+    for (std::size_t t = 0; t < len; ++t)
     {
-      if (!placed && e.first > j)
+      if (!placed && col[t].first > j)
       {
         inner[pos] = j;
         values[pos++] = loop;
         placed = true;
       }
-      inner[pos] = e.first;
-      values[pos++] = e.second;
+      inner[pos] = col[t].first;
+      values[pos++] = col[t].second;
     }
     if (!placed)
     {
       inner[pos] = j;
       values[pos++] = loop;
     }
-    Scalar sum (0);
+    double sum = 0.0;
     for (std::size_t t = begin; t < pos; ++t)
       sum += values[t];
     for (std::size_t t = begin; t < pos; ++t)
-      values[t] /= sum;
+      values[t] = static_cast<Scalar> (values[t] / sum);
     outer[j + 1] = static_cast<int> (pos);
-    std::vector<std::pair<int, Scalar>> ().swap (cols[j]);
   }
 }
 } // namespace
@@ -596,21 +774,13 @@ MarkovClustering::cluster (const Eigen::SparseMatrix<double>& adjacency,
     return true;
 
   const auto t0 = Clock::now ();
-  const char* precision = std::getenv ("PLC_MCL_PRECISION");
-  if (precision && std::string (precision) == "double")
-  {
-    Matrix<double> start;
-    buildStart (adjacency, start);
-    setup_seconds_ = secondsSince (t0);
-    iterations_ = runMcl (start, p, clusters, final_chaos_, iteration_seconds_, interpret_seconds_);
-  }
-  else
-  {
-    Matrix<float> start;
-    buildStart (adjacency, start);
-    setup_seconds_ = secondsSince (t0);
-    iterations_ = runMcl (start, p, clusters, final_chaos_, iteration_seconds_, interpret_seconds_);
-  }
+  // Single precision storage with double accumulation: checked against mcl
+  // on the test corpus, the other candidates (float accumulation, double
+  // storage) break the symmetry of uniform graphs differently from mcl.
+  Matrix<float> start;
+  buildStart (adjacency, start);
+  setup_seconds_ = secondsSince (t0);
+  iterations_ = runMcl (start, p, clusters, final_chaos_, iteration_seconds_, interpret_seconds_);
   sortClusters (clusters);
   return true;
 }

@@ -53,17 +53,20 @@ struct MarkovClusteringParameters
   int recover_number = 1400;
   /** Recovery mass fraction, mcl `-pct` divided by 100 (default 90 -> 0.90). */
   double recover_percentage = 0.90;
-  /** Convergence: the iteration stops once the largest column chaos,
-    * (max - sum of squares) x entries of the pruned, rescaled column, falls
-    * below this value (mcl's fixed 1e-4).
+  /** Convergence: the iteration stops once the largest column chaos falls
+    * below this value (mcl's fixed 1e-4). The chaos of a column is
+    * (max - sum of squares) of the expanded column, before pruning, times the
+    * number of entries kept after pruning; it is 0 exactly for a homogeneous
+    * column.
     */
   double chaos_threshold = 1e-4;
   /** Iteration limit, mcl `-L` (default 10000). */
   int max_iterations = 10000;
-  /** From this iteration on (1-based) the inflation value is multiplied by
-    * inflation_bump_factor before every iteration, which mcl 22-282 does to
-    * force slowly converging graphs to settle (default 40, factor 1.001).
-    * Set inflation_bump_start <= 0 to disable.
+  /** After this many iterations the inflation value is multiplied by
+    * inflation_bump_factor before every further iteration (iteration 41 uses
+    * I x 1.001, iteration 42 I x 1.001^2, ...), which mcl 22-282 does to make
+    * slowly converging graphs settle (default 40, factor 1.001; mcl reports
+    * "Inflation bumped to ..."). Set inflation_bump_start <= 0 to disable.
     */
   int inflation_bump_start = 40;
   /** Factor of the late inflation increase (mcl 22-282: 1.001). */
@@ -90,9 +93,11 @@ struct MarkovClusteringParameters
   *    attractors form a cluster and every other node joins the first cluster
   *    it flows to (mcl's default overlap mode "cut").
   *
-  * The arithmetic is done in single precision, as mcl stores its matrices in
-  * float: borderline entries (pruning, selection ties, interpretation
-  * thresholds) are then decided as the reference decides them.
+  * Precision: the iterands are stored in single precision, as in mcl, and
+  * every sum (expansion, rescaling) is accumulated in double. Checked against
+  * mcl: with float sums, or with double storage, the rounding depends on the
+  * order of the terms, and graphs with symmetric structure (a uniform ring)
+  * then split where mcl keeps them symmetric.
   *
   * Usage (sequence clustering of the paper, section 2.2):
   * \code
