@@ -458,6 +458,9 @@ TEST (SequenceApp, RealKitchenSequenceEndToEnd)
   EXPECT_GT (clusters.size (), 3u);
   EXPECT_LT (clusters.size (), map.size () / 3) << "persistent clusters must group features";
   EXPECT_GT (fs::file_size (dir / "graph.abc"), 1000u);
+  // The co-occurrence graph of this real run: our MCL and the reference mcl
+  // give the same set of clusters.
+  plc_test::expectSameClustersAsMcl ((dir / "graph.abc").string ());
   // The keyframes written out re-run as a folder of keyframe PCDs.
   ASSERT_EQ (runSequenceApp ((dir / "kf").string () + " -o " + (dir / "again").string (), dir / "log2"), 0)
       << slurp (dir / "log2");

@@ -104,7 +104,8 @@ TEST (SequenceEvaluation, GeneratedSceneEndToEnd)
                                             plc::syntheticDefaultIntrinsics (), (dir / "sweep").string (), &error))
       << error;
   const std::string cmd = plc_test::appDir () + "/pcl_live_cluster_sequence " + (dir / "sweep").string () + " -o " +
-                          (dir / "out").string () + " > " + (dir / "log").string () + " 2>&1";
+                          (dir / "out").string () + " -export_abc " + (dir / "graph.abc").string () + " > " +
+                          (dir / "log").string () + " 2>&1";
   ASSERT_EQ (std::system (cmd.c_str ()), 0);
   plc::SequenceRunResult run;
   ASSERT_TRUE (plc::loadSequenceRun ((dir / "out").string (), run, error)) << error;
@@ -121,4 +122,6 @@ TEST (SequenceEvaluation, GeneratedSceneEndToEnd)
   EXPECT_GE (s.nmi, 0.70);
   EXPECT_GT (s.ari, s.keyframe_ari) << "the persistent clusters must beat single keyframes";
   EXPECT_GE (s.mean_stability, 0.9);
+  // Its co-occurrence graph: our MCL equals the reference mcl.
+  plc_test::expectSameClustersAsMcl ((dir / "graph.abc").string ());
 }

@@ -1,11 +1,15 @@
 // Helpers shared by the gtest suites.
 #pragma once
 
+#include <pcl_live_cluster/abc_graph_io.h>
+
 #include <gtest/gtest.h>
 
 #include <cstdlib>
 #include <filesystem>
+#include <set>
 #include <string>
+#include <vector>
 #include <unistd.h>
 
 namespace plc_test
@@ -42,6 +46,31 @@ tempDir (const std::string& name)
   std::filesystem::remove_all (p);
   std::filesystem::create_directories (p);
   return p;
+}
+/** Runs the reference `mcl --abc -I 2` and pcl_live_cluster_mcl on the same
+  * abc graph and expects the same set of clusters. Fails in CI without mcl. */
+inline void
+expectSameClustersAsMcl (const std::string& abc)
+{
+  if (std::system ("command -v mcl > /dev/null 2>&1") != 0)
+  {
+    if (inCI ())
+      ADD_FAILURE () << "CI=true but the mcl program is not installed";
+    return;
+  }
+  ASSERT_EQ (std::system (("mcl " + abc + " --abc -I 2 -te 1 -o " + abc + ".mcl -V all 2> /dev/null").c_str ()), 0);
+  ASSERT_EQ (std::system ((appDir () + "/pcl_live_cluster_mcl " + abc + " -o " + abc + ".ours -I 2 -q 2> /dev/null").c_str ()), 0);
+  std::vector<std::vector<std::string>> theirs, ours;
+  std::string error;
+  ASSERT_TRUE (pcl::live_cluster::readClusterFile (abc + ".mcl", theirs, error)) << error;
+  ASSERT_TRUE (pcl::live_cluster::readClusterFile (abc + ".ours", ours, error)) << error;
+  std::set<std::set<std::string>> a, b;
+  for (const auto& c : theirs)
+    a.emplace (c.begin (), c.end ());
+  for (const auto& c : ours)
+    b.emplace (c.begin (), c.end ());
+  EXPECT_EQ (a, b) << "our MCL differs from mcl on " << abc;
+  EXPECT_GT (a.size (), 1u);
 }
 } // namespace plc_test
 
