@@ -2,6 +2,8 @@
  * pcl_live_cluster_keyframe: clusters the features of one keyframe PCD
  * (Angeli & Davison, BMVC 2010, section 2.1) and writes them labelled.
  */
+#include "keyframe_options.h"
+
 #include <pcl_live_cluster/feature_detection.h>
 #include <pcl_live_cluster/keyframe_clustering.h>
 #include <pcl_live_cluster/keyframe_io.h>
@@ -28,14 +30,9 @@ printHelp (const char* name)
               "  where options are:\n"
               "    -image img.png             : keyframe image the patches are read from (with -intrinsics)\n"
               "    -intrinsics fx,fy,cx,cy    : pinhole intrinsics of -image, pixels\n"
-              "    -method M                  : paper (the paper's defaults) or sparse (sigma 0.15, level by\n"
-              "                                 merge cost 0.2; chosen on mOSD learn); default paper\n"
-              "    -alpha A                   : weight of geometry in Eq. 2 (default 10)\n"
-              "    -beta B                    : weight of the number of clusters in the AIC (default 5)\n"
-              "    -sigma F                   : sigma as a fraction of each distance's range (default 0.4)\n"
-              "    -patch P                   : patch side, pixels (default 15)\n"
-              "    -bins N                    : histogram bins per channel (default 16)\n"
-              "    -max_features N            : features detected on an organized cloud (default 300)\n");
+              "%s"
+              "    -max_features N  : features detected on an organized cloud (default 300)\n",
+              plc_apps::keyframeOptionsHelp ());
 }
 } // namespace
 
@@ -58,41 +55,16 @@ main (int argc, char** argv)
   const std::string in_path = argv[pcd_args[0]], out_path = argv[pcd_args[1]];
 
   plc::KeyframeClustering<pcl::PointXYZRGBL> kc;
-  std::string method = "paper";
-  parse_argument (argc, argv, "-method", method);
-  if (method == "sparse")
-    kc.useSparseMode ();
-  else if (method != "paper")
-  {
-    print_error ("-method must be paper or sparse, not %s\n", method.c_str ());
+  if (!plc_apps::applyKeyframeOptions (argc, argv, kc))
     return -1;
-  }
-  float alpha = kc.getAlpha (), sigma = kc.getSigmaFraction ();
-  double beta = kc.getBeta ();
-  int patch = kc.getPatchSize (), bins = kc.getBinsPerChannel ();
   plc::FeatureDetectionParameters detection;
-  parse_argument (argc, argv, "-alpha", alpha);
-  parse_argument (argc, argv, "-beta", beta);
-  parse_argument (argc, argv, "-sigma", sigma);
-  parse_argument (argc, argv, "-patch", patch);
-  parse_argument (argc, argv, "-bins", bins);
   parse_argument (argc, argv, "-max_features", detection.max_features);
-  double merge_cost = kc.getMergeCostFraction ();
-  parse_argument (argc, argv, "-merge_cost", merge_cost);
-  kc.setMergeCostFraction (merge_cost);
-  if (!(alpha >= 0.0f) || !(beta >= 0.0) || !(sigma > 0.0f) || patch < 1 || bins < 1 || bins > 256 ||
-      detection.max_features < 1)
+  if (detection.max_features < 1)
   {
-    print_error ("Invalid parameters: alpha >= 0, beta >= 0, sigma > 0, patch >= 1, 1 <= bins <= 256, "
-                 "max_features >= 1.\n");
+    print_error ("-max_features must be >= 1.\n");
     return -1;
   }
-  detection.border = patch / 2;
-  kc.setAlpha (alpha);
-  kc.setBeta (beta);
-  kc.setSigmaFraction (sigma);
-  kc.setPatchSize (patch);
-  kc.setBinsPerChannel (bins);
+  detection.border = kc.getPatchSize () / 2;
 
   TicToc tt;
   tt.tic ();

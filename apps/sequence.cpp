@@ -10,6 +10,8 @@
  * posed RGB-D sequence (7-Scenes or TUM layout) that the front end turns into
  * keyframes.
  */
+#include "keyframe_options.h"
+
 #include <pcl_live_cluster/feature_tracker.h>
 #include <pcl_live_cluster/keyframe_io.h>
 #include <pcl_live_cluster/live_clustering.h>
@@ -52,13 +54,13 @@ printHelp (const char* name)
       "                           or latest (live: MCL on the newest graph, skipping states under load)\n"
       "    -min_obs N           : keyframes a feature must be seen in for the global stage (default 2)\n"
       "    -I F                 : MCL inflation (default 2)\n"
-      "    -method M            : keyframe stage: paper (default) or sparse (sigma 0.15, level by merge cost)\n"
-      "    -alpha A -beta B -sigma F -patch P -bins N : keyframe clustering parameters (paper defaults)\n"
+      "%s"
       "    -max_features N      : features per keyframe of an RGB-D sequence (default 300)\n"
       "    -keyframe_motion T,R : new RGB-D keyframe after T metres or R degrees (default 0.05,5)\n"
       "    -write_keyframes DIR : also write the RGB-D keyframes as PCD + PNG (re-readable as INPUT)\n"
       "    -export_abc FILE     : write the final co-occurrence graph in mcl's --abc format\n"
-      "    -stop_after N        : stop after N keyframes of this run (with -state: resume later)\n");
+      "    -stop_after N        : stop after N keyframes of this run (with -state: resume later)\n",
+      plc_apps::keyframeOptionsHelp ());
 }
 
 /** Yields keyframes from a folder of PCDs or from an RGB-D sequence. */
@@ -232,34 +234,8 @@ main (int argc, char** argv)
   }
 
   plc::LiveClustering<PointT> live;
-  auto& kc = live.keyframeClustering ();
-  std::string method = "paper";
-  parse_argument (argc, argv, "-method", method);
-  if (method == "sparse")
-    kc.useSparseMode ();
-  else if (method != "paper")
-  {
-    print_error ("-method must be paper or sparse, not %s\n", method.c_str ());
+  if (!plc_apps::applyKeyframeOptions (argc, argv, live.keyframeClustering ()))
     return -1;
-  }
-  float alpha = kc.getAlpha (), sigma = kc.getSigmaFraction ();
-  double beta = kc.getBeta ();
-  int patch = kc.getPatchSize (), bins = kc.getBinsPerChannel ();
-  parse_argument (argc, argv, "-alpha", alpha);
-  parse_argument (argc, argv, "-beta", beta);
-  parse_argument (argc, argv, "-sigma", sigma);
-  parse_argument (argc, argv, "-patch", patch);
-  parse_argument (argc, argv, "-bins", bins);
-  if (!(alpha >= 0.0f) || !(beta >= 0.0) || !(sigma > 0.0f) || patch < 1 || bins < 1 || bins > 256)
-  {
-    print_error ("Invalid keyframe parameters: alpha >= 0, beta >= 0, sigma > 0, patch >= 1, 1 <= bins <= 256.\n");
-    return -1;
-  }
-  kc.setAlpha (alpha);
-  kc.setBeta (beta);
-  kc.setSigmaFraction (sigma);
-  kc.setPatchSize (patch);
-  kc.setBinsPerChannel (bins);
   live.setMinObservations (static_cast<unsigned int> (min_obs));
   plc::MarkovClusteringParameters mcl;
   mcl.inflation = inflation;
