@@ -1,28 +1,54 @@
 /*
- * pcl_live_cluster_eval: scores keyframe clustering against ground truth.
+ * pcl_live_cluster_eval: scores keyframe clustering against ground truth,
+ * next to PCL's own segmentation methods on the same features.
  *
- *   pcl_live_cluster_eval mosd DIR [-json out.json] [options]
+ *   pcl_live_cluster_eval mosd DIR [-json out.json] [-methods a,b,...] [options]
  *
  * For every organized labelled PointXYZRGBL scene in DIR (the mOSD format),
- * detects up to 300 features, clusters them, and scores the clusters against
- * the per-object labels at those features (ARI, NMI, clusters vs objects).
+ * detects up to 300 features, clusters them with every selected method, and
+ * scores the clusters against the per-object labels at those features (ARI,
+ * NMI, clusters holding features vs objects). The time of a method includes
+ * the feature detection, so that all rows pay for the same front end.
+ *
+ * Methods: paper (KeyframeClustering, paper defaults) and paper-best-level;
+ * dense (KeyframeClustering + DepthEdgeTerm) and dense-best-level; on the
+ * features only: euclidean (EuclideanClusterExtraction), conditional
+ * (ConditionalEuclideanClustering with a colour condition); on the dense
+ * cloud, each feature taking its point's segment: plane-euclidean
+ * (SACSegmentation + EuclideanClusterExtraction), region-growing
+ * (RegionGrowingRGB), lccp (LccpKeyframeSegmenter: supervoxels + LCCP).
  */
 #include <pcl_live_cluster/clustering_metrics.h>
+#include <pcl_live_cluster/depth_edge_term.h>
 #include <pcl_live_cluster/feature_detection.h>
 #include <pcl_live_cluster/keyframe_clustering.h>
 #include <pcl_live_cluster/keyframe_io.h>
+#include <pcl_live_cluster/lccp_keyframe_segmenter.h>
 #include <pcl_live_cluster/mosd.h>
 
+#include <pcl/ModelCoefficients.h>
+#include <pcl/common/io.h>
+#include <pcl/common/point_tests.h>
 #include <pcl/common/time.h>
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
+#include <pcl/common/angles.h>
+#include <pcl/features/integral_image_normal.h>
+#include <pcl/search/kdtree.h>
+#include <pcl/segmentation/conditional_euclidean_clustering.h>
+#include <pcl/segmentation/extract_clusters.h>
+#include <pcl/segmentation/region_growing_rgb.h>
+#include <pcl/segmentation/sac_segmentation.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <regex>
 #include <set>
+#include <sstream>
 
 using namespace pcl::console;
 namespace plc = pcl::live_cluster;
@@ -30,6 +56,9 @@ namespace fs = std::filesystem;
 
 namespace
 {
+using PointT = pcl::PointXYZRGBL;
+using Cloud = pcl::PointCloud<PointT>;
+
 struct Score
 {
   double ari = 0.0, nmi = 0.0, clusters = 0.0, ms = 0.0;
@@ -54,18 +83,145 @@ score (const std::vector<pcl::PointIndices>& clusters, const pcl::Indices& featu
       predicted[idx] = static_cast<std::int64_t> (c);
   std::vector<std::int64_t> a, b;
   std::int64_t unclustered = -1;
+  std::set<std::int64_t> used;
   for (const auto idx : features)
   {
     a.push_back (truth.at (idx));
     const auto it = predicted.find (idx);
     b.push_back (it != predicted.end () ? it->second : unclustered--); // a feature left out is alone
+    used.insert (b.back ());
   }
   Score s;
   s.ari = plc::adjustedRandIndex (a, b);
   s.nmi = plc::normalizedMutualInformation (a, b);
-  s.clusters = static_cast<double> (clusters.size ());
+  // Clusters that hold features (dense methods also have segments without any).
+  s.clusters = static_cast<double> (used.size ());
   s.ms = ms;
   return s;
+}
+
+/** Groups the features by the label of their point (label < 0: alone). With
+  * \a width > 0 (organized), a feature whose point has no label takes the most
+  * common label of the (2 radius + 1)^2 pixels around it, if any: corner
+  * features often sit on points without a normal or a region. */
+std::vector<pcl::PointIndices>
+featuresBySegment (const pcl::Indices& features, const std::vector<int>& point_label, int width = 0,
+                   int radius = 3)
+{
+  std::map<int, pcl::PointIndices> by;
+  std::vector<pcl::PointIndices> out;
+  const int height = width > 0 ? static_cast<int> (point_label.size ()) / width : 0;
+  for (const auto idx : features)
+  {
+    int l = point_label[static_cast<std::size_t> (idx)];
+    if (l < 0 && width > 0)
+    {
+      std::map<int, int> votes;
+      const int u0 = static_cast<int> (idx) % width, v0 = static_cast<int> (idx) / width;
+      for (int v = std::max (0, v0 - radius); v <= std::min (height - 1, v0 + radius); ++v)
+        for (int u = std::max (0, u0 - radius); u <= std::min (width - 1, u0 + radius); ++u)
+          if (point_label[static_cast<std::size_t> (v) * width + u] >= 0)
+            ++votes[point_label[static_cast<std::size_t> (v) * width + u]];
+      int best = 0;
+      for (const auto& [label, n] : votes)
+        if (n > best)
+        {
+          best = n;
+          l = label;
+        }
+    }
+    if (l < 0)
+    {
+      out.emplace_back ();
+      out.back ().indices.push_back (idx);
+    }
+    else
+      by[l].indices.push_back (idx);
+  }
+  for (auto& kv : by)
+    out.push_back (std::move (kv.second));
+  return out;
+}
+
+/** Labels every point with the index of its cluster (others -1). */
+std::vector<int>
+labelsFromClusters (std::size_t points, const std::vector<pcl::PointIndices>& clusters, int first = 0)
+{
+  std::vector<int> label (points, -1);
+  for (std::size_t c = 0; c < clusters.size (); ++c)
+    for (const auto idx : clusters[c].indices)
+      label[static_cast<std::size_t> (idx)] = first + static_cast<int> (c);
+  return label;
+}
+
+struct Parameters
+{
+  // feature-only
+  float ec_tolerance = 0.05f;
+  float cec_tolerance = 0.05f;
+  float cec_colour = 60.0f;
+  // dense
+  float pe_plane = 0.01f;
+  float pe_tolerance = 0.01f;
+  int pe_min_size = 1;
+  float rg_distance = 0.01f;
+  float rg_point_colour = 10.0f;
+  float rg_region_colour = 10.0f;
+  int rg_min_size = 600;
+  int rg_neighbours = 30;
+  float rg_smoothness = 0.0f; // degrees; 0: no normal test
+  float rg_curvature = 1.0f;
+  float lccp_voxel = 0.0075f, lccp_seed = 0.03f, lccp_concavity = 20.0f, lccp_smoothness = 0.1f;
+  int lccp_min_size = 3;
+  // dense mode of KeyframeClustering
+  float dense_alpha = 10.0f, dense_sigma = 0.4f;
+  double dense_beta = 5.0;
+  plc::DepthEdgeTerm<PointT> edges;
+};
+
+std::string
+describe (const std::string& m, const Parameters& p, float alpha, double beta, float sigma, int patch, int bins)
+{
+  char buf[512];
+  if (m == "paper" || m == "paper-best-level")
+    std::snprintf (buf, sizeof buf, "alpha %g, beta %g, sigma %g, patch %d, bins %d%s", alpha, beta, sigma, patch,
+                   bins, m == "paper" ? "" : "; level of the merge hierarchy picked with the ground truth");
+  else if (m == "dense-best-level")
+    std::snprintf (buf, sizeof buf, "dense, level of the merge hierarchy picked with the ground truth");
+  else if (m == "dense")
+    std::snprintf (buf, sizeof buf,
+                   "alpha %g, beta %g, sigma %g + DepthEdgeTerm (penalty %g, step %g px, <= %d samples, fold %g, "
+                   "jump %g (far side %g behind chord), invalid <= %d, max %g px)",
+                   p.dense_alpha, p.dense_beta, p.dense_sigma, p.edges.getPenalty (), p.edges.getSampleStep (),
+                   p.edges.getMaxSamples (), p.edges.getFoldTolerance (), p.edges.getDepthJumpRatio (),
+                   p.edges.getJumpChordTolerance (),
+                   p.edges.getMaxInvalidSamples (), p.edges.getMaxPixelDistance ());
+  else if (m == "euclidean")
+    std::snprintf (buf, sizeof buf, "EuclideanClusterExtraction on the features, tolerance %g m, min size 1",
+                   p.ec_tolerance);
+  else if (m == "conditional")
+    std::snprintf (buf, sizeof buf,
+                   "ConditionalEuclideanClustering on the features, tolerance %g m, |patch-mean RGB difference| < %g",
+                   p.cec_tolerance, p.cec_colour);
+  else if (m == "plane-euclidean")
+    std::snprintf (buf, sizeof buf,
+                   "SACSegmentation plane RANSAC %g m, then EuclideanClusterExtraction %g m (min size %d) on the rest",
+                   p.pe_plane, p.pe_tolerance, p.pe_min_size);
+  else if (m == "region-growing")
+    std::snprintf (buf, sizeof buf,
+                   "RegionGrowingRGB, distance %g m, point colour %g, region colour %g, min size %d, %d neighbours, "
+                   "normal test %g deg (0: off; IntegralImageNormalEstimation), curvature %g; a feature outside every "
+                   "region takes the majority region of its 7x7 pixels",
+                   p.rg_distance, p.rg_point_colour, p.rg_region_colour, p.rg_min_size, p.rg_neighbours,
+                   p.rg_smoothness, p.rg_curvature);
+  else if (m == "lccp")
+    std::snprintf (buf, sizeof buf,
+                   "SupervoxelClustering voxel %g m, seed %g m, single camera transform + LCCPSegmentation "
+                   "concavity %g deg, smoothness %g, sanity check, min segment %d",
+                   p.lccp_voxel, p.lccp_seed, p.lccp_concavity, p.lccp_smoothness, p.lccp_min_size);
+  else
+    buf[0] = '\0';
+  return buf;
 }
 
 void
@@ -75,8 +231,17 @@ printHelp (const char* name)
   print_info ("  mosd DIR : every organized labelled PointXYZRGBL PCD in DIR (mOSD labels)\n"
               "  options:\n"
               "    -json FILE        : also write the results as JSON\n"
+              "    -methods a,b,...  : of paper (with paper-best-level), dense (with dense-best-level), euclidean,\n"
+              "                        conditional, plane-euclidean, region-growing, lccp (default: all)\n"
               "    -max_features N   : features detected per scene (default 300)\n"
-              "    -alpha A -beta B -sigma F -patch P -bins N : KeyframeClustering parameters\n");
+              "    -alpha A -beta B -sigma F -patch P -bins N : KeyframeClustering parameters (paper rows)\n"
+              "    -dense_alpha A -dense_beta B -dense_sigma F : KeyframeClustering parameters of the dense row\n"
+              "    -dense_penalty D -dense_step PX -dense_samples N -dense_fold F -dense_jump F -dense_jump_chord F\n"
+              "    -dense_invalid N -dense_maxpx PX : DepthEdgeTerm parameters of the dense row\n"
+              "    -ec_tol M -cec_tol M -cec_colour C : feature-only baselines\n"
+              "    -pe_plane M -pe_tol M -pe_min N : plane removal + Euclidean clustering\n"
+              "    -rg_dist M -rg_pcol C -rg_rcol C -rg_min N -rg_k N -rg_smooth DEG -rg_curv C : RegionGrowingRGB\n"
+              "    -lccp_voxel M -lccp_seed M -lccp_concavity DEG -lccp_smooth S -lccp_min N : supervoxels + LCCP\n");
 }
 
 int
@@ -85,6 +250,48 @@ sceneIndex (const std::string& stem)
   std::smatch m;
   static const std::regex re ("([0-9]+)$");
   return std::regex_search (stem, m, re) ? std::stoi (m[1]) : -1;
+}
+
+/** The mean colour of the patch x patch window around each feature (finite points). */
+pcl::PointCloud<pcl::PointXYZRGB>::Ptr
+patchMeanColours (const Cloud& cloud, const pcl::Indices& features, int patch)
+{
+  pcl::PointCloud<pcl::PointXYZRGB>::Ptr out (new pcl::PointCloud<pcl::PointXYZRGB>);
+  const int w = static_cast<int> (cloud.width), h = static_cast<int> (cloud.height), r = patch / 2;
+  for (const auto idx : features)
+  {
+    const PointT& p = cloud[idx];
+    const int u0 = static_cast<int> (idx) % w, v0 = static_cast<int> (idx) / w;
+    double sum[3] = {0, 0, 0};
+    int count = 0;
+    for (int v = std::max (0, v0 - r); v <= std::min (h - 1, v0 + r); ++v)
+      for (int u = std::max (0, u0 - r); u <= std::min (w - 1, u0 + r); ++u)
+      {
+        const PointT& q = cloud (u, v);
+        sum[0] += q.r;
+        sum[1] += q.g;
+        sum[2] += q.b;
+        ++count;
+      }
+    pcl::PointXYZRGB f;
+    f.getVector3fMap () = p.getVector3fMap ();
+    f.r = static_cast<std::uint8_t> (sum[0] / count + 0.5);
+    f.g = static_cast<std::uint8_t> (sum[1] / count + 0.5);
+    f.b = static_cast<std::uint8_t> (sum[2] / count + 0.5);
+    out->push_back (f);
+  }
+  return out;
+}
+
+/** Maps clusters of positions in \a features back to cloud indices. */
+std::vector<pcl::PointIndices>
+toCloudIndices (const std::vector<pcl::PointIndices>& clusters, const pcl::Indices& features)
+{
+  std::vector<pcl::PointIndices> out (clusters.size ());
+  for (std::size_t c = 0; c < clusters.size (); ++c)
+    for (const auto i : clusters[c].indices)
+      out[c].indices.push_back (features[static_cast<std::size_t> (i)]);
+  return out;
 }
 } // namespace
 
@@ -118,11 +325,11 @@ main (int argc, char** argv)
   }
 
   plc::FeatureDetectionParameters detection;
-  plc::KeyframeClustering<pcl::PointXYZRGBL> kc;
+  plc::KeyframeClustering<PointT> kc;
   float alpha = kc.getAlpha (), sigma = kc.getSigmaFraction ();
   double beta = kc.getBeta ();
   int patch = kc.getPatchSize (), bins = kc.getBinsPerChannel ();
-  std::string json_path;
+  std::string json_path, methods_arg;
   parse_argument (argc, argv, "-max_features", detection.max_features);
   parse_argument (argc, argv, "-alpha", alpha);
   parse_argument (argc, argv, "-beta", beta);
@@ -130,6 +337,7 @@ main (int argc, char** argv)
   parse_argument (argc, argv, "-patch", patch);
   parse_argument (argc, argv, "-bins", bins);
   parse_argument (argc, argv, "-json", json_path);
+  parse_argument (argc, argv, "-methods", methods_arg);
   kc.setAlpha (alpha);
   kc.setBeta (beta);
   kc.setSigmaFraction (sigma);
@@ -137,7 +345,104 @@ main (int argc, char** argv)
   kc.setBinsPerChannel (bins);
   detection.border = patch / 2;
 
-  const std::vector<std::string> methods = {"paper", "paper-best-level"};
+  // Parameters of the other methods: the defaults are the ones chosen on the
+  // learn scenes (README), the options serve to re-run that choice.
+  Parameters p;
+  // Dense mode: the parameters chosen on learn (depth_edge_term.h).
+  const plc::DenseModeParameters dense_defaults;
+  p.dense_alpha = dense_defaults.alpha;
+  p.dense_beta = dense_defaults.beta;
+  p.dense_sigma = dense_defaults.sigma_fraction;
+  parse_argument (argc, argv, "-ec_tol", p.ec_tolerance);
+  parse_argument (argc, argv, "-cec_tol", p.cec_tolerance);
+  parse_argument (argc, argv, "-cec_colour", p.cec_colour);
+  parse_argument (argc, argv, "-pe_plane", p.pe_plane);
+  parse_argument (argc, argv, "-pe_tol", p.pe_tolerance);
+  parse_argument (argc, argv, "-pe_min", p.pe_min_size);
+  parse_argument (argc, argv, "-rg_dist", p.rg_distance);
+  parse_argument (argc, argv, "-rg_pcol", p.rg_point_colour);
+  parse_argument (argc, argv, "-rg_rcol", p.rg_region_colour);
+  parse_argument (argc, argv, "-rg_min", p.rg_min_size);
+  parse_argument (argc, argv, "-rg_k", p.rg_neighbours);
+  parse_argument (argc, argv, "-rg_smooth", p.rg_smoothness);
+  parse_argument (argc, argv, "-rg_curv", p.rg_curvature);
+  parse_argument (argc, argv, "-lccp_voxel", p.lccp_voxel);
+  parse_argument (argc, argv, "-lccp_seed", p.lccp_seed);
+  parse_argument (argc, argv, "-lccp_concavity", p.lccp_concavity);
+  parse_argument (argc, argv, "-lccp_smooth", p.lccp_smoothness);
+  parse_argument (argc, argv, "-lccp_min", p.lccp_min_size);
+  parse_argument (argc, argv, "-dense_alpha", p.dense_alpha);
+  parse_argument (argc, argv, "-dense_beta", p.dense_beta);
+  parse_argument (argc, argv, "-dense_sigma", p.dense_sigma);
+  {
+    float penalty = p.edges.getPenalty (), step = p.edges.getSampleStep (), fold = p.edges.getFoldTolerance (),
+          jump = p.edges.getDepthJumpRatio (), maxpx = p.edges.getMaxPixelDistance (),
+          jump_chord = p.edges.getJumpChordTolerance ();
+    int samples = p.edges.getMaxSamples (), invalid = p.edges.getMaxInvalidSamples ();
+    parse_argument (argc, argv, "-dense_penalty", penalty);
+    parse_argument (argc, argv, "-dense_step", step);
+    parse_argument (argc, argv, "-dense_samples", samples);
+    parse_argument (argc, argv, "-dense_fold", fold);
+    parse_argument (argc, argv, "-dense_jump", jump);
+    parse_argument (argc, argv, "-dense_jump_chord", jump_chord);
+    parse_argument (argc, argv, "-dense_invalid", invalid);
+    parse_argument (argc, argv, "-dense_maxpx", maxpx);
+    p.edges.setPenalty (penalty);
+    p.edges.setSampleStep (step);
+    p.edges.setMaxSamples (samples);
+    p.edges.setFoldTolerance (fold);
+    p.edges.setDepthJumpRatio (jump);
+    p.edges.setJumpChordTolerance (jump_chord);
+    p.edges.setMaxInvalidSamples (invalid);
+    p.edges.setMaxPixelDistance (maxpx);
+  }
+
+  const std::vector<std::string> all = {"paper", "paper-best-level", "dense", "dense-best-level", "euclidean", "conditional",
+                                        "plane-euclidean", "region-growing", "lccp"};
+  std::vector<std::string> methods;
+  if (methods_arg.empty ())
+    methods = all;
+  else
+  {
+    std::set<std::string> asked;
+    std::stringstream ss (methods_arg);
+    for (std::string m; std::getline (ss, m, ',');)
+    {
+      if (std::find (all.begin (), all.end (), m) == all.end ())
+      {
+        print_error ("-methods: unknown method '%s'\n", m.c_str ());
+        return -1;
+      }
+      asked.insert (m);
+    }
+    if (asked.count ("paper"))
+      asked.insert ("paper-best-level"); // one run gives both rows
+    if (asked.count ("paper-best-level"))
+      asked.insert ("paper");
+    if (asked.count ("dense"))
+      asked.insert ("dense-best-level");
+    if (asked.count ("dense-best-level"))
+      asked.insert ("dense");
+    for (const auto& m : all)
+      if (asked.count (m))
+        methods.push_back (m);
+  }
+  const auto wants = [&methods] (const std::string& m)
+  { return std::find (methods.begin (), methods.end (), m) != methods.end (); };
+
+  print_info ("Methods (time = feature detection + method, per scene):\n");
+  for (const auto& m : methods)
+    print_info ("  %-16s %s\n", m.c_str (), describe (m, p, alpha, beta, sigma, patch, bins).c_str ());
+
+  plc::KeyframeClustering<PointT> dense;
+  dense.setAlpha (p.dense_alpha);
+  dense.setBeta (p.dense_beta);
+  dense.setSigmaFraction (p.dense_sigma);
+  dense.setPatchSize (patch);
+  dense.setBinsPerChannel (bins);
+  dense.setPairwiseTerm ([&p] (const Cloud& c, const pcl::Indices& f, Eigen::Ref<Eigen::MatrixXf> d)
+                         { p.edges.apply (c, f, d); });
+
   std::vector<SceneResult> results;
   int failures = 0;
   print_info ("%-12s %5s %4s", "scene", "feat", "obj");
@@ -146,7 +451,7 @@ main (int argc, char** argv)
   print_info ("\n");
   for (const auto& file : files)
   {
-    pcl::PointCloud<pcl::PointXYZRGBL>::Ptr cloud (new pcl::PointCloud<pcl::PointXYZRGBL>);
+    Cloud::Ptr cloud (new Cloud);
     plc::KeyframeFileInfo info;
     std::string error;
     if (!plc::loadKeyframePCD (file.string (), *cloud, info, error) || !info.has_label ||
@@ -172,24 +477,175 @@ main (int argc, char** argv)
     }
     r.features = features->size ();
     r.objects = static_cast<int> (objects.size ());
+    pcl::IndicesPtr finite (new pcl::Indices);
+    for (std::size_t i = 0; i < cloud->size (); ++i)
+      if (pcl::isXYZFinite ((*cloud)[i]))
+        finite->push_back (static_cast<pcl::index_t> (i));
 
-    kc.setInputCloud (cloud);
-    kc.setIndices (features);
-    std::vector<pcl::PointIndices> clusters;
-    kc.extract (clusters);
-    r.scores["paper"] = score (clusters, *features, truth, detect_ms + kc.getTimings ().total_ms);
-    // The best level of the same merge hierarchy, picked with the ground
-    // truth: how much the AIC's level choice costs.
-    Score best;
-    best.ari = -1.0;
-    for (std::size_t l = 0; l < kc.getAgglomeration ().levels.size (); ++l)
+    if (wants ("paper"))
     {
-      const Score s = score (kc.getClustersAtLevel (l), *features, truth, 0.0);
-      if (s.ari > best.ari)
-        best = s;
+      kc.setInputCloud (cloud);
+      kc.setIndices (features);
+      std::vector<pcl::PointIndices> clusters;
+      kc.extract (clusters);
+      r.scores["paper"] = score (clusters, *features, truth, detect_ms + kc.getTimings ().total_ms);
+      // The best level of the same merge hierarchy, picked with the ground
+      // truth: how much the AIC's level choice costs.
+      Score best;
+      best.ari = -1.0;
+      for (std::size_t l = 0; l < kc.getAgglomeration ().levels.size (); ++l)
+      {
+        const Score s = score (kc.getClustersAtLevel (l), *features, truth, 0.0);
+        if (s.ari > best.ari)
+          best = s;
+      }
+      best.ms = r.scores["paper"].ms;
+      r.scores["paper-best-level"] = best;
     }
-    best.ms = r.scores["paper"].ms;
-    r.scores["paper-best-level"] = best;
+    if (wants ("dense"))
+    {
+      dense.setInputCloud (cloud);
+      dense.setIndices (features);
+      std::vector<pcl::PointIndices> clusters;
+      dense.extract (clusters);
+      r.scores["dense"] = score (clusters, *features, truth, detect_ms + dense.getTimings ().total_ms);
+      Score best;
+      best.ari = -1.0;
+      for (std::size_t l = 0; l < dense.getAgglomeration ().levels.size (); ++l)
+      {
+        const Score s = score (dense.getClustersAtLevel (l), *features, truth, 0.0);
+        if (s.ari > best.ari)
+          best = s;
+      }
+      best.ms = r.scores["dense"].ms;
+      r.scores["dense-best-level"] = best;
+    }
+    if (wants ("euclidean"))
+    {
+      sw.reset ();
+      // On a cloud of the features alone: the kd-tree then holds 300 points.
+      Cloud::Ptr fc (new Cloud);
+      pcl::copyPointCloud (*cloud, *features, *fc);
+      pcl::EuclideanClusterExtraction<PointT> ec;
+      ec.setClusterTolerance (p.ec_tolerance);
+      ec.setMinClusterSize (1);
+      ec.setMaxClusterSize (std::numeric_limits<int>::max ());
+      ec.setInputCloud (fc);
+      std::vector<pcl::PointIndices> clusters;
+      ec.extract (clusters);
+      r.scores["euclidean"] = score (toCloudIndices (clusters, *features), *features, truth,
+                                     detect_ms + sw.getTime ());
+    }
+    if (wants ("conditional"))
+    {
+      sw.reset ();
+      const auto fc = patchMeanColours (*cloud, *features, patch);
+      const float colour_sq = p.cec_colour * p.cec_colour;
+      pcl::ConditionalEuclideanClustering<pcl::PointXYZRGB> cec;
+      cec.setInputCloud (fc);
+      cec.setClusterTolerance (p.cec_tolerance);
+      cec.setMinClusterSize (1);
+      cec.setMaxClusterSize (std::numeric_limits<int>::max ());
+      cec.setConditionFunction ([colour_sq] (const pcl::PointXYZRGB& a, const pcl::PointXYZRGB& b, float)
+                                {
+                                  const float dr = static_cast<float> (a.r) - b.r, dg = static_cast<float> (a.g) - b.g,
+                                              db = static_cast<float> (a.b) - b.b;
+                                  return dr * dr + dg * dg + db * db < colour_sq;
+                                });
+      std::vector<pcl::PointIndices> clusters;
+      cec.segment (clusters);
+      r.scores["conditional"] = score (toCloudIndices (clusters, *features), *features, truth,
+                                       detect_ms + sw.getTime ());
+    }
+    if (wants ("plane-euclidean"))
+    {
+      sw.reset ();
+      pcl::SACSegmentation<PointT> sac;
+      sac.setOptimizeCoefficients (true);
+      sac.setModelType (pcl::SACMODEL_PLANE);
+      sac.setMethodType (pcl::SAC_RANSAC);
+      sac.setDistanceThreshold (p.pe_plane);
+      sac.setInputCloud (cloud);
+      sac.setIndices (finite);
+      pcl::PointIndices plane;
+      pcl::ModelCoefficients coefficients;
+      sac.segment (plane, coefficients);
+      std::vector<int> label (cloud->size (), -1);
+      for (const auto idx : plane.indices)
+        label[static_cast<std::size_t> (idx)] = 0; // the table
+      pcl::IndicesPtr rest (new pcl::Indices);
+      for (const auto idx : *finite)
+        if (label[static_cast<std::size_t> (idx)] != 0)
+          rest->push_back (idx);
+      pcl::EuclideanClusterExtraction<PointT> ec;
+      ec.setClusterTolerance (p.pe_tolerance);
+      ec.setMinClusterSize (p.pe_min_size);
+      ec.setMaxClusterSize (std::numeric_limits<int>::max ());
+      ec.setInputCloud (cloud);
+      ec.setIndices (rest);
+      std::vector<pcl::PointIndices> objects_found;
+      ec.extract (objects_found);
+      for (std::size_t c = 0; c < objects_found.size (); ++c)
+        for (const auto idx : objects_found[c].indices)
+          label[static_cast<std::size_t> (idx)] = 1 + static_cast<int> (c);
+      r.scores["plane-euclidean"] = score (featuresBySegment (*features, label), *features, truth,
+                                           detect_ms + sw.getTime ());
+    }
+    if (wants ("region-growing"))
+    {
+      sw.reset ();
+      pcl::search::KdTree<PointT>::Ptr tree (new pcl::search::KdTree<PointT>);
+      pcl::RegionGrowingRGB<PointT> rg;
+      rg.setInputCloud (cloud);
+      rg.setIndices (finite);
+      rg.setSearchMethod (tree);
+      rg.setDistanceThreshold (p.rg_distance);
+      rg.setPointColorThreshold (p.rg_point_colour);
+      rg.setRegionColorThreshold (p.rg_region_colour);
+      rg.setMinClusterSize (p.rg_min_size);
+      rg.setNumberOfNeighbours (static_cast<unsigned int> (p.rg_neighbours));
+      pcl::PointCloud<pcl::Normal>::Ptr normals (new pcl::PointCloud<pcl::Normal>);
+      pcl::IndicesPtr with_normal (new pcl::Indices);
+      if (p.rg_smoothness > 0.0f)
+      {
+        // Organized normals (integral images): fast, and region growing then
+        // also stops at folds, not only at colour changes.
+        pcl::IntegralImageNormalEstimation<PointT, pcl::Normal> ne;
+        ne.setNormalEstimationMethod (ne.AVERAGE_3D_GRADIENT);
+        ne.setMaxDepthChangeFactor (0.02f);
+        ne.setNormalSmoothingSize (10.0f);
+        ne.setInputCloud (cloud);
+        ne.compute (*normals);
+        for (const auto idx : *finite)
+          if (pcl::isNormalFinite ((*normals)[idx]))
+            with_normal->push_back (idx);
+        rg.setIndices (with_normal);
+        rg.setInputNormals (normals);
+        rg.setNormalTestFlag (true);
+        rg.setSmoothnessThreshold (pcl::deg2rad (p.rg_smoothness));
+        rg.setCurvatureTestFlag (true);
+        rg.setCurvatureThreshold (p.rg_curvature);
+      }
+      std::vector<pcl::PointIndices> regions;
+      rg.extract (regions);
+      r.scores["region-growing"] = score (featuresBySegment (*features, labelsFromClusters (cloud->size (), regions),
+                                                             static_cast<int> (cloud->width)),
+                                          *features, truth, detect_ms + sw.getTime ());
+    }
+    if (wants ("lccp"))
+    {
+      plc::LccpKeyframeSegmenter<PointT> lccp;
+      lccp.setVoxelResolution (p.lccp_voxel);
+      lccp.setSeedResolution (p.lccp_seed);
+      lccp.setConcavityTolerance (p.lccp_concavity);
+      lccp.setSmoothnessThreshold (p.lccp_smoothness);
+      lccp.setMinSegmentSize (static_cast<std::uint32_t> (p.lccp_min_size));
+      lccp.setInputCloud (cloud);
+      lccp.setIndices (features);
+      std::vector<pcl::PointIndices> clusters;
+      lccp.extract (clusters);
+      r.scores["lccp"] = score (clusters, *features, truth, detect_ms + lccp.getTimings ().total_ms);
+    }
 
     print_info ("%-12s %5zu %4d", r.name.c_str (), r.features, r.objects);
     for (const auto& m : methods)
@@ -210,6 +666,29 @@ main (int argc, char** argv)
     groups[plc::mosdLearnCategory (r.index)].push_back (&r);
     groups["mean"].push_back (&r);
   }
+  std::map<std::string, std::map<std::string, Score>> means;
+  std::map<std::string, double> mean_objects;
+  for (const auto& [name, members] : groups)
+  {
+    double objects = 0.0;
+    for (const auto* r : members)
+      objects += r->objects;
+    mean_objects[name] = objects / members.size ();
+    for (const auto& m : methods)
+    {
+      Score mean;
+      for (const auto* r : members)
+      {
+        const Score& s = r->scores.at (m);
+        mean.ari += s.ari / members.size ();
+        mean.nmi += s.nmi / members.size ();
+        mean.clusters += s.clusters / members.size ();
+        mean.ms += s.ms / members.size ();
+      }
+      means[name][m] = mean;
+    }
+  }
+
   std::ofstream json;
   if (!json_path.empty ())
   {
@@ -221,7 +700,11 @@ main (int argc, char** argv)
     }
     json << "{\n  \"parameters\": {\"alpha\": " << alpha << ", \"beta\": " << beta << ", \"sigma\": " << sigma
          << ", \"patch\": " << patch << ", \"bins\": " << bins << ", \"max_features\": " << detection.max_features
-         << "},\n  \"scenes\": [\n";
+         << "},\n  \"methods\": {";
+    for (std::size_t i = 0; i < methods.size (); ++i)
+      json << (i ? ", " : "") << "\"" << methods[i] << "\": \""
+           << describe (methods[i], p, alpha, beta, sigma, patch, bins) << "\"";
+    json << "},\n  \"scenes\": [\n";
     for (std::size_t i = 0; i < results.size (); ++i)
     {
       const auto& r = results[i];
@@ -244,24 +727,12 @@ main (int argc, char** argv)
   std::size_t g = 0;
   for (const auto& [name, members] : groups)
   {
-    double objects = 0.0;
-    for (const auto* r : members)
-      objects += r->objects;
-    print_info ("%-18s %3zu %5.1f", name.c_str (), members.size (), objects / members.size ());
+    print_info ("%-18s %3zu %5.1f", name.c_str (), members.size (), mean_objects[name]);
     if (json.is_open ())
-      json << "    \"" << name << "\": {\"scenes\": " << members.size () << ", \"objects\": "
-           << objects / members.size ();
+      json << "    \"" << name << "\": {\"scenes\": " << members.size () << ", \"objects\": " << mean_objects[name];
     for (const auto& m : methods)
     {
-      Score mean;
-      for (const auto* r : members)
-      {
-        const Score& s = r->scores.at (m);
-        mean.ari += s.ari / members.size ();
-        mean.nmi += s.nmi / members.size ();
-        mean.clusters += s.clusters / members.size ();
-        mean.ms += s.ms / members.size ();
-      }
+      const Score& mean = means[name][m];
       print_info (" | %-16s %5.2f %5.2f %5.1f %5.1f", "", mean.ari, mean.nmi, mean.clusters, mean.ms);
       if (json.is_open ())
         json << ", \"" << m << "\": {\"ari\": " << mean.ari << ", \"nmi\": " << mean.nmi << ", \"clusters\": "
@@ -273,5 +744,29 @@ main (int argc, char** argv)
   }
   if (json.is_open ())
     json << "  }\n}\n";
+
+  // README-ready tables: one row per method.
+  print_info ("\n| method | ARI | NMI | clusters (objects %.1f) | ms |\n|---|---|---|---|---|\n", mean_objects["mean"]);
+  for (const auto& m : methods)
+  {
+    const Score& s = means["mean"][m];
+    print_info ("| %s | %.2f | %.2f | %.1f | %.1f |\n", m.c_str (), s.ari, s.nmi, s.clusters, s.ms);
+  }
+  print_info ("\nARI per category:\n| method |");
+  for (const auto& [name, members] : groups)
+    if (name != "mean")
+      print_info (" %s (%zu) |", name.c_str (), members.size ());
+  print_info ("\n|---|");
+  for (std::size_t i = 1; i < groups.size (); ++i)
+    print_info ("---|");
+  print_info ("\n");
+  for (const auto& m : methods)
+  {
+    print_info ("| %s |", m.c_str ());
+    for (const auto& [name, members] : groups)
+      if (name != "mean")
+        print_info (" %.2f |", means[name][m].ari);
+    print_info ("\n");
+  }
   return failures == 0 ? 0 : 1;
 }

@@ -1,0 +1,191 @@
+/*
+ * pcl_live_cluster - a pairwise term for dense (organized RGB-D) keyframes:
+ * cuts feature pairs whose image segment crosses a depth discontinuity or a
+ * concave fold. An extension of Angeli & Davison, BMVC 2010, section 2.1,
+ * which only has sparse 3D points and so cannot see the surface between them.
+ */
+#pragma once
+
+#include <pcl_live_cluster/keyframe_clustering.h>
+
+#include <pcl/point_cloud.h>
+#include <pcl/types.h>
+
+#include <Eigen/Core>
+
+#include <cstddef>
+#include <vector>
+
+namespace pcl
+{
+namespace live_cluster
+{
+/** \brief Statistics of the last DepthEdgeTerm::apply. */
+struct DepthEdgeStatistics
+{
+  std::size_t pairs = 0;   ///< pairs of features considered
+  std::size_t sampled = 0; ///< pairs whose segment was walked (within the pixel limit)
+  std::size_t cut = 0;     ///< pairs that received the penalty
+  double ms = 0.0;         ///< wall time of apply, depth image included
+};
+
+/** \brief Adds a large distance to feature pairs that do not lie on one smooth
+  * convex surface of an organized cloud; for KeyframeClustering::setPairwiseTerm.
+  *
+  * For each pair (i, j) the image segment between their pixels is sampled in
+  * the organized cloud (every getSampleStep() pixels, at most
+  * getMaxSamples() samples). Along the segment, the depth the straight 3D chord
+  * X_i X_j would have at that pixel is known in closed form: for a pinhole
+  * camera 1/z is linear in the image position along the projection of a 3D
+  * line. The pair is cut when
+  *  - a sample lies behind the chord by more than getFoldTolerance() x depth:
+  *    the surface bends away from the camera between the features, as at the
+  *    concave junction of an object and its table, or the segment passes onto
+  *    something farther away (a depth discontinuity seen from the near side).
+  *    A convex surface (box edge, cylinder) bulges towards the camera and is
+  *    never behind its chords; a plane stays on them;
+  *  - two consecutive samples (the features included) differ in depth by more
+  *    than getDepthJumpRatio() x depth, a discontinuity in either direction,
+  *    and the far side is behind the chord by more than
+  *    getJumpChordTolerance() x depth (by default every jump counts);
+  *  - more than getMaxInvalidSamples() samples have no depth (NaN): Kinect
+  *    shadows sit on occlusion boundaries.
+  * Cut pairs get getPenalty() added to D, so S = exp(-D) becomes negligible;
+  * the others keep their Eq. 2 distance. The tests stop at the first violation.
+  *
+  * The camera is the cloud's viewpoint (sensor_origin_, sensor_orientation_,
+  * camera-to-world) and the grid is assumed to be its pinhole image, as for
+  * Kinect clouds; on an unorganized cloud the term leaves D unchanged.
+  *
+  * \code
+  * pcl::live_cluster::DepthEdgeTerm<pcl::PointXYZRGB> edges;
+  * kc.setPairwiseTerm (edges.asPairwiseTerm ());
+  * \endcode
+  */
+template <typename PointT>
+class DepthEdgeTerm
+{
+public:
+  using PointCloud = pcl::PointCloud<PointT>;
+  using PairwiseTerm = typename KeyframeClustering<PointT>::PairwiseTerm;
+
+  DepthEdgeTerm () = default;
+
+  /** \brief Sets the distance added to D of a cut pair (default 10: S shrinks
+    * by e^-10; larger values, e.g. 30, make the AIC of Eq. 3 keep more clusters). */
+  void setPenalty (float penalty) { penalty_ = penalty; }
+  float getPenalty () const { return penalty_; }
+
+  /** \brief Sets the spacing of the samples along a segment, pixels (default 5). */
+  void setSampleStep (float pixels) { sample_step_ = pixels; }
+  float getSampleStep () const { return sample_step_; }
+
+  /** \brief Sets the largest number of samples per segment (default 48): long
+    * segments are sampled more sparsely, which keeps the cost per pair bounded. */
+  void setMaxSamples (int samples) { max_samples_ = samples; }
+  int getMaxSamples () const { return max_samples_; }
+
+  /** \brief Sets how far behind the chord a sample may lie, as a fraction of its
+    * depth (default 0.005, i.e. 5 mm at 1 m, above Kinect depth noise there;
+    * chosen on the mOSD learn scenes, 0.01 and 0.015 lost 0.02-0.05 ARI). */
+  void setFoldTolerance (float fraction) { fold_tolerance_ = fraction; }
+  float getFoldTolerance () const { return fold_tolerance_; }
+
+  /** \brief Sets the largest depth change between consecutive samples, as a
+    * fraction of depth (default 0.04; 0: off). A face seen at a grazing angle
+    * (about 20 degrees or less) changes depth by that much between samples and
+    * is cut too; lower the sample step or raise the ratio for such views. The fold test alone sees a
+    * discontinuity only from its near side and misses many: GFTT features sit
+    * on silhouettes, where the feature's own depth may be either side's. */
+  void setDepthJumpRatio (float ratio) { depth_jump_ratio_ = ratio; }
+  float getDepthJumpRatio () const { return depth_jump_ratio_; }
+
+  /** \brief Sets where the far side of a depth jump must lie for the jump to
+    * cut: behind the chord by more than this fraction of depth (default 0.002;
+    * negative values also cut jumps whose far side is slightly in front). A
+    * jump whose far side is on the chord is an occluder in front of one
+    * surface, which need not split it (default -1: every jump cuts; exempting
+    * occluders, 0.002, lost 0.06 of the best-level ARI on the mOSD learn
+    * scenes, as most such jumps there are between objects). */
+  void setJumpChordTolerance (float fraction) { jump_chord_tolerance_ = fraction; }
+  float getJumpChordTolerance () const { return jump_chord_tolerance_; }
+
+  /** \brief Sets how many samples of a segment may lack depth before the pair is
+    * cut (default 5: holes on dark or shiny objects are tolerated; 0 cut 9 %
+    * of the same-object pairs of the mOSD learn scenes, 5 cut 2 %). */
+  void setMaxInvalidSamples (int samples) { max_invalid_samples_ = samples; }
+  int getMaxInvalidSamples () const { return max_invalid_samples_; }
+
+  /** \brief Sets the longest segment that is tested, pixels (default 0: all
+    * pairs). Longer pairs keep their Eq. 2 distance, which alpha already makes
+    * large for far-apart features. */
+  void setMaxPixelDistance (float pixels) { max_pixel_distance_ = pixels; }
+  float getMaxPixelDistance () const { return max_pixel_distance_; }
+
+  /** \brief Adds the penalty to \a distance for the cut pairs of \a features
+    * (cloud indices in the row order of \a distance); the PairwiseTerm signature. */
+  void apply (const PointCloud& cloud, const pcl::Indices& features, Eigen::Ref<Eigen::MatrixXf> distance);
+
+  /** \brief True when the segment between cloud points \a a and \a b of the
+    * organized \a cloud crosses a depth discontinuity or a concave fold (the
+    * test apply() makes for one pair; computes the depth image each call). */
+  bool separates (const PointCloud& cloud, pcl::index_t a, pcl::index_t b);
+
+  /** \brief This term as a KeyframeClustering::PairwiseTerm (a copy of the
+    * parameters; statistics are not reported back through it). */
+  PairwiseTerm asPairwiseTerm () const
+  {
+    DepthEdgeTerm copy = *this;
+    return [copy] (const PointCloud& cloud, const pcl::Indices& features, Eigen::Ref<Eigen::MatrixXf> distance) mutable
+    { copy.apply (cloud, features, distance); };
+  }
+
+  /** \brief Statistics of the last apply(). */
+  const DepthEdgeStatistics& getStatistics () const { return stats_; }
+
+private:
+  bool computeDepth (const PointCloud& cloud);
+  bool cutsSegment (int ua, int va, float za, int ub, int vb, float zb) const;
+
+  float penalty_ = 10.0f;
+  float sample_step_ = 5.0f;
+  int max_samples_ = 48;
+  float fold_tolerance_ = 0.005f;
+  float depth_jump_ratio_ = 0.04f;
+  float jump_chord_tolerance_ = -1.0f;
+  int max_invalid_samples_ = 5;
+  float max_pixel_distance_ = 0.0f;
+
+  std::vector<float> depth_; // camera-frame z per pixel, NaN where invalid
+  int width_ = 0, height_ = 0;
+  DepthEdgeStatistics stats_;
+};
+
+/** \brief KeyframeClustering parameters of dense mode (Eq. 2 and the AIC with
+  * a DepthEdgeTerm), chosen on the 45 mOSD learn scenes: the depth-edge term
+  * separates objects that touch in 3D, so geometry and colour weigh less than
+  * in the paper (alpha 10, sigma 0.4) and only tie the features of one surface. */
+struct DenseModeParameters
+{
+  float alpha = 0.3f;          ///< alpha of Eq. 2
+  float sigma_fraction = 1.5f; ///< sigma_RGB, sigma_Geom as a fraction of each range
+  double beta = 40.0;          ///< AIC weight of the number of clusters (Eq. 3)
+};
+
+/** \brief Configures \a kc for dense (organized RGB-D) keyframes: sets the
+  * parameters of \a params and \a term as its pairwise term (a copy). */
+template <typename PointT> void
+setDenseMode (KeyframeClustering<PointT>& kc, const DepthEdgeTerm<PointT>& term,
+              const DenseModeParameters& params = DenseModeParameters ())
+{
+  kc.setAlpha (params.alpha);
+  kc.setSigmaFraction (params.sigma_fraction);
+  kc.setBeta (params.beta);
+  kc.setPairwiseTerm (term.asPairwiseTerm ());
+}
+} // namespace live_cluster
+} // namespace pcl
+
+#ifdef PCL_NO_PRECOMPILE
+#include <pcl_live_cluster/impl/depth_edge_term.hpp>
+#endif
