@@ -21,7 +21,8 @@ include(CMakePackageConfigHelpers)
 # The components the library's public headers need; the exported package config
 # asks for the same list (cmake/pcl_live_clusterConfig.cmake.in).
 set(PCL_LIVE_CLUSTER_PCL_COMPONENTS common io search kdtree octree features filters sample_consensus segmentation)
-find_package(PCL 1.13 REQUIRED COMPONENTS ${PCL_LIVE_CLUSTER_PCL_COMPONENTS})
+# visualization: only the map render uses it, linked privately.
+find_package(PCL 1.13 REQUIRED COMPONENTS ${PCL_LIVE_CLUSTER_PCL_COMPONENTS} visualization)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs video features2d)
 find_package(Threads REQUIRED)
 # The D * S product of medoid-shift dominates the keyframe stage. Debian's
@@ -71,10 +72,13 @@ target_link_libraries(pcl_live_cluster PUBLIC
 target_compile_options(pcl_live_cluster PRIVATE ${PLC_WARNINGS})
 target_include_directories(pcl_live_cluster PRIVATE ${PLC_OPENBLAS_INCLUDE_DIR})
 target_link_libraries(pcl_live_cluster PRIVATE ${PLC_OPENBLAS_LIBRARY})
+# Off-screen map renders (map_render.cpp registers its VTK modules itself;
+# libX11 is opened at run time by headless_display.cpp).
+target_link_libraries(pcl_live_cluster PRIVATE pcl_visualization ${VTK_LIBRARIES} ${CMAKE_DL_LIBS})
 # Load the serial OpenBLAS even where the system's libopenblas.so.0
 # alternative is a threaded one.
 set_target_properties(pcl_live_cluster PROPERTIES
-  BUILD_RPATH ${PLC_OPENBLAS_DIR} INSTALL_RPATH ${PLC_OPENBLAS_DIR})
+  BUILD_RPATH "${PLC_OPENBLAS_DIR};\$ORIGIN" INSTALL_RPATH "${PLC_OPENBLAS_DIR};\$ORIGIN")
 set_target_properties(pcl_live_cluster PROPERTIES
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
   EXPORT_NAME pcl_live_cluster)

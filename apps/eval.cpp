@@ -183,6 +183,8 @@ std::string
 describe (const std::string& m, const Parameters& p, float alpha, double beta, float sigma, int patch, int bins)
 {
   char buf[512];
+  if (m == "sparse")
+    return "KeyframeClustering sparse mode: alpha 10, sigma 0.15, level by merge cost 0.2 (no depth between features)";
   if (m == "paper" || m == "paper-best-level")
     std::snprintf (buf, sizeof buf, "alpha %g, beta %g, sigma %g, patch %d, bins %d%s", alpha, beta, sigma, patch,
                    bins, m == "paper" ? "" : "; level of the merge hierarchy picked with the ground truth");
@@ -231,13 +233,14 @@ printHelp (const char* name)
   print_info ("  mosd DIR : every organized labelled PointXYZRGBL PCD in DIR (mOSD labels)\n"
               "  options:\n"
               "    -json FILE        : also write the results as JSON\n"
-              "    -methods a,b,...  : of paper (with paper-best-level), dense (with dense-best-level), euclidean,\n"
+              "    -methods a,b,...  : of paper (with paper-best-level), sparse, dense (with dense-best-level), euclidean,\n"
               "                        conditional, plane-euclidean, region-growing, lccp (default: all)\n"
               "    -max_features N   : features detected per scene (default 300)\n"
               "    -alpha A -beta B -sigma F -patch P -bins N : KeyframeClustering parameters (paper rows)\n"
               "    -dense_alpha A -dense_beta B -dense_sigma F : KeyframeClustering parameters of the dense row\n"
               "    -dense_penalty D -dense_step PX -dense_samples N -dense_fold F -dense_jump F -dense_jump_chord F\n"
               "    -dense_invalid N -dense_maxpx PX : DepthEdgeTerm parameters of the dense row\n"
+              "    -dense_merge_cost F : dense row: choose the level by merge cost F instead of the AIC\n"
               "    -ec_tol M -cec_tol M -cec_colour C : feature-only baselines\n"
               "    -pe_plane M -pe_tol M -pe_min N : plane removal + Euclidean clustering\n"
               "    -rg_dist M -rg_pcol C -rg_rcol C -rg_min N -rg_k N -rg_smooth DEG -rg_curv C : RegionGrowingRGB\n"
@@ -397,7 +400,7 @@ main (int argc, char** argv)
     p.edges.setMaxPixelDistance (maxpx);
   }
 
-  const std::vector<std::string> all = {"paper", "paper-best-level", "dense", "dense-best-level", "euclidean", "conditional",
+  const std::vector<std::string> all = {"paper", "paper-best-level", "sparse", "dense", "dense-best-level", "euclidean", "conditional",
                                         "plane-euclidean", "region-growing", "lccp"};
   std::vector<std::string> methods;
   if (methods_arg.empty ())
@@ -434,6 +437,11 @@ main (int argc, char** argv)
   for (const auto& m : methods)
     print_info ("  %-16s %s\n", m.c_str (), describe (m, p, alpha, beta, sigma, patch, bins).c_str ());
 
+  // Sparse mode: features and image only (KeyframeClustering::useSparseMode).
+  plc::KeyframeClustering<PointT> sparse;
+  sparse.useSparseMode ();
+  sparse.setPatchSize (patch);
+  sparse.setBinsPerChannel (bins);
   plc::KeyframeClustering<PointT> dense;
   dense.setAlpha (p.dense_alpha);
   dense.setBeta (p.dense_beta);
@@ -442,6 +450,13 @@ main (int argc, char** argv)
   dense.setBinsPerChannel (bins);
   dense.setPairwiseTerm ([&p] (const Cloud& c, const pcl::Indices& f, Eigen::Ref<Eigen::MatrixXf> d)
                          { p.edges.apply (c, f, d); });
+  double dense_merge_cost = -1.0;
+  parse_argument (argc, argv, "-dense_merge_cost", dense_merge_cost);
+  if (dense_merge_cost >= 0.0)
+  {
+    dense.setLevelSelection (plc::LevelSelection::MergeCost);
+    dense.setMergeCostFraction (dense_merge_cost);
+  }
 
   std::vector<SceneResult> results;
   int failures = 0;
@@ -501,6 +516,14 @@ main (int argc, char** argv)
       }
       best.ms = r.scores["paper"].ms;
       r.scores["paper-best-level"] = best;
+    }
+    if (wants ("sparse"))
+    {
+      sparse.setInputCloud (cloud);
+      sparse.setIndices (features);
+      std::vector<pcl::PointIndices> clusters;
+      sparse.extract (clusters);
+      r.scores["sparse"] = score (clusters, *features, truth, detect_ms + sparse.getTimings ().total_ms);
     }
     if (wants ("dense"))
     {
