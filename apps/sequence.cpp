@@ -13,6 +13,9 @@
 #include "keyframe_options.h"
 
 #include <pcl_live_cluster/feature_tracker.h>
+#include <pcl_live_cluster/headless_display.h>
+#include <pcl_live_cluster/keyframe_overlay.h>
+#include <pcl_live_cluster/map_render.h>
 #include <pcl_live_cluster/keyframe_io.h>
 #include <pcl_live_cluster/live_clustering.h>
 #include <pcl_live_cluster/rgbd_sequence.h>
@@ -20,6 +23,7 @@
 #include <pcl/common/time.h>
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
+#include <pcl/common/io.h>
 #include <pcl/io/pcd_io.h>
 
 #include <opencv2/imgcodecs.hpp>
@@ -59,7 +63,11 @@ printHelp (const char* name)
       "    -keyframe_motion T,R : new RGB-D keyframe after T metres or R degrees (default 0.05,5)\n"
       "    -write_keyframes DIR : also write the RGB-D keyframes as PCD + PNG (re-readable as INPUT)\n"
       "    -export_abc FILE     : write the final co-occurrence graph in mcl's --abc format\n"
-      "    -stop_after N        : stop after N keyframes of this run (with -state: resume later)\n",
+      "    -stop_after N        : stop after N keyframes of this run (with -state: resume later)\n"
+      "    -render              : also write OUTDIR/render/: map.png (VTK, under a private Xvfb without\n"
+      "                           DISPLAY), timings.png, and per keyframe with an image overlay-<stem>.png\n"
+      "                           and stages-<stem>.png (medoid-shift modes beside merged clusters)\n"
+      "    -render_every N      : overlays for every Nth keyframe only (default 1)\n",
       plc_apps::keyframeOptionsHelp ());
 }
 
@@ -284,9 +292,32 @@ main (int argc, char** argv)
     }
   }
 
+  const bool render = find_switch (argc, argv, "-render");
+  int render_every = 1;
+  parse_argument (argc, argv, "-render_every", render_every);
+  if (render_every < 1)
+  {
+    print_error ("-render_every must be >= 1.\n");
+    return -1;
+  }
+  // Secure a display before the run, so that a machine without one fails at
+  // once with advice rather than after the whole sequence.
+  plc::HeadlessDisplay display;
+  if (render)
+  {
+    std::string why;
+    if (!display.ensure (&why))
+    {
+      print_error ("%s\n", why.c_str ());
+      return 2;
+    }
+  }
+
   const fs::path out = out_text;
   std::error_code ec;
   fs::create_directories (out / "keyframes", ec);
+  if (render && !ec)
+    fs::create_directories (out / "render", ec);
   if (ec)
   {
     print_error ("%s: cannot create the output folder (%s)\n", out.c_str (), ec.message ().c_str ());
@@ -381,6 +412,40 @@ main (int argc, char** argv)
       timings << "keyframe," << index << ",1," << report.features.size () << ",," << report.clusters.size ()
               << "," << report.timings.total_ms << ",,\n";
     }
+    if (render && !kf.image.empty () && kf.intrinsics.valid () && index % static_cast<std::size_t> (render_every) == 0)
+    {
+      // Figure 1: the keyframe's features in their clusters, and the
+      // medoid-shift modes beside the merged clusters.
+      pcl::PointCloud<PointT> features;
+      pcl::copyPointCloud (*kf.cloud, report.features, features);
+      features.sensor_origin_ = kf.cloud->sensor_origin_;
+      features.sensor_orientation_ = kf.cloud->sensor_orientation_;
+      const auto pixels = plc::projectFeatures (features, kf.intrinsics);
+      std::vector<std::uint32_t> merged (report.labels.size (), plc::kUnlabelled);
+      for (std::size_t k = 0; k < report.labels.size (); ++k)
+        if (report.labels[k] >= 0)
+          merged[k] = static_cast<std::uint32_t> (report.labels[k]);
+      std::unordered_map<pcl::index_t, std::uint32_t> mode_of;
+      const auto& modes = live.keyframeClustering ().getMedoidShiftClusters ();
+      for (std::size_t c = 0; c < modes.size (); ++c)
+        for (const auto i : modes[c].indices)
+          mode_of[i] = static_cast<std::uint32_t> (c);
+      std::vector<std::uint32_t> mode_labels (report.features.size (), plc::kUnlabelled);
+      for (std::size_t k = 0; k < report.features.size (); ++k)
+      {
+        const auto it = mode_of.find (report.features[k]);
+        if (it != mode_of.end ())
+          mode_labels[k] = it->second;
+      }
+      const std::string overlay = (out / "render" / ("overlay-" + stem + ".png")).string ();
+      const std::string stages = (out / "render" / ("stages-" + stem + ".png")).string ();
+      if (!cv::imwrite (overlay, plc::drawClusteredFeatures (kf.image, pixels, merged)) ||
+          !cv::imwrite (stages, plc::drawClusteringStages (kf.image, pixels, mode_labels, merged)))
+      {
+        print_error ("%s: cannot write\n", overlay.c_str ());
+        return -1;
+      }
+    }
     const auto latest = live.clusterLabels ();
     print_info ("[keyframe %zu] %s: ", index, stem.c_str ());
     print_value ("%zu", report.features.size ());
@@ -463,6 +528,27 @@ main (int argc, char** argv)
       print_error ("%s: cannot write\n", abc_path.c_str ());
       return -1;
     }
+  }
+  if (render)
+  {
+    pcl::StopWatch sw;
+    trajectory.flush ();
+    timings.flush ();
+    std::vector<plc::KeyframePose> poses;
+    std::string why;
+    if (!plc::readTrajectory (out.string (), poses, &why))
+      print_warn ("%s; rendering the map without the camera path\n", why.c_str ());
+    const std::string map_png = (out / "render" / "map.png").string ();
+    if (!plc::renderMap (cloud, poses, plc::MapRenderOptions (), map_png, &why) ||
+        !plc::writeTimingPlot ((out / "timings.csv").string (), (out / "render" / "timings.png").string (),
+                               cv::Size (1400, 560), &why))
+    {
+      print_error ("render: %s\n", why.c_str ());
+      return -1;
+    }
+    print_info ("Rendered ");
+    print_value ("%s", (out / "render").c_str ());
+    print_info (" (map, timing plot%s) in %.0f ms\n", added ? ", keyframe overlays" : "", sw.getTime ());
   }
   std::size_t clusters = 0;
   {
