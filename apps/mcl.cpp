@@ -45,7 +45,7 @@ printHelp (const char* prog)
 }
 
 bool
-toDouble (const std::string& s, double& v)
+parseDouble (const std::string& s, double& v)
 {
   if (s.empty ())
     return false;
@@ -116,7 +116,7 @@ run (int argc, char** argv)
 
   pcl::live_cluster::MarkovClusteringParameters params;
   std::string s;
-  if (parse_argument (argc, argv, "-I", s) >= 0 && (!toDouble (s, params.inflation) || params.inflation <= 1.0))
+  if (parse_argument (argc, argv, "-I", s) >= 0 && (!parseDouble (s, params.inflation) || params.inflation <= 1.0))
     return fail ("-I expects a number > 1, got '" + s + "'");
   if (parse_argument (argc, argv, "-te", s) >= 0 && (!toInt (s, params.num_threads) || params.num_threads < 1))
     return fail ("-te expects a thread count >= 1, got '" + s + "'");
@@ -127,7 +127,7 @@ run (int argc, char** argv)
   if (parse_argument (argc, argv, "-R", s) >= 0 && (!toInt (s, params.recover_number) || params.recover_number < 0))
     return fail ("-R expects an integer >= 0, got '" + s + "'");
   double pct = 90.0;
-  if (parse_argument (argc, argv, "-pct", s) >= 0 && (!toDouble (s, pct) || pct < 0.0 || pct > 100.0))
+  if (parse_argument (argc, argv, "-pct", s) >= 0 && (!parseDouble (s, pct) || pct < 0.0 || pct > 100.0))
     return fail ("-pct expects a percentage in [0, 100], got '" + s + "'");
   params.recover_percentage = pct / 100.0;
   const bool quiet = find_switch (argc, argv, "-q");

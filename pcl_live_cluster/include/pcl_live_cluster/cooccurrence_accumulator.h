@@ -7,6 +7,8 @@
  */
 #pragma once
 
+#include <pcl_live_cluster/feature_id.h>
+
 #include <Eigen/SparseCore>
 
 #include <cstddef>
@@ -21,13 +23,6 @@ namespace pcl
 {
 namespace live_cluster
 {
-#ifndef PCL_LIVE_CLUSTER_INVALID_FEATURE_ID_DEFINED
-#define PCL_LIVE_CLUSTER_INVALID_FEATURE_ID_DEFINED
-/** \brief Feature id meaning "no feature" (e.g. a NaN point that
-  * FeatureAssociation could not identify). CooccurrenceAccumulator treats a
-  * feature with this id as skipped. */
-constexpr std::uint64_t INVALID_FEATURE_ID = std::numeric_limits<std::uint64_t>::max ();
-#endif
 
 /** \brief The co-occurrence graph handed to the global (MCL) stage.
   *

@@ -6,6 +6,8 @@
  */
 #pragma once
 
+#include <pcl_live_cluster/feature_id.h>
+
 #include <pcl/pcl_base.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
@@ -22,13 +24,6 @@ namespace pcl
 {
 namespace live_cluster
 {
-#ifndef PCL_LIVE_CLUSTER_INVALID_FEATURE_ID_DEFINED
-#define PCL_LIVE_CLUSTER_INVALID_FEATURE_ID_DEFINED
-/** \brief Feature id meaning "no feature" (e.g. a NaN point that
-  * FeatureAssociation could not identify). CooccurrenceAccumulator treats a
-  * feature with this id as skipped. */
-constexpr std::uint64_t INVALID_FEATURE_ID = std::numeric_limits<std::uint64_t>::max ();
-#endif
 
 /** \brief What the last association did. */
 struct AssociationStats
