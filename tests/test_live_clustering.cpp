@@ -467,4 +467,23 @@ TEST (SequenceApp, RealKitchenSequenceEndToEnd)
   pcl::PointCloud<pcl::PointXYZRGBL> again;
   ASSERT_EQ (pcl::io::loadPCDFile ((dir / "again" / "map.pcd").string (), again), 0);
   EXPECT_EQ (again.size (), map.size ());
+
+  // Pictures on a machine without a display: the app starts a private Xvfb
+  // (or says what to install) and leaves the map render, overlays and plot.
+  const std::string no_display = "env -u DISPLAY ";
+  const int rc = std::system ((no_display + plc_test::appDir () + "/pcl_live_cluster_sequence " + kitchen + " -o " +
+                               (dir / "pictures").string () + " -render > " + (dir / "log3").string () + " 2>&1")
+                                  .c_str ());
+  if (std::system ("command -v Xvfb > /dev/null 2>&1") == 0)
+  {
+    ASSERT_EQ (rc, 0) << slurp (dir / "log3");
+    for (const char* f : {"map.png", "timings.png", "overlay-keyframe-000000.png", "stages-keyframe-000000.png"})
+      EXPECT_GT (fs::file_size (dir / "pictures" / "render" / f), 1000u) << f;
+  }
+  else
+  {
+    EXPECT_NE (rc, 0);
+    EXPECT_NE (slurp (dir / "log3").find ("install xvfb"), std::string::npos) << slurp (dir / "log3");
+    EXPECT_FALSE (plc_test::inCI ()) << "CI installs xvfb";
+  }
 }
