@@ -25,6 +25,8 @@
 #include <pcl_live_cluster/keyframe_io.h>
 #include <pcl_live_cluster/lccp_keyframe_segmenter.h>
 #include <pcl_live_cluster/mosd.h>
+#include <pcl_live_cluster/sequence_evaluation.h>
+#include <pcl_live_cluster/synthetic_scene.h>
 
 #include <pcl/ModelCoefficients.h>
 #include <pcl/common/io.h>
@@ -229,8 +231,13 @@ describe (const std::string& m, const Parameters& p, float alpha, double beta, f
 void
 printHelp (const char* name)
 {
-  print_error ("Syntax is: %s mosd DIR [options]\n", name);
-  print_info ("  mosd DIR : every organized labelled PointXYZRGBL PCD in DIR (mOSD labels)\n"
+  print_error ("Syntax is: %s mosd DIR [options] | sequence RESULT_DIR [RESULT_DIR ...] TRUTH [-json f] [-match m]\n",
+               name);
+  print_info ("  sequence: scores pcl_live_cluster_sequence output folders against the objects of the synthetic\n"
+              "            scene TRUTH (a pcl_live_cluster_synthetic sequence folder): persistent and single-keyframe\n"
+              "            ARI/NMI, id stability, and the agreement of every two runs on features matched within\n"
+              "            -match metres (default 0.01)\n"
+              "  mosd DIR : every organized labelled PointXYZRGBL PCD in DIR (mOSD labels)\n"
               "  options:\n"
               "    -json FILE        : also write the results as JSON\n"
               "    -methods a,b,...  : of paper (with paper-best-level), sparse, dense (with dense-best-level), euclidean,\n"
@@ -298,9 +305,103 @@ toCloudIndices (const std::vector<pcl::PointIndices>& clusters, const pcl::Indic
 }
 } // namespace
 
+/** `sequence RESULT_DIR [RESULT_DIR ...] TRUTH`: scores finished runs of
+  * pcl_live_cluster_sequence against a synthetic scene's objects, their id
+  * stability, and (several runs of the scene with different motions) their
+  * agreement on shared features, the paper's consistency claim (Figure 3). */
+int
+evaluateSequences (int argc, char** argv)
+{
+  std::vector<std::string> positional;
+  std::string json_path;
+  double tolerance = 0.01;
+  parse_argument (argc, argv, "-json", json_path);
+  parse_argument (argc, argv, "-match", tolerance);
+  for (int i = 2; i < argc; ++i)
+  {
+    const std::string a = argv[i];
+    if (a == "-json" || a == "-match")
+      ++i;
+    else
+      positional.push_back (a);
+  }
+  if (positional.size () < 2)
+  {
+    print_error ("Syntax is: %s sequence RESULT_DIR [RESULT_DIR ...] TRUTH [-json f] [-match metres]\n", argv[0]);
+    return -1;
+  }
+  const fs::path truth_dir = positional.back ();
+  positional.pop_back ();
+  if (!fs::exists (truth_dir / "scene.txt"))
+  {
+    print_error ("%s: no scene.txt: TRUTH must be a sequence written by pcl_live_cluster_synthetic\n",
+                 truth_dir.c_str ());
+    return -1;
+  }
+  // The synthetic scene's geometry does not depend on its texture seed, so the
+  // default scene gives the object at any 3D point.
+  const plc::SyntheticScene scene;
+  const plc::TruthFunction truth = [&scene] (const Eigen::Vector3d& p) { return scene.objectAt (p, 0.02); };
+  std::vector<plc::SequenceRunResult> runs (positional.size ());
+  std::vector<plc::SequenceScore> scores;
+  print_info ("%-28s %6s %7s %6s %9s %8s %9s\n", "run", "feat", "ARI", "NMI", "clusters", "kf ARI", "stability");
+  for (std::size_t r = 0; r < positional.size (); ++r)
+  {
+    std::string error;
+    if (!plc::loadSequenceRun (positional[r], runs[r], error))
+    {
+      print_error ("%s\n", error.c_str ());
+      return -1;
+    }
+    scores.push_back (plc::scoreSequenceRun (runs[r], truth));
+    const auto& s = scores.back ();
+    print_info ("%-28s %6zu %7.3f %6.3f %4zu / %-3zu %8.3f %9.3f\n", positional[r].c_str (), s.features, s.ari, s.nmi,
+                s.clusters, s.objects, s.keyframe_ari, s.mean_stability);
+  }
+  std::vector<std::tuple<std::size_t, std::size_t, double, std::size_t>> agreement;
+  for (std::size_t a = 0; a < runs.size (); ++a)
+    for (std::size_t b = a + 1; b < runs.size (); ++b)
+    {
+      std::size_t shared = 0;
+      const double ari = plc::crossRunAgreement (runs[a], runs[b], tolerance, &shared);
+      agreement.emplace_back (a, b, ari, shared);
+      print_info ("agreement %s ~ %s: ARI %.3f on %zu shared features\n", positional[a].c_str (),
+                  positional[b].c_str (), ari, shared);
+    }
+  if (!json_path.empty ())
+  {
+    std::ofstream json (json_path);
+    json << "{\n  \"runs\": [\n";
+    for (std::size_t r = 0; r < runs.size (); ++r)
+    {
+      const auto& s = scores[r];
+      json << "    {\"dir\": \"" << positional[r] << "\", \"features\": " << s.features << ", \"ari\": " << s.ari
+           << ", \"nmi\": " << s.nmi << ", \"clusters\": " << s.clusters << ", \"objects\": " << s.objects
+           << ", \"keyframe_ari\": " << s.keyframe_ari << ", \"stability\": " << s.mean_stability << "}"
+           << (r + 1 < runs.size () ? "," : "") << "\n";
+    }
+    json << "  ],\n  \"agreement\": [\n";
+    for (std::size_t i = 0; i < agreement.size (); ++i)
+    {
+      const auto& [a, b, ari, shared] = agreement[i];
+      json << "    {\"a\": " << a << ", \"b\": " << b << ", \"ari\": " << ari << ", \"shared\": " << shared << "}"
+           << (i + 1 < agreement.size () ? "," : "") << "\n";
+    }
+    json << "  ]\n}\n";
+    if (!json)
+    {
+      print_error ("%s: cannot write\n", json_path.c_str ());
+      return -1;
+    }
+  }
+  return 0;
+}
+
 int
 main (int argc, char** argv)
 {
+  if (argc >= 2 && std::string (argv[1]) == "sequence" && !find_switch (argc, argv, "-h"))
+    return evaluateSequences (argc, argv);
   if (argc < 3 || find_switch (argc, argv, "-h") || std::string (argv[1]) != "mosd")
   {
     printHelp (argv[0]);

@@ -122,6 +122,17 @@ TEST (SequenceEvaluation, GeneratedSceneEndToEnd)
   EXPECT_GE (s.nmi, 0.70);
   EXPECT_GT (s.ari, s.keyframe_ari) << "the persistent clusters must beat single keyframes";
   EXPECT_GE (s.mean_stability, 0.9);
+  // The same through the eval app's sequence mode.
+  const std::string eval = plc_test::appDir () + "/pcl_live_cluster_eval sequence " + (dir / "out").string () + " " +
+                           (dir / "sweep").string () + " -json " + (dir / "seq.json").string () + " > " +
+                           (dir / "eval.log").string () + " 2>&1";
+  ASSERT_EQ (std::system (eval.c_str ()), 0);
+  std::ifstream json (dir / "seq.json");
+  const std::string text ((std::istreambuf_iterator<char> (json)), std::istreambuf_iterator<char> ());
+  EXPECT_NE (text.find ("\"ari\": "), std::string::npos) << text;
+  const std::string bad = plc_test::appDir () + "/pcl_live_cluster_eval sequence " + (dir / "out").string () + " " +
+                          (dir / "out").string () + " > /dev/null 2>&1";
+  EXPECT_NE (std::system (bad.c_str ()), 0) << "a TRUTH without scene.txt must be refused";
   // Its co-occurrence graph: our MCL equals the reference mcl.
   plc_test::expectSameClustersAsMcl ((dir / "graph.abc").string ());
 }
