@@ -58,6 +58,7 @@ printHelp (const char* name)
       "                           or latest (live: MCL on the newest graph, skipping states under load)\n"
       "    -min_obs N           : keyframes a feature must be seen in for the global stage (default 2)\n"
       "    -I F                 : MCL inflation (default 2)\n"
+      "    -te N                : MCL expansion threads (default 1; the result does not depend on it)\n"
       "%s"
       "    -max_features N      : features per keyframe of an RGB-D sequence (default 300)\n"
       "    -keyframe_motion T,R : new RGB-D keyframe after T metres or R degrees (default 0.05,5)\n"
@@ -230,11 +231,17 @@ main (int argc, char** argv)
     print_error ("-schedule must be ordered or latest, not %s\n", schedule.c_str ());
     return -1;
   }
-  int min_obs = 2, stop_after = -1;
+  int min_obs = 2, stop_after = -1, threads = 1;
   double inflation = 2.0;
   parse_argument (argc, argv, "-min_obs", min_obs);
   parse_argument (argc, argv, "-stop_after", stop_after);
   parse_argument (argc, argv, "-I", inflation);
+  parse_argument (argc, argv, "-te", threads);
+  if (threads < 1 || threads > 64)
+  {
+    print_error ("-te must be in [1, 64].\n");
+    return -1;
+  }
   if (min_obs < 0 || !(inflation > 1.0) || inflation > 100.0)
   {
     print_error ("Invalid -min_obs (>= 0) or -I (in (1, 100]).\n");
@@ -247,6 +254,7 @@ main (int argc, char** argv)
   live.setMinObservations (static_cast<unsigned int> (min_obs));
   plc::MarkovClusteringParameters mcl;
   mcl.inflation = inflation;
+  mcl.num_threads = threads;
   live.setMarkovParameters (mcl);
   live.setSchedule (schedule == "latest" ? plc::LiveClustering<PointT>::Schedule::Latest
                                          : plc::LiveClustering<PointT>::Schedule::EveryKeyframe);
