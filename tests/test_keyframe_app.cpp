@@ -140,3 +140,28 @@ TEST (KeyframeApp, BadInputGivesAClearErrorAndNonZeroExit)
   // Missing arguments.
   EXPECT_NE (runApp ("", log), 0);
 }
+
+TEST (KeyframeFiles, DegenerateViewpointAndMissingColourAreWarnedAbout)
+{
+  const fs::path dir = plc_test::tempDir ("kf_viewpoint");
+  pcl::PointCloud<pcl::PointXYZ> cloud; // no rgb, no label
+  for (int i = 0; i < 10; ++i)
+    cloud.push_back (pcl::PointXYZ (0.1f * i, 0.0f, 1.0f));
+  cloud.sensor_orientation_.coeffs ().setZero (); // VIEWPOINT 0 0 0 0 0 0 0
+  const fs::path file = dir / "zero_viewpoint.pcd";
+  pcl::io::savePCDFileASCII (file.string (), cloud);
+  pcl::PointCloud<pcl::PointXYZRGBL> loaded;
+  plc::KeyframeFileInfo info;
+  std::string error;
+  ASSERT_TRUE (plc::loadKeyframePCD (file.string (), loaded, info, error)) << error;
+  EXPECT_FALSE (info.has_colour);
+  EXPECT_FALSE (info.has_label);
+  ASSERT_EQ (info.warnings.size (), 1u);
+  EXPECT_NE (info.warnings[0].find ("degenerate VIEWPOINT"), std::string::npos) << info.warnings[0];
+  EXPECT_TRUE (loaded.sensor_orientation_.coeffs ().isApprox (Eigen::Quaternionf::Identity ().coeffs ()));
+  // The app still clusters it (colours are black, geometry decides) and says what it used.
+  const fs::path out = dir / "out.pcd", log = dir / "log.txt";
+  ASSERT_EQ (runApp (file.string () + " " + out.string (), log), 0) << slurp (log);
+  EXPECT_NE (slurp (log).find ("identity pose"), std::string::npos) << slurp (log);
+  EXPECT_NE (slurp (log).find ("no rgb field"), std::string::npos) << slurp (log);
+}
