@@ -14,6 +14,7 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 option(PCL_LIVE_CLUSTER_BUILD_TESTS "Build the gtest suites" ON)
 option(PCL_LIVE_CLUSTER_BUILD_APPS "Build the command-line apps" ON)
 option(PCL_LIVE_CLUSTER_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(PCL_LIVE_CLUSTER_FUZZ "Build the libFuzzer targets of fuzz/ (clang; instruments the library)" OFF)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -114,4 +115,9 @@ endif()
 if(PCL_LIVE_CLUSTER_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+# Last: fuzz/ adds sanitizer options to the library targets defined above.
+if(PCL_LIVE_CLUSTER_FUZZ)
+  add_subdirectory(fuzz)
 endif()

@@ -1,0 +1,169 @@
+// The bodies of the libFuzzer targets of fuzz/, shared with
+// tests/test_fuzz_regressions.cpp so that the regression inputs go through
+// exactly the code the fuzzers ran. Each function returns
+//   0  the input was refused (an error message is fine),
+//   1  the input was accepted and the result is valid,
+//  -1  the input was accepted but the result is invalid (a bug).
+#pragma once
+
+#include <pcl_live_cluster/abc_graph_io.h>
+#include <pcl_live_cluster/cooccurrence_accumulator.h>
+#include <pcl_live_cluster/keyframe_clustering.h>
+#include <pcl_live_cluster/keyframe_io.h>
+#include <pcl_live_cluster/live_clustering.h>
+#include <pcl_live_cluster/markov_clustering.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+namespace plc_fuzz
+{
+namespace plc = pcl::live_cluster;
+
+/** Writes the bytes to a per-process temporary file (the same path for every
+  * call with this suffix) and returns its path, "" on failure. */
+inline std::string
+writeTempFile (const std::uint8_t* data, std::size_t size, const char* suffix)
+{
+  const std::string path = "/tmp/plc_fuzz_" + std::to_string (static_cast<long> (::getpid ())) + suffix;
+  std::FILE* f = std::fopen (path.c_str (), "wb");
+  if (!f)
+    return {};
+  const bool ok = size == 0 || std::fwrite (data, 1, size, f) == size;
+  std::fclose (f);
+  return ok ? path : std::string ();
+}
+
+/** loadKeyframePCD, then KeyframeClustering on at most the first 200 points. */
+inline int
+keyframePcd (const std::uint8_t* data, std::size_t size)
+{
+  const std::string path = writeTempFile (data, size, ".pcd");
+  if (path.empty ())
+    return 0;
+  pcl::PointCloud<pcl::PointXYZRGBL> cloud;
+  plc::KeyframeFileInfo info;
+  std::string error;
+  const bool loaded = plc::loadKeyframePCD (path, cloud, info, error);
+  std::remove (path.c_str ());
+  if (!loaded)
+    return 0;
+
+  constexpr std::size_t max_points = 200;
+  pcl::PointCloud<pcl::PointXYZRGBL>::Ptr input (new pcl::PointCloud<pcl::PointXYZRGBL>);
+  if (cloud.size () <= max_points)
+    *input = cloud;
+  else
+  {
+    input->points.assign (cloud.points.begin (), cloud.points.begin () + max_points);
+    input->width = static_cast<std::uint32_t> (max_points);
+    input->height = 1;
+    input->is_dense = false;
+    input->sensor_origin_ = cloud.sensor_origin_;
+    input->sensor_orientation_ = cloud.sensor_orientation_;
+  }
+  plc::KeyframeClustering<pcl::PointXYZRGBL> kc;
+  kc.setInputCloud (input);
+  std::vector<pcl::PointIndices> clusters;
+  kc.extract (clusters);
+  for (const auto& c : clusters)
+    for (const auto i : c.indices)
+      if (i < 0 || static_cast<std::size_t> (i) >= input->size ())
+        return -1;
+  return 1;
+}
+
+/** parseAbcGraph, then MarkovClustering (at most 200 iterations) on graphs
+  * of at most 200 nodes. */
+inline int
+abcGraph (const std::uint8_t* data, std::size_t size)
+{
+  const std::string text (reinterpret_cast<const char*> (data), size);
+  plc::AbcGraph graph;
+  std::string error;
+  if (!plc::parseAbcGraph (text, "fuzz", graph, error))
+    return 0;
+  if (graph.labels.size () != static_cast<std::size_t> (graph.adjacency.rows ()) ||
+      graph.adjacency.rows () != graph.adjacency.cols ())
+    return -1;
+  if (graph.labels.size () > 200)
+    return 1;
+
+  plc::MarkovClustering mcl;
+  plc::MarkovClusteringParameters params;
+  params.max_iterations = 200;
+  mcl.setParameters (params);
+  std::vector<std::vector<int>> clusters;
+  if (!mcl.cluster (graph.adjacency, clusters))
+    return 1; // e.g. no convergence within 200 iterations
+  // A valid result is a partition of the nodes.
+  std::vector<char> seen (graph.labels.size (), 0);
+  for (const auto& c : clusters)
+    for (const int i : c)
+    {
+      if (i < 0 || static_cast<std::size_t> (i) >= seen.size () || seen[static_cast<std::size_t> (i)])
+        return -1;
+      seen[static_cast<std::size_t> (i)] = 1;
+    }
+  for (const char s : seen)
+    if (!s)
+      return -1;
+  return 1;
+}
+
+/** CRC-32 (zlib polynomial), as the checkpoint trailer uses. */
+inline std::uint32_t
+crc32 (const std::uint8_t* p, std::size_t n)
+{
+  std::uint32_t crc = 0xFFFFFFFFu;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    crc ^= p[i];
+    for (int k = 0; k < 8; ++k)
+      crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
+  }
+  return ~crc;
+}
+
+/** CooccurrenceAccumulator::load and LiveClustering<PointXYZRGBL>::loadState,
+  * first on the bytes as they are, then (inputs of at least 24 bytes) on the
+  * bytes with the header's payload size set to size - 24 and a correct CRC-32
+  * appended, so that the fuzzer reaches the structure checks behind the CRC. */
+inline int
+checkpoint (const std::uint8_t* data, std::size_t size)
+{
+  // LiveClustering owns a worker thread: one instance per process.
+  static auto* live = new plc::LiveClustering<pcl::PointXYZRGBL> ();
+  auto once = [] (const std::uint8_t* bytes, std::size_t n)
+  {
+    const std::string path = writeTempFile (bytes, n, ".ckpt");
+    if (path.empty ())
+      return false;
+    std::string error;
+    plc::CooccurrenceAccumulator acc;
+    const bool acc_ok = acc.load (path, &error);
+    error.clear ();
+    const bool live_ok = live->loadState (path, &error);
+    std::remove (path.c_str ());
+    return acc_ok || live_ok;
+  };
+  bool ok = once (data, size);
+  if (size >= 24)
+  {
+    std::vector<std::uint8_t> fixed (data, data + size);
+    const std::uint64_t payload = size - 24;
+    for (int k = 0; k < 8; ++k)
+      fixed[16 + static_cast<std::size_t> (k)] = static_cast<std::uint8_t> (payload >> (8 * k));
+    const std::uint32_t crc = crc32 (fixed.data (), fixed.size ());
+    for (int k = 0; k < 4; ++k)
+      fixed.push_back (static_cast<std::uint8_t> (crc >> (8 * k)));
+    ok = once (fixed.data (), fixed.size ()) || ok;
+  }
+  return ok ? 1 : 0;
+}
+} // namespace plc_fuzz
