@@ -143,8 +143,16 @@ public:
   /** \brief MCL parameters (inflation 2, mcl's defaults). */
   void setMarkovParameters (const MarkovClusteringParameters& params);
   /** \brief Schedule of the global stage (default Latest). */
-  void setSchedule (Schedule schedule) { schedule_ = schedule; }
-  Schedule getSchedule () const { return schedule_; }
+  void setSchedule (Schedule schedule)
+  {
+    std::lock_guard<std::mutex> lock (mutex_); // the worker reads it in pending ()
+    schedule_ = schedule;
+  }
+  Schedule getSchedule () const
+  {
+    std::lock_guard<std::mutex> lock (mutex_);
+    return schedule_;
+  }
   /** \brief Id source for keyframes without ids (default Automatic). */
   void setIdSource (IdSource source) { id_source_ = source; }
   /** \brief Tolerance of the association (relative, default 0.02; see
