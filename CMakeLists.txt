@@ -14,6 +14,7 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 option(PCL_LIVE_CLUSTER_BUILD_TESTS "Build the gtest suites" ON)
 option(PCL_LIVE_CLUSTER_BUILD_APPS "Build the command-line apps" ON)
 option(PCL_LIVE_CLUSTER_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(PCL_LIVE_CLUSTER_PACKAGE_TEST "Test the installed CMake package with a consumer project (off in sanitizer builds)" ON)
 option(PCL_LIVE_CLUSTER_FUZZ "Build the libFuzzer targets of fuzz/ (clang; instruments the library)" OFF)
 
 include(GNUInstallDirs)

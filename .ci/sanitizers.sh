@@ -1,12 +1,19 @@
 #!/usr/bin/env bash
-# Sanitizer runs of the test suite: ASan+UBSan over the whole ctest suite,
-# then TSan over the two multithreaded suites (live clustering, MCL).
-# Build trees go under build/ (git-ignored). Run from anywhere.
-# SANITIZERS=asan or SANITIZERS=tsan runs one phase only.
+# Sanitizer runs of the test suites (phases 2 and 3 of ./run_tests.sh):
+#   asan: one clang tree, build/asan, with AddressSanitizer and
+#         UndefinedBehaviorSanitizer on everything and the libFuzzer targets
+#         (PCL_LIVE_CLUSTER_FUZZ); the whole ctest suite, then each fuzz
+#         target for PLC_FUZZ_SECONDS (default 60) on a copy of its corpus.
+#         Sharing the tree builds the library once for both.
+#   tsan: ThreadSanitizer over the two multithreaded suites (live pipeline,
+#         MCL) and the apps they spawn, build/tsan; nothing else is built.
+# SANITIZERS="asan" or "tsan" (or "fuzz": the fuzz runs of an existing
+# build/asan) selects phases. Run from anywhere. Build trees are git-ignored.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ci_dir=$PWD/.ci
 phases=${SANITIZERS:-asan tsan}
+fuzz_seconds=${PLC_FUZZ_SECONDS:-60}
 
 phase() { # name command...
   local name=$1 t0=$SECONDS; shift
@@ -17,33 +24,45 @@ phase() { # name command...
 
 # gtest_discover_tests runs the test executables at build time, so the
 # sanitizer options are exported before building too. Tests that spawn the
-# apps (std::system) inherit them.
+# apps (std::system) inherit them. PLC_SANITIZED tells the heavy real-data
+# tests to run every code path on a subset (see tests/test_support.h).
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:halt_on_error=1:detect_odr_violation=0:suppressions=${ci_dir}/asan.supp"
 export LSAN_OPTIONS="suppressions=${ci_dir}/lsan.supp:print_suppressions=0"
-export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=${ci_dir}/ubsan.supp"
 export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=${ci_dir}/tsan.supp"
 
+# Options shared by both trees: no benchmarks, no package test (it installs
+# and links an uninstrumented consumer), the sanitizer on every target.
+common=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DPCL_LIVE_CLUSTER_BUILD_BENCH=OFF
+        -DPCL_LIVE_CLUSTER_PACKAGE_TEST=OFF)
+
 if [[ " $phases " == *" asan "* ]]; then
-  phase "asan configure" cmake -S . -B build/asan -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined" \
-    -DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined \
-    -DCMAKE_SHARED_LINKER_FLAGS=-fsanitize=address,undefined \
-    -DPCL_LIVE_CLUSTER_BUILD_BENCH=OFF
+  san="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
+  phase "asan configure" cmake -S . -B build/asan "${common[@]}" \
+    -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DPCL_LIVE_CLUSTER_FUZZ=ON \
+    -DCMAKE_CXX_FLAGS="$san" -DCMAKE_C_FLAGS="$san" \
+    -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
+    -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined"
   phase "asan build" cmake --build build/asan -j2
-  phase "asan tests" ctest --test-dir build/asan --output-on-failure -j2
+  phase "asan tests" env PLC_SANITIZED=1 ctest --test-dir build/asan --output-on-failure -j2
+  phases="$phases fuzz"
+fi
+
+if [[ " $phases " == *" fuzz "* ]]; then
+  phase "fuzz (${fuzz_seconds} s per target)" bash fuzz/run_fuzzers.sh build/asan "$fuzz_seconds"
 fi
 
 if [[ " $phases " == *" tsan "* ]]; then
-  phase "tsan configure" cmake -S . -B build/tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  phase "tsan configure" cmake -S . -B build/tsan "${common[@]}" \
     -DCMAKE_CXX_FLAGS="-fsanitize=thread -fno-omit-frame-pointer" \
     -DCMAKE_EXE_LINKER_FLAGS=-fsanitize=thread \
-    -DCMAKE_SHARED_LINKER_FLAGS=-fsanitize=thread \
-    -DPCL_LIVE_CLUSTER_BUILD_BENCH=OFF
+    -DCMAKE_SHARED_LINKER_FLAGS=-fsanitize=thread
   # The two suites spawn these apps (std::system), so they are built too.
   phase "tsan build" cmake --build build/tsan -j2 --target test_live_clustering test_markov_clustering \
     pcl_live_cluster_sequence pcl_live_cluster_mcl
   tsan_tests() {
-    (cd build/tsan && ./tests/test_live_clustering && ./tests/test_markov_clustering)
+    (cd build/tsan && PLC_SANITIZED=1 PLC_APP_DIR=$PWD/apps ./tests/test_live_clustering &&
+       PLC_SANITIZED=1 PLC_APP_DIR=$PWD/apps ./tests/test_markov_clustering)
   }
   phase "tsan tests" tsan_tests
 fi

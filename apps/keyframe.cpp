@@ -105,6 +105,12 @@ main (int argc, char** argv)
       print_error ("%s: cannot read the image\n", image_path.c_str ());
       return -1;
     }
+    std::string problem;
+    if (!plc::checkKeyframeImage (*cloud, image, intrinsics, problem))
+    {
+      print_error ("%s for %s: %s\n", image_path.c_str (), in_path.c_str (), problem.c_str ());
+      return -1;
+    }
     kc.setImage (image, intrinsics);
   }
 

@@ -25,8 +25,10 @@ endforeach()
 
 # The installed package works for a separate project: install into a temporary
 # prefix, then configure and build a tiny consumer against it.
+if(PCL_LIVE_CLUSTER_PACKAGE_TEST)
 add_test(NAME package_consumer
   COMMAND ${CMAKE_COMMAND}
     -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${PROJECT_BINARY_DIR}
     -DWORK_DIR=${PROJECT_BINARY_DIR}/package_consumer_test
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
+endif()

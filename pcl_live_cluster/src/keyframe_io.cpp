@@ -18,6 +18,27 @@ namespace live_cluster
 {
 namespace
 {
+// "TYPE F, SIZE 8, COUNT 1" of a PCD field, for error messages.
+std::string
+fieldTypeName (const pcl::PCLPointField& f)
+{
+  char type = '?';
+  int size = 0;
+  switch (f.datatype)
+  {
+  case pcl::PCLPointField::INT8: type = 'I'; size = 1; break;
+  case pcl::PCLPointField::UINT8: type = 'U'; size = 1; break;
+  case pcl::PCLPointField::INT16: type = 'I'; size = 2; break;
+  case pcl::PCLPointField::UINT16: type = 'U'; size = 2; break;
+  case pcl::PCLPointField::INT32: type = 'I'; size = 4; break;
+  case pcl::PCLPointField::UINT32: type = 'U'; size = 4; break;
+  case pcl::PCLPointField::FLOAT32: type = 'F'; size = 4; break;
+  case pcl::PCLPointField::FLOAT64: type = 'F'; size = 8; break;
+  default: break;
+  }
+  return std::string ("TYPE ") + type + ", SIZE " + std::to_string (size) + ", COUNT " + std::to_string (f.count);
+}
+
 /** PCL 1.13's readHeader allocates WIDTH x HEIGHT (or POINTS) x the sum of
   * SIZE x COUNT bytes before it reads any data, so a 300-byte header can ask
   * for terabytes (found by fuzz/fuzz_keyframe_pcd). This pre-scan of the
@@ -214,6 +235,31 @@ loadKeyframePCD (const std::string& path, pcl::PointCloud<pcl::PointXYZRGBL>& cl
   {
     error = path + ": no x, y, z fields: not a point cloud of features";
     return false;
+  }
+  // fromPCLPointCloud2 copies only fields of the exact type of the point's,
+  // and leaves the others at their default (x = y = z = 0, label 0): a cloud
+  // written as double or with 16-bit labels would load as all-identical
+  // features with one id. Refuse it and say what is expected.
+  for (const auto& f : blob.fields)
+  {
+    const bool coordinate = f.name == "x" || f.name == "y" || f.name == "z";
+    const bool label = f.name == "label";
+    const bool colour = f.name == "rgb" || f.name == "rgba";
+    if (!coordinate && !label && !colour)
+      continue;
+    const bool ok = f.count == 1 &&
+                    (coordinate ? f.datatype == pcl::PCLPointField::FLOAT32
+                     : label    ? f.datatype == pcl::PCLPointField::UINT32
+                                : (f.datatype == pcl::PCLPointField::UINT32 ||
+                                   (f.name == "rgb" && f.datatype == pcl::PCLPointField::FLOAT32)));
+    if (!ok)
+    {
+      error = path + ": field '" + f.name + "' is " + fieldTypeName (f) + "; keyframes need " +
+              (coordinate ? "x y z as float32 (TYPE F, SIZE 4, COUNT 1)"
+               : label    ? "label as uint32 (TYPE U, SIZE 4, COUNT 1)"
+                          : "rgb as packed float or uint32, or rgba as uint32 (SIZE 4, COUNT 1)");
+      return false;
+    }
   }
   if (!fieldsFit (blob, path, error))
     return false;

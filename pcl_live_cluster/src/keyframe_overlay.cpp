@@ -2,6 +2,7 @@
  * pcl_live_cluster - keyframe overlays and timing plots with OpenCV.
  */
 #include <pcl_live_cluster/cluster_palette.h>
+#include <pcl_live_cluster/csv_line.h>
 #include <pcl_live_cluster/keyframe_overlay.h>
 
 #include <pcl/console/print.h>
@@ -327,38 +328,23 @@ readTimingsCsv (const std::string& path, TimingSamples& samples, std::string* er
   std::string line;
   std::size_t line_no = 0;
   bool header = false;
-  const auto number = [] (const std::string& s, double& v) {
-    if (s.empty ())
-      return false;
-    char* end = nullptr;
-    v = std::strtod (s.c_str (), &end);
-    return end == s.c_str () + s.size () && std::isfinite (v);
-  };
   while (std::getline (in, line))
   {
     ++line_no;
-    if (!line.empty () && line.back () == '\r')
-      line.pop_back ();
-    if (line.empty ())
+    if (line.empty () || line == "\r")
       continue;
     if (line.rfind ("type,", 0) == 0)
     {
       header = true;
       continue;
     }
-    std::vector<std::string> cells;
-    std::stringstream ss (line);
-    std::string cell;
-    while (std::getline (ss, cell, ','))
-      cells.push_back (cell);
-    // getline drops a trailing empty cell; the format has 9 columns.
-    while (cells.size () < 9)
-      cells.emplace_back ();
+    auto cells = splitCsvLine (line);
+    cells.resize (std::max<std::size_t> (cells.size (), 9)); // the format has 9 columns
     const std::string where = path + ":" + std::to_string (line_no);
     if (cells[0] != "keyframe" && cells[0] != "global")
       continue;
     double features = 0.0, ms = 0.0;
-    if (!number (cells[3], features) || !number (cells[6], ms))
+    if (!parseCsvNumber (cells[3], features) || !parseCsvNumber (cells[6], ms))
       return setError (error, method, where + ": features (column 4) and ms (column 7) must be numbers");
     if (cells[0] == "keyframe")
       samples.keyframe.emplace_back (features, ms);
@@ -366,7 +352,7 @@ readTimingsCsv (const std::string& path, TimingSamples& samples, std::string* er
     {
       samples.mcl.emplace_back (features, ms);
       double graph_ms = 0.0;
-      if (number (cells[7], graph_ms))
+      if (parseCsvNumber (cells[7], graph_ms))
         samples.graph.emplace_back (features, graph_ms);
     }
   }

@@ -2,6 +2,7 @@
  * pcl_live_cluster - 3D map renders through pcl::visualization / VTK.
  */
 #include <pcl_live_cluster/cluster_palette.h>
+#include <pcl_live_cluster/csv_line.h>
 #include <pcl_live_cluster/headless_display.h>
 #include <pcl_live_cluster/map_render.h>
 
@@ -149,9 +150,7 @@ readTrajectoryCsv (const std::string& path, std::vector<KeyframePose>& poses, st
   while (std::getline (in, line))
   {
     ++line_no;
-    if (!line.empty () && line.back () == '\r')
-      line.pop_back ();
-    if (line.empty ())
+    if (line.empty () || line == "\r")
       continue;
     // A resumed run appends; the header may then appear again.
     if (line.rfind ("keyframe,", 0) == 0)
@@ -160,14 +159,11 @@ readTrajectoryCsv (const std::string& path, std::vector<KeyframePose>& poses, st
       continue;
     }
     std::vector<double> v;
-    std::stringstream ss (line);
-    std::string cell;
-    while (std::getline (ss, cell, ','))
+    for (const auto& cell : splitCsvLine (line))
     {
-      char* end = nullptr;
-      const double d = std::strtod (cell.c_str (), &end);
-      if (cell.empty () || end != cell.c_str () + cell.size ())
-        return setError (error, method, path + ":" + std::to_string (line_no) + ": not a number: '" + cell + "'");
+      double d = 0.0;
+      if (!parseCsvNumber (cell, d))
+        return setError (error, method, path + ":" + std::to_string (line_no) + ": not a finite number: '" + cell + "'");
       v.push_back (d);
     }
     if (v.size () != 8)

@@ -1,4 +1,5 @@
 #include <pcl_live_cluster/clustering_metrics.h>
+#include <pcl_live_cluster/csv_line.h>
 #include <pcl_live_cluster/sequence_evaluation.h>
 
 #include <pcl/kdtree/kdtree_flann.h>
@@ -16,30 +17,6 @@ namespace live_cluster
 {
 namespace fs = std::filesystem;
 
-namespace
-{
-// Splits a CSV line on commas.
-std::vector<std::string>
-splitCsv (const std::string& line)
-{
-  std::vector<std::string> out;
-  std::stringstream ss (line);
-  std::string field;
-  while (std::getline (ss, field, ','))
-    out.push_back (field);
-  if (!line.empty () && line.back () == ',')
-    out.emplace_back ();
-  return out;
-}
-
-bool
-parseNumber (const std::string& s, double& v)
-{
-  char* end = nullptr;
-  v = std::strtod (s.c_str (), &end);
-  return !s.empty () && end == s.c_str () + s.size ();
-}
-} // namespace
 
 bool
 loadSequenceRun (const std::string& dir, SequenceRunResult& run, std::string& error)
@@ -58,15 +35,15 @@ loadSequenceRun (const std::string& dir, SequenceRunResult& run, std::string& er
   while (std::getline (in, line))
   {
     ++number;
-    const auto f = splitCsv (line);
-    double id, x, y, z, c;
-    if (f.size () != 5 || !parseNumber (f[0], id) || !parseNumber (f[1], x) || !parseNumber (f[2], y) ||
-        !parseNumber (f[3], z) || !parseNumber (f[4], c))
+    const auto f = splitCsvLine (line);
+    std::uint64_t key = 0;
+    double x, y, z, c;
+    if (f.size () != 5 || !parseCsvId (f[0], key) || !parseCsvNumber (f[1], x) || !parseCsvNumber (f[2], y) ||
+        !parseCsvNumber (f[3], z) || !parseCsvNumber (f[4], c))
     {
       error = map_csv.string () + ":" + std::to_string (number) + ": expected feature_id,x,y,z,cluster";
       return false;
     }
-    const auto key = static_cast<std::uint64_t> (id);
     run.clusters[key] = static_cast<std::uint32_t> (c);
     run.positions[key] = Eigen::Vector3d (x, y, z);
   }
@@ -86,14 +63,15 @@ loadSequenceRun (const std::string& dir, SequenceRunResult& run, std::string& er
     while (std::getline (k, line))
     {
       ++number;
-      const auto f = splitCsv (line);
-      double id, c;
-      if (f.size () != 2 || !parseNumber (f[0], id) || !parseNumber (f[1], c))
+      const auto f = splitCsvLine (line);
+      std::uint64_t id = 0;
+      double c;
+      if (f.size () != 2 || !parseCsvId (f[0], id) || !parseCsvNumber (f[1], c))
       {
         error = file.string () + ":" + std::to_string (number) + ": expected feature_id,cluster";
         return false;
       }
-      labels[static_cast<std::uint64_t> (id)] = static_cast<int> (c);
+      labels[id] = static_cast<int> (c);
     }
     run.keyframes.push_back (labels);
   }
@@ -101,9 +79,9 @@ loadSequenceRun (const std::string& dir, SequenceRunResult& run, std::string& er
   bool first = true;
   while (std::getline (t, line))
   {
-    const auto f = splitCsv (line);
+    const auto f = splitCsvLine (line);
     double s;
-    if (f.size () >= 9 && f[0] == "global" && parseNumber (f[8], s))
+    if (f.size () >= 9 && f[0] == "global" && parseCsvNumber (f[8], s))
     {
       if (!first)
         run.stability.push_back (s);

@@ -6,12 +6,15 @@
 
 #include <pcl_live_cluster/pinhole_intrinsics.h>
 
+#include <pcl/pcl_base.h> // IndicesConstPtr
 #include <pcl/point_cloud.h>
 #include <pcl/types.h>
 
 #include <opencv2/core.hpp>
 
 #include <cstdint>
+#include <sstream>
+#include <string>
 #include <vector>
 
 namespace pcl
@@ -44,5 +47,33 @@ struct Keyframe
   cv::Mat image;
   PinholeIntrinsics intrinsics;
 };
+/** \brief Checks that a keyframe image can be used with its cloud: 8-bit BGR,
+  * valid intrinsics and, when the cloud is organized (an RGB-D frame), the
+  * same width and height as the cloud, whose pixels it must be. An empty image
+  * means "no image" and passes.
+  * \return true when usable; otherwise false and \a problem says why, with
+  * both sizes (an image of the wrong resolution or the wrong file is the usual
+  * cause, and its patches would silently describe the wrong pixels). */
+template <typename PointT> bool
+checkKeyframeImage (const pcl::PointCloud<PointT>& cloud, const cv::Mat& image,
+                    const PinholeIntrinsics& intrinsics, std::string& problem)
+{
+  problem.clear ();
+  if (image.empty ())
+    return true;
+  std::ostringstream s;
+  if (image.type () != CV_8UC3)
+    s << "the image is not 8-bit BGR (" << image.channels () << " channel(s), depth code "
+      << image.depth () << ")";
+  else if (!intrinsics.valid ())
+    s << "the image has no valid intrinsics (fx " << intrinsics.fx << ", fy " << intrinsics.fy << ")";
+  else if (cloud.height > 1 && cloud.isOrganized () &&
+           (static_cast<int> (cloud.width) != image.cols || static_cast<int> (cloud.height) != image.rows))
+    s << "the image is " << image.cols << "x" << image.rows << " but the organized cloud is "
+      << cloud.width << "x" << cloud.height;
+  problem = s.str ();
+  return problem.empty ();
+}
+
 } // namespace live_cluster
 } // namespace pcl

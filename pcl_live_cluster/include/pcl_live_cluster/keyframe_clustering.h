@@ -7,6 +7,7 @@
 
 #include <pcl_live_cluster/appearance.h>
 #include <pcl_live_cluster/feature_similarity.h>
+#include <pcl_live_cluster/keyframe.h>
 #include <pcl_live_cluster/medoid_shift.h>
 #include <pcl_live_cluster/min_max_cut_agglomeration.h>
 #include <pcl_live_cluster/pinhole_intrinsics.h>

@@ -55,6 +55,14 @@ KeyframeClustering<PointT>::extract (std::vector<pcl::PointIndices>& clusters)
       deinitCompute ();
       return;
     }
+  std::string image_problem;
+  if (!checkKeyframeImage (*input_, image_, intrinsics_, image_problem))
+  {
+    PCL_ERROR ("[pcl::live_cluster::%s::extract] Unusable keyframe image: %s!\n",
+               getClassName ().c_str (), image_problem.c_str ());
+    deinitCompute ();
+    return;
+  }
   if (indices_->size () > max_features_)
   {
     PCL_ERROR ("[pcl::live_cluster::%s::extract] %zu features exceed the limit of %zu (the pairwise "
