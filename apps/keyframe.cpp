@@ -1,12 +1,16 @@
 /*
  * pcl_live_cluster_keyframe: clusters the features of one keyframe PCD
  * (Angeli & Davison, BMVC 2010, section 2.1) and writes them labelled.
+ * -method dense | lccp segment an organized keyframe with the depth-edge term
+ * or PCL supervoxels + LCCP instead.
  */
 #include "keyframe_options.h"
 
 #include <pcl_live_cluster/feature_detection.h>
 #include <pcl_live_cluster/keyframe_clustering.h>
 #include <pcl_live_cluster/keyframe_io.h>
+#include <pcl_live_cluster/keyframe_segmenter.h>
+#include <pcl_live_cluster/lccp_keyframe_segmenter.h>
 
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
@@ -55,7 +59,11 @@ main (int argc, char** argv)
   const std::string in_path = argv[pcd_args[0]], out_path = argv[pcd_args[1]];
 
   plc::KeyframeClustering<pcl::PointXYZRGBL> kc;
-  if (!plc_apps::applyKeyframeOptions (argc, argv, kc))
+  plc_apps::KeyframeMethod method = plc_apps::KeyframeMethod::Paper;
+  if (!plc_apps::applyKeyframeOptions (argc, argv, kc, &method))
+    return -1;
+  plc::LccpKeyframeSegmenter<pcl::PointXYZRGBL> lccp;
+  if (method == plc_apps::KeyframeMethod::Lccp && !plc_apps::applyLccpOptions (argc, argv, lccp))
     return -1;
   plc::FeatureDetectionParameters detection;
   parse_argument (argc, argv, "-max_features", detection.max_features);
@@ -109,7 +117,13 @@ main (int argc, char** argv)
   }
 
   kc.setInputCloud (cloud);
-  const bool organized = cloud->isOrganized () && cloud->height > 1;
+  const bool organized = plc::isOrganizedKeyframeCloud (*cloud);
+  if (plc_apps::needsOrganizedCloud (method) && !organized)
+  {
+    print_error ("%s: not organized (%u x %u points): -method %s needs an organized RGB-D cloud\n", in_path.c_str (),
+                 cloud->width, cloud->height, plc_apps::keyframeMethodName (method));
+    return -1;
+  }
   double detect_ms = 0.0;
   if (organized)
   {
@@ -127,34 +141,61 @@ main (int argc, char** argv)
     print_warn ("%s: the cloud has no points\n", in_path.c_str ());
 
   std::vector<pcl::PointIndices> clusters;
-  kc.extract (clusters);
+  if (method == plc_apps::KeyframeMethod::Lccp)
+  {
+    lccp.setInputCloud (cloud);
+    lccp.setIndices (kc.getIndices ()); // the detected features (organized is checked above)
+    lccp.extract (clusters);
+    const auto& t = lccp.getTimings ();
+    print_info ("Features: ");
+    print_value ("%zu", kc.getIndices ()->size ());
+    print_info ("; supervoxels: ");
+    print_value ("%zu", lccp.getSupervoxelCount ());
+    print_info ("\nFinal clusters: ");
+    print_value ("%zu", clusters.size ());
+    print_info (" (sizes");
+    for (const auto& c : clusters)
+      print_info (" %zu", c.indices.size ());
+    print_info (")\nTime (ms): supervoxels ");
+    print_value ("%.2f", t.supervoxels_ms);
+    print_info (", lccp ");
+    print_value ("%.2f", t.lccp_ms);
+    print_info (", total ");
+    print_value ("%.2f", t.total_ms);
+    print_info ("\n");
+  }
+  else
+    kc.extract (clusters);
   const auto& t = kc.getTimings ();
   const char* sources[] = {"image", "organized cloud", "point colour"};
-  print_info ("Features: ");
-  print_value ("%zu", kc.getFeatureIndices ().size ());
-  print_info (" (skipped non-finite: ");
-  print_value ("%zu", kc.getSkippedIndices ().size ());
-  print_info ("; patches from %s", sources[static_cast<int> (kc.getAppearanceSource ())]);
-  if (kc.getAppearanceSource () == plc::AppearanceSource::Image)
-    print_info (", %zu fell back to point colour", kc.getPatchFallbackCount ());
-  print_info (")\nMedoid-shift modes: ");
-  print_value ("%zu", kc.getMedoidShiftClusters ().size ());
-  print_info ("\nFinal clusters: ");
-  print_value ("%zu", clusters.size ());
-  print_info (" (sizes");
-  for (const auto& c : clusters)
-    print_info (" %zu", c.indices.size ());
-  print_info (")\nTime (ms): histograms ");
-  print_value ("%.2f", t.histograms_ms);
-  print_info (", distances ");
-  print_value ("%.2f", t.distances_ms);
-  print_info (", medoid-shift ");
-  print_value ("%.2f", t.medoid_shift_ms);
-  print_info (", agglomeration ");
-  print_value ("%.2f", t.agglomeration_ms);
-  print_info (", total ");
-  print_value ("%.2f", t.total_ms);
-  print_info ("\n");
+  if (method != plc_apps::KeyframeMethod::Lccp)
+  {
+    print_info ("Features: ");
+    print_value ("%zu", kc.getFeatureIndices ().size ());
+    print_info (" (skipped non-finite: ");
+    print_value ("%zu", kc.getSkippedIndices ().size ());
+    print_info ("; patches from %s", sources[static_cast<int> (kc.getAppearanceSource ())]);
+    if (kc.getAppearanceSource () == plc::AppearanceSource::Image)
+      print_info (", %zu fell back to point colour", kc.getPatchFallbackCount ());
+    print_info (")\nMedoid-shift modes: ");
+    print_value ("%zu", kc.getMedoidShiftClusters ().size ());
+    print_info ("\nFinal clusters: ");
+    print_value ("%zu", clusters.size ());
+    print_info (" (sizes");
+    for (const auto& c : clusters)
+      print_info (" %zu", c.indices.size ());
+    print_info (")\nTime (ms): histograms ");
+    print_value ("%.2f", t.histograms_ms);
+    print_info (", distances ");
+    print_value ("%.2f", t.distances_ms);
+    print_info (", medoid-shift ");
+    print_value ("%.2f", t.medoid_shift_ms);
+    print_info (", agglomeration ");
+    print_value ("%.2f", t.agglomeration_ms);
+    print_info (", total ");
+    print_value ("%.2f", t.total_ms);
+    print_info ("\n");
+  }
 
   pcl::PointCloud<pcl::PointXYZRGBL> out;
   for (std::size_t c = 0; c < clusters.size (); ++c)

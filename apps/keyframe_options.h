@@ -4,7 +4,9 @@
  */
 #pragma once
 
+#include <pcl_live_cluster/depth_edge_term.h>
 #include <pcl_live_cluster/keyframe_clustering.h>
+#include <pcl_live_cluster/lccp_keyframe_segmenter.h>
 
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
@@ -13,12 +15,63 @@
 
 namespace plc_apps
 {
-/** Help text of the options applyKeyframeOptions reads. */
+/** The keyframe stages the programs offer (-method). */
+enum class KeyframeMethod
+{
+  Paper,  ///< KeyframeClustering with the paper's defaults (section 2.1)
+  Sparse, ///< KeyframeClustering::useSparseMode
+  Dense,  ///< KeyframeClustering with setDenseMode (DepthEdgeTerm): organized keyframes only
+  Lccp    ///< LccpKeyframeSegmenter (supervoxels + LCCP): organized keyframes only
+};
+
+inline const char*
+keyframeMethodName (KeyframeMethod method)
+{
+  switch (method)
+  {
+  case KeyframeMethod::Sparse: return "sparse";
+  case KeyframeMethod::Dense: return "dense";
+  case KeyframeMethod::Lccp: return "lccp";
+  default: return "paper";
+  }
+}
+
+/** True for the methods that need the organized RGB-D frame of a keyframe. */
+inline bool
+needsOrganizedCloud (KeyframeMethod method)
+{
+  return method == KeyframeMethod::Dense || method == KeyframeMethod::Lccp;
+}
+
+/** Reads -method (default paper). \return false, after printing why, on an unknown name. */
+inline bool
+parseKeyframeMethod (int argc, char** argv, KeyframeMethod& method)
+{
+  std::string name = "paper";
+  pcl::console::parse_argument (argc, argv, "-method", name);
+  for (const auto m : {KeyframeMethod::Paper, KeyframeMethod::Sparse, KeyframeMethod::Dense, KeyframeMethod::Lccp})
+    if (name == keyframeMethodName (m))
+    {
+      method = m;
+      return true;
+    }
+  pcl::console::print_error ("-method must be paper, sparse, dense or lccp, not %s\n", name.c_str ());
+  return false;
+}
+
+/** Help text of the options applyKeyframeOptions and applyLccpOptions read. */
 inline const char*
 keyframeOptionsHelp ()
 {
-  return "    -method M        : keyframe stage: paper (the paper's defaults) or sparse (sigma 0.15,\n"
-         "                       level by merge cost 0.2; chosen on mOSD learn); default paper\n"
+  return "    -method M        : keyframe stage: paper (the paper's defaults), sparse (sigma 0.15,\n"
+         "                       level by merge cost 0.2; chosen on mOSD learn), dense (alpha 0.3,\n"
+         "                       sigma 1.5, beta 40 + depth-edge term on the organized RGB-D frame) or\n"
+         "                       lccp (PCL supervoxels + LCCP on the organized frame, each feature\n"
+         "                       taking its point's segment); dense and lccp need organized keyframes\n"
+         "                       (an RGB-D sequence or an organized PCD); default paper\n"
+         "    -lccp_voxel V    : lccp: supervoxel voxel size, m (default 0.0075)\n"
+         "    -lccp_seed S     : lccp: supervoxel seed size, m (default 0.03)\n"
+         "    -lccp_concavity D: lccp: concavity tolerance, degrees (default 20)\n"
          "    -alpha A         : weight of geometry in Eq. 2 (default 10)\n"
          "    -beta B          : weight of the number of clusters in the AIC (default 5)\n"
          "    -sigma F         : sigma as a fraction of each distance's range (default 0.4)\n"
@@ -28,21 +81,23 @@ keyframeOptionsHelp ()
 }
 
 /** Reads -method, -alpha, -beta, -sigma, -merge_cost, -patch and -bins into
-  * \a kc (-method first, the others override it). \return false, after
-  * printing why, on an invalid value. */
+  * \a kc (-method first, the others override it; dense: setDenseMode with a
+  * default DepthEdgeTerm). \a method (optional) receives -method. \return
+  * false, after printing why, on an invalid value. */
 template <typename PointT> bool
-applyKeyframeOptions (int argc, char** argv, pcl::live_cluster::KeyframeClustering<PointT>& kc)
+applyKeyframeOptions (int argc, char** argv, pcl::live_cluster::KeyframeClustering<PointT>& kc,
+                      KeyframeMethod* method_out = nullptr)
 {
   using namespace pcl::console;
-  std::string method = "paper";
-  parse_argument (argc, argv, "-method", method);
-  if (method == "sparse")
-    kc.useSparseMode ();
-  else if (method != "paper")
-  {
-    print_error ("-method must be paper or sparse, not %s\n", method.c_str ());
+  KeyframeMethod method = KeyframeMethod::Paper;
+  if (!parseKeyframeMethod (argc, argv, method))
     return false;
-  }
+  if (method_out)
+    *method_out = method;
+  if (method == KeyframeMethod::Sparse)
+    kc.useSparseMode ();
+  else if (method == KeyframeMethod::Dense)
+    pcl::live_cluster::setDenseMode (kc, pcl::live_cluster::DepthEdgeTerm<PointT> ());
   float alpha = kc.getAlpha (), sigma = kc.getSigmaFraction ();
   double beta = kc.getBeta (), merge_cost = kc.getMergeCostFraction ();
   int patch = kc.getPatchSize (), bins = kc.getBinsPerChannel ();
@@ -65,6 +120,27 @@ applyKeyframeOptions (int argc, char** argv, pcl::live_cluster::KeyframeClusteri
   kc.setMergeCostFraction (merge_cost);
   kc.setPatchSize (patch);
   kc.setBinsPerChannel (bins);
+  return true;
+}
+
+/** Reads -lccp_voxel, -lccp_seed and -lccp_concavity into \a lccp. \return
+  * false, after printing why, on an invalid value. */
+template <typename PointT> bool
+applyLccpOptions (int argc, char** argv, pcl::live_cluster::LccpKeyframeSegmenter<PointT>& lccp)
+{
+  using namespace pcl::console;
+  float voxel = lccp.getVoxelResolution (), seed = lccp.getSeedResolution (), concavity = lccp.getConcavityTolerance ();
+  parse_argument (argc, argv, "-lccp_voxel", voxel);
+  parse_argument (argc, argv, "-lccp_seed", seed);
+  parse_argument (argc, argv, "-lccp_concavity", concavity);
+  if (!(voxel > 0.0f) || !(seed > voxel) || !(concavity >= 0.0f) || !(concavity <= 180.0f))
+  {
+    print_error ("Invalid LCCP parameters: -lccp_voxel > 0, -lccp_seed > -lccp_voxel, 0 <= -lccp_concavity <= 180.\n");
+    return false;
+  }
+  lccp.setVoxelResolution (voxel);
+  lccp.setSeedResolution (seed);
+  lccp.setConcavityTolerance (concavity);
   return true;
 }
 } // namespace plc_apps

@@ -8,7 +8,9 @@
  * INPUT is a folder of keyframe PCDs (sparse PointXYZRGBL, label = feature id,
  * viewpoint = camera pose; optional <stem>.png + <stem>.intrinsics.txt), or a
  * posed RGB-D sequence (7-Scenes or TUM layout) that the front end turns into
- * keyframes.
+ * keyframes. -method paper|sparse|dense|lccp picks the keyframe stage; dense
+ * and lccp run on the organized RGB-D frame of each keyframe, built from its
+ * depth image and dropped after the keyframe stage.
  */
 #include "keyframe_options.h"
 
@@ -84,10 +86,19 @@ public:
   virtual bool hasIds () const { return true; }
 };
 
+/** What a keyframe source must produce for the keyframe stage. */
+struct SourceNeeds
+{
+  /** The organized RGB-D frame as the keyframe cloud (dense, lccp). */
+  bool organized = false;
+  /** -method, for messages. */
+  std::string method;
+};
+
 class PcdFolderSource : public KeyframeSource
 {
 public:
-  explicit PcdFolderSource (const fs::path& dir) : dir_ (dir)
+  PcdFolderSource (const fs::path& dir, const SourceNeeds& needs) : dir_ (dir), needs_ (needs)
   {
     for (const auto& e : fs::directory_iterator (dir))
       if (e.is_regular_file () && e.path ().extension () == ".pcd")
@@ -114,6 +125,14 @@ public:
       return false;
     for (const auto& w : info.warnings)
       print_warn ("%s\n", w.c_str ());
+    if (needs_.organized && !plc::isOrganizedKeyframeCloud (*cloud))
+    {
+      error = file.string () + ": not organized (" + std::to_string (cloud->width) + " x " +
+              std::to_string (cloud->height) + " points): -method " + needs_.method +
+              " needs the organized RGB-D frame of each keyframe; give the RGB-D sequence folder instead, or "
+              "use -method paper or sparse";
+      return false;
+    }
     if (!info.has_label)
     {
       if (has_ids_)
@@ -146,6 +165,7 @@ public:
 
 private:
   fs::path dir_;
+  SourceNeeds needs_;
   std::vector<fs::path> files_;
   std::size_t next_ = 0;
   bool has_ids_ = true;
@@ -155,9 +175,11 @@ class RgbdSource : public KeyframeSource
 {
 public:
   RgbdSource (std::unique_ptr<plc::RgbdSequence> seq, const plc::FeatureTrackerParameters& params,
-              const std::string& write_dir)
-    : seq_ (std::move (seq)), tracker_ (params), write_dir_ (write_dir)
+              const std::string& write_dir, const SourceNeeds& needs)
+    : seq_ (std::move (seq)), tracker_ (params), write_dir_ (write_dir), needs_ (needs)
   {}
+  /** Time to build the last keyframe's organized cloud, ms (0 without). */
+  double organizedMs () const { return organized_ms_; }
   std::string describe () const override
   {
     return std::to_string (seq_->size ()) + " RGB-D frames (" +
@@ -189,6 +211,28 @@ public:
       kf.ids = tkf.ids;
       kf.image = tkf.bgr;
       kf.intrinsics = tkf.K;
+      organized_ms_ = 0.0;
+      if (needs_.organized)
+      {
+        // The dense stages see the whole frame: world-frame organized cloud
+        // with the viewpoint = pose, the tracker's features written at their
+        // pixels (so that the map gets the same positions as with the sparse
+        // keyframe). It lives only as long as this keyframe.
+        pcl::StopWatch sw;
+        pcl::PointCloud<PointT>::Ptr organized (new pcl::PointCloud<PointT>);
+        pcl::IndicesPtr indices (new pcl::Indices);
+        const auto& p = tracker_.getParameters ();
+        if (!plc::rgbdFrameToCloud (frame, *organized, p.min_depth, p.max_depth, &why) ||
+            !plc::placeFeaturesInOrganizedCloud (*tkf.cloud, tkf.pixels, *organized, *indices, &why))
+        {
+          error = frame.name + ": cannot build the organized keyframe (" + why + ")";
+          return false;
+        }
+        kf.cloud = organized;
+        kf.indices = indices;
+        organized_ms_ = sw.getTime ();
+      }
+      // -write_keyframes: the sparse feature keyframe, whatever the method.
       if (!write_dir_.empty () && !plc::saveKeyframe (tkf, write_dir_, stem, &error))
         return false;
       return true;
@@ -200,7 +244,9 @@ private:
   std::unique_ptr<plc::RgbdSequence> seq_;
   plc::FeatureTracker tracker_;
   std::string write_dir_;
+  SourceNeeds needs_;
   std::size_t frame_ = 0;
+  double organized_ms_ = 0.0;
 };
 } // namespace
 
@@ -249,8 +295,19 @@ main (int argc, char** argv)
   }
 
   plc::LiveClustering<PointT> live;
-  if (!plc_apps::applyKeyframeOptions (argc, argv, live.keyframeClustering ()))
+  plc_apps::KeyframeMethod method = plc_apps::KeyframeMethod::Paper;
+  if (!plc_apps::applyKeyframeOptions (argc, argv, live.keyframeClustering (), &method))
     return -1;
+  if (method == plc_apps::KeyframeMethod::Lccp)
+  {
+    auto lccp = std::make_shared<plc::LccpKeyframeSegmenter<PointT>> ();
+    if (!plc_apps::applyLccpOptions (argc, argv, *lccp))
+      return -1;
+    live.setKeyframeSegmenter (lccp);
+  }
+  SourceNeeds needs;
+  needs.organized = plc_apps::needsOrganizedCloud (method);
+  needs.method = plc_apps::keyframeMethodName (method);
   live.setMinObservations (static_cast<unsigned int> (min_obs));
   plc::MarkovClusteringParameters mcl;
   mcl.inflation = inflation;
@@ -261,13 +318,14 @@ main (int argc, char** argv)
 
   // The input.
   std::unique_ptr<KeyframeSource> source;
+  std::unique_ptr<RgbdSource> rgbd;
   if (!fs::is_directory (input))
   {
     print_error ("%s: not a folder\n", input.c_str ());
     return -1;
   }
   {
-    auto pcds = std::make_unique<PcdFolderSource> (input);
+    auto pcds = std::make_unique<PcdFolderSource> (input, needs);
     if (!pcds->empty ())
       source = std::move (pcds);
     else
@@ -296,9 +354,13 @@ main (int argc, char** argv)
       }
       if (!write_dir.empty ())
         fs::create_directories (write_dir);
-      source = std::make_unique<RgbdSource> (std::move (seq), params, write_dir);
+      rgbd = std::make_unique<RgbdSource> (std::move (seq), params, write_dir, needs);
     }
   }
+
+  const RgbdSource* rgbd_source = rgbd.get ();
+  if (rgbd)
+    source = std::move (rgbd);
 
   const bool render = find_switch (argc, argv, "-render");
   int render_every = 1;
@@ -370,10 +432,11 @@ main (int argc, char** argv)
                                     << r.stability << "\n";
                           });
 
-  print_info ("Input: %s, %s\n", input.c_str (), source->describe ().c_str ());
+  print_info ("Input: %s, %s; keyframe stage: %s\n", input.c_str (), source->describe ().c_str (),
+              needs.method.c_str ());
   pcl::StopWatch total;
   std::size_t index = 0, added = 0;
-  double keyframe_ms = 0.0;
+  double keyframe_ms = 0.0, organized_ms = 0.0;
   for (;;)
   {
     plc::Keyframe<PointT> kf;
@@ -402,6 +465,8 @@ main (int argc, char** argv)
       return -1;
     }
     keyframe_ms += report.timings.total_ms;
+    if (rgbd_source)
+      organized_ms += rgbd_source->organizedMs ();
     {
       const Eigen::Vector4f& c = kf.cloud->sensor_origin_;
       const Eigen::Quaternionf& q = kf.cloud->sensor_orientation_;
@@ -434,7 +499,9 @@ main (int argc, char** argv)
         if (report.labels[k] >= 0)
           merged[k] = static_cast<std::uint32_t> (report.labels[k]);
       std::unordered_map<pcl::index_t, std::uint32_t> mode_of;
-      const auto& modes = live.keyframeClustering ().getMedoidShiftClusters ();
+      // Without medoid-shift (lccp), the left panel shows the segments too.
+      const auto& modes = live.getKeyframeSegmenter () ? report.clusters
+                                                        : live.keyframeClustering ().getMedoidShiftClusters ();
       for (std::size_t c = 0; c < modes.size (); ++c)
         for (const auto i : modes[c].indices)
           mode_of[i] = static_cast<std::uint32_t> (c);
@@ -568,7 +635,11 @@ main (int argc, char** argv)
   }
   print_info ("Done: ");
   print_value ("%zu", added);
-  print_info (" keyframes this run (%.1f ms keyframe stage on average), ", added ? keyframe_ms / added : 0.0);
+  print_info (" keyframes this run (%.1f ms keyframe stage on average", added ? keyframe_ms / added : 0.0);
+  if (needs.organized)
+    print_info (", %s, + %.1f ms to build each organized frame", needs.method.c_str (),
+                added ? organized_ms / added : 0.0);
+  print_info ("), ");
   print_value ("%zu", map.size ());
   print_info (" features seen, ");
   print_value ("%zu", cloud.size ());

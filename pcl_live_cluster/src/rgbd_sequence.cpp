@@ -588,5 +588,94 @@ TumSequence::read (std::size_t i, RgbdFrame& frame, std::string* error) const
   frame = std::move (f);
   return true;
 }
+bool
+rgbdFrameToCloud (const RgbdFrame& frame, pcl::PointCloud<pcl::PointXYZRGBL>& cloud, float min_depth,
+                  float max_depth, std::string* error)
+{
+  const char* method = "rgbdFrameToCloud";
+  if (frame.bgr.empty () || frame.bgr.type () != CV_8UC3)
+    return fail (error, method, frame.name + ": the colour image is empty or not 8-bit BGR");
+  if (frame.depth_m.type () != CV_32F || frame.depth_m.size () != frame.bgr.size ())
+    return fail (error, method, frame.name + ": the depth image is not CV_32F of the colour image's size");
+  if (!frame.K.valid ())
+    return fail (error, method, frame.name + ": invalid intrinsics");
+  const int W = frame.bgr.cols, H = frame.bgr.rows;
+  cloud.clear ();
+  cloud.resize (static_cast<std::size_t> (W) * static_cast<std::size_t> (H));
+  cloud.width = static_cast<std::uint32_t> (W);
+  cloud.height = static_cast<std::uint32_t> (H);
+  cloud.is_dense = false;
+  const Eigen::Matrix3f R = frame.camera_to_world.linear ().cast<float> ();
+  const Eigen::Vector3f t = frame.camera_to_world.translation ().cast<float> ();
+  const PinholeIntrinsics& K = frame.K;
+  const float nan = std::numeric_limits<float>::quiet_NaN ();
+  for (int v = 0; v < H; ++v)
+  {
+    const cv::Vec3b* colour = frame.bgr.ptr<cv::Vec3b> (v);
+    const float* depth = frame.depth_m.ptr<float> (v);
+    for (int u = 0; u < W; ++u)
+    {
+      pcl::PointXYZRGBL& p = cloud[static_cast<std::size_t> (v) * static_cast<std::size_t> (W) + static_cast<std::size_t> (u)];
+      p.r = colour[u][2];
+      p.g = colour[u][1];
+      p.b = colour[u][0];
+      p.a = 255;
+      p.label = 0;
+      const float z = depth[u];
+      if (!(z >= min_depth && z <= max_depth))
+      {
+        p.x = p.y = p.z = nan;
+        continue;
+      }
+      const Eigen::Vector3f c (static_cast<float> ((u - K.cx) / K.fx) * z, static_cast<float> ((v - K.cy) / K.fy) * z, z);
+      p.getVector3fMap () = R * c + t;
+    }
+  }
+  cloud.sensor_origin_ = Eigen::Vector4f (t.x (), t.y (), t.z (), 0.0f);
+  cloud.sensor_orientation_ = Eigen::Quaternionf (Eigen::Quaterniond (frame.camera_to_world.linear ()).cast<float> ());
+  return true;
+}
+
+bool
+placeFeaturesInOrganizedCloud (const pcl::PointCloud<pcl::PointXYZRGBL>& features,
+                               const std::vector<cv::Point2f>& pixels, pcl::PointCloud<pcl::PointXYZRGBL>& cloud,
+                               pcl::Indices& indices, std::string* error)
+{
+  const char* method = "placeFeaturesInOrganizedCloud";
+  indices.clear ();
+  if (features.size () != pixels.size ())
+    return fail (error, method,
+                 std::to_string (features.size ()) + " features but " + std::to_string (pixels.size ()) + " pixels");
+  if (cloud.height <= 1 || static_cast<std::size_t> (cloud.width) * cloud.height != cloud.size ())
+    return fail (error, method, "the cloud is not organized");
+  const int W = static_cast<int> (cloud.width), H = static_cast<int> (cloud.height);
+  std::vector<bool> taken (cloud.size (), false);
+  indices.reserve (features.size ());
+  for (std::size_t k = 0; k < features.size (); ++k)
+  {
+    const int u0 = static_cast<int> (std::lround (pixels[k].x)), v0 = static_cast<int> (std::lround (pixels[k].y));
+    if (!std::isfinite (pixels[k].x) || !std::isfinite (pixels[k].y) || u0 < 0 || v0 < 0 || u0 >= W || v0 >= H)
+      return fail (error, method, "feature " + std::to_string (k) + " lies outside the image");
+    int best = -1, best_d2 = 0;
+    for (int dv = -2; dv <= 2; ++dv)
+      for (int du = -2; du <= 2; ++du)
+      {
+        const int u = u0 + du, v = v0 + dv, d2 = du * du + dv * dv;
+        if (u < 0 || v < 0 || u >= W || v >= H || taken[static_cast<std::size_t> (v * W + u)])
+          continue;
+        if (best < 0 || d2 < best_d2)
+        {
+          best = v * W + u;
+          best_d2 = d2;
+        }
+      }
+    if (best < 0)
+      return fail (error, method, "no free pixel near feature " + std::to_string (k));
+    taken[static_cast<std::size_t> (best)] = true;
+    cloud[static_cast<std::size_t> (best)] = features[k];
+    indices.push_back (static_cast<pcl::index_t> (best));
+  }
+  return true;
+}
 } // namespace live_cluster
 } // namespace pcl

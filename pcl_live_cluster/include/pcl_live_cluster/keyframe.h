@@ -6,6 +6,7 @@
 
 #include <pcl_live_cluster/pinhole_intrinsics.h>
 
+#include <pcl/pcl_base.h> // pcl::IndicesConstPtr
 #include <pcl/point_cloud.h>
 #include <pcl/types.h>
 

@@ -5,6 +5,8 @@
  */
 #pragma once
 
+#include <pcl_live_cluster/keyframe_segmenter.h>
+
 #include <pcl/PointIndices.h>
 #include <pcl/pcl_base.h>
 #include <pcl/point_cloud.h>
@@ -45,6 +47,11 @@ struct LccpTimings
   * camera at the origin), concavity tolerance 20 degrees, smoothness check 0.1,
   * sanity check on, k-factor 0, minimal segment size 3 supervoxels.
   *
+  * It is also a KeyframeSegmenter, so that the live pipeline can use it in
+  * place of the paper's keyframe stage (LiveClustering::setKeyframeSegmenter):
+  * the keyframe's cloud must then be the organized RGB-D frame, world frame,
+  * viewpoint = camera pose, with the features selected by indices.
+  *
   * \code
   * pcl::live_cluster::LccpKeyframeSegmenter<pcl::PointXYZRGB> lccp;
   * lccp.setInputCloud (organized);
@@ -54,7 +61,7 @@ struct LccpTimings
   * \endcode
   */
 template <typename PointT>
-class LccpKeyframeSegmenter : public pcl::PCLBase<PointT>
+class LccpKeyframeSegmenter : public pcl::PCLBase<PointT>, public KeyframeSegmenter<PointT>
 {
   using BasePCLBase = pcl::PCLBase<PointT>;
 
@@ -100,6 +107,16 @@ public:
     * sorted largest first (ties: smaller first index first), each sorted. */
   void extract (std::vector<pcl::PointIndices>& clusters);
 
+  /** \brief KeyframeSegmenter: extract on the keyframe's organized cloud and
+    * \a features; the cloud is released afterwards. \return false when the
+    * cloud is not organized or the parameters are invalid. */
+  bool
+  segmentKeyframe (const Keyframe<PointT>& keyframe, const pcl::IndicesPtr& features,
+                   std::vector<pcl::PointIndices>& clusters) override;
+  bool requiresOrganizedCloud () const override { return true; }
+  double lastSegmentationMs () const override { return timings_.total_ms; }
+  std::string segmenterName () const override { return "lccp"; }
+
   /** \brief The LCCP segment of every point of the last extract (0: none). */
   const std::vector<std::uint32_t>& getPointLabels () const { return point_labels_; }
   /** \brief Number of supervoxels of the last extract. */
@@ -126,6 +143,7 @@ private:
   std::vector<std::uint32_t> point_labels_;
   std::size_t supervoxels_ = 0;
   LccpTimings timings_;
+  bool extracted_ = false; // the last extract ran to the end
 };
 } // namespace live_cluster
 } // namespace pcl

@@ -11,6 +11,7 @@
 #include <pcl_live_cluster/feature_association.h>
 #include <pcl_live_cluster/keyframe.h>
 #include <pcl_live_cluster/keyframe_clustering.h>
+#include <pcl_live_cluster/keyframe_segmenter.h>
 #include <pcl_live_cluster/markov_clustering.h>
 
 #include <chrono>
@@ -85,8 +86,11 @@ struct MapFeature
 /** \brief The live pipeline of the paper: keyframe clustering, co-occurrence
   * accumulation and background MCL with persistent cluster ids.
   *
-  * addKeyframe runs KeyframeClustering on the caller's thread (a few ms for
-  * 300 features), updates the CooccurrenceAccumulator, and wakes the global
+  * addKeyframe runs the keyframe stage on the caller's thread: by default
+  * KeyframeClustering (section 2.1, a few ms for 300 features; configure it
+  * through keyframeClustering (), e.g. with setDenseMode for organized RGB-D
+  * keyframes), or any KeyframeSegmenter set with setKeyframeSegmenter (e.g.
+  * LccpKeyframeSegmenter). It then updates the CooccurrenceAccumulator, and wakes the global
   * stage, which runs MCL on the co-occurrence graph in a background thread.
   * The caller's thread never waits for MCL: it only takes the accumulator's
   * lock for the time of an update, or of copying the graph out. Results get
@@ -136,6 +140,14 @@ public:
 
   /** \brief The keyframe stage, to set its parameters (before addKeyframe). */
   KeyframeClustering<PointT>& keyframeClustering () { return keyframe_stage_; }
+
+  /** \brief Replaces the keyframe stage by \a segmenter (nullptr: back to
+    * keyframeClustering ()). The accumulator and MCL are the same whatever
+    * the keyframe stage; a segmenter that requiresOrganizedCloud () makes
+    * addKeyframe refuse keyframes whose cloud is not organized. Set it before
+    * addKeyframe, from the thread that adds keyframes. */
+  void setKeyframeSegmenter (typename KeyframeSegmenter<PointT>::Ptr segmenter) { segmenter_ = std::move (segmenter); }
+  typename KeyframeSegmenter<PointT>::Ptr getKeyframeSegmenter () const { return segmenter_; }
 
   /** \brief Minimum number of keyframes a feature must be seen in to enter the
     * global stage (default 2: the paper's section 4 on unreliable features). */
@@ -202,6 +214,7 @@ private:
   Snapshot takeSnapshot (); // with mutex_ held
 
   KeyframeClustering<PointT> keyframe_stage_;
+  typename KeyframeSegmenter<PointT>::Ptr segmenter_;
   FeatureAssociation<PointT> association_;
   Schedule schedule_ = Schedule::Latest;
   IdSource id_source_ = IdSource::Automatic;

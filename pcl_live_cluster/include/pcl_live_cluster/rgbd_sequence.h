@@ -27,6 +27,10 @@
 
 #include <pcl_live_cluster/pinhole_intrinsics.h>
 
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <pcl/types.h>
+
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
@@ -84,6 +88,31 @@ writeIntrinsicsFile (const std::string& path, const PinholeIntrinsics& K, std::s
 /** \brief The default TUM intrinsics for a sequence folder name (see file comment). */
 PinholeIntrinsics
 tumDefaultIntrinsics (const std::string& folder_name);
+
+/** \brief The organized cloud of an RGB-D frame, for dense keyframe stages
+  * (DepthEdgeTerm, LccpKeyframeSegmenter): width x height points in the WORLD
+  * frame (each pixel back-projected with its depth, then camera_to_world), NaN
+  * where the depth is 0 or outside [\a min_depth, \a max_depth]; rgb from the
+  * colour image, label 0; sensor_origin_ / sensor_orientation_ = the camera
+  * pose (camera-to-world), the viewpoint convention of keyframe clouds.
+  * \return false (with a message) when the images are empty, of the wrong
+  * type, of different sizes, or K is invalid. */
+bool
+rgbdFrameToCloud (const RgbdFrame& frame, pcl::PointCloud<pcl::PointXYZRGBL>& cloud, float min_depth = 0.1f,
+                  float max_depth = 10.0f, std::string* error = nullptr);
+
+/** \brief Puts sparse \a features (e.g. a FeatureTracker keyframe: world
+  * points, colour, label = id) into the organized \a cloud of the same frame
+  * at their \a pixels, overwriting the point there, so that the organized
+  * keyframe keeps exactly the tracker's feature positions. \a indices gets the
+  * cloud index of each feature, in order. A pixel already taken by an earlier
+  * feature moves the later one to the nearest free pixel within 2 px.
+  * \return false (with a message) on a size mismatch, an unorganized cloud, a
+  * pixel outside the image or no free pixel. */
+bool
+placeFeaturesInOrganizedCloud (const pcl::PointCloud<pcl::PointXYZRGBL>& features,
+                               const std::vector<cv::Point2f>& pixels, pcl::PointCloud<pcl::PointXYZRGBL>& cloud,
+                               pcl::Indices& indices, std::string* error = nullptr);
 
 /** \brief A posed RGB-D sequence on disk; frames are read on demand. */
 class RgbdSequence

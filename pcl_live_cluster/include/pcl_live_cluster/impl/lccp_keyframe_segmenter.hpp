@@ -24,6 +24,7 @@ template <typename PointT> void
 LccpKeyframeSegmenter<PointT>::extract (std::vector<pcl::PointIndices>& clusters)
 {
   clusters.clear ();
+  extracted_ = false;
   point_labels_.clear ();
   supervoxels_ = 0;
   timings_ = LccpTimings ();
@@ -114,7 +115,30 @@ LccpKeyframeSegmenter<PointT>::extract (std::vector<pcl::PointIndices>& clusters
              });
   timings_.lccp_ms = step.getTime ();
   timings_.total_ms = total.getTime ();
+  extracted_ = true;
   deinitCompute ();
+}
+
+template <typename PointT> bool
+LccpKeyframeSegmenter<PointT>::segmentKeyframe (const Keyframe<PointT>& keyframe, const pcl::IndicesPtr& features,
+                                                std::vector<pcl::PointIndices>& clusters)
+{
+  clusters.clear ();
+  if (!keyframe.cloud || !isOrganizedKeyframeCloud (*keyframe.cloud))
+  {
+    PCL_ERROR ("[pcl::live_cluster::%s::segmentKeyframe] The keyframe cloud is not organized (%u x %u): "
+               "LCCP needs the organized RGB-D frame!\n",
+               getClassName ().c_str (), keyframe.cloud ? keyframe.cloud->width : 0u,
+               keyframe.cloud ? keyframe.cloud->height : 0u);
+    return false;
+  }
+  this->setInputCloud (keyframe.cloud);
+  this->setIndices (features);
+  extract (clusters);
+  // Do not keep the dense cloud until the next keyframe.
+  input_.reset ();
+  indices_.reset ();
+  return extracted_;
 }
 } // namespace live_cluster
 } // namespace pcl

@@ -113,14 +113,36 @@ LiveClustering<PointT>::addKeyframe (const Keyframe<PointT>& keyframe, KeyframeR
     return false;
   }
 
-  keyframe_stage_.setInputCloud (keyframe.cloud);
-  keyframe_stage_.setIndices (features);
-  if (!keyframe.image.empty ())
-    keyframe_stage_.setImage (keyframe.image, keyframe.intrinsics);
-  else
-    keyframe_stage_.clearImage ();
   std::vector<pcl::PointIndices> clusters;
-  keyframe_stage_.extract (clusters);
+  KeyframeClusteringTimings timings;
+  if (segmenter_)
+  {
+    if (segmenter_->requiresOrganizedCloud () && !isOrganizedKeyframeCloud (*keyframe.cloud))
+    {
+      PCL_ERROR ("[pcl::live_cluster::LiveClustering::addKeyframe] The keyframe segmenter %s needs an organized "
+                 "cloud, not %u x %u points!\n",
+                 segmenter_->segmenterName ().c_str (), keyframe.cloud->width, keyframe.cloud->height);
+      return false;
+    }
+    if (!segmenter_->segmentKeyframe (keyframe, features, clusters))
+    {
+      PCL_ERROR ("[pcl::live_cluster::LiveClustering::addKeyframe] The keyframe segmenter %s failed!\n",
+                 segmenter_->segmenterName ().c_str ());
+      return false;
+    }
+    timings.total_ms = segmenter_->lastSegmentationMs ();
+  }
+  else
+  {
+    keyframe_stage_.setInputCloud (keyframe.cloud);
+    keyframe_stage_.setIndices (features);
+    if (!keyframe.image.empty ())
+      keyframe_stage_.setImage (keyframe.image, keyframe.intrinsics);
+    else
+      keyframe_stage_.clearImage ();
+    keyframe_stage_.extract (clusters);
+    timings = keyframe_stage_.getTimings ();
+  }
 
   const std::vector<std::uint64_t> ids = featureIds (keyframe, *features);
   std::unordered_map<pcl::index_t, int> cluster_of;
@@ -164,7 +186,7 @@ LiveClustering<PointT>::addKeyframe (const Keyframe<PointT>& keyframe, KeyframeR
     report->ids = ids;
     report->labels = std::move (labels);
     report->features = *features;
-    report->timings = keyframe_stage_.getTimings ();
+    report->timings = timings;
     report->accumulated = accumulated;
     report->index = index;
   }
