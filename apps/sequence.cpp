@@ -156,6 +156,12 @@ public:
                     stem.c_str (), why.empty () ? "" : (" (" + why + ")").c_str ());
       else
       {
+        std::string problem;
+        if (!plc::checkKeyframeImage (*cloud, image, K, problem))
+        {
+          error = png.string () + " for " + file.string () + ": " + problem;
+          return false;
+        }
         kf.image = image;
         kf.intrinsics = K;
       }

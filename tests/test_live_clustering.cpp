@@ -328,6 +328,10 @@ TEST (LiveClustering, RefusesBadKeyframes)
   plc::Keyframe<pcl::PointXYZRGBL> bad_index = keyframeOf (s.keyframes[0]);
   bad_index.indices.reset (new pcl::Indices{0, 100000});
   EXPECT_FALSE (live.addKeyframe (bad_index));
+  plc::Keyframe<pcl::PointXYZRGBL> grey_image = keyframeOf (s.keyframes[0]);
+  grey_image.image = cv::Mat (48, 64, CV_8UC1, cv::Scalar (7));
+  grey_image.intrinsics = plc::PinholeIntrinsics{60.0, 60.0, 32.0, 24.0};
+  EXPECT_FALSE (live.addKeyframe (grey_image)) << "checkKeyframeImage";
   EXPECT_EQ (live.keyframesAdded (), 0u);
   live.flush (); // nothing to wait for
 }

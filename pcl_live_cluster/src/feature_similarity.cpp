@@ -32,6 +32,14 @@ pairExtremes (const Eigen::Ref<const Eigen::MatrixXf>& m)
 }
 } // namespace
 
+void
+similarityFromDistance (const Eigen::Ref<const Eigen::MatrixXf>& distance, Eigen::Ref<Eigen::MatrixXf> similarity)
+{
+  // exp(-69.0776) = 1e-30: the products D x S of the medoid-shift cost stay normal floats.
+  constexpr float kMaxDistance = 69.0776f;
+  similarity = (distance.array () > kMaxDistance).select (0.0f, (-distance.array ().min (kMaxDistance)).exp ()).matrix ();
+}
+
 SimilarityScales
 computePairwiseSimilarity (const Eigen::Ref<const Eigen::MatrixXf>& d_rgb,
                            const Eigen::Ref<const Eigen::MatrixXf>& d_geom2, const SimilarityParameters& params,
@@ -47,7 +55,7 @@ computePairwiseSimilarity (const Eigen::Ref<const Eigen::MatrixXf>& d_rgb,
   const float w_geom = out.sigma_geom > 0.0f ? params.alpha / (out.sigma_geom * out.sigma_geom) : 0.0f;
   distance = w_rgb * d_rgb.array ().square ().matrix () + w_geom * d_geom2;
   distance.diagonal ().setZero ();
-  similarity = (-distance.array ()).exp ().matrix ();
+  similarityFromDistance (distance, similarity);
   return out;
 }
 

@@ -45,6 +45,15 @@ struct SimilarityScales
   float sigma_geom = 0.0f;
 };
 
+/** \brief S = exp(-D) (Eq. 2), with the similarities below 1e-30 (D > 69)
+  * set to 0. Such pairs weigh nothing in medoid-shift or MinMaxCut, but
+  * subnormal floats (below 1.2e-38, reached at D > 87) make every multiply
+  * that touches them 10-100x slower on x86: with the sparse mode's small
+  * sigma most of S was subnormal and the medoid-shift product took 360 ms
+  * instead of 1 ms for 300 features. */
+void
+similarityFromDistance (const Eigen::Ref<const Eigen::MatrixXf>& distance, Eigen::Ref<Eigen::MatrixXf> similarity);
+
 /** \brief Builds D and S of Eq. 2 (see PairwiseSimilarity) into \a distance and
   * \a similarity (n x n, storage owned by the caller so it can be reused).
   * \a distance may alias \a d_geom2. */

@@ -112,7 +112,7 @@ KeyframeClustering<PointT>::extract (std::vector<pcl::PointIndices>& clusters)
   if (pairwise_term_)
   {
     pairwise_term_ (*input_, features_, distance);
-    similarity = (-distance.array ()).exp ().matrix ();
+    similarityFromDistance (distance, similarity);
   }
   timings_.distances_ms = step.getTime ();
 

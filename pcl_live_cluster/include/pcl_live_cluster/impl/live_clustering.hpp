@@ -113,6 +113,14 @@ LiveClustering<PointT>::addKeyframe (const Keyframe<PointT>& keyframe, KeyframeR
     return false;
   }
 
+  std::string image_problem;
+  if (!checkKeyframeImage (*keyframe.cloud, keyframe.image, keyframe.intrinsics, image_problem))
+  {
+    PCL_ERROR ("[pcl::live_cluster::LiveClustering::addKeyframe] Unusable keyframe image: %s!\n",
+               image_problem.c_str ());
+    return false;
+  }
+
   std::vector<pcl::PointIndices> clusters;
   KeyframeClusteringTimings timings;
   if (segmenter_)
