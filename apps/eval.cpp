@@ -167,17 +167,22 @@ struct Parameters
   float pe_tolerance = 0.01f;
   int pe_min_size = 1;
   float rg_distance = 0.01f;
-  float rg_point_colour = 10.0f;
-  float rg_region_colour = 10.0f;
+  // RegionGrowingRGB: chosen on 9 learn scenes (every fifth): the normal test
+  // at 3 degrees is what separates objects from the table; colour (10/10
+  // before) alone leaks across blurred borders and splits textured boxes.
+  float rg_point_colour = 40.0f;
+  float rg_region_colour = 40.0f;
   int rg_min_size = 600;
   int rg_neighbours = 30;
-  float rg_smoothness = 0.0f; // degrees; 0: no normal test
-  float rg_curvature = 1.0f;
+  float rg_smoothness = 3.0f; // degrees; 0: no normal test
+  float rg_curvature = 10.0f; // high: no point is kept from seeding by its curvature
   float lccp_voxel = 0.0075f, lccp_seed = 0.03f, lccp_concavity = 20.0f, lccp_smoothness = 0.1f;
   int lccp_min_size = 3;
   // dense mode of KeyframeClustering
   float dense_alpha = 10.0f, dense_sigma = 0.4f;
   double dense_beta = 5.0;
+  plc::LevelSelection dense_level = plc::LevelSelection::Association;
+  double dense_association = 0.5, dense_small = 0.02;
   plc::DepthEdgeTerm<PointT> edges;
 };
 
@@ -193,13 +198,23 @@ describe (const std::string& m, const Parameters& p, float alpha, double beta, f
   else if (m == "dense-best-level")
     std::snprintf (buf, sizeof buf, "dense, level of the merge hierarchy picked with the ground truth");
   else if (m == "dense")
+  {
+    char level[160];
+    if (p.dense_level == plc::LevelSelection::Association)
+      std::snprintf (level, sizeof level, "merges of association >= %g (clusters < %g of the features: any)",
+                     p.dense_association, p.dense_small);
+    else if (p.dense_level == plc::LevelSelection::Aic)
+      std::snprintf (level, sizeof level, "AIC beta %g", p.dense_beta);
+    else
+      std::snprintf (level, sizeof level, "merge cost");
     std::snprintf (buf, sizeof buf,
-                   "alpha %g, beta %g, sigma %g + DepthEdgeTerm (penalty %g, step %g px, <= %d samples, fold %g, "
+                   "alpha %g, sigma %g, level: %s + DepthEdgeTerm (penalty %g, step %g px, <= %d samples, fold %g, "
                    "jump %g (far side %g behind chord), invalid <= %d, max %g px)",
-                   p.dense_alpha, p.dense_beta, p.dense_sigma, p.edges.getPenalty (), p.edges.getSampleStep (),
+                   p.dense_alpha, p.dense_sigma, level, p.edges.getPenalty (), p.edges.getSampleStep (),
                    p.edges.getMaxSamples (), p.edges.getFoldTolerance (), p.edges.getDepthJumpRatio (),
                    p.edges.getJumpChordTolerance (),
                    p.edges.getMaxInvalidSamples (), p.edges.getMaxPixelDistance ());
+  }
   else if (m == "euclidean")
     std::snprintf (buf, sizeof buf, "EuclideanClusterExtraction on the features, tolerance %g m, min size 1",
                    p.ec_tolerance);
@@ -248,6 +263,11 @@ printHelp (const char* name)
               "    -dense_penalty D -dense_step PX -dense_samples N -dense_fold F -dense_jump F -dense_jump_chord F\n"
               "    -dense_invalid N -dense_maxpx PX : DepthEdgeTerm parameters of the dense row\n"
               "    -dense_merge_cost F : dense row: choose the level by merge cost F instead of the AIC\n"
+              "    -dense_assoc F    : dense row: merge while a pair of clusters has association >= F (default 0.5)\n"
+              "    -dense_small F    : dense row: clusters under F of the features merge regardless (default 0.02)\n"
+              "    -dense_aic        : dense row: choose the level by the AIC with -dense_beta (default 40) instead\n"
+              "    -dump_levels FILE : write every level of each dense hierarchy (k, residual, AIC, linkage,\n"
+              "                        association, uncut share of the merged pairs, ARI) to FILE\n"
               "    -ec_tol M -cec_tol M -cec_colour C : feature-only baselines\n"
               "    -pe_plane M -pe_tol M -pe_min N : plane removal + Euclidean clustering\n"
               "    -rg_dist M -rg_pcol C -rg_rcol C -rg_min N -rg_k N -rg_smooth DEG -rg_curv C : RegionGrowingRGB\n"
@@ -534,10 +554,6 @@ main (int argc, char** argv)
   const auto wants = [&methods] (const std::string& m)
   { return std::find (methods.begin (), methods.end (), m) != methods.end (); };
 
-  print_info ("Methods (time = feature detection + method, per scene):\n");
-  for (const auto& m : methods)
-    print_info ("  %-16s %s\n", m.c_str (), describe (m, p, alpha, beta, sigma, patch, bins).c_str ());
-
   // Sparse mode: features and image only (KeyframeClustering::useSparseMode).
   plc::KeyframeClustering<PointT> sparse;
   sparse.useSparseMode ();
@@ -551,13 +567,46 @@ main (int argc, char** argv)
   dense.setBinsPerChannel (bins);
   dense.setPairwiseTerm ([&p] (const Cloud& c, const pcl::Indices& f, Eigen::Ref<Eigen::MatrixXf> d)
                          { p.edges.apply (c, f, d); });
-  double dense_merge_cost = -1.0;
+  // Level choice of dense mode (DenseModeParameters): MinMaxCut merges while
+  // the merged clusters' association is at least -dense_assoc; -dense_aic
+  // brings back the AIC with -dense_beta (the previous dense mode).
+  dense.setLevelSelection (dense_defaults.level_selection);
+  dense.setMinAssociation (dense_defaults.min_association);
+  dense.setSmallClusterFraction (dense_defaults.small_cluster_fraction);
+  double dense_merge_cost = -1.0, dense_association = -1.0, dense_small = -1.0;
   parse_argument (argc, argv, "-dense_merge_cost", dense_merge_cost);
+  parse_argument (argc, argv, "-dense_assoc", dense_association);
+  parse_argument (argc, argv, "-dense_small", dense_small);
+  if (find_switch (argc, argv, "-dense_aic"))
+    dense.setLevelSelection (plc::LevelSelection::Aic);
   if (dense_merge_cost >= 0.0)
   {
     dense.setLevelSelection (plc::LevelSelection::MergeCost);
     dense.setMergeCostFraction (dense_merge_cost);
   }
+  if (dense_association >= 0.0)
+  {
+    dense.setLevelSelection (plc::LevelSelection::Association);
+    dense.setMinAssociation (dense_association);
+  }
+  if (dense_small >= 0.0)
+    dense.setSmallClusterFraction (dense_small);
+  p.dense_level = dense.getLevelSelection ();
+  p.dense_association = dense.getMinAssociation ();
+  p.dense_small = dense.getSmallClusterFraction ();
+  // Diagnostics: every level of each dense hierarchy, to study level choices.
+  std::string levels_path;
+  parse_argument (argc, argv, "-dump_levels", levels_path);
+  std::ofstream levels_out;
+  if (!levels_path.empty ())
+  {
+    levels_out.open (levels_path);
+    levels_out << "scene level k residual aic linkage association uncut ari\n";
+  }
+
+  print_info ("Methods (time = feature detection + method, per scene):\n");
+  for (const auto& m : methods)
+    print_info ("  %-16s %s\n", m.c_str (), describe (m, p, alpha, beta, sigma, patch, bins).c_str ());
 
   std::vector<SceneResult> results;
   int failures = 0;
@@ -635,11 +684,43 @@ main (int argc, char** argv)
       r.scores["dense"] = score (clusters, *features, truth, detect_ms + dense.getTimings ().total_ms);
       Score best;
       best.ari = -1.0;
-      for (std::size_t l = 0; l < dense.getAgglomeration ().levels.size (); ++l)
+      const auto& agglomeration = dense.getAgglomeration ();
+      const auto d = dense.getDistanceMatrix ();
+      std::vector<int> parent (agglomeration.levels.empty () ? 0u
+                                                             : static_cast<std::size_t> (
+                                                                   agglomeration.levels.front ().num_clusters));
+      for (std::size_t c = 0; c < parent.size (); ++c)
+        parent[c] = static_cast<int> (c);
+      for (std::size_t l = 0; l < agglomeration.levels.size (); ++l)
       {
         const Score s = score (dense.getClustersAtLevel (l), *features, truth, 0.0);
         if (s.ari > best.ari)
           best = s;
+        if (!levels_out.is_open ())
+          continue;
+        // Share of the pairs between the two clusters merged into level l
+        // that the depth-edge term left uncut.
+        double uncut = 0.0;
+        if (l > 0)
+        {
+          const auto [a, b] = agglomeration.merges[l - 1];
+          std::size_t pairs = 0, kept = 0;
+          for (std::size_t i = 0; i < agglomeration.initial_labels.size (); ++i)
+            if (parent[static_cast<std::size_t> (agglomeration.initial_labels[i])] == a)
+              for (std::size_t j = 0; j < agglomeration.initial_labels.size (); ++j)
+                if (parent[static_cast<std::size_t> (agglomeration.initial_labels[j])] == b)
+                {
+                  ++pairs;
+                  kept += d (static_cast<Eigen::Index> (i), static_cast<Eigen::Index> (j)) < p.edges.getPenalty ();
+                }
+          uncut = pairs > 0 ? static_cast<double> (kept) / static_cast<double> (pairs) : 0.0;
+          for (int& q : parent)
+            if (q == b)
+              q = a;
+        }
+        const auto& level = agglomeration.levels[l];
+        levels_out << r.name << ' ' << l << ' ' << level.num_clusters << ' ' << level.residual << ' ' << level.aic
+                   << ' ' << level.linkage << ' ' << level.association << ' ' << uncut << ' ' << s.ari << '\n';
       }
       best.ms = r.scores["dense"].ms;
       r.scores["dense-best-level"] = best;

@@ -288,8 +288,9 @@ TEST (DenseMode, BeatsThePaperDefaultsOnRealScenes)
     dense_ari += d / scenes.size ();
   }
   std::printf ("mean: paper ARI %.3f, dense ARI %.3f\n", paper_ari, dense_ari);
-  // Measured: paper 0.14, dense 0.96 on these four scenes (45-scene means:
-  // paper 0.13, dense 0.87).
+  // Measured: paper 0.14, dense 0.99 on these four scenes (0.96 with the
+  // previous AIC level choice; 45-scene means: paper 0.13, dense 0.91, 0.87
+  // with the AIC; MosdRealScenes.DenseModeChoosesNearlyTheBestLevel).
   EXPECT_LT (paper_ari, 0.25);
   EXPECT_GT (dense_ari, 0.9);
   EXPECT_GT (dense_ari - paper_ari, 0.7);

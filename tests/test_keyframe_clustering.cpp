@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <random>
 
@@ -223,6 +224,106 @@ TEST (Agglomeration, MinMaxCutMergesMostLinkedPairAndAicIsEq3)
   EXPECT_EQ (plc::agglomerateMinMaxCut (S, D, {0, 1, 2, 3}, 4, 1000.0).chosen_level, 3u);
 }
 
+TEST (Agglomeration, AssociationIsNormalisedCutBetweenTheMergedClusters)
+{
+  // Two pairs: 0-1 and 2-3 strongly similar, weak across.
+  Eigen::MatrixXf S (4, 4);
+  S << 1, 0.9f, 0.01f, 0.02f, 0.9f, 1, 0.03f, 0.01f, 0.01f, 0.03f, 1, 0.8f, 0.02f, 0.01f, 0.8f, 1;
+  const Eigen::MatrixXf D = -S.array ().log ().matrix ();
+  const auto r = plc::agglomerateMinMaxCut (S, D, {0, 1, 2, 3}, 4, 1.0);
+  ASSERT_EQ (r.levels.size (), 4u);
+  EXPECT_EQ (r.levels[0].association, 0.0);
+  // First merge 0-1: sc(0,1) / sqrt (sc(0,0) sc(1,1)) = 0.9 / 1; linkage 0.9 / (1 * 1).
+  EXPECT_NEAR (r.levels[1].association, 0.9, 1e-6);
+  EXPECT_NEAR (r.levels[1].linkage, 0.9, 1e-6);
+  EXPECT_NEAR (r.levels[2].association, 0.8, 1e-6);
+  // Last merge {0,1} with {2,3}: sc = 0.01 + 0.02 + 0.03 + 0.01 = 0.07,
+  // sc(A,A) = 2 + 1.8, sc(B,B) = 2 + 1.6.
+  EXPECT_NEAR (r.levels[3].association, 0.07 / std::sqrt (3.8 * 3.6), 1e-6);
+  EXPECT_NEAR (r.levels[3].linkage, 0.07 / (3.8 * 3.6), 1e-6);
+}
+
+TEST (Agglomeration, AssociationStopIsScaleFreeAndIgnoresTheAicPenalty)
+{
+  // Three groups of 3 points; within S = 0.8, across 0.01 (as pairs cut by a
+  // DepthEdgeTerm); groups 0 and 1 also share some uncut pairs.
+  const int n = 9;
+  Eigen::MatrixXf S = Eigen::MatrixXf::Constant (n, n, 0.01f);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      if (i / 3 == j / 3)
+        S (i, j) = i == j ? 1.0f : 0.8f;
+  S (0, 3) = S (3, 0) = S (1, 4) = S (4, 1) = 0.5f;
+  const Eigen::MatrixXf D = -S.array ().log ().matrix ();
+  const std::vector<int> singletons = {0, 1, 2, 3, 4, 5, 6, 7, 8};
+  plc::LevelSelectionParameters selection;
+  selection.method = plc::LevelSelection::Association;
+  selection.min_association = 0.3;
+  const auto r = plc::agglomerateMinMaxCut (S, D, singletons, n, selection);
+  ASSERT_EQ (r.levels.size (), 9u);
+  EXPECT_EQ (r.levels[r.chosen_level].num_clusters, 3);
+  EXPECT_DOUBLE_EQ (plc::adjustedRandIndex (std::vector<std::int64_t> (r.labels.begin (), r.labels.end ()),
+                                            std::vector<std::int64_t>{0, 0, 0, 1, 1, 1, 2, 2, 2}),
+                    1.0);
+  // Every merge up to the chosen level has enough association, and the
+  // hierarchy still goes on to one cluster.
+  for (std::size_t l = 1; l <= r.chosen_level; ++l)
+    EXPECT_GE (r.levels[l].association, 0.3);
+  EXPECT_LT (r.levels[r.chosen_level + 1].association, 0.3);
+  EXPECT_EQ (r.levels.back ().num_clusters, 1);
+  EXPECT_EQ (plc::selectLevel (r.levels, selection), r.chosen_level);
+  // Scaling S leaves the choice unchanged (the AIC's would move), and so does beta.
+  const Eigen::MatrixXf S2 = 0.5f * S;
+  const Eigen::MatrixXf D2 = -S2.array ().log ().matrix ();
+  selection.beta = 1000.0;
+  const auto r2 = plc::agglomerateMinMaxCut (S2, D2, singletons, n, selection);
+  EXPECT_EQ (r2.chosen_level, r.chosen_level);
+  EXPECT_EQ (r2.labels, r.labels);
+  // A lower threshold also accepts the merge of groups 0 and 1 (association
+  // (2 * 0.5 + 7 * 0.01) / 7.8 = 0.137), not the cut group 2.
+  selection.min_association = 0.1;
+  const auto r3 = plc::agglomerateMinMaxCut (S, D, singletons, n, selection);
+  EXPECT_EQ (r3.levels[r3.chosen_level].num_clusters, 2);
+  EXPECT_NEAR (r3.levels[r3.chosen_level].association, 1.07 / 7.8, 1e-5);
+}
+
+TEST (Agglomeration, AssociationMergesFirstThePairsAboveTheThreshold)
+{
+  // Two groups {0, 1, 2}, {3, 4, 5} of one surface (S 0.9 within, 0.3
+  // across) and a singleton 6 weakly tied to the first (S 0.15), as a feature
+  // whose pairs are mostly cut. MinMaxCut alone joins the singleton first
+  // (linkage 0.45 / 8.4 = 0.054 against 2.7 / 8.4^2 = 0.038), although its
+  // association is lower (0.45 / sqrt (8.4) = 0.16 against 2.7 / 8.4 = 0.32).
+  const int n = 7;
+  Eigen::MatrixXf S = Eigen::MatrixXf::Constant (n, n, 1e-4f);
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j)
+      S (i, j) = i == j ? 1.0f : (i / 3 == j / 3 ? 0.9f : 0.3f);
+  for (int i = 0; i < 3; ++i)
+    S (i, 6) = S (6, i) = 0.15f;
+  S (6, 6) = 1.0f;
+  const Eigen::MatrixXf D = -S.array ().log ().matrix ();
+  const std::vector<int> initial = {0, 0, 0, 1, 1, 1, 2};
+  EXPECT_EQ (plc::agglomerateMinMaxCut (S, D, initial, 3, 5.0).merges[0], std::make_pair (0, 2));
+  plc::LevelSelectionParameters selection;
+  selection.method = plc::LevelSelection::Association;
+  selection.min_association = 0.25;
+  const auto r = plc::agglomerateMinMaxCut (S, D, initial, 3, selection);
+  EXPECT_EQ (r.merges[0], std::make_pair (0, 1));
+  EXPECT_NEAR (r.levels[1].association, 2.7 / 8.4, 1e-5);
+  // {0..5} with the singleton: 0.45 / sqrt (22.2) = 0.096: stop at two clusters.
+  EXPECT_EQ (r.chosen_level, 1u);
+  EXPECT_EQ (r.labels, (std::vector<int>{0, 0, 0, 0, 0, 0, 1}));
+  EXPECT_EQ (r.levels.back ().num_clusters, 1);
+  // Small clusters (under 0.2 of the points: the singleton) merge whatever
+  // their association: MinMaxCut order, then {0, 1, 2, 6} with {3, 4, 5}
+  // (association 2.7 / sqrt (10.3 * 8.4) = 0.29).
+  selection.small_cluster_fraction = 0.2;
+  const auto rs = plc::agglomerateMinMaxCut (S, D, initial, 3, selection);
+  EXPECT_EQ (rs.merges[0], std::make_pair (0, 2));
+  EXPECT_EQ (rs.levels[rs.chosen_level].num_clusters, 1);
+}
+
 TEST (KeyframeClustering, AicFindsColourOnlyGroups)
 {
   const Groups g = makeGroups (true, false, 1);
@@ -387,6 +488,25 @@ TEST (KeyframeClusteringBadInput, NoInputGivesNoClusters)
 TEST (KeyframeClusteringBadInput, EmptyCloudGivesNoClusters)
 {
   EXPECT_TRUE (cluster (Cloud::Ptr (new Cloud)).empty ());
+}
+
+TEST (KeyframeClusteringBadInput, InvalidAssociationParametersGiveNoClusters)
+{
+  const Groups g = makeGroups (true, false, 1);
+  plc::KeyframeClustering<pcl::PointXYZRGB> kc;
+  kc.setInputCloud (g.cloud);
+  kc.setLevelSelection (plc::LevelSelection::Association);
+  kc.setMinAssociation (0.3);
+  std::vector<pcl::PointIndices> clusters;
+  kc.extract (clusters);
+  EXPECT_EQ (clusters.size (), 3u) << "three colour groups, all pairs across them weak";
+  kc.setSmallClusterFraction (1.5);
+  kc.extract (clusters);
+  EXPECT_TRUE (clusters.empty ());
+  kc.setSmallClusterFraction (0.0);
+  kc.setMinAssociation (std::numeric_limits<double>::quiet_NaN ());
+  kc.extract (clusters);
+  EXPECT_TRUE (clusters.empty ());
 }
 
 TEST (KeyframeClusteringBadInput, OneFeatureIsOneCluster)

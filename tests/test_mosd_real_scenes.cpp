@@ -2,6 +2,7 @@
 #include "test_support.h"
 
 #include <pcl_live_cluster/clustering_metrics.h>
+#include <pcl_live_cluster/depth_edge_term.h>
 #include <pcl_live_cluster/feature_detection.h>
 #include <pcl_live_cluster/keyframe_clustering.h>
 #include <pcl_live_cluster/keyframe_io.h>
@@ -25,8 +26,10 @@ struct SceneRun
 };
 
 void
-run (const std::string& file, SceneRun& r)
+run (const std::string& file, SceneRun& r, bool dense = false)
 {
+  if (dense)
+    plc::setDenseMode (r.kc, plc::DepthEdgeTerm<pcl::PointXYZRGBL> ());
   plc::KeyframeFileInfo info;
   std::string error;
   ASSERT_TRUE (plc::loadKeyframePCD (file, *r.cloud, info, error)) << error;
@@ -129,4 +132,31 @@ TEST (MosdRealScenes, PaperDefaultsReproduceTheIndependentImplementation)
   EXPECT_NEAR (clusters, 18.7, 2.5);
   EXPECT_NEAR (ari, 0.13, 0.05);
   EXPECT_NEAR (best, 0.85, 0.06);
+}
+
+TEST (MosdRealScenes, DenseModeChoosesNearlyTheBestLevel)
+{
+  // Dense mode (DepthEdgeTerm, level by the association of the merges): on
+  // the 45 learn scenes measured mean ARI 0.914 with 4.0 clusters per scene
+  // (3.5 objects) against 0.94 for the best level of its hierarchy; the
+  // previous AIC level choice (beta 40) gave 0.87 (README, mOSD table).
+  PLC_REQUIRE_SHARED_DATA (dir, "mosd-learn");
+  double clusters = 0.0, ari = 0.0;
+  int scenes = 0;
+  for (int i = 0; i < 45; ++i)
+  {
+    SceneRun r;
+    run (dir + "/learn" + std::to_string (i) + ".pcd", r, true);
+    EXPECT_EQ (r.kc.getLevelSelection (), plc::LevelSelection::Association);
+    clusters += static_cast<double> (r.clusters.size ());
+    ari += plc::adjustedRandIndex (r.truth, r.predicted);
+    ++scenes;
+  }
+  clusters /= scenes;
+  ari /= scenes;
+  RecordProperty ("dense_mean_clusters", std::to_string (clusters));
+  RecordProperty ("dense_mean_ari", std::to_string (ari));
+  std::cout << "mOSD learn, dense mode: " << clusters << " clusters, ARI " << ari << std::endl;
+  EXPECT_GE (ari, 0.905);
+  EXPECT_NEAR (clusters, 4.0, 0.5);
 }

@@ -1,6 +1,7 @@
 #include <pcl_live_cluster/min_max_cut_agglomeration.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <numeric>
 
@@ -54,6 +55,12 @@ selectLevel (const std::vector<AgglomerationLevel>& levels, const LevelSelection
   {
     const double limit = params.merge_cost_fraction * levels.back ().residual;
     while (chosen + 1 < levels.size () && levels[chosen + 1].residual - levels[chosen].residual <= limit)
+      ++chosen;
+    return chosen;
+  }
+  if (params.method == LevelSelection::Association)
+  {
+    while (chosen + 1 < levels.size () && levels[chosen + 1].association >= params.min_association)
       ++chosen;
     return chosen;
   }
@@ -117,21 +124,36 @@ agglomerateMinMaxCut (const Eigen::Ref<const Eigen::MatrixXf>& S, const Eigen::R
     residual[c] = cost[medoidOf (c)];
     total_residual += residual[c];
   }
-  auto record = [&] (int k)
+  auto record = [&] (int k, double linkage, double association)
   {
     AgglomerationLevel level;
     level.num_clusters = k;
     level.residual = total_residual;
     level.aic = 2.0 * beta * k + 2.0 * total_residual;
+    level.linkage = linkage;
+    level.association = association;
     out.levels.push_back (level);
   };
-  record (m);
+  record (m, 0.0, 0.0);
 
   std::vector<char> active (static_cast<std::size_t> (m), 1);
+  const auto associationOf = [&sc] (int a, int b)
+  {
+    const double self = sc (a, a) * sc (b, b);
+    return self > 0.0 ? sc (a, b) / std::sqrt (self) : 0.0;
+  };
+  bool constrained = selection.method == LevelSelection::Association;
+  std::size_t constrained_level = static_cast<std::size_t> (m - 1); // all merges made
+  const auto small_size = static_cast<std::size_t> (std::ceil (selection.small_cluster_fraction * n));
   for (int k = m; k > 1; --k)
   {
     int best_a = -1, best_b = -1;
     double best = -std::numeric_limits<double>::infinity ();
+    // With the Association selection, the pairs of enough association go
+    // first (MinMaxCut order among them): the hierarchy then holds the level
+    // where none is left, and continues with the plain MinMaxCut order.
+    int constrained_a = -1, constrained_b = -1;
+    double constrained_best = -std::numeric_limits<double>::infinity ();
     for (int a = 0; a < m; ++a)
     {
       if (!active[a])
@@ -147,9 +169,29 @@ agglomerateMinMaxCut (const Eigen::Ref<const Eigen::MatrixXf>& S, const Eigen::R
           best_a = a;
           best_b = b;
         }
+        if (constrained && l > constrained_best &&
+            (std::min (members[a].size (), members[b].size ()) < small_size ||
+             associationOf (a, b) >= selection.min_association))
+        {
+          constrained_best = l;
+          constrained_a = a;
+          constrained_b = b;
+        }
       }
     }
+    if (constrained_a >= 0)
+    {
+      best = constrained_best;
+      best_a = constrained_a;
+      best_b = constrained_b;
+    }
+    else if (constrained)
+    {
+      constrained = false; // no pair left to merge under the threshold: the chosen level
+      constrained_level = out.levels.size () - 1;
+    }
     const int a = best_a, b = best_b;
+    const double association = associationOf (a, b);
     // Each point's cost gains its distances to the other side.
     for (int j : members[a])
       for (int i : members[b])
@@ -169,10 +211,11 @@ agglomerateMinMaxCut (const Eigen::Ref<const Eigen::MatrixXf>& S, const Eigen::R
     residual[b] = 0.0;
     total_residual += residual[a];
     out.merges.emplace_back (a, b);
-    record (k - 1);
+    record (k - 1, best, association);
   }
 
-  out.chosen_level = selectLevel (out.levels, selection);
+  out.chosen_level = selection.method == LevelSelection::Association ? constrained_level
+                                                                     : selectLevel (out.levels, selection);
   out.labels = out.labelsAtLevel (out.chosen_level);
   // Medoids of the chosen level: recompute costs within its clusters.
   const int k = out.levels[out.chosen_level].num_clusters;

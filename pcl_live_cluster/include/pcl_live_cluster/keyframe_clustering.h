@@ -122,6 +122,15 @@ public:
     * fraction of the one-cluster residual (default 0.2). */
   void setMergeCostFraction (double fraction) { selection_.merge_cost_fraction = fraction; }
   double getMergeCostFraction () const { return selection_.merge_cost_fraction; }
+  /** \brief For LevelSelection::Association: smallest normalised association
+    * sc(A, B) / sqrt (sc(A, A) sc(B, B)) of a merge that is still made
+    * (default 0.1; see LevelSelection::Association). */
+  void setMinAssociation (double association) { selection_.min_association = association; }
+  double getMinAssociation () const { return selection_.min_association; }
+  /** \brief For LevelSelection::Association: clusters of fewer than this
+    * fraction of the features merge whatever their association (default 0). */
+  void setSmallClusterFraction (double fraction) { selection_.small_cluster_fraction = fraction; }
+  double getSmallClusterFraction () const { return selection_.small_cluster_fraction; }
 
   /** \brief Switches to the project's sparse mode: sigma 0.15 of the range,
     * alpha 10, level chosen by merge cost (0.2). Chosen on the 45 mOSD learn

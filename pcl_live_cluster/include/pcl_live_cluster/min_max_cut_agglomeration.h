@@ -25,6 +25,16 @@ struct AgglomerationLevel
   double residual = 0.0;
   /** AIC_n = 2 beta k_n - 2 ln(L_n) (Eq. 3 with the paper's scaling beta). */
   double aic = 0.0;
+  /** MinMaxCut linkage l(A, B) = sc(A, B) / (sc(A, A) sc(B, B)) of the merge
+    * that led to this level (0 at level 0). */
+  double linkage = 0.0;
+  /** Normalised association of the two clusters merged into this level,
+    * sc(A, B) / sqrt (sc(A, A) sc(B, B)) (0 at level 0): the mean similarity
+    * between A and B relative to the geometric mean of their mean internal
+    * similarities. It does not change when S is scaled or the clusters are
+    * replicated, and lies in [0, 1] for a positive semi-definite S; two
+    * clusters that only share pairs cut by a DepthEdgeTerm get about e^-penalty. */
+  double association = 0.0;
 };
 
 /** \brief The merge hierarchy and the level the AIC picked. */
@@ -62,7 +72,18 @@ enum class LevelSelection
     * more than merge_cost_fraction of the one-cluster residual. Both sides are
     * in the residual's units, so rescaling D or doubling the features leaves
     * the choice unchanged. */
-  MergeCost
+  MergeCost,
+  /** Scale-free stop on the merge itself (an extension of section 2.1.3 for
+    * dense keyframes): merge, in MinMaxCut order, only pairs of clusters whose
+    * normalised association (AgglomerationLevel::association) is at least
+    * min_association, and stop when none is left (see agglomerateMinMaxCut;
+    * the plain MinMaxCut order favours small clusters, so stopping at its
+    * first weak merge stops too early). The association is a ratio of mean
+    * similarities, so it does not depend on sigma's units, on the number of
+    * features or on cluster sizes. With a DepthEdgeTerm, clusters joined only
+    * through cut pairs have an association of about e^-penalty, orders of
+    * magnitude below the pairs of one surface: the natural place to stop. */
+  Association
 };
 
 /** \brief Parameters of the level choice. */
@@ -75,13 +96,28 @@ struct LevelSelectionParameters
     * residual of the single cluster (default 0.2, chosen on the mOSD learn
     * scenes). */
   double merge_cost_fraction = 0.2;
+  /** For Association: smallest normalised association of a merge that is
+    * still made (see LevelSelection::Association). */
+  double min_association = 0.1;
+  /** For Association: clusters of fewer than this fraction of the points may
+    * merge whatever their association (default 0: none). A few features cut
+    * from all others (on a silhouette, in a depth hole) are no evidence of an
+    * object; MinMaxCut then joins them to the cluster they are most linked to. */
+  double small_cluster_fraction = 0.0;
 };
 
-/** \brief The level of \a levels that \a params choose. */
+/** \brief The level of \a levels that \a params choose. For Association: the
+  * level before the first merge of association below min_association, which is
+  * the level agglomerateMinMaxCut chooses when small_cluster_fraction is 0. */
 std::size_t
 selectLevel (const std::vector<AgglomerationLevel>& levels, const LevelSelectionParameters& params);
 
-/** \brief As below, with the level chosen by \a selection. */
+/** \brief As below, with the level chosen by \a selection. With
+  * LevelSelection::Association the merges follow the MinMaxCut linkage among
+  * the pairs of association >= min_association (or with a cluster under
+  * small_cluster_fraction of the points); the level where none is left is
+  * chosen, and the hierarchy goes on to one cluster in plain MinMaxCut order.
+  * The other selections leave the merge order of the paper unchanged. */
 AgglomerationResult
 agglomerateMinMaxCut (const Eigen::Ref<const Eigen::MatrixXf>& S, const Eigen::Ref<const Eigen::MatrixXf>& D,
                       const std::vector<int>& initial_labels, int num_initial,
