@@ -26,7 +26,17 @@ phase() { # name command...
 # sanitizer options are exported before building too. Tests that spawn the
 # apps (std::system) inherit them. PLC_SANITIZED tells the heavy real-data
 # tests to run every code path on a subset (see tests/test_support.h).
-export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:halt_on_error=1:detect_odr_violation=0:suppressions=${ci_dir}/asan.supp"
+# alloc_dealloc_mismatch=0: Debian's PCL 1.13 is built as C++14, where
+# Eigen's aligned operator new of PointCloud, Supervoxel ... calls malloc;
+# in our C++17 code the same classes use the global new/delete (Eigen leaves
+# aligned new to C++17), so a cloud PCL allocates and we release (supervoxels
+# in LCCP) is reported as malloc vs operator delete. On glibc both are free.
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:halt_on_error=1:detect_odr_violation=0:alloc_dealloc_mismatch=0:suppressions=${ci_dir}/asan.supp"
+# TBB (loaded by OpenCV) dlopens libtbbmalloc and dlcloses it at exit, so its
+# small start-up allocations are reported from an "<unknown module>" that no
+# suppression can name. Preloaded, it stays mapped and lsan.supp names it.
+tbbmalloc=/lib/x86_64-linux-gnu/libtbbmalloc.so.2
+[ -f "$tbbmalloc" ] && export LD_PRELOAD="$tbbmalloc${LD_PRELOAD:+:$LD_PRELOAD}"
 export LSAN_OPTIONS="suppressions=${ci_dir}/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=${ci_dir}/ubsan.supp"
 export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=${ci_dir}/tsan.supp"

@@ -64,8 +64,9 @@ inline const char*
 keyframeOptionsHelp ()
 {
   return "    -method M        : keyframe stage: paper (the paper's defaults), sparse (sigma 0.15,\n"
-         "                       level by merge cost 0.2; chosen on mOSD learn), dense (alpha 0.3,\n"
-         "                       sigma 1.5, beta 40 + depth-edge term on the organized RGB-D frame) or\n"
+         "                       level by merge cost 0.2; chosen on mOSD learn), dense (alpha 1, sigma\n"
+         "                       1.5, depth-edge term on the organized RGB-D frame, merging stops at\n"
+         "                       association 0.5 instead of the AIC) or\n"
          "                       lccp (PCL supervoxels + LCCP on the organized frame, each feature\n"
          "                       taking its point's segment); dense and lccp need organized keyframes\n"
          "                       (an RGB-D sequence or an organized PCD); default paper\n"
@@ -73,7 +74,7 @@ keyframeOptionsHelp ()
          "    -lccp_seed S     : lccp: supervoxel seed size, m (default 0.03)\n"
          "    -lccp_concavity D: lccp: concavity tolerance, degrees (default 20)\n"
          "    -alpha A         : weight of geometry in Eq. 2 (default 10)\n"
-         "    -beta B          : weight of the number of clusters in the AIC (default 5)\n"
+         "    -beta B          : weight of the number of clusters in the AIC (default 5; not used by dense)\n"
          "    -sigma F         : sigma as a fraction of each distance's range (default 0.4)\n"
          "    -merge_cost F    : sparse mode: largest merge cost, fraction of the one-cluster residual (0.2)\n"
          "    -patch P         : patch side, pixels (default 15)\n"
