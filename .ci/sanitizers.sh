@@ -24,19 +24,13 @@ phase() { # name command...
 
 # gtest_discover_tests runs the test executables at build time, so the
 # sanitizer options are exported before building too. Tests that spawn the
-# apps (std::system) inherit them. PLC_SANITIZED tells the heavy real-data
-# tests to run every code path on a subset (see tests/test_support.h).
+# apps (std::system) inherit them.
 # alloc_dealloc_mismatch=0: Debian's PCL 1.13 is built as C++14, where
 # Eigen's aligned operator new of PointCloud, Supervoxel ... calls malloc;
 # in our C++17 code the same classes use the global new/delete (Eigen leaves
 # aligned new to C++17), so a cloud PCL allocates and we release (supervoxels
 # in LCCP) is reported as malloc vs operator delete. On glibc both are free.
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:halt_on_error=1:detect_odr_violation=0:alloc_dealloc_mismatch=0:suppressions=${ci_dir}/asan.supp"
-# TBB (loaded by OpenCV) dlopens libtbbmalloc and dlcloses it at exit, so its
-# small start-up allocations are reported from an "<unknown module>" that no
-# suppression can name. Preloaded, it stays mapped and lsan.supp names it.
-tbbmalloc=/lib/x86_64-linux-gnu/libtbbmalloc.so.2
-[ -f "$tbbmalloc" ] && export LD_PRELOAD="$tbbmalloc${LD_PRELOAD:+:$LD_PRELOAD}"
 export LSAN_OPTIONS="suppressions=${ci_dir}/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=${ci_dir}/ubsan.supp"
 export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=${ci_dir}/tsan.supp"
@@ -54,7 +48,16 @@ if [[ " $phases " == *" asan "* ]]; then
     -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
     -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined"
   phase "asan build" cmake --build build/asan -j2
-  phase "asan tests" env PLC_SANITIZED=1 ctest --test-dir build/asan --output-on-failure -j2
+  # Mesa's GLX and its software DRI driver (VTK's off-screen renders) are
+  # dlclose'd at exit, and LeakSanitizer then reports 112 bytes of theirs from
+  # an "<unknown module>" that no suppression can name (every -render run).
+  # Preloaded, they stay mapped and their memory stays reachable.
+  keep_mapped=()
+  for lib in /lib/x86_64-linux-gnu/libGLX_mesa.so.0 /usr/lib/x86_64-linux-gnu/dri/swrast_dri.so; do
+    [ -f "$lib" ] && keep_mapped+=("$lib")
+  done
+  preload=$(IFS=:; echo "${keep_mapped[*]}")
+  phase "asan tests" env LD_PRELOAD="$preload" ctest --test-dir build/asan --output-on-failure -j2
   phases="$phases fuzz"
 fi
 
@@ -71,8 +74,8 @@ if [[ " $phases " == *" tsan "* ]]; then
   phase "tsan build" cmake --build build/tsan -j2 --target test_live_clustering test_markov_clustering \
     pcl_live_cluster_sequence pcl_live_cluster_mcl
   tsan_tests() {
-    (cd build/tsan && PLC_SANITIZED=1 PLC_APP_DIR=$PWD/apps ./tests/test_live_clustering &&
-       PLC_SANITIZED=1 PLC_APP_DIR=$PWD/apps ./tests/test_markov_clustering)
+    (cd build/tsan && PLC_APP_DIR=$PWD/apps ./tests/test_live_clustering &&
+       PLC_APP_DIR=$PWD/apps ./tests/test_markov_clustering)
   }
   phase "tsan tests" tsan_tests
 fi
