@@ -147,6 +147,16 @@ main (int argc, char** argv)
     print_warn ("%s: the cloud has no points\n", in_path.c_str ());
 
   std::vector<pcl::PointIndices> clusters;
+  // "Final clusters: K (sizes ...)" for both stages.
+  const auto print_clusters = [&clusters] ()
+  {
+    print_info ("\nFinal clusters: ");
+    print_value ("%zu", clusters.size ());
+    print_info (" (sizes");
+    for (const auto& c : clusters)
+      print_info (" %zu", c.indices.size ());
+    print_info (")\n");
+  };
   if (method == plc_apps::KeyframeMethod::Lccp)
   {
     lccp.setInputCloud (cloud);
@@ -157,12 +167,8 @@ main (int argc, char** argv)
     print_value ("%zu", kc.getIndices ()->size ());
     print_info ("; supervoxels: ");
     print_value ("%zu", lccp.getSupervoxelCount ());
-    print_info ("\nFinal clusters: ");
-    print_value ("%zu", clusters.size ());
-    print_info (" (sizes");
-    for (const auto& c : clusters)
-      print_info (" %zu", c.indices.size ());
-    print_info (")\nTime (ms): supervoxels ");
+    print_clusters ();
+    print_info ("Time (ms): supervoxels ");
     print_value ("%.2f", t.supervoxels_ms);
     print_info (", lccp ");
     print_value ("%.2f", t.lccp_ms);
@@ -171,11 +177,10 @@ main (int argc, char** argv)
     print_info ("\n");
   }
   else
-    kc.extract (clusters);
-  const auto& t = kc.getTimings ();
-  const char* sources[] = {"image", "organized cloud", "point colour"};
-  if (method != plc_apps::KeyframeMethod::Lccp)
   {
+    kc.extract (clusters);
+    const auto& t = kc.getTimings ();
+    const char* sources[] = {"image", "organized cloud", "point colour"};
     print_info ("Features: ");
     print_value ("%zu", kc.getFeatureIndices ().size ());
     print_info (" (skipped non-finite: ");
@@ -185,12 +190,8 @@ main (int argc, char** argv)
       print_info (", %zu fell back to point colour", kc.getPatchFallbackCount ());
     print_info (")\nMedoid-shift modes: ");
     print_value ("%zu", kc.getMedoidShiftClusters ().size ());
-    print_info ("\nFinal clusters: ");
-    print_value ("%zu", clusters.size ());
-    print_info (" (sizes");
-    for (const auto& c : clusters)
-      print_info (" %zu", c.indices.size ());
-    print_info (")\nTime (ms): histograms ");
+    print_clusters ();
+    print_info ("Time (ms): histograms ");
     print_value ("%.2f", t.histograms_ms);
     print_info (", distances ");
     print_value ("%.2f", t.distances_ms);
