@@ -72,6 +72,9 @@ target_link_libraries(pcl_live_cluster PUBLIC
   opencv_core opencv_imgproc opencv_imgcodecs opencv_video opencv_features2d Threads::Threads
   pcl_live_cluster_graph)
 target_compile_options(pcl_live_cluster PRIVATE ${PLC_WARNINGS})
+# The corner detector's per-pixel eigenvalue loop vectorises only when sqrt
+# need not set errno (its argument is a sum of squares, never negative).
+set_source_files_properties(pcl_live_cluster/src/feature_detection.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 target_include_directories(pcl_live_cluster PRIVATE ${PLC_OPENBLAS_INCLUDE_DIR})
 target_link_libraries(pcl_live_cluster PRIVATE ${PLC_OPENBLAS_LIBRARY})
 # Off-screen map renders (map_render.cpp registers its VTK modules itself;

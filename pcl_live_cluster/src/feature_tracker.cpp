@@ -2,6 +2,7 @@
  * pcl_live_cluster - RGB-D front end (see feature_tracker.h).
  */
 #include <pcl_live_cluster/feature_tracker.h>
+#include <pcl_live_cluster/feature_detection.h>
 
 #include <pcl/console/print.h>
 #include <pcl/io/pcd_io.h>
@@ -143,9 +144,14 @@ FeatureTracker::detect (const cv::Mat& gray, const RgbdFrame& frame)
     cv::circle (mask, cv::Point (static_cast<int> (std::lround (t.pixel.x)), static_cast<int> (std::lround (t.pixel.y))),
                 radius, cv::Scalar (0), cv::FILLED);
 
+  // shiTomasiCorners is cv::goodFeaturesToTrack for 3x3 blocks, in a fraction
+  // of its time; other block sizes go to OpenCV.
   std::vector<cv::Point2f> corners;
-  cv::goodFeaturesToTrack (gray, corners, wanted, params_.quality_level, params_.min_distance, mask,
-                           params_.block_size, false, 0.04);
+  if (params_.block_size == 3 && gray.type () == CV_8UC1)
+    corners = shiTomasiCorners (gray, mask, wanted, params_.quality_level, params_.min_distance);
+  else
+    cv::goodFeaturesToTrack (gray, corners, wanted, params_.quality_level, params_.min_distance, mask,
+                             params_.block_size, false, 0.04);
   if (corners.empty ())
     return;
   if (params_.subpixel)
