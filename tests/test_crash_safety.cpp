@@ -17,13 +17,6 @@ namespace fs = std::filesystem;
 
 namespace
 {
-std::string
-slurp (const fs::path& p)
-{
-  std::ifstream in (p, std::ios::binary);
-  return std::string ((std::istreambuf_iterator<char> (in)), std::istreambuf_iterator<char> ());
-}
-
 // Starts `sh -c cmd` in its own process group; returns the pid.
 pid_t
 spawn (const std::string& cmd)
@@ -101,7 +94,7 @@ TEST (CrashSafety, SigkillAtRandomPointsThenResumeEqualsAnUninterruptedRun)
     }
     else
     {
-      ASSERT_TRUE (WIFEXITED (status) && WEXITSTATUS (status) == 0) << slurp (dir / "log");
+      ASSERT_TRUE (WIFEXITED (status) && WEXITSTATUS (status) == 0) << plc_test::readFile (dir / "log");
       ++finished_early;
       break;
     }
@@ -110,10 +103,10 @@ TEST (CrashSafety, SigkillAtRandomPointsThenResumeEqualsAnUninterruptedRun)
   }
   EXPECT_GT (kills, 0) << "the kills must hit running processes";
   // Let the last restart run to the end.
-  ASSERT_EQ (std::system (cmd.c_str ()), 0) << slurp (dir / "log");
-  EXPECT_EQ (slurp (dir / "whole" / "map.pcd"), slurp (dir / "killed" / "map.pcd"))
+  ASSERT_EQ (std::system (cmd.c_str ()), 0) << plc_test::readFile (dir / "log");
+  EXPECT_EQ (plc_test::readFile (dir / "whole" / "map.pcd"), plc_test::readFile (dir / "killed" / "map.pcd"))
       << "after " << kills << " kills the final map differs from an uninterrupted run's";
-  EXPECT_EQ (slurp (dir / "whole" / "map_features.csv"), slurp (dir / "killed" / "map_features.csv"));
+  EXPECT_EQ (plc_test::readFile (dir / "whole" / "map_features.csv"), plc_test::readFile (dir / "killed" / "map_features.csv"));
   std::cout << kills << " kills, " << finished_early << " runs finished before their kill" << std::endl;
 }
 
@@ -129,10 +122,10 @@ TEST (Determinism, KitchenOutputsAreByteIdenticalAcrossRunsAndThreadCounts)
   }
   for (const char* name : {"b", "c", "d"})
   {
-    EXPECT_EQ (slurp (dir / "a" / "map.pcd"), slurp (dir / name / "map.pcd")) << name;
-    EXPECT_EQ (slurp (dir / "a" / "map_features.csv"), slurp (dir / name / "map_features.csv")) << name;
-    EXPECT_EQ (slurp (dir / "a" / "keyframes" / "keyframe-000003.csv"),
-               slurp (dir / name / "keyframes" / "keyframe-000003.csv"))
+    EXPECT_EQ (plc_test::readFile (dir / "a" / "map.pcd"), plc_test::readFile (dir / name / "map.pcd")) << name;
+    EXPECT_EQ (plc_test::readFile (dir / "a" / "map_features.csv"), plc_test::readFile (dir / name / "map_features.csv")) << name;
+    EXPECT_EQ (plc_test::readFile (dir / "a" / "keyframes" / "keyframe-000003.csv"),
+               plc_test::readFile (dir / name / "keyframes" / "keyframe-000003.csv"))
         << name;
   }
   EXPECT_GT (fs::file_size (dir / "a" / "map.pcd"), 1000u);

@@ -13,21 +13,6 @@ namespace fs = std::filesystem;
 
 namespace
 {
-int
-runApp (const std::string& args, const fs::path& log)
-{
-  const std::string cmd = plc_test::appDir () + "/pcl_live_cluster_keyframe " + args + " > " + log.string () + " 2>&1";
-  const int rc = std::system (cmd.c_str ());
-  return WIFEXITED (rc) ? WEXITSTATUS (rc) : -1;
-}
-
-std::string
-slurp (const fs::path& p)
-{
-  std::ifstream in (p);
-  return std::string ((std::istreambuf_iterator<char> (in)), std::istreambuf_iterator<char> ());
-}
-
 // A sparse keyframe: three coloured groups, camera at (0.1, 0.2, -1) rotated.
 fs::path
 writeSparseKeyframe (const fs::path& dir)
@@ -59,8 +44,8 @@ TEST (KeyframeApp, ClustersASparseKeyframeAndKeepsTheViewpoint)
 {
   const fs::path dir = plc_test::tempDir ("kfapp");
   const fs::path in = writeSparseKeyframe (dir), out = dir / "out.pcd", log = dir / "log.txt";
-  ASSERT_EQ (runApp (in.string () + " " + out.string (), log), 0) << slurp (log);
-  const std::string text = slurp (log);
+  ASSERT_EQ (plc_test::runApp ("pcl_live_cluster_keyframe", in.string () + " " + out.string (), log), 0) << plc_test::readFile (log);
+  const std::string text = plc_test::readFile (log);
   EXPECT_NE (text.find ("Features: 36"), std::string::npos) << text;
   EXPECT_NE (text.find ("Medoid-shift modes:"), std::string::npos) << text;
   EXPECT_NE (text.find ("Final clusters: 3"), std::string::npos) << text;
@@ -94,11 +79,11 @@ TEST (KeyframeApp, ParametersAndImageOptions)
   const fs::path dir = plc_test::tempDir ("kfapp_opts");
   const fs::path in = writeSparseKeyframe (dir), out = dir / "out.pcd", log = dir / "log.txt";
   // A huge beta merges everything.
-  ASSERT_EQ (runApp (in.string () + " " + out.string () + " -beta 100000", log), 0) << slurp (log);
-  EXPECT_NE (slurp (log).find ("Final clusters: 1"), std::string::npos) << slurp (log);
+  ASSERT_EQ (plc_test::runApp ("pcl_live_cluster_keyframe", in.string () + " " + out.string () + " -beta 100000", log), 0) << plc_test::readFile (log);
+  EXPECT_NE (plc_test::readFile (log).find ("Final clusters: 1"), std::string::npos) << plc_test::readFile (log);
   // An image without intrinsics is refused.
-  EXPECT_NE (runApp (in.string () + " " + out.string () + " -image " + (dir / "x.png").string (), log), 0);
-  EXPECT_NE (runApp (in.string () + " " + out.string () + " -sigma 0", log), 0);
+  EXPECT_NE (plc_test::runApp ("pcl_live_cluster_keyframe", in.string () + " " + out.string () + " -image " + (dir / "x.png").string (), log), 0);
+  EXPECT_NE (plc_test::runApp ("pcl_live_cluster_keyframe", in.string () + " " + out.string () + " -sigma 0", log), 0);
 }
 
 TEST (KeyframeApp, RealOrganizedSceneOpensAsPcd)
@@ -106,8 +91,8 @@ TEST (KeyframeApp, RealOrganizedSceneOpensAsPcd)
   PLC_REQUIRE_SHARED_DATA (dir, "mosd-learn");
   const fs::path tmp = plc_test::tempDir ("kfapp_real");
   const fs::path out = tmp / "learn20_clusters.pcd", log = tmp / "log.txt";
-  ASSERT_EQ (runApp (dir + "/learn20.pcd " + out.string (), log), 0) << slurp (log);
-  EXPECT_NE (slurp (log).find ("Detected "), std::string::npos);
+  ASSERT_EQ (plc_test::runApp ("pcl_live_cluster_keyframe", dir + "/learn20.pcd " + out.string (), log), 0) << plc_test::readFile (log);
+  EXPECT_NE (plc_test::readFile (log).find ("Detected "), std::string::npos);
   pcl::PointCloud<pcl::PointXYZRGBL> result;
   ASSERT_EQ (pcl::io::loadPCDFile (out.string (), result), 0);
   EXPECT_GT (result.size (), 50u);
@@ -121,24 +106,24 @@ TEST (KeyframeApp, BadInputGivesAClearErrorAndNonZeroExit)
   const fs::path dir = plc_test::tempDir ("kfapp_bad");
   const fs::path out = dir / "out.pcd", log = dir / "log.txt";
   // Missing file.
-  EXPECT_NE (runApp ((dir / "missing.pcd").string () + " " + out.string (), log), 0);
-  EXPECT_NE (slurp (log).find ("missing.pcd: no such file"), std::string::npos) << slurp (log);
+  EXPECT_NE (plc_test::runApp ("pcl_live_cluster_keyframe", (dir / "missing.pcd").string () + " " + out.string (), log), 0);
+  EXPECT_NE (plc_test::readFile (log).find ("missing.pcd: no such file"), std::string::npos) << plc_test::readFile (log);
   // Not a PCD.
   {
     std::ofstream f (dir / "garbage.pcd");
     f << "this is not a point cloud\n";
   }
-  EXPECT_NE (runApp ((dir / "garbage.pcd").string () + " " + out.string (), log), 0);
-  EXPECT_NE (slurp (log).find ("garbage.pcd"), std::string::npos) << slurp (log);
+  EXPECT_NE (plc_test::runApp ("pcl_live_cluster_keyframe", (dir / "garbage.pcd").string () + " " + out.string (), log), 0);
+  EXPECT_NE (plc_test::readFile (log).find ("garbage.pcd"), std::string::npos) << plc_test::readFile (log);
   // Truncated binary data.
   const fs::path good = writeSparseKeyframe (dir);
   const auto size = fs::file_size (good);
   fs::copy_file (good, dir / "cut.pcd");
   fs::resize_file (dir / "cut.pcd", size - 200);
-  EXPECT_NE (runApp ((dir / "cut.pcd").string () + " " + out.string (), log), 0);
-  EXPECT_NE (slurp (log).find ("cut.pcd"), std::string::npos) << slurp (log);
+  EXPECT_NE (plc_test::runApp ("pcl_live_cluster_keyframe", (dir / "cut.pcd").string () + " " + out.string (), log), 0);
+  EXPECT_NE (plc_test::readFile (log).find ("cut.pcd"), std::string::npos) << plc_test::readFile (log);
   // Missing arguments.
-  EXPECT_NE (runApp ("", log), 0);
+  EXPECT_NE (plc_test::runApp ("pcl_live_cluster_keyframe", "", log), 0);
 }
 
 TEST (KeyframeFiles, DegenerateViewpointAndMissingColourAreWarnedAbout)
@@ -161,7 +146,7 @@ TEST (KeyframeFiles, DegenerateViewpointAndMissingColourAreWarnedAbout)
   EXPECT_TRUE (loaded.sensor_orientation_.coeffs ().isApprox (Eigen::Quaternionf::Identity ().coeffs ()));
   // The app still clusters it (colours are black, geometry decides) and says what it used.
   const fs::path out = dir / "out.pcd", log = dir / "log.txt";
-  ASSERT_EQ (runApp (file.string () + " " + out.string (), log), 0) << slurp (log);
-  EXPECT_NE (slurp (log).find ("identity pose"), std::string::npos) << slurp (log);
-  EXPECT_NE (slurp (log).find ("no rgb field"), std::string::npos) << slurp (log);
+  ASSERT_EQ (plc_test::runApp ("pcl_live_cluster_keyframe", file.string () + " " + out.string (), log), 0) << plc_test::readFile (log);
+  EXPECT_NE (plc_test::readFile (log).find ("identity pose"), std::string::npos) << plc_test::readFile (log);
+  EXPECT_NE (plc_test::readFile (log).find ("no rgb field"), std::string::npos) << plc_test::readFile (log);
 }

@@ -21,22 +21,6 @@ namespace fs = std::filesystem;
 
 namespace
 {
-int
-runKeyframeApp (const std::string& args, const fs::path& log)
-{
-  const std::string cmd =
-      plc_test::appDir () + "/pcl_live_cluster_keyframe " + args + " > " + log.string () + " 2>&1";
-  const int rc = std::system (cmd.c_str ());
-  return WIFEXITED (rc) ? WEXITSTATUS (rc) : -1;
-}
-
-std::string
-slurp (const fs::path& p)
-{
-  std::ifstream in (p);
-  return std::string ((std::istreambuf_iterator<char> (in)), std::istreambuf_iterator<char> ());
-}
-
 // An organized 64x48 RGB-D-like frame: two coloured planes at 1 m and 2 m,
 // camera at the origin looking down +z.
 pcl::PointCloud<pcl::PointXYZRGBL>::Ptr
@@ -188,11 +172,11 @@ TEST (KeyframeImageCheck, KeyframeAppNamesTheImageAndBothSizes)
   const auto small = dir / "small.png";
   ASSERT_TRUE (cv::imwrite (small.string (), cv::Mat (24, 32, CV_8UC3, cv::Scalar (10, 20, 30))));
   const auto log = dir / "log.txt";
-  EXPECT_NE (runKeyframeApp (pcd.string () + " " + (dir / "out.pcd").string () + " -image " + small.string () +
+  EXPECT_NE (plc_test::runApp ("pcl_live_cluster_keyframe", pcd.string () + " " + (dir / "out.pcd").string () + " -image " + small.string () +
                                  " -intrinsics 60,60,31.5,23.5",
                              log),
              0);
-  const std::string text = slurp (log);
+  const std::string text = plc_test::readFile (log);
   EXPECT_NE (text.find ("small.png"), std::string::npos) << text;
   EXPECT_NE (text.find ("32x24"), std::string::npos) << text;
   EXPECT_NE (text.find ("64x48"), std::string::npos) << text;
@@ -226,8 +210,8 @@ TEST (KeyframePointType, FieldsOfTheWrongTypeAreRefusedNotZeroed)
     EXPECT_NE (error.find (c.name), std::string::npos) << error;
     EXPECT_NE (error.find (c.expect), std::string::npos) << error;
     const auto log = dir / "log.txt";
-    EXPECT_NE (runKeyframeApp (p.string () + " " + (dir / "out.pcd").string (), log), 0) << c.name;
-    EXPECT_NE (slurp (log).find (c.expect), std::string::npos) << slurp (log);
+    EXPECT_NE (plc_test::runApp ("pcl_live_cluster_keyframe", p.string () + " " + (dir / "out.pcd").string (), log), 0) << c.name;
+    EXPECT_NE (plc_test::readFile (log).find (c.expect), std::string::npos) << plc_test::readFile (log);
   }
 
   // Both ways PCL writes colour load it: float-packed rgb and uint32 rgba.

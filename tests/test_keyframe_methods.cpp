@@ -69,20 +69,6 @@ threeObjectKeyframe (int keyframe)
   return cloud;
 }
 
-int
-run (const std::string& command, const fs::path& log)
-{
-  const int rc = std::system ((command + " > " + log.string () + " 2>&1").c_str ());
-  return WIFEXITED (rc) ? WEXITSTATUS (rc) : -1;
-}
-
-std::string
-slurp (const fs::path& p)
-{
-  std::ifstream in (p, std::ios::binary);
-  return std::string ((std::istreambuf_iterator<char> (in)), std::istreambuf_iterator<char> ());
-}
-
 // A small synthetic sweep at 320 x 240 (a quarter of the pixels: the dense
 // stages run four times faster than on the 640 x 480 default).
 fs::path
@@ -111,7 +97,7 @@ runAndScore (const fs::path& dir, const plc::SyntheticScene& scene, const std::s
   const fs::path out = dir / ("out_" + method), log = dir / (method + ".log");
   const std::string cmd = plc_test::appDir () + "/pcl_live_cluster_sequence " + (dir / "sweep").string () + " -o " +
                           out.string () + " -method " + method + " -max_features 150 " + extra;
-  EXPECT_EQ (run (cmd, log), 0) << slurp (log);
+  EXPECT_EQ (plc_test::runLogged (cmd, log), 0) << plc_test::readFile (log);
   plc::SequenceRunResult result;
   std::string error;
   EXPECT_TRUE (plc::loadSequenceRun (out.string (), result, error)) << error;
@@ -248,22 +234,22 @@ TEST (SequenceAppMethods, DenseAndLccpOnASmallSyntheticSweep)
 
   // ... which -method dense then refuses: not organized, file named.
   const fs::path log = dir / "refused.log";
-  EXPECT_NE (run (plc_test::appDir () + "/pcl_live_cluster_sequence " + (dir / "kf").string () + " -o " +
+  EXPECT_NE (plc_test::runLogged (plc_test::appDir () + "/pcl_live_cluster_sequence " + (dir / "kf").string () + " -o " +
                       (dir / "out_refused").string () + " -method dense",
                   log),
              0);
-  const std::string text = slurp (log);
+  const std::string text = plc_test::readFile (log);
   EXPECT_NE (text.find ("keyframe-000000.pcd: not organized"), std::string::npos) << text;
-  EXPECT_NE (run (plc_test::appDir () + "/pcl_live_cluster_sequence " + (dir / "kf").string () + " -o " +
+  EXPECT_NE (plc_test::runLogged (plc_test::appDir () + "/pcl_live_cluster_sequence " + (dir / "kf").string () + " -o " +
                       (dir / "out_refused").string () + " -method lccp",
                   log),
              0);
-  EXPECT_NE (slurp (log).find ("not organized"), std::string::npos) << slurp (log);
-  EXPECT_NE (run (plc_test::appDir () + "/pcl_live_cluster_sequence " + (dir / "kf").string () + " -o " +
+  EXPECT_NE (plc_test::readFile (log).find ("not organized"), std::string::npos) << plc_test::readFile (log);
+  EXPECT_NE (plc_test::runLogged (plc_test::appDir () + "/pcl_live_cluster_sequence " + (dir / "kf").string () + " -o " +
                       (dir / "out_refused").string () + " -method nonsense",
                   log),
              0);
-  EXPECT_NE (slurp (log).find ("-method must be"), std::string::npos) << slurp (log);
+  EXPECT_NE (plc_test::readFile (log).find ("-method must be"), std::string::npos) << plc_test::readFile (log);
 }
 
 TEST (KeyframeAppMethods, DenseAndLccpOnAnOrganizedKeyframeAndRefusedOnASparseOne)
@@ -272,13 +258,13 @@ TEST (KeyframeAppMethods, DenseAndLccpOnAnOrganizedKeyframeAndRefusedOnASparseOn
   const std::string app = plc_test::appDir () + "/pcl_live_cluster_keyframe ";
   const std::string synthetic = plc_test::appDir () + "/pcl_live_cluster_synthetic ";
   const fs::path organized = dir / "organized.pcd";
-  ASSERT_EQ (run (synthetic + "keyframe " + organized.string (), dir / "gen.log"), 0) << slurp (dir / "gen.log");
+  ASSERT_EQ (plc_test::runLogged (synthetic + "keyframe " + organized.string (), dir / "gen.log"), 0) << plc_test::readFile (dir / "gen.log");
   pcl::PointCloud<PointT> truth_cloud;
   ASSERT_EQ (pcl::io::loadPCDFile (organized.string (), truth_cloud), 0);
   for (const std::string method : {"dense", "lccp"})
   {
     const fs::path out = dir / (method + ".pcd"), log = dir / (method + ".log");
-    ASSERT_EQ (run (app + organized.string () + " " + out.string () + " -method " + method, log), 0) << slurp (log);
+    ASSERT_EQ (plc_test::runLogged (app + organized.string () + " " + out.string () + " -method " + method, log), 0) << plc_test::readFile (log);
     pcl::PointCloud<PointT> labelled;
     ASSERT_EQ (pcl::io::loadPCDFile (out.string (), labelled), 0);
     // Score against the object ids of the organized cloud, at the features.
@@ -302,6 +288,6 @@ TEST (KeyframeAppMethods, DenseAndLccpOnAnOrganizedKeyframeAndRefusedOnASparseOn
   }
   // A sparse keyframe (the features of the output above) is refused.
   const fs::path log = dir / "sparse.log";
-  EXPECT_NE (run (app + (dir / "dense.pcd").string () + " " + (dir / "x.pcd").string () + " -method lccp", log), 0);
-  EXPECT_NE (slurp (log).find ("dense.pcd: not organized"), std::string::npos) << slurp (log);
+  EXPECT_NE (plc_test::runLogged (app + (dir / "dense.pcd").string () + " " + (dir / "x.pcd").string () + " -method lccp", log), 0);
+  EXPECT_NE (plc_test::readFile (log).find ("dense.pcd: not organized"), std::string::npos) << plc_test::readFile (log);
 }

@@ -340,22 +340,6 @@ TEST (LiveClustering, RefusesBadKeyframes)
 
 namespace
 {
-int
-runSequenceApp (const std::string& args, const fs::path& log)
-{
-  const std::string cmd =
-      plc_test::appDir () + "/pcl_live_cluster_sequence " + args + " > " + log.string () + " 2>&1";
-  const int rc = std::system (cmd.c_str ());
-  return WIFEXITED (rc) ? WEXITSTATUS (rc) : -1;
-}
-
-std::string
-slurp (const fs::path& p)
-{
-  std::ifstream in (p, std::ios::binary);
-  return std::string ((std::istreambuf_iterator<char> (in)), std::istreambuf_iterator<char> ());
-}
-
 fs::path
 writeKeyframeFolder (const SparseSequence& s, const std::string& name)
 {
@@ -375,7 +359,7 @@ TEST (SequenceApp, RunsAFolderOfKeyframesAndWritesTheMap)
 {
   const SparseSequence s = makeSequence (10, 9);
   const fs::path in = writeKeyframeFolder (s, "seqapp"), out = in.parent_path () / "out", log = out.string () + ".log";
-  ASSERT_EQ (runSequenceApp (in.string () + " -o " + out.string (), log), 0) << slurp (log);
+  ASSERT_EQ (plc_test::runApp ("pcl_live_cluster_sequence", in.string () + " -o " + out.string (), log), 0) << plc_test::readFile (log);
   pcl::PointCloud<pcl::PointXYZRGBL> map;
   ASSERT_EQ (pcl::io::loadPCDFile ((out / "map.pcd").string (), map), 0);
   EXPECT_EQ (map.size (), s.truth.size ());
@@ -393,7 +377,7 @@ TEST (SequenceApp, RunsAFolderOfKeyframesAndWritesTheMap)
   for (const auto& e : labels_of_object)
     EXPECT_EQ (e.second.size (), 1u);
   EXPECT_TRUE (fs::exists (out / "keyframes" / "kf-0009.csv"));
-  const std::string timings = slurp (out / "timings.csv");
+  const std::string timings = plc_test::readFile (out / "timings.csv");
   EXPECT_NE (timings.find ("keyframe,9,"), std::string::npos);
   EXPECT_NE (timings.find ("global,9,10,"), std::string::npos) << timings;
 }
@@ -402,42 +386,42 @@ TEST (SequenceApp, ResumeFromStateEqualsAnUninterruptedRun)
 {
   const SparseSequence s = makeSequence (10, 10);
   const fs::path in = writeKeyframeFolder (s, "seqapp_resume"), base = in.parent_path ();
-  ASSERT_EQ (runSequenceApp (in.string () + " -o " + (base / "whole").string (), base / "whole.log"), 0);
+  ASSERT_EQ (plc_test::runApp ("pcl_live_cluster_sequence", in.string () + " -o " + (base / "whole").string (), base / "whole.log"), 0);
   const std::string ckpt = (base / "state.ckpt").string ();
-  ASSERT_EQ (runSequenceApp (in.string () + " -o " + (base / "parts").string () + " -state " + ckpt + " -stop_after 4",
+  ASSERT_EQ (plc_test::runApp ("pcl_live_cluster_sequence", in.string () + " -o " + (base / "parts").string () + " -state " + ckpt + " -stop_after 4",
                              base / "p1.log"),
              0)
-      << slurp (base / "p1.log");
-  ASSERT_EQ (runSequenceApp (in.string () + " -o " + (base / "parts").string () + " -state " + ckpt + " -stop_after 3",
+      << plc_test::readFile (base / "p1.log");
+  ASSERT_EQ (plc_test::runApp ("pcl_live_cluster_sequence", in.string () + " -o " + (base / "parts").string () + " -state " + ckpt + " -stop_after 3",
                              base / "p2.log"),
              0);
-  ASSERT_EQ (runSequenceApp (in.string () + " -o " + (base / "parts").string () + " -state " + ckpt, base / "p3.log"), 0)
-      << slurp (base / "p3.log");
-  EXPECT_NE (slurp (base / "p3.log").find ("7 keyframes already done"), std::string::npos) << slurp (base / "p3.log");
-  EXPECT_EQ (slurp (base / "whole" / "map.pcd"), slurp (base / "parts" / "map.pcd")) << "byte-identical maps";
+  ASSERT_EQ (plc_test::runApp ("pcl_live_cluster_sequence", in.string () + " -o " + (base / "parts").string () + " -state " + ckpt, base / "p3.log"), 0)
+      << plc_test::readFile (base / "p3.log");
+  EXPECT_NE (plc_test::readFile (base / "p3.log").find ("7 keyframes already done"), std::string::npos) << plc_test::readFile (base / "p3.log");
+  EXPECT_EQ (plc_test::readFile (base / "whole" / "map.pcd"), plc_test::readFile (base / "parts" / "map.pcd")) << "byte-identical maps";
   // A corrupt state is refused with a message and a non-zero exit.
   {
     std::ofstream f (ckpt, std::ios::binary | std::ios::trunc);
     f << "garbage";
   }
-  EXPECT_NE (runSequenceApp (in.string () + " -o " + (base / "x").string () + " -state " + ckpt, base / "bad.log"), 0);
-  EXPECT_NE (slurp (base / "bad.log").find ("state.ckpt"), std::string::npos) << slurp (base / "bad.log");
+  EXPECT_NE (plc_test::runApp ("pcl_live_cluster_sequence", in.string () + " -o " + (base / "x").string () + " -state " + ckpt, base / "bad.log"), 0);
+  EXPECT_NE (plc_test::readFile (base / "bad.log").find ("state.ckpt"), std::string::npos) << plc_test::readFile (base / "bad.log");
 }
 
 TEST (SequenceApp, BadInputGivesAClearError)
 {
   const fs::path dir = plc_test::tempDir ("seqapp_bad");
-  EXPECT_NE (runSequenceApp ((dir / "nowhere").string () + " -o " + (dir / "o").string (), dir / "a.log"), 0);
-  EXPECT_NE (slurp (dir / "a.log").find ("nowhere"), std::string::npos);
+  EXPECT_NE (plc_test::runApp ("pcl_live_cluster_sequence", (dir / "nowhere").string () + " -o " + (dir / "o").string (), dir / "a.log"), 0);
+  EXPECT_NE (plc_test::readFile (dir / "a.log").find ("nowhere"), std::string::npos);
   fs::create_directories (dir / "empty");
-  EXPECT_NE (runSequenceApp ((dir / "empty").string () + " -o " + (dir / "o").string (), dir / "b.log"), 0);
-  EXPECT_NE (runSequenceApp ((dir / "empty").string (), dir / "c.log"), 0); // no -o
+  EXPECT_NE (plc_test::runApp ("pcl_live_cluster_sequence", (dir / "empty").string () + " -o " + (dir / "o").string (), dir / "b.log"), 0);
+  EXPECT_NE (plc_test::runApp ("pcl_live_cluster_sequence", (dir / "empty").string (), dir / "c.log"), 0); // no -o
   {
     std::ofstream f (dir / "empty" / "broken.pcd");
     f << "VERSION 0.7\nFIELDS x y\n";
   }
-  EXPECT_NE (runSequenceApp ((dir / "empty").string () + " -o " + (dir / "o").string (), dir / "d.log"), 0);
-  EXPECT_NE (slurp (dir / "d.log").find ("broken.pcd"), std::string::npos) << slurp (dir / "d.log");
+  EXPECT_NE (plc_test::runApp ("pcl_live_cluster_sequence", (dir / "empty").string () + " -o " + (dir / "o").string (), dir / "d.log"), 0);
+  EXPECT_NE (plc_test::readFile (dir / "d.log").find ("broken.pcd"), std::string::npos) << plc_test::readFile (dir / "d.log");
 }
 
 TEST (SequenceApp, RealKitchenSequenceEndToEnd)
@@ -445,11 +429,11 @@ TEST (SequenceApp, RealKitchenSequenceEndToEnd)
   PLC_REQUIRE_SHARED_DATA (kitchen, "7scenes-kitchen");
   const fs::path dir = plc_test::tempDir ("seqapp_kitchen");
   const fs::path out = dir / "out";
-  ASSERT_EQ (runSequenceApp (kitchen + " -o " + out.string () + " -schedule latest -write_keyframes " +
+  ASSERT_EQ (plc_test::runApp ("pcl_live_cluster_sequence", kitchen + " -o " + out.string () + " -schedule latest -write_keyframes " +
                                  (dir / "kf").string () + " -export_abc " + (dir / "graph.abc").string (),
                              dir / "log"),
              0)
-      << slurp (dir / "log");
+      << plc_test::readFile (dir / "log");
   pcl::PointCloud<pcl::PointXYZRGBL> map;
   ASSERT_EQ (pcl::io::loadPCDFile ((out / "map.pcd").string (), map), 0);
   EXPECT_GT (map.size (), 200u);
@@ -466,8 +450,8 @@ TEST (SequenceApp, RealKitchenSequenceEndToEnd)
   // give the same set of clusters.
   plc_test::expectSameClustersAsMcl ((dir / "graph.abc").string ());
   // The keyframes written out re-run as a folder of keyframe PCDs.
-  ASSERT_EQ (runSequenceApp ((dir / "kf").string () + " -o " + (dir / "again").string (), dir / "log2"), 0)
-      << slurp (dir / "log2");
+  ASSERT_EQ (plc_test::runApp ("pcl_live_cluster_sequence", (dir / "kf").string () + " -o " + (dir / "again").string (), dir / "log2"), 0)
+      << plc_test::readFile (dir / "log2");
   pcl::PointCloud<pcl::PointXYZRGBL> again;
   ASSERT_EQ (pcl::io::loadPCDFile ((dir / "again" / "map.pcd").string (), again), 0);
   EXPECT_EQ (again.size (), map.size ());
@@ -480,14 +464,14 @@ TEST (SequenceApp, RealKitchenSequenceEndToEnd)
                                   .c_str ());
   if (std::system ("command -v Xvfb > /dev/null 2>&1") == 0)
   {
-    ASSERT_EQ (rc, 0) << slurp (dir / "log3");
+    ASSERT_EQ (rc, 0) << plc_test::readFile (dir / "log3");
     for (const char* f : {"map.png", "timings.png", "overlay-keyframe-000000.png", "stages-keyframe-000000.png"})
       EXPECT_GT (fs::file_size (dir / "pictures" / "render" / f), 1000u) << f;
   }
   else
   {
     EXPECT_NE (rc, 0);
-    EXPECT_NE (slurp (dir / "log3").find ("install xvfb"), std::string::npos) << slurp (dir / "log3");
+    EXPECT_NE (plc_test::readFile (dir / "log3").find ("install xvfb"), std::string::npos) << plc_test::readFile (dir / "log3");
     EXPECT_FALSE (plc_test::inCI ()) << "CI installs xvfb";
   }
 }

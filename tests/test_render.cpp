@@ -22,23 +22,6 @@ namespace
 {
 const std::string kApp = "pcl_live_cluster_render";
 
-/** Runs the app with \a env_prefix (e.g. "env -u DISPLAY"); exit code, or -1 on a signal. */
-int
-runApp (const std::string& env_prefix, const std::string& args, const fs::path& log)
-{
-  const std::string cmd =
-      env_prefix + " " + plc_test::appDir () + "/" + kApp + " " + args + " > " + log.string () + " 2>&1";
-  const int rc = std::system (cmd.c_str ());
-  return WIFEXITED (rc) ? WEXITSTATUS (rc) : -1;
-}
-
-std::string
-slurp (const fs::path& p)
-{
-  std::ifstream in (p);
-  return std::string ((std::istreambuf_iterator<char> (in)), std::istreambuf_iterator<char> ());
-}
-
 bool
 near (const cv::Vec3b& bgr, const plc::PaletteColour& c, int tol)
 {
@@ -380,10 +363,9 @@ TEST (RenderApp, RendersTwoClustersLeftAndRightWithoutADisplay)
   const fs::path dir = plc_test::tempDir ("render_app");
   const fs::path map = writeTwoClusterMap (dir);
   const fs::path png = dir / "map.png";
-  const int rc = runApp ("env -u DISPLAY", map.string () + " -o " + png.string () + " -trajectory " + dir.string () +
-                                               " -size 640x480 -view 0,-10",
-                         dir / "log.txt");
-  ASSERT_EQ (rc, 0) << slurp (dir / "log.txt");
+  const int rc = plc_test::runApp (kApp, map.string () + " -o " + png.string () + " -trajectory " + dir.string () +
+                                               " -size 640x480 -view 0,-10", dir / "log.txt", "env -u DISPLAY");
+  ASSERT_EQ (rc, 0) << plc_test::readFile (dir / "log.txt");
   checkTwoClusterRender (png, 640, 480);
 }
 
@@ -394,8 +376,8 @@ TEST (RenderApp, NoDisplayAndNoXvfbGivesTheAdvice)
   const std::string args = map.string () + " -o " + (dir / "x.png").string ();
   for (const std::string env : {"env -u DISPLAY PATH=/nonexistent", "env DISPLAY=:4711 PATH=/nonexistent"})
   {
-    const int rc = runApp (env, args, dir / "log.txt");
-    const std::string log = slurp (dir / "log.txt");
+    const int rc = plc_test::runApp (kApp, args, dir / "log.txt", env);
+    const std::string log = plc_test::readFile (dir / "log.txt");
     EXPECT_GT (rc, 0) << env << "\n" << log; // an exit code, not a signal
     EXPECT_NE (log.find ("install xvfb (apt-get install xvfb xauth) or set DISPLAY"), std::string::npos) << log;
     EXPECT_FALSE (fs::exists (dir / "x.png"));
@@ -426,8 +408,8 @@ TEST (RenderApp, RefusesBadInputsWithAMessage)
   };
   for (const auto& c : cases)
   {
-    const int rc = runApp ("env -u DISPLAY PATH=/nonexistent", c.args, dir / "log.txt");
-    const std::string log = slurp (dir / "log.txt");
+    const int rc = plc_test::runApp (kApp, c.args, dir / "log.txt", "env -u DISPLAY PATH=/nonexistent");
+    const std::string log = plc_test::readFile (dir / "log.txt");
     EXPECT_GT (rc, 0) << c.args << "\n" << log;
     EXPECT_NE (log.find (c.expect), std::string::npos) << c.args << "\n" << log;
   }
@@ -442,9 +424,8 @@ TEST (RenderApp, TimingPlotAndKeyframeOverlayNeedNoDisplay)
     csv << "type,index,keyframes,features,edges,clusters,ms,graph_ms,stability\n"
            "keyframe,0,1,120,,4,30.5,,\nglobal,0,1,120,400,4,12.5,1.5,1\nkeyframe,1,1,150,,5,41,,\n";
   }
-  int rc = runApp ("env -u DISPLAY PATH=/nonexistent",
-                   (dir / "timings.csv").string () + " -o " + (dir / "t.png").string () + " -size 700x300", dir / "log.txt");
-  ASSERT_EQ (rc, 0) << slurp (dir / "log.txt");
+  int rc = plc_test::runApp (kApp, (dir / "timings.csv").string () + " -o " + (dir / "t.png").string () + " -size 700x300", dir / "log.txt", "env -u DISPLAY PATH=/nonexistent");
+  ASSERT_EQ (rc, 0) << plc_test::readFile (dir / "log.txt");
   const cv::Mat plot = cv::imread ((dir / "t.png").string (), cv::IMREAD_COLOR);
   EXPECT_EQ (plot.cols, 700);
   EXPECT_EQ (plot.rows, 300);
@@ -462,10 +443,8 @@ TEST (RenderApp, TimingPlotAndKeyframeOverlayNeedNoDisplay)
   }
   pcl::io::savePCDFileBinary ((dir / "kf.pcd").string (), kf);
   cv::imwrite ((dir / "kf.png").string (), cv::Mat (120, 160, CV_8UC3, cv::Scalar (128, 128, 128)));
-  rc = runApp ("env -u DISPLAY PATH=/nonexistent",
-               (dir / "kf.pcd").string () + " -overlay -intrinsics 100,100,80,60 -radius 4 -o " + (dir / "o.png").string (),
-               dir / "log.txt");
-  ASSERT_EQ (rc, 0) << slurp (dir / "log.txt");
+  rc = plc_test::runApp (kApp, (dir / "kf.pcd").string () + " -overlay -intrinsics 100,100,80,60 -radius 4 -o " + (dir / "o.png").string (), dir / "log.txt", "env -u DISPLAY PATH=/nonexistent");
+  ASSERT_EQ (rc, 0) << plc_test::readFile (dir / "log.txt");
   const cv::Mat o = cv::imread ((dir / "o.png").string (), cv::IMREAD_COLOR);
   ASSERT_EQ (o.cols, 160);
   EXPECT_TRUE (near (o.at<cv::Vec3b> (60, 30), plc::clusterColour (2), 0));  // u = 100 * -0.5 + 80

@@ -7,9 +7,12 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <set>
 #include <string>
 #include <vector>
+#include <sys/wait.h>
 #include <unistd.h>
 
 namespace plc_test
@@ -36,6 +39,32 @@ appDir ()
 {
   const char* d = std::getenv ("PLC_APP_DIR");
   return d ? d : std::string (PLC_BINARY_DIR) + "/apps";
+}
+
+/** The whole content of a file, bytes as they are ("" when unreadable). */
+inline std::string
+readFile (const std::filesystem::path& p)
+{
+  std::ifstream in (p, std::ios::binary);
+  return std::string ((std::istreambuf_iterator<char> (in)), std::istreambuf_iterator<char> ());
+}
+
+/** Runs a shell \a command with stdout and stderr to \a log; its exit code,
+  * or -1 when a signal ended it. */
+inline int
+runLogged (const std::string& command, const std::filesystem::path& log)
+{
+  const int rc = std::system ((command + " > " + log.string () + " 2>&1").c_str ());
+  return WIFEXITED (rc) ? WEXITSTATUS (rc) : -1;
+}
+
+/** Runs the built app \a app (e.g. "pcl_live_cluster_keyframe") with \a args,
+  * after \a env_prefix (e.g. "env -u DISPLAY"); as runLogged. */
+inline int
+runApp (const std::string& app, const std::string& args, const std::filesystem::path& log,
+        const std::string& env_prefix = "")
+{
+  return runLogged ((env_prefix.empty () ? "" : env_prefix + " ") + appDir () + "/" + app + " " + args, log);
 }
 
 /** A fresh temporary directory for one test. */
