@@ -588,31 +588,24 @@ TumSequence::read (std::size_t i, RgbdFrame& frame, std::string* error) const
   frame = std::move (f);
   return true;
 }
-bool
-rgbdFrameToCloud (const RgbdFrame& frame, pcl::PointCloud<pcl::PointXYZRGBL>& cloud, float min_depth,
-                  float max_depth, std::string* error)
+void
+depthImageToOrganizedCloud (const cv::Mat& bgr, const cv::Mat& depth_m, const PinholeIntrinsics& K,
+                            const Eigen::Isometry3d& camera_to_world, float min_depth, float max_depth,
+                            pcl::PointCloud<pcl::PointXYZRGBL>& cloud)
 {
-  const char* method = "rgbdFrameToCloud";
-  if (frame.bgr.empty () || frame.bgr.type () != CV_8UC3)
-    return fail (error, method, frame.name + ": the colour image is empty or not 8-bit BGR");
-  if (frame.depth_m.type () != CV_32F || frame.depth_m.size () != frame.bgr.size ())
-    return fail (error, method, frame.name + ": the depth image is not CV_32F of the colour image's size");
-  if (!frame.K.valid ())
-    return fail (error, method, frame.name + ": invalid intrinsics");
-  const int W = frame.bgr.cols, H = frame.bgr.rows;
+  const int W = bgr.cols, H = bgr.rows;
   cloud.clear ();
   cloud.resize (static_cast<std::size_t> (W) * static_cast<std::size_t> (H));
   cloud.width = static_cast<std::uint32_t> (W);
   cloud.height = static_cast<std::uint32_t> (H);
   cloud.is_dense = false;
-  const Eigen::Matrix3f R = frame.camera_to_world.linear ().cast<float> ();
-  const Eigen::Vector3f t = frame.camera_to_world.translation ().cast<float> ();
-  const PinholeIntrinsics& K = frame.K;
+  const Eigen::Matrix3f R = camera_to_world.linear ().cast<float> ();
+  const Eigen::Vector3f t = camera_to_world.translation ().cast<float> ();
   const float nan = std::numeric_limits<float>::quiet_NaN ();
   for (int v = 0; v < H; ++v)
   {
-    const cv::Vec3b* colour = frame.bgr.ptr<cv::Vec3b> (v);
-    const float* depth = frame.depth_m.ptr<float> (v);
+    const cv::Vec3b* colour = bgr.ptr<cv::Vec3b> (v);
+    const float* depth = depth_m.ptr<float> (v);
     for (int u = 0; u < W; ++u)
     {
       pcl::PointXYZRGBL& p = cloud[static_cast<std::size_t> (v) * static_cast<std::size_t> (W) + static_cast<std::size_t> (u)];
@@ -632,7 +625,21 @@ rgbdFrameToCloud (const RgbdFrame& frame, pcl::PointCloud<pcl::PointXYZRGBL>& cl
     }
   }
   cloud.sensor_origin_ = Eigen::Vector4f (t.x (), t.y (), t.z (), 0.0f);
-  cloud.sensor_orientation_ = Eigen::Quaternionf (Eigen::Quaterniond (frame.camera_to_world.linear ()).cast<float> ());
+  cloud.sensor_orientation_ = Eigen::Quaternionf (Eigen::Quaterniond (camera_to_world.linear ()).cast<float> ());
+}
+
+bool
+rgbdFrameToCloud (const RgbdFrame& frame, pcl::PointCloud<pcl::PointXYZRGBL>& cloud, float min_depth,
+                  float max_depth, std::string* error)
+{
+  const char* method = "rgbdFrameToCloud";
+  if (frame.bgr.empty () || frame.bgr.type () != CV_8UC3)
+    return fail (error, method, frame.name + ": the colour image is empty or not 8-bit BGR");
+  if (frame.depth_m.type () != CV_32F || frame.depth_m.size () != frame.bgr.size ())
+    return fail (error, method, frame.name + ": the depth image is not CV_32F of the colour image's size");
+  if (!frame.K.valid ())
+    return fail (error, method, frame.name + ": invalid intrinsics");
+  depthImageToOrganizedCloud (frame.bgr, frame.depth_m, frame.K, frame.camera_to_world, min_depth, max_depth, cloud);
   return true;
 }
 

@@ -3,6 +3,7 @@
  * paths and 7-Scenes writer (see synthetic_scene.h).
  */
 #include <pcl_live_cluster/synthetic_scene.h>
+#include <pcl_live_cluster/rgbd_sequence.h>
 
 #include <pcl/console/print.h>
 
@@ -784,40 +785,13 @@ makeCameraPath (CameraPath path, std::size_t frames)
 void
 syntheticFrameToCloud (const SyntheticFrame& frame, pcl::PointCloud<pcl::PointXYZRGBL>& cloud)
 {
-  const int W = frame.depth.cols, H = frame.depth.rows;
-  cloud.clear ();
-  cloud.resize (static_cast<std::size_t> (W) * static_cast<std::size_t> (H));
-  cloud.width = static_cast<std::uint32_t> (W);
-  cloud.height = static_cast<std::uint32_t> (H);
-  cloud.is_dense = false;
-  const Eigen::Isometry3d& T = frame.camera_to_world;
-  const PinholeIntrinsics& K = frame.K;
-  const float nan = std::numeric_limits<float>::quiet_NaN ();
-  for (int v = 0; v < H; ++v)
-    for (int u = 0; u < W; ++u)
-    {
-      pcl::PointXYZRGBL& p = cloud (static_cast<std::size_t> (u), static_cast<std::size_t> (v));
-      const cv::Vec3b c = frame.bgr.at<cv::Vec3b> (v, u);
-      p.r = c[2];
-      p.g = c[1];
-      p.b = c[0];
-      p.a = 255;
-      p.label = static_cast<std::uint32_t> (frame.labels.at<std::int32_t> (v, u));
-      const double z = frame.depth.at<float> (v, u);
-      if (!(z > 0.0))
-      {
-        p.x = p.y = p.z = nan;
-        continue;
-      }
-      const Eigen::Vector3d w = T * Eigen::Vector3d ((u - K.cx) / K.fx * z, (v - K.cy) / K.fy * z, z);
-      p.x = static_cast<float> (w.x ());
-      p.y = static_cast<float> (w.y ());
-      p.z = static_cast<float> (w.z ());
-    }
-  cloud.sensor_origin_ = Eigen::Vector4f (static_cast<float> (T.translation ().x ()),
-                                          static_cast<float> (T.translation ().y ()),
-                                          static_cast<float> (T.translation ().z ()), 0.0f);
-  cloud.sensor_orientation_ = Eigen::Quaternionf (Eigen::Quaterniond (T.linear ()).cast<float> ());
+  // Every positive depth is valid: the renderer has no range limit.
+  depthImageToOrganizedCloud (frame.bgr, frame.depth, frame.K, frame.camera_to_world,
+                              std::numeric_limits<float>::min (), std::numeric_limits<float>::infinity (), cloud);
+  for (int v = 0; v < frame.labels.rows; ++v)
+    for (int u = 0; u < frame.labels.cols; ++u)
+      cloud (static_cast<std::size_t> (u), static_cast<std::size_t> (v)).label =
+          static_cast<std::uint32_t> (frame.labels.at<std::int32_t> (v, u));
 }
 
 bool

@@ -89,6 +89,18 @@ writeIntrinsicsFile (const std::string& path, const PinholeIntrinsics& K, std::s
 PinholeIntrinsics
 tumDefaultIntrinsics (const std::string& folder_name);
 
+/** \brief Back-projects a depth image into an organized cloud, width x height
+  * points in the world frame: pixel (u, v) with depth z (metres) in
+  * [\a min_depth, \a max_depth] becomes camera_to_world * (z (u - cx) / fx,
+  * z (v - cy) / fy, z), other pixels NaN; rgb from \a bgr (CV_8UC3), label
+  * 0; the viewpoint is the camera pose. The caller checks the images (CV_32F
+  * \a depth_m of \a bgr's size) and K. What rgbdFrameToCloud and
+  * syntheticFrameToCloud share. */
+void
+depthImageToOrganizedCloud (const cv::Mat& bgr, const cv::Mat& depth_m, const PinholeIntrinsics& K,
+                            const Eigen::Isometry3d& camera_to_world, float min_depth, float max_depth,
+                            pcl::PointCloud<pcl::PointXYZRGBL>& cloud);
+
 /** \brief The organized cloud of an RGB-D frame, for dense keyframe stages
   * (DepthEdgeTerm, LccpKeyframeSegmenter): width x height points in the WORLD
   * frame (each pixel back-projected with its depth, then camera_to_world), NaN
