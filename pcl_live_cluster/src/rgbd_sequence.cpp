@@ -594,33 +594,48 @@ depthImageToOrganizedCloud (const cv::Mat& bgr, const cv::Mat& depth_m, const Pi
                             pcl::PointCloud<pcl::PointXYZRGBL>& cloud)
 {
   const int W = bgr.cols, H = bgr.rows;
-  cloud.clear ();
-  cloud.resize (static_cast<std::size_t> (W) * static_cast<std::size_t> (H));
+  // Every field of every point is written below: a cloud of the right size is
+  // reused as it is (constructing 300k points costs as much as filling them).
+  if (cloud.size () != static_cast<std::size_t> (W) * static_cast<std::size_t> (H))
+  {
+    cloud.clear ();
+    cloud.resize (static_cast<std::size_t> (W) * static_cast<std::size_t> (H));
+  }
   cloud.width = static_cast<std::uint32_t> (W);
   cloud.height = static_cast<std::uint32_t> (H);
   cloud.is_dense = false;
   const Eigen::Matrix3f R = camera_to_world.linear ().cast<float> ();
   const Eigen::Vector3f t = camera_to_world.translation ().cast<float> ();
   const float nan = std::numeric_limits<float>::quiet_NaN ();
+  // The ray of each column and row, once: two divisions per pixel were most
+  // of the time of a 640x480 frame (the values are the same).
+  std::vector<float> ray_x (static_cast<std::size_t> (W)), ray_y (static_cast<std::size_t> (H));
+  for (int u = 0; u < W; ++u)
+    ray_x[static_cast<std::size_t> (u)] = static_cast<float> ((u - K.cx) / K.fx);
+  for (int v = 0; v < H; ++v)
+    ray_y[static_cast<std::size_t> (v)] = static_cast<float> ((v - K.cy) / K.fy);
   for (int v = 0; v < H; ++v)
   {
     const cv::Vec3b* colour = bgr.ptr<cv::Vec3b> (v);
     const float* depth = depth_m.ptr<float> (v);
+    const float ry = ray_y[static_cast<std::size_t> (v)];
+    pcl::PointXYZRGBL* row = &cloud[static_cast<std::size_t> (v) * static_cast<std::size_t> (W)];
     for (int u = 0; u < W; ++u)
     {
-      pcl::PointXYZRGBL& p = cloud[static_cast<std::size_t> (v) * static_cast<std::size_t> (W) + static_cast<std::size_t> (u)];
+      pcl::PointXYZRGBL& p = row[u];
       p.r = colour[u][2];
       p.g = colour[u][1];
       p.b = colour[u][0];
       p.a = 255;
       p.label = 0;
+      p.data[3] = 1.0f;
       const float z = depth[u];
       if (!(z >= min_depth && z <= max_depth))
       {
         p.x = p.y = p.z = nan;
         continue;
       }
-      const Eigen::Vector3f c (static_cast<float> ((u - K.cx) / K.fx) * z, static_cast<float> ((v - K.cy) / K.fy) * z, z);
+      const Eigen::Vector3f c (ray_x[static_cast<std::size_t> (u)] * z, ry * z, z);
       p.getVector3fMap () = R * c + t;
     }
   }
