@@ -128,7 +128,7 @@ public:
 
   /** \brief True when the segment between cloud points \a a and \a b of the
     * organized \a cloud crosses a depth discontinuity or a concave fold (the
-    * test apply() makes for one pair; computes the depth image each call). */
+    * test apply() makes for one pair; no depth is kept between calls). */
   bool separates (const PointCloud& cloud, pcl::index_t a, pcl::index_t b);
 
   /** \brief This term as a KeyframeClustering::PairwiseTerm (a copy of the
@@ -144,8 +144,18 @@ public:
   const DepthEdgeStatistics& getStatistics () const { return stats_; }
 
 private:
-  bool computeDepth (const PointCloud& cloud);
-  bool cutsSegment (int ua, int va, float za, int ub, int vb, float zb) const;
+  /** A feature of a pair: pixel, depth and its inverse. */
+  struct Endpoint
+  {
+    int u, v;
+    float z, inv_z;
+  };
+
+  bool prepare (const PointCloud& cloud, const char* caller);
+  float depthAt (int index);
+  void fillDepthBlock (int index);
+  int fractionRow (int intervals);
+  bool cutsSegment (const Endpoint& a, const Endpoint& b);
 
   float penalty_ = 10.0f;
   float sample_step_ = 5.0f;
@@ -156,8 +166,33 @@ private:
   int max_invalid_samples_ = 5;
   float max_pixel_distance_ = 0.0f;
 
-  std::vector<float> depth_; // camera-frame z per pixel, NaN where invalid
+  /** Camera-frame z per pixel of the cloud being processed, NaN where
+    * invalid. The segments reach a few percent of the pixels, so the depth is
+    * computed a block of pixels at a time when first needed; the other
+    * entries hold a marker, and the blocks listed in filled_ are reset to it
+    * when the next cloud is prepared. */
+  std::vector<float> depth_;
+  std::vector<int> filled_;
+  const PointCloud* cloud_ = nullptr; // the cloud of depth_ (during apply / separates only)
+  Eigen::Vector3f axis_ = Eigen::Vector3f::UnitZ ();
+  float offset_ = 0.0f;
+  bool axis_is_z_ = true;
   int width_ = 0, height_ = 0;
+  /** Per segment length in pixels (the larger of |du|, |dv|): its number of
+    * intervals and the offset of their fractions k / intervals in fractions_
+    * (-1: too many to table); and 1 / d for d in (-extent, extent), at
+    * reciprocal_[d + extent - 1]. Exactly the values each pair and sample
+    * would compute, without their divisions; valid for the extent, step and
+    * number of samples below. */
+  std::vector<int> intervals_, fraction_row_;
+  std::vector<float> reciprocal_;
+  int table_extent_ = 0;
+  float table_step_ = 0.0f;
+  int table_max_samples_ = 0;
+  /** Rows of fractions, padded to whole chunks of samples, from
+    * fraction_offset_[intervals] (-1 until first needed); a scratch row. */
+  std::vector<float> fractions_, fraction_scratch_;
+  std::vector<int> fraction_offset_;
   DepthEdgeStatistics stats_;
 };
 

@@ -1,0 +1,312 @@
+// DepthEdgeTerm::apply against a plain walk of the segments: the optimised
+// implementation (tables, SSE chunks of samples, depth computed on demand)
+// must cut exactly the pairs the straightforward algorithm cuts.
+#include "test_support.h"
+
+#include <pcl_live_cluster/depth_edge_term.h>
+#include <pcl_live_cluster/feature_detection.h>
+#include <pcl_live_cluster/keyframe_io.h>
+
+#include <pcl/common/point_tests.h>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <limits>
+#include <random>
+
+namespace plc = pcl::live_cluster;
+
+namespace
+{
+/** The depth-edge test of DepthEdgeTerm written plainly: the depth image of
+  * the whole cloud, and per pair a walk with a division and std::lround per
+  * sample, stopping at the first violation. */
+template <typename PointT>
+struct PlainWalk
+{
+  float step, fold, jump, jump_chord, max_distance;
+  int samples, max_invalid;
+  std::vector<float> depth;
+  int width = 0;
+
+  explicit PlainWalk (const plc::DepthEdgeTerm<PointT>& t)
+    : step (t.getSampleStep ()), fold (t.getFoldTolerance ()), jump (t.getDepthJumpRatio ()),
+      jump_chord (t.getJumpChordTolerance ()), max_distance (t.getMaxPixelDistance ()),
+      samples (t.getMaxSamples ()), max_invalid (t.getMaxInvalidSamples ())
+  {}
+
+  void
+  computeDepth (const pcl::PointCloud<PointT>& cloud)
+  {
+    width = static_cast<int> (cloud.width);
+    const Eigen::Vector3f axis = cloud.sensor_orientation_.toRotationMatrix ().col (2);
+    const float offset = axis.dot (cloud.sensor_origin_.template head<3> ());
+    depth.resize (cloud.size ());
+    for (std::size_t i = 0; i < cloud.size (); ++i)
+    {
+      const float z = pcl::isXYZFinite (cloud[i]) ? axis.dot (cloud[i].getVector3fMap ()) - offset : 0.0f;
+      depth[i] = z > 0.0f ? z : std::numeric_limits<float>::quiet_NaN ();
+    }
+  }
+
+  bool
+  cuts (int ua, int va, float za, int ub, int vb, float zb) const
+  {
+    const float du = static_cast<float> (ub - ua), dv = static_cast<float> (vb - va);
+    const float length = std::max (std::abs (du), std::abs (dv));
+    if (length < 2.0f)
+      return false;
+    const int intervals = std::min (std::max (static_cast<int> (std::ceil (length / step)), 2), samples);
+    const float inv_a = 1.0f / za, inv_b = 1.0f / zb;
+    const bool along_u = std::abs (du) >= std::abs (dv);
+    int invalid = 0;
+    float previous = za, previous_inv_chord = inv_a;
+    for (int k = 1; k < intervals; ++k)
+    {
+      const float t = static_cast<float> (k) / static_cast<float> (intervals);
+      const int u = static_cast<int> (std::lround (static_cast<float> (ua) + t * du));
+      const int v = static_cast<int> (std::lround (static_cast<float> (va) + t * dv));
+      const float z = depth[static_cast<std::size_t> (v) * width + u];
+      if (!std::isfinite (z))
+      {
+        if (++invalid > max_invalid)
+          return true;
+        continue;
+      }
+      const float tu = along_u ? static_cast<float> (u - ua) * (1.0f / du) : static_cast<float> (v - va) * (1.0f / dv);
+      const float inv_chord = inv_a + tu * (inv_b - inv_a);
+      if (z * inv_chord > 1.0f + fold)
+        return true;
+      if (jump > 0.0f && std::abs (z - previous) > jump * std::min (z, previous) &&
+          (z > previous ? z * inv_chord : previous * previous_inv_chord) > 1.0f + jump_chord)
+        return true;
+      previous = z;
+      previous_inv_chord = inv_chord;
+    }
+    return jump > 0.0f && std::abs (zb - previous) > jump * std::min (zb, previous) &&
+           (zb > previous ? 1.0f : previous * previous_inv_chord) > 1.0f + jump_chord;
+  }
+
+  /** Pairs (i < j) of \a features that are cut, as a 0/1 matrix. */
+  Eigen::MatrixXi
+  cutPairs (const pcl::PointCloud<PointT>& cloud, const pcl::Indices& features)
+  {
+    computeDepth (cloud);
+    const auto n = static_cast<Eigen::Index> (features.size ());
+    Eigen::MatrixXi cut = Eigen::MatrixXi::Zero (n, n);
+    for (Eigen::Index i = 0; i < n; ++i)
+      for (Eigen::Index j = i + 1; j < n; ++j)
+      {
+        const int a = features[i], b = features[j];
+        const float za = depth[a], zb = depth[b];
+        if (!std::isfinite (za) || !std::isfinite (zb))
+          continue;
+        const float du = static_cast<float> (b % width - a % width), dv = static_cast<float> (b / width - a / width);
+        if (max_distance > 0.0f && du * du + dv * dv > max_distance * max_distance)
+          continue;
+        cut (i, j) = cuts (a % width, a / width, za, b % width, b / width, zb) ? 1 : 0;
+      }
+    return cut;
+  }
+};
+
+/** Runs \a term on \a features of \a cloud from a random distance matrix and
+  * expects exactly the plain walk's cuts; returns the number of cut pairs. */
+template <typename PointT> std::size_t
+expectSameCuts (plc::DepthEdgeTerm<PointT>& term, const pcl::PointCloud<PointT>& cloud,
+                const pcl::Indices& features, const std::string& what)
+{
+  const auto n = static_cast<Eigen::Index> (features.size ());
+  const Eigen::MatrixXi cut = PlainWalk<PointT> (term).cutPairs (cloud, features);
+  Eigen::MatrixXf d0 = (Eigen::MatrixXf::Random (n, n).array () + 2.0f).matrix ();
+  d0 = (d0 + d0.transpose ()).eval ();
+  Eigen::MatrixXf d = d0;
+  term.apply (cloud, features, d);
+  std::size_t mismatches = 0, cuts = 0;
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index j = i + 1; j < n; ++j)
+    {
+      const float expected = cut (i, j) ? d0 (i, j) + term.getPenalty () : d0 (i, j);
+      mismatches += d (i, j) != expected || d (j, i) != expected;
+      cuts += static_cast<std::size_t> (cut (i, j));
+    }
+  EXPECT_EQ (mismatches, 0u) << what << ": " << n * (n - 1) / 2 << " pairs";
+  EXPECT_EQ (term.getStatistics ().cut, cuts) << what;
+  EXPECT_EQ (term.getStatistics ().pairs, static_cast<std::size_t> (n * (n - 1) / 2)) << what;
+  EXPECT_TRUE ((d.diagonal ().array () == d0.diagonal ().array ()).all ()) << what;
+  return cuts;
+}
+
+using PointT = pcl::PointXYZRGB;
+
+/** A pinhole view of a slanted wall with a box in front (depth steps), a
+  * concave valley and a convex ridge on the floor (folds), NaN holes, pixels
+  * behind the camera or at infinity, and 1 mm noise. The camera is rotated
+  * and moved unless \a camera_frame. */
+pcl::PointCloud<PointT>::Ptr
+syntheticCloud (int width, int height, bool camera_frame, unsigned seed)
+{
+  pcl::PointCloud<PointT>::Ptr cloud (new pcl::PointCloud<PointT> (width, height));
+  const float f = 0.9f * width, cx = width / 2.0f, cy = height / 2.0f;
+  Eigen::Matrix3f rotation = Eigen::Matrix3f::Identity ();
+  Eigen::Vector3f centre = Eigen::Vector3f::Zero ();
+  if (!camera_frame)
+  {
+    rotation = Eigen::AngleAxisf (0.4f, Eigen::Vector3f (0.3f, 1.0f, -0.2f).normalized ()).toRotationMatrix ();
+    centre = Eigen::Vector3f (0.2f, 1.1f, -0.7f);
+  }
+  std::mt19937 rng (seed);
+  std::normal_distribution<float> noise (0.0f, 0.001f);
+  std::uniform_real_distribution<float> uniform (0.0f, 1.0f);
+  for (int v = 0; v < height; ++v)
+    for (int u = 0; u < width; ++u)
+    {
+      const float x = (u - cx) / f, y = (v - cy) / f;
+      float z = 2.0f + 0.6f * x; // the wall
+      if (u > width / 4 && u < width / 2 && v > height / 4 && v < height / 2)
+        z = 1.2f + 0.1f * y; // the box
+      else if (v > 2 * height / 3)
+      {
+        const float across = std::abs (u - 0.7f * width) / width;
+        z = u > width / 3 ? 1.5f - 0.8f * across  // valley: the crease is farthest
+                          : 1.3f + 0.8f * std::abs (u - 0.2f * width) / width; // ridge: nearest
+      }
+      z += noise (rng);
+      PointT& p = (*cloud) (u, v);
+      const float hole = uniform (rng);
+      const bool in_disc = (u - 0.6f * width) * (u - 0.6f * width) + (v - 0.3f * height) * (v - 0.3f * height) <
+                           0.004f * width * width;
+      if (hole < 0.03f || in_disc)
+      {
+        p.x = p.y = p.z = std::numeric_limits<float>::quiet_NaN ();
+        continue;
+      }
+      Eigen::Vector3f c (x * z, y * z, z);
+      if (hole < 0.035f)
+        c = -c; // behind the camera
+      else if (hole < 0.037f)
+        c.x () = std::numeric_limits<float>::infinity ();
+      p.getVector3fMap () = rotation * c + centre;
+      p.r = p.g = p.b = 128;
+    }
+  cloud->is_dense = false;
+  cloud->sensor_origin_ = Eigen::Vector4f (centre.x (), centre.y (), centre.z (), 0.0f);
+  cloud->sensor_orientation_ = Eigen::Quaternionf (rotation);
+  return cloud;
+}
+
+/** Random pixels, the corners, and neighbouring and aligned pixels. */
+pcl::Indices
+syntheticFeatures (int width, int height, std::size_t count, unsigned seed)
+{
+  std::mt19937 rng (seed);
+  std::uniform_int_distribution<int> pixel (0, width * height - 1);
+  pcl::Indices f = {0, width - 1, (height - 1) * width, width * height - 1};
+  while (f.size () < count)
+  {
+    const int p = pixel (rng);
+    f.push_back (p);
+    if (f.size () % 10 == 0 && p % width + 1 < width)
+      f.push_back (p + 1); // an adjacent pixel: nothing between
+    if (f.size () % 15 == 0)
+      f.push_back (p / width * width + (p + 37) % width); // the same row
+  }
+  return f;
+}
+} // namespace
+
+TEST (DepthEdgeTerm, CutsTheSamePairsAsThePlainWalk)
+{
+  for (const bool camera_frame : {false, true})
+  {
+    const auto cloud = syntheticCloud (320, 240, camera_frame, 3);
+    const pcl::Indices features = syntheticFeatures (320, 240, 160, 5);
+    plc::DepthEdgeTerm<PointT> term; // the defaults
+    const std::size_t cuts = expectSameCuts (term, *cloud, features, camera_frame ? "camera frame" : "moved camera");
+    // Not a vacuous comparison: the scene cuts some pairs and keeps others.
+    const std::size_t pairs = features.size () * (features.size () - 1) / 2;
+    EXPECT_GT (cuts, pairs / 10);
+    EXPECT_LT (cuts, pairs * 9 / 10);
+    // separates () makes the same test for one pair.
+    PlainWalk<PointT> plain (term);
+    const Eigen::MatrixXi cut = plain.cutPairs (*cloud, features);
+    for (std::size_t i = 0; i + 1 < features.size (); i += 7)
+      EXPECT_EQ (term.separates (*cloud, features[i], features[i + 1]), cut (i, i + 1) == 1) << i;
+  }
+}
+
+TEST (DepthEdgeTerm, CutsTheSamePairsAsThePlainWalkForOtherParameters)
+{
+  const auto cloud = syntheticCloud (320, 240, false, 11);
+  const pcl::Indices features = syntheticFeatures (320, 240, 100, 13);
+  struct Setting
+  {
+    float step;
+    int samples;
+    float fold, jump, jump_chord;
+    int invalid;
+    float max_distance;
+  };
+  const Setting settings[] = {{2.0f, 48, 0.005f, 0.04f, -1.0f, 5, 0.0f},    // dense samples
+                              {3.7f, 7, 0.005f, 0.04f, -1.0f, 5, 0.0f},     // few samples
+                              {5.0f, 48, 0.0f, 0.0f, -1.0f, 0, 0.0f},       // folds only, no holes
+                              {5.0f, 48, 0.01f, 0.02f, 0.002f, 2, 120.0f},  // occluders, short pairs
+                              {100.0f, 2, 0.005f, 0.04f, -1.0f, 5, 0.0f},   // one sample
+                              {0.2f, 1500, 0.005f, 0.04f, -1.0f, 1000, 0.0f}}; // untabled fractions
+  plc::DepthEdgeTerm<PointT> term;
+  for (const Setting& s : settings)
+  {
+    term.setSampleStep (s.step);
+    term.setMaxSamples (s.samples);
+    term.setFoldTolerance (s.fold);
+    term.setDepthJumpRatio (s.jump);
+    term.setJumpChordTolerance (s.jump_chord);
+    term.setMaxInvalidSamples (s.invalid);
+    term.setMaxPixelDistance (s.max_distance);
+    expectSameCuts (term, *cloud, features, "step " + std::to_string (s.step) + ", " + std::to_string (s.samples) + " samples");
+  }
+}
+
+TEST (DepthEdgeTerm, ForgetsTheDepthOfThePreviousCloud)
+{
+  // One term over clouds of the same size and of another size, in turn: no
+  // depth computed for one cloud may be used for the next.
+  plc::DepthEdgeTerm<PointT> term;
+  const auto a = syntheticCloud (320, 240, false, 21), b = syntheticCloud (320, 240, true, 22);
+  const auto c = syntheticCloud (200, 150, false, 23);
+  const pcl::Indices fa = syntheticFeatures (320, 240, 120, 24), fc = syntheticFeatures (200, 150, 80, 25);
+  expectSameCuts (term, *a, fa, "first cloud");
+  expectSameCuts (term, *b, fa, "second cloud, same size");
+  expectSameCuts (term, *c, fc, "third cloud, smaller");
+  expectSameCuts (term, *a, fa, "first cloud again");
+  // Points moved between two calls on the same cloud are seen too.
+  for (auto& p : *a)
+    p.z += 0.3f;
+  expectSameCuts (term, *a, fa, "first cloud, moved");
+}
+
+TEST (DepthEdgeTerm, CutsTheSamePairsAsThePlainWalkOnMosdScenes)
+{
+  PLC_REQUIRE_SHARED_DATA (dir, "mosd-learn");
+  // Every fifth learn scene keeps the test short; one term for all, as the
+  // keyframe clustering uses it.
+  plc::DepthEdgeTerm<pcl::PointXYZRGBL> term;
+  std::size_t pairs = 0, cuts = 0;
+  for (int i = 0; i < 45; i += 5)
+  {
+    const std::string file = dir + "/learn" + std::to_string (i) + ".pcd";
+    pcl::PointCloud<pcl::PointXYZRGBL> cloud;
+    plc::KeyframeFileInfo info;
+    std::string error;
+    ASSERT_TRUE (plc::loadKeyframePCD (file, cloud, info, error)) << error;
+    const pcl::Indices features = plc::detectOrganizedFeatures (cloud, plc::FeatureDetectionParameters ());
+    ASSERT_GT (features.size (), 20u) << file;
+    cuts += expectSameCuts (term, cloud, features, file);
+    pairs += features.size () * (features.size () - 1) / 2;
+  }
+  std::cout << "mOSD learn (9 scenes): " << pairs << " pairs, " << cuts << " cut, as the plain walk\n";
+  EXPECT_GT (cuts, pairs / 10);
+}
