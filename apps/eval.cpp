@@ -170,12 +170,17 @@ struct Parameters
   // RegionGrowingRGB: chosen on 9 learn scenes (every fifth): the normal test
   // at 3 degrees is what separates objects from the table; colour (10/10
   // before) alone leaks across blurred borders and splits textured boxes.
-  float rg_point_colour = 40.0f;
-  float rg_region_colour = 40.0f;
+  // Then on 9 others (learn2, 7, ..., 42): the colour tests (40/40 before:
+  // 0.65 on all 45) cost more than they give, so 255 turns them off (0.715);
+  // the normal test stays sharp (2.75 / 3.25 degrees: 0.59 / 0.70 on those 9
+  // against 0.74 at 3).
+  float rg_point_colour = 255.0f;
+  float rg_region_colour = 255.0f;
   int rg_min_size = 600;
   int rg_neighbours = 30;
   float rg_smoothness = 3.0f; // degrees; 0: no normal test
   float rg_curvature = 10.0f; // high: no point is kept from seeding by its curvature
+  float rg_normal_smoothing = 10.0f, rg_depth_change = 0.02f; // IntegralImageNormalEstimation
   float lccp_voxel = 0.0075f, lccp_seed = 0.03f, lccp_concavity = 20.0f, lccp_smoothness = 0.1f;
   int lccp_min_size = 3;
   // dense mode of KeyframeClustering
@@ -184,14 +189,42 @@ struct Parameters
   plc::LevelSelection dense_level = plc::LevelSelection::Association;
   double dense_association = 0.5, dense_small = 0.02;
   plc::DepthEdgeTerm<PointT> edges;
+  // sparse mode of KeyframeClustering (useSparseMode defaults; -sparse_* options)
+  float sparse_alpha = 0.0f, sparse_sigma = 0.0f;
+  plc::LevelSelection sparse_level = plc::LevelSelection::MergeCost;
+  double sparse_beta = 5.0, sparse_merge_cost = 0.2, sparse_association = 0.1, sparse_small = 0.0;
 };
+
+/** The level choice of \a level with its threshold(s), for the method descriptions. */
+std::string
+describeLevel (plc::LevelSelection level, double beta, double merge_cost, double association, double small)
+{
+  char buf[160];
+  if (level == plc::LevelSelection::Association)
+    std::snprintf (buf, sizeof buf, "merges of association >= %g (clusters < %g of the features: any)", association,
+                   small);
+  else if (level == plc::LevelSelection::Aic)
+    std::snprintf (buf, sizeof buf, "AIC beta %g", beta);
+  else if (level == plc::LevelSelection::CostliestMerge)
+    std::snprintf (buf, sizeof buf, "before the costliest merge or a merge of association < %g", association);
+  else
+    std::snprintf (buf, sizeof buf, "merge cost %g", merge_cost);
+  return buf;
+}
 
 std::string
 describe (const std::string& m, const Parameters& p, float alpha, double beta, float sigma, int patch, int bins)
 {
   char buf[512];
   if (m == "sparse")
-    return "KeyframeClustering sparse mode: alpha 10, sigma 0.15, level by merge cost 0.2 (no depth between features)";
+  {
+    std::snprintf (buf, sizeof buf,
+                   "KeyframeClustering sparse mode: alpha %g, sigma %g, level: %s (no depth between features)",
+                   p.sparse_alpha, p.sparse_sigma,
+                   describeLevel (p.sparse_level, p.sparse_beta, p.sparse_merge_cost, p.sparse_association,
+                                  p.sparse_small).c_str ());
+    return buf;
+  }
   if (m == "paper" || m == "paper-best-level")
     std::snprintf (buf, sizeof buf, "alpha %g, beta %g, sigma %g, patch %d, bins %d%s", alpha, beta, sigma, patch,
                    bins, m == "paper" ? "" : "; level of the merge hierarchy picked with the ground truth");
@@ -229,10 +262,10 @@ describe (const std::string& m, const Parameters& p, float alpha, double beta, f
   else if (m == "region-growing")
     std::snprintf (buf, sizeof buf,
                    "RegionGrowingRGB, distance %g m, point colour %g, region colour %g, min size %d, %d neighbours, "
-                   "normal test %g deg (0: off; IntegralImageNormalEstimation), curvature %g; a feature outside every "
-                   "region takes the majority region of its 7x7 pixels",
+                   "normal test %g deg (0: off; IntegralImageNormalEstimation, smoothing %g px, depth change %g), "
+                   "curvature %g; a feature outside every region takes the majority region of its 7x7 pixels",
                    p.rg_distance, p.rg_point_colour, p.rg_region_colour, p.rg_min_size, p.rg_neighbours,
-                   p.rg_smoothness, p.rg_curvature);
+                   p.rg_smoothness, p.rg_normal_smoothing, p.rg_depth_change, p.rg_curvature);
   else if (m == "lccp")
     std::snprintf (buf, sizeof buf,
                    "SupervoxelClustering voxel %g m, seed %g m, single camera transform + LCCPSegmentation "
@@ -266,11 +299,19 @@ printHelp (const char* name)
               "    -dense_assoc F    : dense row: merge while a pair of clusters has association >= F (default 0.5)\n"
               "    -dense_small F    : dense row: clusters under F of the features merge regardless (default 0.02)\n"
               "    -dense_aic        : dense row: choose the level by the AIC with -dense_beta (default 40) instead\n"
+              "    -sparse_alpha A -sparse_sigma F : KeyframeClustering parameters of the sparse row (default:\n"
+              "                        useSparseMode)\n"
+              "    -sparse_select aic|cost|assoc|costliest -sparse_threshold F -sparse_small F -sparse_beta B : level\n"
+              "                        choice of the sparse row (threshold: merge cost fraction for cost, association\n"
+              "                        for assoc and costliest)\n"
+              "    -sparse_dump_levels FILE : write every level of each sparse hierarchy (k, residual, AIC, linkage,\n"
+              "                        association, chosen or not, ARI) to FILE\n"
               "    -dump_levels FILE : write every level of each dense hierarchy (k, residual, AIC, linkage,\n"
               "                        association, uncut share of the merged pairs, ARI) to FILE\n"
               "    -ec_tol M -cec_tol M -cec_colour C : feature-only baselines\n"
               "    -pe_plane M -pe_tol M -pe_min N : plane removal + Euclidean clustering\n"
               "    -rg_dist M -rg_pcol C -rg_rcol C -rg_min N -rg_k N -rg_smooth DEG -rg_curv C : RegionGrowingRGB\n"
+              "    -rg_nsmooth PX -rg_depth_change F : its IntegralImageNormalEstimation (defaults 10, 0.02)\n"
               "    -lccp_voxel M -lccp_seed M -lccp_concavity DEG -lccp_smooth S -lccp_min N : supervoxels + LCCP\n");
 }
 
@@ -490,6 +531,8 @@ main (int argc, char** argv)
   parse_argument (argc, argv, "-rg_k", p.rg_neighbours);
   parse_argument (argc, argv, "-rg_smooth", p.rg_smoothness);
   parse_argument (argc, argv, "-rg_curv", p.rg_curvature);
+  parse_argument (argc, argv, "-rg_nsmooth", p.rg_normal_smoothing);
+  parse_argument (argc, argv, "-rg_depth_change", p.rg_depth_change);
   parse_argument (argc, argv, "-lccp_voxel", p.lccp_voxel);
   parse_argument (argc, argv, "-lccp_seed", p.lccp_seed);
   parse_argument (argc, argv, "-lccp_concavity", p.lccp_concavity);
@@ -559,6 +602,54 @@ main (int argc, char** argv)
   sparse.useSparseMode ();
   sparse.setPatchSize (patch);
   sparse.setBinsPerChannel (bins);
+  {
+    float sparse_alpha = sparse.getAlpha (), sparse_sigma = sparse.getSigmaFraction ();
+    double sparse_beta = sparse.getBeta (), threshold = -1.0, small = sparse.getSmallClusterFraction ();
+    std::string select;
+    parse_argument (argc, argv, "-sparse_alpha", sparse_alpha);
+    parse_argument (argc, argv, "-sparse_sigma", sparse_sigma);
+    parse_argument (argc, argv, "-sparse_beta", sparse_beta);
+    parse_argument (argc, argv, "-sparse_select", select);
+    parse_argument (argc, argv, "-sparse_threshold", threshold);
+    parse_argument (argc, argv, "-sparse_small", small);
+    sparse.setAlpha (sparse_alpha);
+    sparse.setSigmaFraction (sparse_sigma);
+    sparse.setBeta (sparse_beta);
+    sparse.setSmallClusterFraction (small);
+    if (select == "aic")
+      sparse.setLevelSelection (plc::LevelSelection::Aic);
+    else if (select == "cost")
+      sparse.setLevelSelection (plc::LevelSelection::MergeCost);
+    else if (select == "assoc")
+      sparse.setLevelSelection (plc::LevelSelection::Association);
+    else if (select == "costliest")
+      sparse.setLevelSelection (plc::LevelSelection::CostliestMerge);
+    else if (!select.empty ())
+    {
+      print_error ("-sparse_select: unknown level choice '%s' (aic, cost, assoc, costliest)\n", select.c_str ());
+      return -1;
+    }
+    if (threshold >= 0.0 && sparse.getLevelSelection () == plc::LevelSelection::MergeCost)
+      sparse.setMergeCostFraction (threshold);
+    else if (threshold >= 0.0 && (sparse.getLevelSelection () == plc::LevelSelection::Association ||
+                                  sparse.getLevelSelection () == plc::LevelSelection::CostliestMerge))
+      sparse.setMinAssociation (threshold);
+    p.sparse_alpha = sparse.getAlpha ();
+    p.sparse_sigma = sparse.getSigmaFraction ();
+    p.sparse_level = sparse.getLevelSelection ();
+    p.sparse_beta = sparse.getBeta ();
+    p.sparse_merge_cost = sparse.getMergeCostFraction ();
+    p.sparse_association = sparse.getMinAssociation ();
+    p.sparse_small = sparse.getSmallClusterFraction ();
+  }
+  std::string sparse_levels_path;
+  parse_argument (argc, argv, "-sparse_dump_levels", sparse_levels_path);
+  std::ofstream sparse_levels_out;
+  if (!sparse_levels_path.empty ())
+  {
+    sparse_levels_out.open (sparse_levels_path);
+    sparse_levels_out << "scene level k residual aic linkage association chosen ari\n";
+  }
   plc::KeyframeClustering<PointT> dense;
   dense.setAlpha (p.dense_alpha);
   dense.setBeta (p.dense_beta);
@@ -674,6 +765,18 @@ main (int argc, char** argv)
       std::vector<pcl::PointIndices> clusters;
       sparse.extract (clusters);
       r.scores["sparse"] = score (clusters, *features, truth, detect_ms + sparse.getTimings ().total_ms);
+      if (sparse_levels_out.is_open ())
+      {
+        const auto& agglomeration = sparse.getAgglomeration ();
+        for (std::size_t l = 0; l < agglomeration.levels.size (); ++l)
+        {
+          const auto& level = agglomeration.levels[l];
+          sparse_levels_out << r.name << ' ' << l << ' ' << level.num_clusters << ' ' << level.residual << ' '
+                            << level.aic << ' ' << level.linkage << ' ' << level.association << ' '
+                            << (l == agglomeration.chosen_level) << ' '
+                            << score (sparse.getClustersAtLevel (l), *features, truth, 0.0).ari << '\n';
+        }
+      }
     }
     if (wants ("dense"))
     {
@@ -817,8 +920,8 @@ main (int argc, char** argv)
         // also stops at folds, not only at colour changes.
         pcl::IntegralImageNormalEstimation<PointT, pcl::Normal> ne;
         ne.setNormalEstimationMethod (ne.AVERAGE_3D_GRADIENT);
-        ne.setMaxDepthChangeFactor (0.02f);
-        ne.setNormalSmoothingSize (10.0f);
+        ne.setMaxDepthChangeFactor (p.rg_depth_change);
+        ne.setNormalSmoothingSize (p.rg_normal_smoothing);
         ne.setInputCloud (cloud);
         ne.compute (*normals);
         for (const auto idx : *finite)

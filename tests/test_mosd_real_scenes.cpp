@@ -160,3 +160,70 @@ TEST (MosdRealScenes, DenseModeChoosesNearlyTheBestLevel)
   EXPECT_GE (ari, 0.905);
   EXPECT_NEAR (clusters, 4.0, 0.5);
 }
+
+TEST (MosdRealScenes, CostliestMergeStopsBeforeTheLargestRiseOrAWeakMerge)
+{
+  // The level choice of the sparse mode on a hand-made hierarchy (no data
+  // needed): residual rises 1, 1, 8, 1, 1; the costliest merge leads to level 3.
+  std::vector<plc::AgglomerationLevel> levels (6);
+  const double residual[] = {0.0, 1.0, 2.0, 10.0, 11.0, 12.0};
+  for (std::size_t l = 0; l < levels.size (); ++l)
+  {
+    levels[l].num_clusters = static_cast<int> (levels.size () - l);
+    levels[l].residual = residual[l];
+    levels[l].association = l > 0 ? 0.5 : 0.0;
+  }
+  plc::LevelSelectionParameters selection;
+  selection.method = plc::LevelSelection::CostliestMerge;
+  selection.min_association = 1e-5;
+  EXPECT_EQ (plc::selectLevel (levels, selection), 2u);
+  // Scaling the residual (sigma's units) changes nothing.
+  for (auto& level : levels)
+    level.residual *= 100.0;
+  EXPECT_EQ (plc::selectLevel (levels, selection), 2u);
+  // An earlier merge of clusters that share almost no similarity stops first.
+  levels[2].association = 1e-7;
+  EXPECT_EQ (plc::selectLevel (levels, selection), 1u);
+  // Cheap merges after the costliest one are not made (no run-on to one cluster).
+  levels[2].association = 0.5;
+  levels[4].residual = levels[3].residual;
+  EXPECT_EQ (plc::selectLevel (levels, selection), 2u);
+  // No merge: the input level.
+  levels.resize (1);
+  EXPECT_EQ (plc::selectLevel (levels, selection), 0u);
+}
+
+TEST (MosdRealScenes, SparseModeBeatsTheFeatureOnlyBaselines)
+{
+  // Sparse mode (features + image, no depth between features; level before
+  // the costliest merge or a merge of association < 1e-5): on the 45 learn
+  // scenes measured mean ARI 0.794 with 7.0 clusters per scene (3.5 objects);
+  // the feature-only baselines give 0.70 (3D single linkage at 5 cm) and 0.69
+  // (position + patch-mean colour), the former merge-cost stop 0.745.
+  PLC_REQUIRE_SHARED_DATA (dir, "mosd-learn");
+  double clusters = 0.0, ari = 0.0;
+  int scenes = 0;
+  for (int i = 0; i < 45; ++i)
+  {
+    SceneRun r;
+    r.kc.useSparseMode ();
+    run (dir + "/learn" + std::to_string (i) + ".pcd", r);
+    EXPECT_EQ (r.kc.getLevelSelection (), plc::LevelSelection::CostliestMerge);
+    // The stop is never past the costliest merge: at least two clusters
+    // whenever medoid-shift gave two or more.
+    if (r.kc.getMedoidShiftClusters ().size () > 1)
+    {
+      EXPECT_GE (r.clusters.size (), 2u) << i;
+    }
+    clusters += static_cast<double> (r.clusters.size ());
+    ari += plc::adjustedRandIndex (r.truth, r.predicted);
+    ++scenes;
+  }
+  clusters /= scenes;
+  ari /= scenes;
+  RecordProperty ("sparse_mean_clusters", std::to_string (clusters));
+  RecordProperty ("sparse_mean_ari", std::to_string (ari));
+  std::cout << "mOSD learn, sparse mode: " << clusters << " clusters, ARI " << ari << std::endl;
+  EXPECT_GE (ari, 0.78);
+  EXPECT_NEAR (clusters, 7.0, 0.7);
+}

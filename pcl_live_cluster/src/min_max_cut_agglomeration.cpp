@@ -64,6 +64,25 @@ selectLevel (const std::vector<AgglomerationLevel>& levels, const LevelSelection
       ++chosen;
     return chosen;
   }
+  if (params.method == LevelSelection::CostliestMerge)
+  {
+    // levels[costliest] is reached by the merge with the largest rise of the
+    // residual (the first one on ties); 0 without merges.
+    std::size_t costliest = 0;
+    double largest = -std::numeric_limits<double>::infinity ();
+    for (std::size_t l = 1; l < levels.size (); ++l)
+    {
+      const double rise = levels[l].residual - levels[l - 1].residual;
+      if (rise > largest)
+      {
+        largest = rise;
+        costliest = l;
+      }
+    }
+    while (chosen + 1 < costliest && levels[chosen + 1].association >= params.min_association)
+      ++chosen;
+    return chosen;
+  }
   for (std::size_t l = 1; l < levels.size (); ++l)
     if (levels[l].aic < levels[chosen].aic)
       chosen = l;

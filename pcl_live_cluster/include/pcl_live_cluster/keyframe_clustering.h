@@ -123,9 +123,9 @@ public:
     * fraction of the one-cluster residual (default 0.2). */
   void setMergeCostFraction (double fraction) { selection_.merge_cost_fraction = fraction; }
   double getMergeCostFraction () const { return selection_.merge_cost_fraction; }
-  /** \brief For LevelSelection::Association: smallest normalised association
-    * sc(A, B) / sqrt (sc(A, A) sc(B, B)) of a merge that is still made
-    * (default 0.1; see LevelSelection::Association). */
+  /** \brief For LevelSelection::Association and CostliestMerge: smallest
+    * normalised association sc(A, B) / sqrt (sc(A, A) sc(B, B)) of a merge
+    * that is still made (default 0.1; sparse mode: 1e-5; see LevelSelection). */
   void setMinAssociation (double association) { selection_.min_association = association; }
   double getMinAssociation () const { return selection_.min_association; }
   /** \brief For LevelSelection::Association: clusters of fewer than this
@@ -133,16 +133,29 @@ public:
   void setSmallClusterFraction (double fraction) { selection_.small_cluster_fraction = fraction; }
   double getSmallClusterFraction () const { return selection_.small_cluster_fraction; }
 
-  /** \brief Switches to the project's sparse mode: sigma 0.15 of the range,
-    * alpha 10, level chosen by merge cost (0.2). Chosen on the 45 mOSD learn
-    * scenes (features + image, no depth between features): mean ARI 0.75
-    * there against 0.13 for the paper's defaults. */
+  /** \brief Switches to the project's sparse mode, for features + image
+    * without depth between the features (a monocular SLAM map): alpha 10,
+    * sigma 0.175 of the range, level chosen by LevelSelection::CostliestMerge
+    * with min_association 1e-5 (merge up to the costliest merge of the
+    * hierarchy, or an earlier merge of association < 1e-5).
+    *
+    * Chosen on the 45 mOSD learn scenes (300 GFTT features) over alpha
+    * {3, 5, 10, 20, 30} x sigma {0.1 ... 0.3} x min_association
+    * {1e-9 ... 1e-3}: mean ARI 0.79 with 7.0 clusters per scene (3.5
+    * objects), against 0.13 for the paper's defaults and 0.745 for the
+    * former merge-cost stop (sigma 0.15, 0.2 of the one-cluster residual).
+    * Cross-validated (the grid's best on some scenes, scored on the others):
+    * 0.78 on the odd scenes chosen on the even ones, 0.79 the other way
+    * round, 0.79 over the scenes of each category chosen on the three others;
+    * the former stop gives 0.72 and 0.70 there (README, "Sparse mode").
+    * Neighbouring values (alpha 7 or 14, sigma 0.16 or 0.19, min_association
+    * 5e-6 or 2e-5) stay within 0.025 of it. */
   void useSparseMode ()
   {
     similarity_.alpha = 10.0f;
-    similarity_.sigma_fraction = 0.15f;
-    selection_.method = LevelSelection::MergeCost;
-    selection_.merge_cost_fraction = 0.2;
+    similarity_.sigma_fraction = 0.175f;
+    selection_.method = LevelSelection::CostliestMerge;
+    selection_.min_association = 1e-5;
   }
   /** \brief Back to the paper's defaults (alpha 10, sigma 0.4, AIC with beta 5). */
   void usePaperMode ()

@@ -83,7 +83,19 @@ enum class LevelSelection
     * features or on cluster sizes. With a DepthEdgeTerm, clusters joined only
     * through cut pairs have an association of about e^-penalty, orders of
     * magnitude below the pairs of one surface: the natural place to stop. */
-  Association
+  Association,
+  /** Scale-free stop for sparse keyframes (features and image, no depth
+    * between them; an extension of section 2.1.3): merge, in the paper's
+    * MinMaxCut order, up to the costliest merge of the hierarchy (the largest
+    * rise of the residual of Eq. 4, which is not made), or up to an earlier
+    * merge of two clusters whose normalised association
+    * (AgglomerationLevel::association) is below min_association, i.e. that
+    * share almost no similarity. The largest rise is relative to the other
+    * merges of the same keyframe, so the choice does not depend on the
+    * residual's units, and unlike MergeCost it never runs on to one cluster
+    * when all merges are cheap against the one-cluster residual. At least
+    * two clusters are kept when medoid-shift gives two or more. */
+  CostliestMerge
 };
 
 /** \brief Parameters of the level choice. */
@@ -96,8 +108,9 @@ struct LevelSelectionParameters
     * residual of the single cluster (default 0.2, chosen on the mOSD learn
     * scenes). */
   double merge_cost_fraction = 0.2;
-  /** For Association: smallest normalised association of a merge that is
-    * still made (see LevelSelection::Association). */
+  /** For Association and CostliestMerge: smallest normalised association of
+    * a merge that is still made (see LevelSelection::Association and
+    * LevelSelection::CostliestMerge). */
   double min_association = 0.1;
   /** For Association: clusters of fewer than this fraction of the points may
     * merge whatever their association (default 0: none). A few features cut
@@ -108,7 +121,10 @@ struct LevelSelectionParameters
 
 /** \brief The level of \a levels that \a params choose. For Association: the
   * level before the first merge of association below min_association, which is
-  * the level agglomerateMinMaxCut chooses when small_cluster_fraction is 0. */
+  * the level agglomerateMinMaxCut chooses when small_cluster_fraction is 0.
+  * For CostliestMerge: the level before the first merge of association below
+  * min_association or before the costliest merge (its first occurrence),
+  * whichever comes first. */
 std::size_t
 selectLevel (const std::vector<AgglomerationLevel>& levels, const LevelSelectionParameters& params);
 
