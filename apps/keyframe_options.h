@@ -63,8 +63,9 @@ parseKeyframeMethod (int argc, char** argv, KeyframeMethod& method)
 inline const char*
 keyframeOptionsHelp ()
 {
-  return "    -method M        : keyframe stage: paper (the paper's defaults), sparse (sigma 0.15,\n"
-         "                       level by merge cost 0.2; chosen on mOSD learn), dense (alpha 1, sigma\n"
+  return "    -method M        : keyframe stage: paper (the paper's defaults), sparse (sigma 0.175,\n"
+         "                       merging stops before the costliest merge or at association 1e-5;\n"
+         "                       chosen on mOSD learn), dense (alpha 1, sigma\n"
          "                       1.5, depth-edge term on the organized RGB-D frame, merging stops at\n"
          "                       association 0.5 instead of the AIC) or\n"
          "                       lccp (PCL supervoxels + LCCP on the organized frame, each feature\n"
@@ -74,14 +75,14 @@ keyframeOptionsHelp ()
          "    -lccp_seed S     : lccp: supervoxel seed size, m (default 0.03)\n"
          "    -lccp_concavity D: lccp: concavity tolerance, degrees (default 20)\n"
          "    -alpha A         : weight of geometry in Eq. 2 (default 10)\n"
-         "    -beta B          : weight of the number of clusters in the AIC (default 5; not used by dense)\n"
+         "    -beta B          : weight of the number of clusters in the AIC (default 5; paper only)\n"
          "    -sigma F         : sigma as a fraction of each distance's range (default 0.4)\n"
-         "    -merge_cost F    : sparse mode: largest merge cost, fraction of the one-cluster residual (0.2)\n"
+         "    -min_association F: sparse and dense: association below which merging stops (1e-5, 0.5)\n"
          "    -patch P         : patch side, pixels (default 15)\n"
          "    -bins N          : histogram bins per channel (default 16)\n";
 }
 
-/** Reads -method, -alpha, -beta, -sigma, -merge_cost, -patch and -bins into
+/** Reads -method, -alpha, -beta, -sigma, -min_association, -patch and -bins into
   * \a kc (-method first, the others override it; dense: setDenseMode with a
   * default DepthEdgeTerm). \a method (optional) receives -method. \return
   * false, after printing why, on an invalid value. */
@@ -100,25 +101,25 @@ applyKeyframeOptions (int argc, char** argv, pcl::live_cluster::KeyframeClusteri
   else if (method == KeyframeMethod::Dense)
     pcl::live_cluster::setDenseMode (kc, pcl::live_cluster::DepthEdgeTerm<PointT> ());
   float alpha = kc.getAlpha (), sigma = kc.getSigmaFraction ();
-  double beta = kc.getBeta (), merge_cost = kc.getMergeCostFraction ();
+  double beta = kc.getBeta (), min_association = kc.getMinAssociation ();
   int patch = kc.getPatchSize (), bins = kc.getBinsPerChannel ();
   parse_argument (argc, argv, "-alpha", alpha);
   parse_argument (argc, argv, "-beta", beta);
   parse_argument (argc, argv, "-sigma", sigma);
-  parse_argument (argc, argv, "-merge_cost", merge_cost);
+  parse_argument (argc, argv, "-min_association", min_association);
   parse_argument (argc, argv, "-patch", patch);
   parse_argument (argc, argv, "-bins", bins);
-  if (!(alpha >= 0.0f) || !(beta >= 0.0) || !(sigma > 0.0f) || !(merge_cost >= 0.0) || patch < 1 || bins < 1 ||
+  if (!(alpha >= 0.0f) || !(beta >= 0.0) || !(sigma > 0.0f) || !(min_association >= 0.0) || patch < 1 || bins < 1 ||
       bins > 256)
   {
-    print_error ("Invalid keyframe parameters: alpha >= 0, beta >= 0, sigma > 0, merge_cost >= 0, patch >= 1, "
+    print_error ("Invalid keyframe parameters: alpha >= 0, beta >= 0, sigma > 0, min_association >= 0, patch >= 1, "
                  "1 <= bins <= 256.\n");
     return false;
   }
   kc.setAlpha (alpha);
   kc.setBeta (beta);
   kc.setSigmaFraction (sigma);
-  kc.setMergeCostFraction (merge_cost);
+  kc.setMinAssociation (min_association);
   kc.setPatchSize (patch);
   kc.setBinsPerChannel (bins);
   return true;
