@@ -294,7 +294,8 @@ printHelp (const char* name)
               "    -alpha A -beta B -sigma F -patch P -bins N : KeyframeClustering parameters (paper rows)\n"
               "    -dense_alpha A -dense_beta B -dense_sigma F : KeyframeClustering parameters of the dense row\n"
               "    -dense_penalty D -dense_step PX -dense_samples N -dense_fold F -dense_jump F -dense_jump_chord F\n"
-              "    -dense_invalid N -dense_maxpx PX : DepthEdgeTerm parameters of the dense row\n"
+              "    -dense_invalid N -dense_maxpx PX -dense_fill 0|1 -dense_smooth 0|1 : DepthEdgeTerm parameters of the\n"
+              "                        dense row\n"
               "    -dense_merge_cost F : dense row: choose the level by merge cost F instead of the AIC\n"
               "    -dense_assoc F    : dense row: merge while a pair of clusters has association >= F (default 0.5)\n"
               "    -dense_small F    : dense row: clusters under F of the features merge regardless (default 0.02)\n"
@@ -405,7 +406,8 @@ evaluateSequences (int argc, char** argv)
   const plc::TruthFunction truth = [&scene] (const Eigen::Vector3d& p) { return scene.objectAt (p, 0.02); };
   std::vector<plc::SequenceRunResult> runs (positional.size ());
   std::vector<plc::SequenceScore> scores;
-  print_info ("%-28s %6s %7s %6s %9s %8s %9s\n", "run", "feat", "ARI", "NMI", "clusters", "kf ARI", "stability");
+  print_info ("%-28s %6s %7s %6s %9s %8s %9s %9s\n", "run", "feat", "ARI", "NMI", "clusters", "kf ARI", "stability",
+              "IoU>=0.8");
   for (std::size_t r = 0; r < positional.size (); ++r)
   {
     std::string error;
@@ -416,8 +418,8 @@ evaluateSequences (int argc, char** argv)
     }
     scores.push_back (plc::scoreSequenceRun (runs[r], truth));
     const auto& s = scores.back ();
-    print_info ("%-28s %6zu %7.3f %6.3f %4zu / %-3zu %8.3f %9.3f\n", positional[r].c_str (), s.features, s.ari, s.nmi,
-                s.clusters, s.objects, s.keyframe_ari, s.mean_stability);
+    print_info ("%-28s %6zu %7.3f %6.3f %4zu / %-3zu %8.3f %9.3f %5zu / %zu\n", positional[r].c_str (), s.features, s.ari,
+                s.nmi, s.clusters, s.objects, s.keyframe_ari, s.mean_stability, s.objects_recovered, s.objects_scored);
   }
   std::vector<std::tuple<std::size_t, std::size_t, double, std::size_t>> agreement;
   for (std::size_t a = 0; a < runs.size (); ++a)
@@ -438,7 +440,9 @@ evaluateSequences (int argc, char** argv)
       const auto& s = scores[r];
       json << "    {\"dir\": \"" << positional[r] << "\", \"features\": " << s.features << ", \"ari\": " << s.ari
            << ", \"nmi\": " << s.nmi << ", \"clusters\": " << s.clusters << ", \"objects\": " << s.objects
-           << ", \"keyframe_ari\": " << s.keyframe_ari << ", \"stability\": " << s.mean_stability << "}"
+           << ", \"keyframe_ari\": " << s.keyframe_ari << ", \"stability\": " << s.mean_stability
+           << ", \"mean_best_iou\": " << s.mean_best_iou << ", \"objects_scored\": " << s.objects_scored
+           << ", \"objects_recovered\": " << s.objects_recovered << "}"
            << (r + 1 < runs.size () ? "," : "") << "\n";
     }
     json << "  ],\n  \"agreement\": [\n";
@@ -554,6 +558,11 @@ main (int argc, char** argv)
     parse_argument (argc, argv, "-dense_jump_chord", jump_chord);
     parse_argument (argc, argv, "-dense_invalid", invalid);
     parse_argument (argc, argv, "-dense_maxpx", maxpx);
+    int fill = p.edges.getFillHoles () ? 1 : 0, smooth = p.edges.getSmoothDepth () ? 1 : 0;
+    parse_argument (argc, argv, "-dense_fill", fill);
+    parse_argument (argc, argv, "-dense_smooth", smooth);
+    p.edges.setFillHoles (fill != 0);
+    p.edges.setSmoothDepth (smooth != 0);
     p.edges.setPenalty (penalty);
     p.edges.setSampleStep (step);
     p.edges.setMaxSamples (samples);

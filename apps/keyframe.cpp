@@ -1,8 +1,10 @@
 /*
  * pcl_live_cluster_keyframe: clusters the features of one keyframe PCD
  * (Angeli & Davison, BMVC 2010, section 2.1) and writes them labelled.
+ * -method auto (the default) runs dense mode on an organized cloud and sparse
+ * mode on a sparse one; -method paper is the paper's stage as published;
  * -method dense | lccp segment an organized keyframe with the depth-edge term
- * or PCL supervoxels + LCCP instead.
+ * or PCL supervoxels + LCCP.
  */
 #include "keyframe_options.h"
 
@@ -15,6 +17,7 @@
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
 #include <pcl/console/time.h>
+#include <pcl/common/point_tests.h>
 #include <pcl/io/pcd_io.h>
 
 #include <opencv2/imgcodecs.hpp>
@@ -59,7 +62,9 @@ main (int argc, char** argv)
   const std::string in_path = argv[pcd_args[0]], out_path = argv[pcd_args[1]];
 
   plc::KeyframeClustering<pcl::PointXYZRGBL> kc;
-  plc_apps::KeyframeMethod method = plc_apps::KeyframeMethod::Paper;
+  plc_apps::KeyframeMethod method = plc_apps::KeyframeMethod::Auto;
+  // Options are checked before the cloud is read; -method auto is resolved
+  // once it is known whether the cloud is organized.
   if (!plc_apps::applyKeyframeOptions (argc, argv, kc, &method))
     return -1;
   plc::LccpKeyframeSegmenter<pcl::PointXYZRGBL> lccp;
@@ -122,8 +127,14 @@ main (int argc, char** argv)
     kc.setImage (image, intrinsics);
   }
 
-  kc.setInputCloud (cloud);
   const bool organized = plc::isOrganizedKeyframeCloud (*cloud);
+  kc = plc::KeyframeClustering<pcl::PointXYZRGBL> (); // the first pass's settings off
+  if (!plc_apps::applyKeyframeOptions (argc, argv, kc, &method, organized))
+    return -1;
+  print_info ("Keyframe stage: ");
+  print_value ("%s", plc_apps::keyframeMethodName (method));
+  print_info (" (%s cloud)\n", organized ? "organized" : "sparse");
+  kc.setInputCloud (cloud);
   if (plc_apps::needsOrganizedCloud (method) && !organized)
   {
     print_error ("%s: not organized (%u x %u points): -method %s needs an organized RGB-D cloud\n", in_path.c_str (),
@@ -143,8 +154,23 @@ main (int argc, char** argv)
     print_value ("%g", detect_ms);
     print_info (" ms\n");
   }
-  else if (cloud->empty ())
-    print_warn ("%s: the cloud has no points\n", in_path.c_str ());
+  // Never an empty output reported as done: a cloud without usable points is refused.
+  std::size_t finite = 0;
+  for (const auto& p : *cloud)
+    finite += pcl::isXYZFinite (p) ? 1 : 0;
+  if (finite == 0)
+  {
+    print_error ("%s: no point has a finite position (%zu points: no usable depth); nothing to cluster\n",
+                 in_path.c_str (), cloud->size ());
+    return 3;
+  }
+  if (organized && kc.getIndices ()->empty ())
+  {
+    print_error ("%s: no feature detected (%zu of %zu points have depth, %.0f %%; the image has no corner "
+                 "where there is depth)\n",
+                 in_path.c_str (), finite, cloud->size (), 100.0 * finite / cloud->size ());
+    return 3;
+  }
 
   std::vector<pcl::PointIndices> clusters;
   // "Final clusters: K (sizes ...)" for both stages.

@@ -18,6 +18,7 @@ namespace plc_apps
 /** The keyframe stages the programs offer (-method). */
 enum class KeyframeMethod
 {
+  Auto,   ///< the best the project has for the input: Dense on organized RGB-D keyframes, else Sparse
   Paper,  ///< KeyframeClustering with the paper's defaults (section 2.1)
   Sparse, ///< KeyframeClustering::useSparseMode
   Dense,  ///< KeyframeClustering with setDenseMode (DepthEdgeTerm): organized keyframes only
@@ -32,6 +33,7 @@ keyframeMethodName (KeyframeMethod method)
   case KeyframeMethod::Sparse: return "sparse";
   case KeyframeMethod::Dense: return "dense";
   case KeyframeMethod::Lccp: return "lccp";
+  case KeyframeMethod::Auto: return "auto";
   default: return "paper";
   }
 }
@@ -43,34 +45,48 @@ needsOrganizedCloud (KeyframeMethod method)
   return method == KeyframeMethod::Dense || method == KeyframeMethod::Lccp;
 }
 
-/** Reads -method (default paper). \return false, after printing why, on an unknown name. */
+/** Reads -method (default auto). \return false, after printing why, on an unknown name. */
 inline bool
 parseKeyframeMethod (int argc, char** argv, KeyframeMethod& method)
 {
-  std::string name = "paper";
+  std::string name = "auto";
   pcl::console::parse_argument (argc, argv, "-method", name);
-  for (const auto m : {KeyframeMethod::Paper, KeyframeMethod::Sparse, KeyframeMethod::Dense, KeyframeMethod::Lccp})
+  for (const auto m : {KeyframeMethod::Auto, KeyframeMethod::Paper, KeyframeMethod::Sparse, KeyframeMethod::Dense,
+                       KeyframeMethod::Lccp})
     if (name == keyframeMethodName (m))
     {
       method = m;
       return true;
     }
-  pcl::console::print_error ("-method must be paper, sparse, dense or lccp, not %s\n", name.c_str ());
+  pcl::console::print_error ("-method must be auto, paper, sparse, dense or lccp, not %s\n", name.c_str ());
   return false;
+}
+
+/** What -method auto means for an input: dense mode where the keyframes are
+  * organized RGB-D frames (the surface between features is known), sparse
+  * mode where they are sparse feature clouds. Other methods are kept. */
+inline KeyframeMethod
+resolveKeyframeMethod (KeyframeMethod method, bool organized_keyframes)
+{
+  if (method != KeyframeMethod::Auto)
+    return method;
+  return organized_keyframes ? KeyframeMethod::Dense : KeyframeMethod::Sparse;
 }
 
 /** Help text of the options applyKeyframeOptions and applyLccpOptions read. */
 inline const char*
 keyframeOptionsHelp ()
 {
-  return "    -method M        : keyframe stage: paper (the paper's defaults), sparse (sigma 0.175,\n"
+  return "    -method M        : keyframe stage: auto (default: dense on organized RGB-D keyframes, sparse\n"
+         "                       on sparse ones: the best of the project for the input), paper (the\n"
+         "                       paper's defaults, its faithful reproduction), sparse (sigma 0.175,\n"
          "                       merging stops before the costliest merge or at association 1e-5;\n"
          "                       chosen on mOSD learn), dense (alpha 1, sigma\n"
          "                       1.5, depth-edge term on the organized RGB-D frame, merging stops at\n"
          "                       association 0.5 instead of the AIC) or\n"
          "                       lccp (PCL supervoxels + LCCP on the organized frame, each feature\n"
          "                       taking its point's segment); dense and lccp need organized keyframes\n"
-         "                       (an RGB-D sequence or an organized PCD); default paper\n"
+         "                       (an RGB-D sequence or an organized PCD)\n"
          "    -lccp_voxel V    : lccp: supervoxel voxel size, m (default 0.0075)\n"
          "    -lccp_seed S     : lccp: supervoxel seed size, m (default 0.03)\n"
          "    -lccp_concavity D: lccp: concavity tolerance, degrees (default 20)\n"
@@ -84,16 +100,19 @@ keyframeOptionsHelp ()
 
 /** Reads -method, -alpha, -beta, -sigma, -min_association, -patch and -bins into
   * \a kc (-method first, the others override it; dense: setDenseMode with a
-  * default DepthEdgeTerm). \a method (optional) receives -method. \return
-  * false, after printing why, on an invalid value. */
+  * default DepthEdgeTerm). -method auto becomes dense or sparse by
+  * \a organized_keyframes (resolveKeyframeMethod). \a method (optional)
+  * receives the method applied. \return false, after printing why, on an
+  * invalid value. */
 template <typename PointT> bool
 applyKeyframeOptions (int argc, char** argv, pcl::live_cluster::KeyframeClustering<PointT>& kc,
-                      KeyframeMethod* method_out = nullptr)
+                      KeyframeMethod* method_out = nullptr, bool organized_keyframes = false)
 {
   using namespace pcl::console;
-  KeyframeMethod method = KeyframeMethod::Paper;
+  KeyframeMethod method = KeyframeMethod::Auto;
   if (!parseKeyframeMethod (argc, argv, method))
     return false;
+  method = resolveKeyframeMethod (method, organized_keyframes);
   if (method_out)
     *method_out = method;
   if (method == KeyframeMethod::Sparse)

@@ -8,12 +8,16 @@
  * INPUT is a folder of keyframe PCDs (sparse PointXYZRGBL, label = feature id,
  * viewpoint = camera pose; optional <stem>.png + <stem>.intrinsics.txt), or a
  * posed RGB-D sequence (7-Scenes or TUM layout) that the front end turns into
- * keyframes. -method paper|sparse|dense|lccp picks the keyframe stage; dense
- * and lccp run on the organized RGB-D frame of each keyframe, built from its
- * depth image and dropped after the keyframe stage.
+ * keyframes. -method auto|paper|sparse|dense|lccp picks the keyframe stage
+ * (auto, the default: dense on organized keyframes, i.e. RGB-D sequences and
+ * organized PCDs, sparse on sparse ones); dense and lccp run on the organized
+ * RGB-D frame of each keyframe, built from its depth image and dropped after
+ * the keyframe stage. A run whose map ends empty exits with status 3 and the
+ * reason.
  */
 #include "keyframe_options.h"
 
+#include <pcl_live_cluster/depth_degradation.h>
 #include <pcl_live_cluster/feature_tracker.h>
 #include <pcl_live_cluster/headless_display.h>
 #include <pcl_live_cluster/keyframe_overlay.h>
@@ -53,7 +57,9 @@ printHelp (const char* name)
       "         RGB-D sequence folder (7-Scenes or TUM RGB-D layout)\n"
       "  OUTDIR: gets map.pcd (one point per feature in the global stage, label = persistent cluster id),\n"
       "          map_features.csv (feature_id,x,y,z,cluster), keyframes/<stem>.csv (feature_id,cluster per\n"
-      "          keyframe; -1 = skipped) and timings.csv\n"
+      "          keyframe; -1 = skipped), timings.csv and, for RGB-D input, frontend.csv (per keyframe:\n"
+      "          depth coverage, tracks lost per reason, corners refused for want of depth or on depth\n"
+      "          edges). A run that puts no feature in the global stage exits with status 3 and the reason\n"
       "  options:\n"
       "    -state FILE          : resume from FILE if it exists, checkpoint to it after every keyframe\n"
       "    -schedule S          : ordered (default: every keyframe's graph clustered in order, reproducible)\n"
@@ -65,6 +71,10 @@ printHelp (const char* name)
       "    -max_features N      : features per keyframe of an RGB-D sequence (default 300)\n"
       "    -keyframe_motion T,R : new RGB-D keyframe after T metres or R degrees (default 0.05,5)\n"
       "    -write_keyframes DIR : also write the RGB-D keyframes as PCD + PNG (re-readable as INPUT)\n"
+      "    -degrade SPEC        : RGB-D input: degrade each depth image as real sensors do, for testing;\n"
+      "                           SPEC is STEP[+STEP...] of grid:N (every Nth row and column without\n"
+      "                           depth), dropout:P, blobs:P (holes on P of the depth-edge pixels),\n"
+      "                           noise:C (sigma C z^2, m), quantise:Q (m), shift:DX,DY (pixels)\n"
       "    -export_abc FILE     : write the final co-occurrence graph in mcl's --abc format\n"
       "    -stop_after N        : stop after N keyframes of this run (with -state: resume later)\n"
       "    -render              : also write OUTDIR/render/: map.png (VTK, under a private Xvfb without\n"
@@ -181,11 +191,21 @@ class RgbdSource : public KeyframeSource
 {
 public:
   RgbdSource (std::unique_ptr<plc::RgbdSequence> seq, const plc::FeatureTrackerParameters& params,
-              const std::string& write_dir, const SourceNeeds& needs)
-    : seq_ (std::move (seq)), tracker_ (params), write_dir_ (write_dir), needs_ (needs)
+              const std::string& write_dir, const SourceNeeds& needs, const plc::DepthDegradation& degradation)
+    : seq_ (std::move (seq)), tracker_ (params), write_dir_ (write_dir), needs_ (needs), degradation_ (degradation)
   {}
   /** Time to build the last keyframe's organized cloud, ms (0 without). */
   double organizedMs () const { return organized_ms_; }
+  /** The front end's counters of the last keyframe's frame. */
+  const plc::FrameStatistics& keyframeStatistics () const { return keyframe_stats_; }
+  /** Frames read, refused by the front end (with the last reason), and
+    * frames with no valid depth at all. */
+  std::size_t framesRead () const { return frame_; }
+  std::size_t framesRefused () const { return refused_; }
+  const std::string& lastRefusal () const { return last_refusal_; }
+  std::size_t framesWithoutDepth () const { return without_depth_; }
+  /** The source frame name of the last keyframe. */
+  const std::string& keyframeFrameName () const { return keyframe_frame_; }
   std::string describe () const override
   {
     return std::to_string (seq_->size ()) + " RGB-D frames (" +
@@ -201,16 +221,24 @@ public:
       plc::RgbdFrame frame;
       if (!seq_->read (frame_++, frame, &error))
         return false;
+      if (!degradation_.empty ())
+        plc::degradeDepth (frame.depth_m, degradation_, frame_ - 1);
       plc::TrackerKeyframe tkf;
       std::string why;
       const auto status = tracker_.processFrame (frame, &tkf, &why);
       if (status == plc::FeatureTracker::FrameStatus::Invalid)
       {
         print_warn ("%s: frame skipped (%s)\n", frame.name.c_str (), why.c_str ());
+        ++refused_;
+        last_refusal_ = frame.name + ": " + why;
         continue;
       }
+      if (tracker_.lastStatistics ().depth_valid_fraction == 0.0)
+        ++without_depth_;
       if (status != plc::FeatureTracker::FrameStatus::Keyframe)
         continue;
+      keyframe_stats_ = tracker_.lastStatistics ();
+      keyframe_frame_ = frame.name;
       stem = plc::keyframeStem (tkf.keyframe_index);
       kf = plc::Keyframe<PointT> ();
       kf.cloud = tkf.cloud;
@@ -251,9 +279,32 @@ private:
   plc::FeatureTracker tracker_;
   std::string write_dir_;
   SourceNeeds needs_;
+  plc::DepthDegradation degradation_;
   std::size_t frame_ = 0;
   double organized_ms_ = 0.0;
+  plc::FrameStatistics keyframe_stats_;
+  std::string keyframe_frame_, last_refusal_;
+  std::size_t refused_ = 0, without_depth_ = 0;
 };
+
+/** True when the first keyframe PCD of \a dir is an organized cloud (what
+  * -method auto needs to know before the keyframe stage is set up). */
+bool
+firstPcdIsOrganized (const fs::path& dir)
+{
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator (dir))
+    if (e.is_regular_file () && e.path ().extension () == ".pcd")
+      files.push_back (e.path ());
+  if (files.empty ())
+    return false;
+  std::sort (files.begin (), files.end ());
+  pcl::PointCloud<PointT> cloud;
+  plc::KeyframeFileInfo info;
+  std::string error;
+  // An unreadable file is reported when the source reads it.
+  return plc::loadKeyframePCD (files.front ().string (), cloud, info, error) && plc::isOrganizedKeyframeCloud (cloud);
+}
 } // namespace
 
 int
@@ -300,9 +351,20 @@ main (int argc, char** argv)
     return -1;
   }
 
+  if (!fs::is_directory (input))
+  {
+    print_error ("%s: not a folder\n", input.c_str ());
+    return -1;
+  }
+  // -method auto: dense on organized keyframes (an RGB-D sequence, a folder of
+  // organized PCDs), sparse on sparse keyframe PCDs.
+  bool has_pcds = false;
+  for (const auto& e : fs::directory_iterator (input))
+    has_pcds = has_pcds || (e.is_regular_file () && e.path ().extension () == ".pcd");
+  const bool organized_keyframes = !has_pcds || firstPcdIsOrganized (input);
   plc::LiveClustering<PointT> live;
-  plc_apps::KeyframeMethod method = plc_apps::KeyframeMethod::Paper;
-  if (!plc_apps::applyKeyframeOptions (argc, argv, live.keyframeClustering (), &method))
+  plc_apps::KeyframeMethod method = plc_apps::KeyframeMethod::Auto;
+  if (!plc_apps::applyKeyframeOptions (argc, argv, live.keyframeClustering (), &method, organized_keyframes))
     return -1;
   if (method == plc_apps::KeyframeMethod::Lccp)
   {
@@ -325,11 +387,6 @@ main (int argc, char** argv)
   // The input.
   std::unique_ptr<KeyframeSource> source;
   std::unique_ptr<RgbdSource> rgbd;
-  if (!fs::is_directory (input))
-  {
-    print_error ("%s: not a folder\n", input.c_str ());
-    return -1;
-  }
   {
     auto pcds = std::make_unique<PcdFolderSource> (input, needs);
     if (!pcds->empty ())
@@ -360,7 +417,17 @@ main (int argc, char** argv)
       }
       if (!write_dir.empty ())
         fs::create_directories (write_dir);
-      rgbd = std::make_unique<RgbdSource> (std::move (seq), params, write_dir, needs);
+      plc::DepthDegradation degradation;
+      std::string degrade;
+      parse_argument (argc, argv, "-degrade", degrade);
+      if (!degrade.empty () && !plc::parseDepthDegradation (degrade, degradation, &error))
+      {
+        print_error ("-degrade: %s\n", error.c_str ());
+        return -1;
+      }
+      if (!degradation.empty ())
+        print_info ("Depth degraded as %s (a sensor-realism test)\n", degradation.describe ().c_str ());
+      rgbd = std::make_unique<RgbdSource> (std::move (seq), params, write_dir, needs, degradation);
     }
   }
 
@@ -425,6 +492,17 @@ main (int argc, char** argv)
   }
   if (!resume)
     timings << "type,index,keyframes,features,edges,clusters,ms,graph_ms,stability\n";
+  // Why a keyframe of an RGB-D sequence has the features it has: the front
+  // end's counters at its frame (corner counts only where detection fell short).
+  std::ofstream frontend;
+  if (rgbd_source)
+  {
+    frontend.open ((out / "frontend.csv").string (), resume ? std::ios::app : std::ios::trunc);
+    if (!resume)
+      frontend << "keyframe,frame,features,depth_valid_pct,tracks_in,lost_flow,lost_border,lost_depth,"
+                  "lost_reprojection,lost_3d,detection_wanted,detected,corners,corners_no_depth,"
+                  "corners_depth_step,corners_near_tracks\n";
+  }
   std::ofstream trajectory ((out / "trajectory.csv").string (), resume ? std::ios::app : std::ios::trunc);
   if (!resume)
     trajectory << "keyframe,tx,ty,tz,qw,qx,qy,qz\n";
@@ -441,8 +519,12 @@ main (int argc, char** argv)
   print_info ("Input: %s, %s; keyframe stage: %s\n", input.c_str (), source->describe ().c_str (),
               needs.method.c_str ());
   pcl::StopWatch total;
-  std::size_t index = 0, added = 0;
+  std::size_t index = 0, added = 0, features_in_keyframes = 0;
   double keyframe_ms = 0.0, organized_ms = 0.0;
+  // A keyframe with fewer features says why (the paper's keyframes have ~300).
+  constexpr std::size_t kFewFeatures = 100;
+  std::string last_shortfall;
+  bool stopped_early = false; // -stop_after: an empty map may still fill on resume
   for (;;)
   {
     plc::Keyframe<PointT> kf;
@@ -472,7 +554,26 @@ main (int argc, char** argv)
     }
     keyframe_ms += report.timings.total_ms;
     if (rgbd_source)
+    {
       organized_ms += rgbd_source->organizedMs ();
+      const plc::FrameStatistics& fs_ = rgbd_source->keyframeStatistics ();
+      const std::size_t n = report.features.size ();
+      frontend << index << "," << rgbd_source->keyframeFrameName () << "," << n << ","
+               << std::lround (100.0 * fs_.depth_valid_fraction) << "," << fs_.tracks_in << "," << fs_.lost_flow
+               << "," << fs_.lost_border << "," << fs_.lost_depth << "," << fs_.lost_reprojection << ","
+               << fs_.lost_3d << "," << fs_.detection_wanted << "," << fs_.detected << "," << fs_.corners << ","
+               << fs_.corners_no_depth << "," << fs_.corners_depth_step << "," << fs_.corners_near_tracks << "\n"
+               << std::flush;
+      if (n < kFewFeatures)
+      {
+        const std::string why = fs_.shortfallReason ();
+        print_warn ("[keyframe %zu] %s: only %zu features%s%s\n", index, rgbd_source->keyframeFrameName ().c_str (), n,
+                    why.empty () ? "" : ": ", why.c_str ());
+        last_shortfall = rgbd_source->keyframeFrameName () + ": " + std::to_string (n) + " features" +
+                         (why.empty () ? "" : ": " + why);
+      }
+    }
+    features_in_keyframes += report.features.size ();
     {
       const Eigen::Vector4f& c = kf.cloud->sensor_origin_;
       const Eigen::Quaternionf& q = kf.cloud->sensor_orientation_;
@@ -548,6 +649,7 @@ main (int argc, char** argv)
     if (stop_after >= 0 && added >= static_cast<std::size_t> (stop_after))
     {
       print_info ("Stopping after %zu keyframes (-stop_after)\n", added);
+      stopped_early = true;
       break;
     }
   }
@@ -638,6 +740,30 @@ main (int argc, char** argv)
       labels.push_back (e.second);
     std::sort (labels.begin (), labels.end ());
     clusters = static_cast<std::size_t> (std::unique (labels.begin (), labels.end ()) - labels.begin ());
+  }
+  if (cloud.empty () && !stopped_early)
+  {
+    // An empty map is a failure, not a result: say why and exit non-zero.
+    std::string why;
+    if (index == 0 && rgbd_source && rgbd_source->framesRefused () == rgbd_source->framesRead ())
+      why = "every frame was refused by the front end (last: " + rgbd_source->lastRefusal () + ")";
+    else if (index == 0)
+      why = "the input gave no keyframe";
+    else if (features_in_keyframes == 0)
+    {
+      why = "no keyframe has a feature";
+      if (rgbd_source && rgbd_source->framesWithoutDepth () == rgbd_source->framesRead () - rgbd_source->framesRefused ())
+        why += ": no frame has valid depth (every depth pixel is 0 or outside the depth range)";
+      else if (!last_shortfall.empty ())
+        why += " (" + last_shortfall + ")";
+    }
+    else
+      why = std::to_string (map.size ()) + " features seen, none in at least " + std::to_string (min_obs) +
+            " keyframes (-min_obs): " + std::to_string (index) + " keyframe(s)" +
+            (last_shortfall.empty () ? "" : "; " + last_shortfall);
+    print_error ("%s: no feature reached the global stage, no persistent cluster: %s. Wrote %s (empty)\n",
+                 input.c_str (), why.c_str (), map_path.c_str ());
+    return 3;
   }
   print_info ("Done: ");
   print_value ("%zu", added);

@@ -29,13 +29,17 @@ struct PlainWalk
 {
   float step, fold, jump, jump_chord, max_distance;
   int samples, max_invalid;
+  bool fill, smooth;
+  float fill_agreement;
   std::vector<float> depth;
   int width = 0;
 
   explicit PlainWalk (const plc::DepthEdgeTerm<PointT>& t)
     : step (t.getSampleStep ()), fold (t.getFoldTolerance ()), jump (t.getDepthJumpRatio ()),
       jump_chord (t.getJumpChordTolerance ()), max_distance (t.getMaxPixelDistance ()),
-      samples (t.getMaxSamples ()), max_invalid (t.getMaxInvalidSamples ())
+      samples (t.getMaxSamples ()), max_invalid (t.getMaxInvalidSamples ()),
+      fill (t.getFillHoles ()), smooth (t.getSmoothDepth ()),
+      fill_agreement (t.getFillAgreement ())
   {}
 
   void
@@ -50,6 +54,49 @@ struct PlainWalk
       const float z = pcl::isXYZFinite (cloud[i]) ? axis.dot (cloud[i].getVector3fMap ()) - offset : 0.0f;
       depth[i] = z > 0.0f ? z : std::numeric_limits<float>::quiet_NaN ();
     }
+    if (!fill && !smooth)
+      return;
+    // From the raw image: a hole between opposite neighbours that agree
+    // within the fill agreement takes the mean of the best-agreeing pair
+    // (fill); a pixel with depth the median of its 3x3 window (smooth).
+    const std::vector<float> raw = depth;
+    const int height = static_cast<int> (cloud.height);
+    auto at = [&] (int u, int v)
+    {
+      return u < 0 || u >= width || v < 0 || v >= height ? std::numeric_limits<float>::quiet_NaN ()
+                                                         : raw[v * width + u];
+    };
+    for (int v = 0; v < height; ++v)
+      for (int u = 0; u < width; ++u)
+      {
+        const float z0 = raw[v * width + u];
+        if (!std::isfinite (z0) && fill)
+        {
+          float best = std::numeric_limits<float>::infinity ();
+          for (const auto& d : {std::pair<int, int> (1, 0), {0, 1}, {1, 1}, {1, -1}})
+          {
+            const float a = at (u + d.first, v + d.second), b = at (u - d.first, v - d.second);
+            if (!std::isfinite (a) || !std::isfinite (b))
+              continue;
+            if (std::abs (a - b) <= fill_agreement * std::min (a, b) && std::abs (a - b) < best)
+            {
+              best = std::abs (a - b);
+              depth[v * width + u] = 0.5f * (a + b);
+            }
+          }
+        }
+        else if (std::isfinite (z0) && smooth)
+        {
+          std::vector<float> z;
+          for (int dv = -1; dv <= 1; ++dv)
+            for (int du = -1; du <= 1; ++du)
+              if (std::isfinite (at (u + du, v + dv)))
+                z.push_back (at (u + du, v + dv));
+          std::sort (z.begin (), z.end ());
+          const std::size_t n = z.size ();
+          depth[v * width + u] = n % 2 ? z[n / 2] : 0.5f * (z[n / 2 - 1] + z[n / 2]);
+        }
+      }
   }
 
   bool

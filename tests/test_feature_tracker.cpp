@@ -483,9 +483,15 @@ TEST (FeatureTracker, KitchenTracksAcrossKeyframes)
     {
       EXPECT_GE (kf.size (), 150u) << f.name;
       EXPECT_LE (kf.size (), 300u) << f.name;
+      // Each feature has depth within one pixel (its depth is the median of
+      // the valid depths of its 5x5 window; the pixel itself may be a hole).
       for (std::size_t k = 0; k < kf.size (); ++k)
-        EXPECT_GT (f.depth_m.at<float> (static_cast<int> (std::lround (kf.pixels[k].y)),
-                                        static_cast<int> (std::lround (kf.pixels[k].x))), 0.0f);
+      {
+        const int x = static_cast<int> (std::lround (kf.pixels[k].x)), y = static_cast<int> (std::lround (kf.pixels[k].y));
+        double best = 0.0;
+        cv::minMaxLoc (f.depth_m (cv::Rect (x - 1, y - 1, 3, 3)), nullptr, &best);
+        EXPECT_GT (best, 0.0) << f.name << " feature " << k;
+      }
       keyframes.push_back (std::move (kf));
     }
   }

@@ -78,8 +78,8 @@ TEST (KeyframeApp, ParametersAndImageOptions)
 {
   const fs::path dir = plc_test::tempDir ("kfapp_opts");
   const fs::path in = writeSparseKeyframe (dir), out = dir / "out.pcd", log = dir / "log.txt";
-  // A huge beta merges everything.
-  ASSERT_EQ (plc_test::runApp ("pcl_live_cluster_keyframe", in.string () + " " + out.string () + " -beta 100000", log), 0) << plc_test::readFile (log);
+  // A huge beta merges everything (beta weighs the AIC of the paper's stage).
+  ASSERT_EQ (plc_test::runApp ("pcl_live_cluster_keyframe", in.string () + " " + out.string () + " -method paper -beta 100000", log), 0) << plc_test::readFile (log);
   EXPECT_NE (plc_test::readFile (log).find ("Final clusters: 1"), std::string::npos) << plc_test::readFile (log);
   // An image without intrinsics is refused.
   EXPECT_NE (plc_test::runApp ("pcl_live_cluster_keyframe", in.string () + " " + out.string () + " -image " + (dir / "x.png").string (), log), 0);

@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 namespace fs = std::filesystem;
@@ -63,35 +64,97 @@ FeatureTracker::keyframeObservations (std::uint64_t id) const
 float
 FeatureTracker::depthAt (const cv::Mat& depth_m, const cv::Point2f& p) const
 {
+  if (!std::isfinite (p.x) || !std::isfinite (p.y))
+    return 0.0f;
   const int x = static_cast<int> (std::lround (p.x)), y = static_cast<int> (std::lround (p.y));
   if (x < 0 || y < 0 || x >= depth_m.cols || y >= depth_m.rows)
     return 0.0f;
   const float lo = params_.min_depth, hi = params_.max_depth;
-  const float centre = depth_m.at<float> (y, x);
-  if (!(centre >= lo && centre <= hi))
-    return 0.0f;
-  const int r = std::max (0, params_.depth_window / 2);
-  if (r == 0)
-    return centre;
-  // Median of the valid depths of the window around the pixel (robust to
-  // noise; the centre must be valid and at least half the window too).
+  const int r = std::max (0, std::min (params_.depth_window / 2, 7));
+  // Median of the valid depths of the window: robust to noise and to holes
+  // (the pixel itself may have none), a missing sample is never a value.
   float values[225];
-  int n = 0, total = 0;
-  const int rr = std::min (r, 7);
-  for (int yy = std::max (0, y - rr); yy <= std::min (depth_m.rows - 1, y + rr); ++yy)
+  int n = 0, near = 0;
+  for (int yy = std::max (0, y - r); yy <= std::min (depth_m.rows - 1, y + r); ++yy)
   {
     const float* row = depth_m.ptr<float> (yy);
-    for (int xx = std::max (0, x - rr); xx <= std::min (depth_m.cols - 1, x + rr); ++xx)
-    {
-      ++total;
+    for (int xx = std::max (0, x - r); xx <= std::min (depth_m.cols - 1, x + r); ++xx)
       if (row[xx] >= lo && row[xx] <= hi)
+      {
         values[n++] = row[xx];
-    }
+        near += std::abs (xx - x) <= 1 && std::abs (yy - y) <= 1 ? 1 : 0;
+      }
   }
-  if (2 * n < total)
+  // Depth next to the pixel too (3x3): one-pixel holes are bridged, a pixel
+  // inside a wider hole (a shadow beside an occluding edge) has no depth.
+  if (n == 0 || n < std::max (1, params_.min_valid_depths) || (r >= 1 && near == 0))
     return 0.0f;
   std::nth_element (values, values + n / 2, values + n);
   return values[n / 2];
+}
+
+void
+FeatureTracker::depthWindowStatistics (const cv::Mat& depth_m, cv::Mat& valid_count, cv::Mat& depth_min,
+                                       cv::Mat& depth_max, cv::Mat& valid_near) const
+{
+  // Min and max over the valid samples only: invalid ones become +inf for
+  // the minimum and -inf for the maximum, so that they never win.
+  const int r = std::max (0, std::min (params_.depth_window / 2, 7));
+  const float lo = params_.min_depth, hi = params_.max_depth;
+  cv::Mat valid = (depth_m >= lo) & (depth_m <= hi); // NaN compares false
+  cv::Mat for_min (depth_m.size (), CV_32F, cv::Scalar (std::numeric_limits<float>::infinity ()));
+  cv::Mat for_max (depth_m.size (), CV_32F, cv::Scalar (-std::numeric_limits<float>::infinity ()));
+  depth_m.copyTo (for_min, valid);
+  depth_m.copyTo (for_max, valid);
+  const cv::Mat kernel = cv::getStructuringElement (cv::MORPH_RECT, cv::Size (2 * r + 1, 2 * r + 1));
+  cv::erode (for_min, depth_min, kernel, cv::Point (-1, -1), 1, cv::BORDER_CONSTANT,
+             cv::Scalar (std::numeric_limits<float>::infinity ()));
+  cv::dilate (for_max, depth_max, kernel, cv::Point (-1, -1), 1, cv::BORDER_CONSTANT,
+              cv::Scalar (-std::numeric_limits<float>::infinity ()));
+  cv::Mat ones;
+  valid.convertTo (ones, CV_32F, 1.0 / 255.0);
+  cv::boxFilter (ones, valid_count, CV_32F, cv::Size (2 * r + 1, 2 * r + 1), cv::Point (-1, -1), false,
+                 cv::BORDER_CONSTANT);
+  if (r >= 1)
+    cv::dilate (valid, valid_near, cv::Mat::ones (3, 3, CV_8U)); // valid depth within one pixel
+  else
+    valid_near = valid;
+}
+
+std::string
+FrameStatistics::shortfallReason () const
+{
+  if (!detection_ran || detected >= detection_wanted)
+    return std::string ();
+  std::ostringstream s;
+  s << detected << " of " << detection_wanted << " wanted features found";
+  if (!diagnosed)
+    s << " (" << detection_candidates << " corners where depth allows, "
+      << detection_candidates - std::min (detection_candidates, detected)
+      << " dropped at the image border or without depth after sub-pixel refinement)";
+  else if (corners > 0)
+  {
+    s << " (" << corners << " corners: ";
+    const char* sep = "";
+    auto part = [&] (std::size_t n, const char* what)
+    {
+      if (n)
+      {
+        s << sep << n << ' ' << what;
+        sep = ", ";
+      }
+    };
+    part (corners_no_depth, "without valid depth around them");
+    part (corners_depth_step, "on depth edges");
+    part (corners_near_tracks, "next to live tracks");
+    if (!corners_no_depth && !corners_depth_step && !corners_near_tracks)
+      s << "all usable";
+    s << ')';
+  }
+  else
+    s << " (no corner in the image)";
+  s << "; depth " << static_cast<int> (std::lround (100.0 * depth_valid_fraction)) << " % valid";
+  return s.str ();
 }
 
 bool
@@ -104,39 +167,41 @@ FeatureTracker::insidePatchBorder (const cv::Point2f& p, int width, int height) 
 }
 
 void
-FeatureTracker::detect (const cv::Mat& gray, const RgbdFrame& frame)
+FeatureTracker::detect (const cv::Mat& gray, const RgbdFrame& frame, const cv::Mat& valid_count,
+                        const cv::Mat& depth_min, const cv::Mat& depth_max, const cv::Mat& valid_near)
 {
   const int wanted = params_.max_features - static_cast<int> (tracks_.size ());
   if (wanted <= 0)
     return;
+  stats_.detection_ran = true;
+  stats_.detection_wanted = static_cast<std::size_t> (wanted);
   const int W = gray.cols, H = gray.rows;
   const int half = std::max (0, params_.patch_size / 2);
-  // Feasible pixels: patch inside the image, valid depth over the depth
-  // window and no depth step in it (min / max filters: an invalid 0 in the
-  // window makes the minimum fail the range test).
-  const int r = std::max (0, std::min (params_.depth_window / 2, 7));
-  cv::Mat mn, mx;
-  const cv::Mat kernel = cv::getStructuringElement (cv::MORPH_RECT, cv::Size (2 * r + 1, 2 * r + 1));
-  cv::erode (frame.depth_m, mn, kernel, cv::Point (-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar (0));
-  cv::dilate (frame.depth_m, mx, kernel, cv::Point (-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar (0));
+  // Feasible pixels: patch inside the image, enough valid depths in the
+  // depth window and no depth edge among them (min / max of the valid ones).
+  const float min_valid = static_cast<float> (std::max (1, params_.min_valid_depths)) - 0.5f;
+  const float step = static_cast<float> (params_.max_detection_depth_step);
+  const float noise = 3.0f * static_cast<float> (std::max (0.0, params_.detection_depth_noise));
+  auto feasible = [&] (int x, int y, int& why) // why: 1 no depth, 2 depth edge
+  {
+    if (!(valid_count.at<float> (y, x) >= min_valid) || !valid_near.at<std::uint8_t> (y, x))
+      return why = 1, false;
+    const float a = depth_min.at<float> (y, x), b = depth_max.at<float> (y, x);
+    if (step > 0.0f && !(b - a <= step * a + noise * a * a))
+      return why = 2, false;
+    return true;
+  };
   cv::Mat mask (H, W, CV_8U, cv::Scalar (0));
   const int x0 = half, x1 = W - 1 - (params_.patch_size - 1 - half);
   const int y0 = half, y1 = H - 1 - (params_.patch_size - 1 - half);
-  const float lo = params_.min_depth, hi = params_.max_depth;
-  const float step = static_cast<float> (params_.max_detection_depth_step);
   for (int y = y0; y <= y1; ++y)
   {
-    const float* d = frame.depth_m.ptr<float> (y);
-    const float* a = mn.ptr<float> (y);
-    const float* b = mx.ptr<float> (y);
     std::uint8_t* m = mask.ptr<std::uint8_t> (y);
     for (int x = x0; x <= x1; ++x)
     {
-      if (!(d[x] >= lo && d[x] <= hi))
-        continue;
-      if (step > 0.0f && !(a[x] >= lo && b[x] <= hi && b[x] - a[x] <= step * d[x]))
-        continue;
-      m[x] = 255;
+      int why = 0;
+      if (feasible (x, y, why))
+        m[x] = 255;
     }
   }
   const int radius = static_cast<int> (std::ceil (params_.min_distance));
@@ -152,6 +217,32 @@ FeatureTracker::detect (const cv::Mat& gray, const RgbdFrame& frame)
   else
     cv::goodFeaturesToTrack (gray, corners, wanted, params_.quality_level, params_.min_distance, mask,
                              params_.block_size, false, 0.04);
+  stats_.detection_candidates = corners.size ();
+  if (static_cast<int> (corners.size ()) < wanted)
+  {
+    stats_.diagnosed = true;
+    // Fewer than wanted: find out why, with the corners the detector sees
+    // without the depth conditions (only then, to keep detection cheap).
+    cv::Mat border_mask (H, W, CV_8U, cv::Scalar (0));
+    if (x1 >= x0 && y1 >= y0)
+      border_mask (cv::Rect (x0, y0, x1 - x0 + 1, y1 - y0 + 1)).setTo (255);
+    std::vector<cv::Point2f> all;
+    if (params_.block_size == 3 && gray.type () == CV_8UC1)
+      all = shiTomasiCorners (gray, border_mask, params_.max_features, params_.quality_level, params_.min_distance);
+    else
+      cv::goodFeaturesToTrack (gray, all, params_.max_features, params_.quality_level, params_.min_distance,
+                               border_mask, params_.block_size, false, 0.04);
+    stats_.corners = all.size ();
+    for (const auto& c : all)
+    {
+      const int x = static_cast<int> (std::lround (c.x)), y = static_cast<int> (std::lround (c.y));
+      int why = 0;
+      if (!feasible (x, y, why))
+        ++(why == 1 ? stats_.corners_no_depth : stats_.corners_depth_step);
+      else if (mask.at<std::uint8_t> (y, x) == 0)
+        ++stats_.corners_near_tracks;
+    }
+  }
   if (corners.empty ())
     return;
   if (params_.subpixel)
@@ -301,9 +392,16 @@ FeatureTracker::processFrame (const RgbdFrame& frame, TrackerKeyframe* keyframe,
   }
 
   // ---- refill
+  stats_.depth_valid_fraction =
+      cv::countNonZero ((frame.depth_m >= params_.min_depth) & (frame.depth_m <= params_.max_depth)) /
+      static_cast<double> (frame.depth_m.total ());
   if (is_keyframe ||
       static_cast<double> (tracks_.size ()) < params_.refill_ratio * params_.max_features)
-    detect (gray, frame);
+  {
+    cv::Mat valid_count, depth_min, depth_max, valid_near;
+    depthWindowStatistics (frame.depth_m, valid_count, depth_min, depth_max, valid_near);
+    detect (gray, frame, valid_count, depth_min, depth_max, valid_near);
+  }
 
   prev_pyramid_ = std::move (pyramid);
   prev_size_ = gray.size ();

@@ -383,12 +383,13 @@ RgbdSequence::open (const std::string& dir, std::string* error)
   {
     const std::string name = e.path ().filename ().string ();
     if (name.rfind ("frame-", 0) == 0 && name.size () > 10 &&
-        name.compare (name.size () - 10, 10, ".color.png") == 0)
+        (name.compare (name.size () - 10, 10, ".color.png") == 0 ||
+         name.compare (name.size () - 10, 10, ".color.jpg") == 0))
       return SevenScenesSequence::open (dir, error);
   }
   fail (error, "RgbdSequence::open",
         dir + ": neither a TUM RGB-D folder (rgb.txt, depth.txt, groundtruth.txt) nor a 7-Scenes "
-              "folder (frame-XXXXXX.color.png / .depth.png / .pose.txt)");
+              "folder (frame-XXXXXX.color.png or .color.jpg / .depth.png / .pose.txt)");
   return nullptr;
 }
 
@@ -410,22 +411,30 @@ SevenScenesSequence::open (const std::string& dir, std::string* error)
   for (const auto& e : fs::directory_iterator (p, ec))
   {
     const std::string name = e.path ().filename ().string ();
-    if (name.rfind ("frame-", 0) != 0 || name.size () <= 16 ||
-        name.compare (name.size () - 10, 10, ".color.png") != 0)
+    if (name.rfind ("frame-", 0) != 0 || name.size () <= 16)
+      continue;
+    const std::string suffix = name.substr (name.size () - 10);
+    if (suffix != ".color.png" && suffix != ".color.jpg")
       continue;
     const std::string stem = name.substr (0, name.size () - 10);
     const std::string digits = stem.substr (6);
     if (digits.empty () || !std::all_of (digits.begin (), digits.end (), [] (unsigned char c) { return std::isdigit (c); }))
       continue;
-    seq->frames_.push_back ({stem, std::stol (digits)});
+    if (digits.size () > 12)
+      continue; // not a frame number std::stol can hold
+    seq->frames_.push_back ({stem, std::stol (digits), suffix});
   }
   if (seq->frames_.empty ())
   {
-    fail (error, method, dir + ": no frame-XXXXXX.color.png files");
+    fail (error, method, dir + ": no frame-XXXXXX.color.png or .color.jpg files");
     return nullptr;
   }
-  std::sort (seq->frames_.begin (), seq->frames_.end (),
-             [] (const Entry& a, const Entry& b) { return a.number < b.number; });
+  std::sort (seq->frames_.begin (), seq->frames_.end (), [] (const Entry& a, const Entry& b)
+             { return a.number != b.number ? a.number < b.number : a.color_suffix > b.color_suffix; }); // png first
+  // A frame with both a PNG and a JPEG colour image is read once (the PNG: lossless).
+  seq->frames_.erase (std::unique (seq->frames_.begin (), seq->frames_.end (),
+                                   [] (const Entry& a, const Entry& b) { return a.stem == b.stem; }),
+                      seq->frames_.end ());
   return seq;
 }
 
@@ -437,7 +446,8 @@ SevenScenesSequence::read (std::size_t i, RgbdFrame& frame, std::string* error) 
                  "frame index " + std::to_string (i) + " out of range (size " + std::to_string (frames_.size ()) + ")");
   const fs::path base = fs::path (dir_) / frames_[i].stem;
   RgbdFrame f;
-  if (!loadImages (base.string () + ".color.png", base.string () + ".depth.png", depth_scale, true, f, error))
+  if (!loadImages (base.string () + frames_[i].color_suffix, base.string () + ".depth.png", depth_scale, true, f,
+                   error))
     return false;
   if (!readPoseMatrixFile (base.string () + ".pose.txt", f.camera_to_world, error))
     return false;

@@ -122,6 +122,36 @@ scoreSequenceRun (const SequenceRunResult& run, const TruthFunction& truth)
     s.ari = adjustedRandIndex (a, b);
     s.nmi = normalizedMutualInformation (a, b);
   }
+  {
+    // Best IoU per object: the cluster sharing most of its features, scored
+    // by intersection over union of the two feature sets.
+    std::map<std::int64_t, std::size_t> object_size, cluster_size;
+    std::map<std::pair<std::int64_t, std::int64_t>, std::size_t> both;
+    for (std::size_t k = 0; k < a.size (); ++k)
+    {
+      ++object_size[a[k]];
+      ++cluster_size[b[k]];
+      ++both[{a[k], b[k]}];
+    }
+    std::map<std::int64_t, double> best;
+    for (const auto& e : both)
+    {
+      const auto o = e.first.first, c = e.first.second;
+      const double iou = static_cast<double> (e.second) /
+                         static_cast<double> (object_size[o] + cluster_size[c] - e.second);
+      best[o] = std::max (best[o], iou);
+    }
+    for (const auto& e : object_size)
+    {
+      if (e.second < 5)
+        continue;
+      ++s.objects_scored;
+      s.mean_best_iou += best[e.first];
+      s.objects_recovered += best[e.first] >= 0.8 ? 1 : 0;
+    }
+    if (s.objects_scored)
+      s.mean_best_iou /= static_cast<double> (s.objects_scored);
+  }
   std::size_t scored = 0;
   for (const auto& kf : run.keyframes)
   {

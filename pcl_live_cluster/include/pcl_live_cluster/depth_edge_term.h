@@ -116,6 +116,30 @@ public:
   void setMaxInvalidSamples (int samples) { max_invalid_samples_ = samples; }
   int getMaxInvalidSamples () const { return max_invalid_samples_; }
 
+  /** \brief Sets whether a pixel without depth between two samples of one
+    * surface takes their mean before the tests (default true): of its four
+    * pairs of opposite neighbours (horizontal, vertical, the diagonals), the
+    * pair that agrees best, if within getFillAgreement() x depth. Depth
+    * registered to the colour image by forward warping (RealSense-class
+    * cameras, many datasets) leaves a grid of one-pixel holes over about two
+    * thirds of the pixels; read as missing samples they would cut nearly
+    * every pair. A hole between two surfaces, and wider holes (Kinect
+    * shadows, black or shiny surfaces), stay missing samples, counted
+    * against getMaxInvalidSamples(); a depth jump across a hole is still a
+    * jump, from the last sample with depth. */
+  void setFillHoles (bool fill) { fill_holes_ = fill; }
+  bool getFillHoles () const { return fill_holes_; }
+  /** \brief Sets how far two opposite neighbours of a hole may differ, as a
+    * fraction of depth, for the hole to be filled (default 0.02). */
+  void setFillAgreement (float fraction) { fill_agreement_ = fraction; }
+  float getFillAgreement () const { return fill_agreement_; }
+
+  /** \brief Sets whether a pixel with depth takes the median of the valid
+    * depths of its 3x3 window (itself included) before the tests (default
+    * false): removes single-sample noise, keeps depth edges. */
+  void setSmoothDepth (bool smooth) { smooth_depth_ = smooth; }
+  bool getSmoothDepth () const { return smooth_depth_; }
+
   /** \brief Sets the longest segment that is tested, pixels (default 0: all
     * pairs). Longer pairs keep their Eq. 2 distance, which alpha already makes
     * large for far-apart features. */
@@ -154,6 +178,8 @@ private:
   bool prepare (const PointCloud& cloud, const char* caller);
   float depthAt (int index);
   void fillDepthBlock (int index);
+  /** Camera-frame depth of a point, NaN when it has none. */
+  float pointDepth (const PointT& p) const;
   int fractionRow (int intervals);
   bool cutsSegment (const Endpoint& a, const Endpoint& b);
 
@@ -165,6 +191,9 @@ private:
   float jump_chord_tolerance_ = -1.0f;
   int max_invalid_samples_ = 5;
   float max_pixel_distance_ = 0.0f;
+  bool fill_holes_ = true;
+  float fill_agreement_ = 0.02f;
+  bool smooth_depth_ = false;
 
   /** Camera-frame z per pixel of the cloud being processed, NaN where
     * invalid. The segments reach a few percent of the pixels, so the depth is

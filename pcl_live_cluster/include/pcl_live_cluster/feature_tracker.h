@@ -26,8 +26,15 @@
  *     keyframe_rotation_deg since the last keyframe (the first frame is one);
  *  5. refill: at every keyframe, and at any frame where fewer than
  *     refill_ratio x max_features tracks remain, new features are detected
- *     (cv::goodFeaturesToTrack) up to max_features, only where the depth is
- *     valid, the patch fits in the image and no track lies within min_distance.
+ *     (cv::goodFeaturesToTrack) up to max_features, only where the depth
+ *     window has enough valid depths without a depth edge, the patch fits in
+ *     the image and no track lies within min_distance.
+ *
+ * Missing depth (0, NaN or outside [min_depth, max_depth]) is never read as a
+ * value: a feature's depth is the median of the valid depths of its window
+ * (at least min_valid_depths of them), the depth-edge test at detection looks
+ * at the valid ones only, and a frame without depth keeps no feature and says
+ * why (FrameStatistics::shortfallReason).
  */
 #pragma once
 
@@ -75,13 +82,29 @@ struct FeatureTrackerParameters
   /** Depth outside [min_depth, max_depth] (m) is treated as invalid. */
   float min_depth = 0.1f;
   float max_depth = 10.0f;
-  /** Side of the depth window, px (odd, <= 15): a feature's depth is the
-    * median of the valid depths in it (centre valid, at least half valid). */
+  /** Side of the depth window, px (odd, <= 15). A feature's depth is the
+    * median of the valid depths in it; the pixel itself need not have depth.
+    * Real sensors give depth with holes: depth registered to the colour
+    * camera by forward warping leaves about a third of the pixels valid,
+    * in a grid of one-pixel rows and columns, so a fully valid window is rare. */
   int depth_window = 5;
-  /** At detection the depth window must be fully valid and its spread
-    * (max - min) below this fraction of the depth (avoids corners on depth
-    * edges, whose back-projection is unstable). <= 0 disables the test. */
+  /** Valid depths a depth window needs (at least 1), one of them within one
+    * pixel of the feature: with fewer, the feature has no depth. 3 of 25
+    * keeps features on grid-hole depth (every 2nd row and column missing
+    * leaves 4-9 of 25) and still refuses isolated samples; the 3x3 condition
+    * bridges one-pixel holes but not the inside of wider ones (shadows
+    * beside occluding edges, where the valid depth belongs to another surface). */
+  int min_valid_depths = 3;
+  /** At detection the spread (max - min) of the valid depths of the window
+    * must stay below this fraction of the depth plus the sensor noise
+    * allowance below (avoids corners on depth edges, whose back-projection is
+    * unstable). <= 0 disables the test. */
   double max_detection_depth_step = 0.05;
+  /** Depth noise allowance of the spread test: 3 sigma with sigma =
+    * detection_depth_noise x z^2 (m; 0.0028 z^2 is a Kinect-class sensor's
+    * axial noise, Khoshelham & Elberink 2012), so that noisy far depth (room
+    * scale, 2-4 m) is not taken for an edge. */
+  double detection_depth_noise = 0.0028;
 
   // --- tracking (cv::calcOpticalFlowPyrLK)
   int lk_window = 21;
@@ -185,6 +208,29 @@ struct FrameStatistics
   std::size_t detected = 0;        ///< new features
   std::size_t tracks_out = 0;      ///< tracks after this frame
   bool keyframe = false;
+  /** Share of the pixels with depth in [min_depth, max_depth], 0..1. */
+  double depth_valid_fraction = 0.0;
+  /** Detection ran in this frame. */
+  bool detection_ran = false;
+  /** Features detection was asked for (max_features - live tracks). */
+  std::size_t detection_wanted = 0;
+  /** Corners the detector returned where the depth conditions hold; some may
+    * still fail the patch border or the depth after sub-pixel refinement. */
+  std::size_t detection_candidates = 0;
+  /** The diagnostic pass below ran. */
+  bool diagnosed = false;
+  /** When detection found fewer features than wanted: corners the detector
+    * finds without the depth conditions, and how many of them fail each
+    * (a diagnostic pass, run only then, so that a keyframe with few features
+    * can say why). */
+  std::size_t corners = 0;
+  std::size_t corners_no_depth = 0;   ///< fewer than min_valid_depths valid depths around them
+  std::size_t corners_depth_step = 0; ///< on a depth edge (spread test)
+  std::size_t corners_near_tracks = 0; ///< within min_distance of a live track
+
+  /** One line on why detection fell short, e.g. "0 of 1874 corners kept: 1874
+    * without valid depth around them (depth 3 % valid)"; empty when it did not. */
+  std::string shortfallReason () const;
 };
 
 /** \brief Detection, tracking, back-projection and keyframe selection. */
@@ -233,7 +279,12 @@ public:
   std::uint32_t keyframeObservations (std::uint64_t id) const;
 
 private:
-  void detect (const cv::Mat& gray, const RgbdFrame& frame);
+  void detect (const cv::Mat& gray, const RgbdFrame& frame, const cv::Mat& valid_count, const cv::Mat& depth_min,
+               const cv::Mat& depth_max, const cv::Mat& valid_near);
+  /** Per pixel: valid depths in the depth window, their min and max (CV_32F),
+    * and whether the 3x3 neighbourhood has one (CV_8U). */
+  void depthWindowStatistics (const cv::Mat& depth_m, cv::Mat& valid_count, cv::Mat& depth_min,
+                              cv::Mat& depth_max, cv::Mat& valid_near) const;
   float depthAt (const cv::Mat& depth_m, const cv::Point2f& p) const;
   bool insidePatchBorder (const cv::Point2f& p, int width, int height) const;
 

@@ -4,10 +4,12 @@
  *
  * Two on-disk layouts are supported:
  *
- *  - Microsoft 7-Scenes: frame-XXXXXX.color.png (8-bit RGB), frame-XXXXXX.depth.png
+ *  - Microsoft 7-Scenes: frame-XXXXXX.color.png or .color.jpg (8-bit RGB), frame-XXXXXX.depth.png
  *    (16-bit millimetres, 0 and 65535 = invalid), frame-XXXXXX.pose.txt (4x4
  *    camera-to-world, row-major, metres) and camera-intrinsics.txt (3x3 K) in
- *    one folder. Timestamps are frame number / 30 s (the Kinect's rate).
+ *    one folder. Frames are taken in the order of their numbers, which need
+ *    not start at 0 nor be contiguous. Timestamps are frame number / 30 s
+ *    (the Kinect's rate).
  *
  *  - TUM RGB-D benchmark: rgb.txt, depth.txt ("t path" lines) and
  *    groundtruth.txt ("t tx ty tz qx qy qz qw" lines); '#' lines are comments;
@@ -135,7 +137,7 @@ public:
   virtual ~RgbdSequence () = default;
 
   /** \brief Opens \a dir, detecting the layout: rgb.txt + depth.txt means TUM,
-    * frame-*.color.png means 7-Scenes. \return nullptr with a message (also
+    * frame-*.color.png or .color.jpg means 7-Scenes. \return nullptr with a message (also
     * printed with PCL_ERROR) when the folder is missing, of neither layout, or
     * its index/intrinsics files are missing or malformed. */
   static std::unique_ptr<RgbdSequence>
@@ -180,7 +182,8 @@ public:
   static constexpr double depth_scale = 1000.0;
 
 private:
-  struct Entry { std::string stem; long number; };
+  /** Frame stem, its number, and the colour file's extension (".color.png" or ".color.jpg"). */
+  struct Entry { std::string stem; long number; std::string color_suffix; };
   std::vector<Entry> frames_;
 };
 

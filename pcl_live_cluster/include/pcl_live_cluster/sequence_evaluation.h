@@ -45,6 +45,13 @@ struct SequenceScore
   double keyframe_ari = 0.0;         ///< mean over keyframes of the keyframe clusters' ARI
   double keyframe_nmi = 0.0;
   double mean_stability = 1.0;       ///< mean share of features keeping their id between results
+  /** Per object with at least 5 map features, the best IoU of its features
+    * with one persistent cluster (|O n C| / |O u C| over the scored
+    * features): the mean of these, and how many objects reach 0.8, i.e. are
+    * one persistent cluster. */
+  double mean_best_iou = 0.0;
+  std::size_t objects_scored = 0;
+  std::size_t objects_recovered = 0;
 };
 
 /** \brief Ground truth of a feature from its world position; values <= 0

@@ -169,18 +169,68 @@ DepthEdgeTerm<PointT>::fillDepthBlock (int index)
 #endif
   for (int i = begin; i < end; ++i)
   {
-    const PointT& p = (*cloud_)[i];
-    float depth = std::numeric_limits<float>::quiet_NaN ();
-    if (pcl::isXYZFinite (p))
+    float depth = pointDepth ((*cloud_)[i]);
+    const int u = i % width_, v = i / width_;
+    auto at = [this, u, v] (int du, int dv)
     {
-      // Along z the dot product is p.z exactly: the other terms are +-0.
-      const float z = (axis_is_z_ ? p.z : axis_.dot (p.getVector3fMap ())) - offset_;
-      // An infinite depth fails the same tests as NaN: store one invalid value.
-      if (z > 0.0f && std::isfinite (z))
-        depth = z;
+      return u + du < 0 || u + du >= width_ || v + dv < 0 || v + dv >= height_
+                 ? std::numeric_limits<float>::quiet_NaN ()
+                 : pointDepth ((*cloud_)[(v + dv) * width_ + u + du]);
+    };
+    if (!(depth > 0.0f) && fill_holes_)
+    {
+      // A one-pixel hole between two samples of one surface takes their
+      // mean: depth registered to colour by forward warping leaves rows and
+      // columns of such holes over two thirds of the pixels, which are not
+      // edges. Of the four pairs of opposite neighbours (horizontal,
+      // vertical, diagonals) the one that agrees best is used, if it agrees
+      // within the jump ratio; a hole between two surfaces stays a hole.
+      static constexpr int pairs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {1, -1}};
+      float best = std::numeric_limits<float>::infinity ();
+      for (const auto& d : pairs)
+      {
+        const float a = at (d[0], d[1]), b = at (-d[0], -d[1]);
+        if (!(a > 0.0f) || !(b > 0.0f))
+          continue;
+        const float spread = std::abs (a - b);
+        if (spread <= fill_agreement_ * std::min (a, b) && spread < best)
+        {
+          best = spread;
+          depth = 0.5f * (a + b);
+        }
+      }
+    }
+    else if (depth > 0.0f && smooth_depth_)
+    {
+      // The median of the valid depths of the 3x3 window: removes the noise
+      // of single samples, keeps edges.
+      float z[9];
+      int n = 0;
+      for (int dv = -1; dv <= 1; ++dv)
+        for (int du = -1; du <= 1; ++du)
+        {
+          const float d = du == 0 && dv == 0 ? depth : at (du, dv);
+          if (d > 0.0f)
+            z[n++] = d;
+        }
+      for (int a = 1; a < n; ++a) // insertion sort of at most 9 values
+        for (int b = a; b > 0 && z[b - 1] > z[b]; --b)
+          std::swap (z[b - 1], z[b]);
+      depth = n % 2 ? z[n / 2] : 0.5f * (z[n / 2 - 1] + z[n / 2]);
     }
     depth_[i] = depth;
   }
+}
+
+template <typename PointT> float
+DepthEdgeTerm<PointT>::pointDepth (const PointT& p) const
+{
+  if (!pcl::isXYZFinite (p))
+    return std::numeric_limits<float>::quiet_NaN ();
+  // Along z the dot product is p.z exactly: the other terms are +-0.
+  const float z = (axis_is_z_ ? p.z : axis_.dot (p.getVector3fMap ())) - offset_;
+  // An infinite depth fails the same tests as NaN: store one invalid value.
+  return z > 0.0f && std::isfinite (z) ? z : std::numeric_limits<float>::quiet_NaN ();
 }
 
 template <typename PointT> float
