@@ -25,6 +25,7 @@
 #include <pcl_live_cluster/keyframe_io.h>
 #include <pcl_live_cluster/lccp_keyframe_segmenter.h>
 #include <pcl_live_cluster/mosd.h>
+#include <pcl_live_cluster/organized_projection.h>
 #include <pcl_live_cluster/sequence_evaluation.h>
 #include <pcl_live_cluster/synthetic_scene.h>
 
@@ -291,6 +292,9 @@ printHelp (const char* name)
               "    -methods a,b,...  : of paper (with paper-best-level), sparse, dense (with dense-best-level), euclidean,\n"
               "                        conditional, plane-euclidean, region-growing, lccp (default: all)\n"
               "    -max_features N   : features detected per scene (default 300)\n"
+              "    -intrinsics fx,fy,cx,cy [-size WxH] : re-project unorganized scenes (NaNs removed) into the\n"
+              "                        organized grid of these intrinsics (default size 640x480) instead of\n"
+              "                        refusing them\n"
               "    -alpha A -beta B -sigma F -patch P -bins N : KeyframeClustering parameters (paper rows)\n"
               "    -dense_alpha A -dense_beta B -dense_sigma F : KeyframeClustering parameters of the dense row\n"
               "    -dense_penalty D -dense_step PX -dense_samples N -dense_fold F -dense_jump F -dense_jump_chord F\n"
@@ -500,6 +504,19 @@ main (int argc, char** argv)
   int patch = kc.getPatchSize (), bins = kc.getBinsPerChannel ();
   std::string json_path, methods_arg;
   parse_argument (argc, argv, "-max_features", detection.max_features);
+  plc::PinholeIntrinsics reproject_K;
+  int reproject_width = 640, reproject_height = 480;
+  {
+    std::string k_text, size_text;
+    parse_argument (argc, argv, "-intrinsics", k_text);
+    parse_argument (argc, argv, "-size", size_text);
+    if ((!k_text.empty () && !plc::parseIntrinsics (k_text, reproject_K)) ||
+        (!size_text.empty () && !plc::parseImageSize (size_text, reproject_width, reproject_height)))
+    {
+      print_error ("-intrinsics needs fx,fy,cx,cy (positive focal lengths), -size WxH.\n");
+      return -1;
+    }
+  }
   parse_argument (argc, argv, "-alpha", alpha);
   parse_argument (argc, argv, "-beta", beta);
   parse_argument (argc, argv, "-sigma", sigma);
@@ -719,8 +736,14 @@ main (int argc, char** argv)
     Cloud::Ptr cloud (new Cloud);
     plc::KeyframeFileInfo info;
     std::string error;
-    if (!plc::loadKeyframePCD (file.string (), *cloud, info, error) || !info.has_label ||
-        cloud->height <= 1)
+    const bool loaded = plc::loadKeyframePCD (file.string (), *cloud, info, error);
+    if (loaded && info.has_label && cloud->height <= 1 && reproject_K.valid ())
+    {
+      // A scene stored without its NaN points: back into its camera's grid.
+      if (plc::reprojectToOrganized (*cloud, reproject_K, reproject_width, reproject_height, *cloud, &error) < 0)
+        error = file.string () + ": " + error;
+    }
+    if (!loaded || !info.has_label || cloud->height <= 1)
     {
       print_error ("%s\n", error.empty () ? (file.string () + ": not an organized labelled cloud").c_str ()
                                           : error.c_str ());

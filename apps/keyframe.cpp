@@ -13,6 +13,7 @@
 #include <pcl_live_cluster/keyframe_io.h>
 #include <pcl_live_cluster/keyframe_segmenter.h>
 #include <pcl_live_cluster/lccp_keyframe_segmenter.h>
+#include <pcl_live_cluster/organized_projection.h>
 
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
@@ -36,7 +37,10 @@ printHelp (const char* name)
               "  out.pcd: the features as PointXYZRGBL, label = cluster index (0 = largest), viewpoint kept\n"
               "  where options are:\n"
               "    -image img.png             : keyframe image the patches are read from (with -intrinsics)\n"
-              "    -intrinsics fx,fy,cx,cy    : pinhole intrinsics of -image, pixels\n"
+              "    -intrinsics fx,fy,cx,cy    : pinhole intrinsics of -image, pixels; without -image, an\n"
+              "                                 unorganized in.pcd (one view, NaNs removed) is re-projected into\n"
+              "                                 the organized grid of these intrinsics first\n"
+              "    -size WxH                  : that grid's size (default 640x480)\n"
               "%s"
               "    -max_features N  : features detected on an organized cloud (default 300)\n",
               plc_apps::keyframeOptionsHelp ());
@@ -101,10 +105,46 @@ main (int argc, char** argv)
   print_value ("%u x %u", cloud->width, cloud->height);
   print_info (" points]\n");
 
-  std::string image_path, intrinsics_text;
+  std::string image_path, intrinsics_text, size_text;
   parse_argument (argc, argv, "-image", image_path);
   parse_argument (argc, argv, "-intrinsics", intrinsics_text);
-  if (!image_path.empty () || !intrinsics_text.empty ())
+  parse_argument (argc, argv, "-size", size_text);
+  if (image_path.empty () && !intrinsics_text.empty ())
+  {
+    // An unorganized cloud of one view (NaNs removed) back into its grid,
+    // so that features are detected on its image and dense mode can run.
+    plc::PinholeIntrinsics intrinsics;
+    int width = 640, height = 480;
+    if (!plc::parseIntrinsics (intrinsics_text, intrinsics) ||
+        (!size_text.empty () && !plc::parseImageSize (size_text, width, height)))
+    {
+      print_error ("-intrinsics needs fx,fy,cx,cy (positive focal lengths), -size WxH (default 640x480).\n");
+      return -1;
+    }
+    if (plc::isOrganizedKeyframeCloud (*cloud))
+      print_warn ("%s: already organized; -intrinsics without -image ignored\n", in_path.c_str ());
+    else
+    {
+      tt.tic ();
+      const std::size_t before = cloud->size ();
+      std::string why;
+      if (plc::reprojectToOrganized (*cloud, intrinsics, width, height, *cloud, &why) < 0)
+      {
+        print_error ("%s: %s\n", in_path.c_str (), why.c_str ());
+        return -1;
+      }
+      std::size_t placed = 0;
+      for (const auto& p : *cloud)
+        placed += pcl::isXYZFinite (p) ? 1 : 0;
+      print_info ("Re-projected ");
+      print_value ("%zu", placed);
+      print_info (" of %zu points into the %dx%d grid of the intrinsics (nearest per pixel) in ", before, width,
+                  height);
+      print_value ("%g", tt.toc ());
+      print_info (" ms\n");
+    }
+  }
+  else if (!image_path.empty () || !intrinsics_text.empty ())
   {
     plc::PinholeIntrinsics intrinsics;
     if (image_path.empty () || !plc::parseIntrinsics (intrinsics_text, intrinsics))
@@ -230,6 +270,19 @@ main (int argc, char** argv)
     print_info ("\n");
   }
 
+  if (clusters.empty ())
+  {
+    // Never an empty output reported as done.
+    const std::size_t n = organized ? kc.getIndices ()->size () : finite;
+    if (method != plc_apps::KeyframeMethod::Lccp && n > kc.getMaxFeatures ())
+      print_error ("%s: %zu features exceed the keyframe stage's limit of %zu (its matrices grow with the square): "
+                   "an unorganized view can be re-projected into its image with -intrinsics fx,fy,cx,cy, which "
+                   "detects features on it; otherwise subsample the cloud\n",
+                   in_path.c_str (), n, kc.getMaxFeatures ());
+    else
+      print_error ("%s: the keyframe stage gave no cluster for %zu features\n", in_path.c_str (), n);
+    return 3;
+  }
   pcl::PointCloud<pcl::PointXYZRGBL> out;
   for (std::size_t c = 0; c < clusters.size (); ++c)
     for (const auto idx : clusters[c].indices)

@@ -11,13 +11,13 @@ mkdir -p "$out"
 echo "== generating a synthetic organized RGB-D keyframe (tabletop, 6 objects)"
 "$apps/pcl_live_cluster_synthetic" keyframe "$out/tabletop_keyframe.pcd"
 
-echo "== clustering its features (paper defaults, section 2.1)"
+echo "== clustering its features (default method: dense mode on this organized keyframe)"
 "$apps/pcl_live_cluster_keyframe" "$out/tabletop_keyframe.pcd" "$out/tabletop_keyframe_clusters.pcd"
 echo "== wrote $out/tabletop_keyframe_clusters.pcd (label = cluster)"
 
 echo "== generating a synthetic RGB-D sequence (camera sweeping past the tabletop, 24 frames)"
 "$apps/pcl_live_cluster_synthetic" sequence "$out/sweep" -path sweep -frames 24
 
-echo "== the live pipeline on it: tracking, keyframe clustering, co-occurrence, background MCL"
+echo "== the live pipeline on it (default method): tracking, keyframe clustering, co-occurrence, background MCL"
 "$apps/pcl_live_cluster_sequence" "$out/sweep" -o "$out/sweep_result"
 echo "== done: $out/sweep_result/map.pcd (label = persistent cluster id), timings.csv, trajectory.csv"

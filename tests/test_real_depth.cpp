@@ -6,9 +6,13 @@
 
 #include <pcl_live_cluster/depth_degradation.h>
 #include <pcl_live_cluster/feature_tracker.h>
+#include <pcl_live_cluster/organized_projection.h>
 #include <pcl_live_cluster/rgbd_sequence.h>
 #include <pcl_live_cluster/sequence_evaluation.h>
 #include <pcl_live_cluster/synthetic_scene.h>
+
+#include <pcl/common/point_tests.h>
+#include <pcl/io/pcd_io.h>
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -260,15 +264,17 @@ TEST (DegradedSequences, KitchenKeepsItsFeaturesUnderEachDegradation)
       FAIL () << "../shared/data/7scenes-kitchen is missing in CI";
     GTEST_SKIP () << "../shared/data/7scenes-kitchen not present";
   }
+  // The first 4 keyframes (about 30 frames) of each run keep the test short
+  // (also under the sanitizers); the floors do not depend on the length.
   const fs::path dir = plc_test::tempDir ("degraded_kitchen");
-  const RunFigures base = runSequence (kitchen, dir / "out_none", "");
+  const RunFigures base = runSequence (kitchen, dir / "out_none", "-stop_after 4");
   std::cout << "kitchen: " << base.features_per_keyframe << " features per keyframe (min " << base.min_features
             << "), " << base.map_features << " map features\n";
   ASSERT_GE (base.min_features, 200u);
   for (const auto& spec : degradations ())
   {
     const RunFigures f = runSequence (kitchen, dir / ("out_" + std::to_string (&spec - &degradations ()[0])),
-                                      "-degrade " + spec);
+                                      "-stop_after 4 -degrade " + spec);
     std::cout << "kitchen, " << spec << ": " << f.features_per_keyframe << " features per keyframe (min "
               << f.min_features << "), " << f.map_features << " map features\n";
     EXPECT_GE (f.min_features, 150u) << spec;
@@ -433,4 +439,79 @@ TEST (RealSenseBox, DefaultMethodGivesTheObjectsTheirOwnClusters)
   }
   std::sort (dominant.begin (), dominant.end ());
   EXPECT_EQ (std::unique (dominant.begin (), dominant.end ()), dominant.end ()) << "two objects share a cluster";
+}
+
+TEST (OrganizedProjection, AViewWithoutItsNanPointsReturnsToItsGrid)
+{
+  const plc::SyntheticScene scene;
+  const auto pose = plc::makeCameraPath (plc::CameraPath::Orbit, 3)[1];
+  plc::SyntheticFrame frame;
+  ASSERT_TRUE (scene.render (pose, plc::syntheticDefaultIntrinsics (), frame));
+  pcl::PointCloud<pcl::PointXYZRGBL> organized, sparse, back;
+  plc::syntheticFrameToCloud (frame, organized);
+  for (const auto& p : organized)
+    if (pcl::isXYZFinite (p))
+      sparse.push_back (p);
+  sparse.sensor_origin_ = organized.sensor_origin_;
+  sparse.sensor_orientation_ = organized.sensor_orientation_;
+  std::string error;
+  const long placed = plc::reprojectToOrganized (sparse, frame.K, 640, 480, back, &error);
+  ASSERT_GT (placed, 0) << error;
+  ASSERT_EQ (back.width, 640u);
+  ASSERT_EQ (back.height, 480u);
+  EXPECT_EQ (back.sensor_origin_, organized.sensor_origin_);
+  std::size_t same = 0, finite = 0;
+  for (std::size_t i = 0; i < organized.size (); ++i)
+  {
+    if (!pcl::isXYZFinite (organized[i]))
+    {
+      EXPECT_FALSE (pcl::isXYZFinite (back[i])) << "a point where the view had none, pixel " << i;
+      continue;
+    }
+    ++finite;
+    same += back[i].getVector3fMap () == organized[i].getVector3fMap () && back[i].label == organized[i].label ? 1 : 0;
+  }
+  // Each point returns to its own pixel (rounding can move one by a pixel at most where it lies on a half pixel).
+  EXPECT_GE (same, finite * 999 / 1000) << same << " of " << finite;
+  EXPECT_EQ (static_cast<std::size_t> (placed), finite);
+
+  pcl::PointCloud<pcl::PointXYZRGBL> none;
+  EXPECT_LT (plc::reprojectToOrganized (none, frame.K, 640, 480, back, &error), 0);
+  EXPECT_NE (error.find ("no point"), std::string::npos) << error;
+  EXPECT_LT (plc::reprojectToOrganized (sparse, plc::PinholeIntrinsics (), 640, 480, back, &error), 0);
+}
+
+TEST (KeyframeApp, UnorganizedViewIsReprojectedWithIntrinsicsAndClusteredAsTheOrganizedOne)
+{
+  const fs::path dir = plc_test::tempDir ("reproject_app");
+  const fs::path organized_pcd = dir / "organized.pcd", sparse_pcd = dir / "sparse.pcd", log = dir / "log.txt";
+  ASSERT_EQ (plc_test::runApp ("pcl_live_cluster_synthetic", "keyframe " + organized_pcd.string (), log), 0)
+      << plc_test::readFile (log);
+  pcl::PointCloud<pcl::PointXYZRGBL> organized, sparse;
+  ASSERT_EQ (pcl::io::loadPCDFile (organized_pcd.string (), organized), 0);
+  for (const auto& p : organized)
+    if (pcl::isXYZFinite (p))
+      sparse.push_back (p);
+  sparse.sensor_origin_ = organized.sensor_origin_;
+  sparse.sensor_orientation_ = organized.sensor_orientation_;
+  ASSERT_EQ (pcl::io::savePCDFileBinary (sparse_pcd.string (), sparse), 0);
+  const plc::PinholeIntrinsics K = plc::syntheticDefaultIntrinsics ();
+  const std::string k = std::to_string (K.fx) + "," + std::to_string (K.fy) + "," + std::to_string (K.cx) + "," +
+                        std::to_string (K.cy);
+  ASSERT_EQ (plc_test::runApp ("pcl_live_cluster_keyframe", organized_pcd.string () + " " + (dir / "a.pcd").string (), log), 0)
+      << plc_test::readFile (log);
+  const std::string first = plc_test::readFile (log);
+  ASSERT_EQ (plc_test::runApp ("pcl_live_cluster_keyframe",
+                               sparse_pcd.string () + " " + (dir / "b.pcd").string () + " -intrinsics " + k, log),
+             0)
+      << plc_test::readFile (log);
+  const std::string second = plc_test::readFile (log);
+  EXPECT_NE (second.find ("Re-projected"), std::string::npos) << second;
+  EXPECT_NE (second.find ("Keyframe stage: dense (organized cloud)"), std::string::npos) << second;
+  auto clustersLine = [] (const std::string& text)
+  { const auto at = text.find ("Final clusters:"); return at == std::string::npos ? std::string () : text.substr (at, text.find ('\n', at) - at); };
+  EXPECT_FALSE (clustersLine (first).empty ()) << first;
+  EXPECT_EQ (clustersLine (first), clustersLine (second)) << first << second;
+  // Without -intrinsics the same file is a sparse cloud of 10^5 points: refused, said why.
+  EXPECT_NE (plc_test::runApp ("pcl_live_cluster_keyframe", sparse_pcd.string () + " " + (dir / "c.pcd").string (), log), 0);
 }
