@@ -77,6 +77,17 @@ runSequence (const fs::path& input, const fs::path& out, const std::string& extr
   return f;
 }
 
+/** A synthetic sweep of \a frames 640x480 frames in the 7-Scenes layout. */
+bool
+writeSweep (const plc::SyntheticScene& scene, std::size_t frames, const fs::path& dir)
+{
+  std::string error;
+  const bool ok = plc::writeSyntheticSequence (scene, plc::makeCameraPath (plc::CameraPath::Sweep, frames),
+                                               plc::syntheticDefaultIntrinsics (), dir.string (), &error);
+  EXPECT_TRUE (ok) << error;
+  return ok;
+}
+
 /** The degradations every stage that reads depth is tested on. Blobs come
   * first where combined: sensors lose depth on borders, then warping adds the grid. */
 const std::vector<std::string>&
@@ -232,10 +243,7 @@ TEST (DegradedSequences, SyntheticSweepHoldsUnderEachDegradation)
 {
   const fs::path dir = plc_test::tempDir ("degraded_sweep");
   const plc::SyntheticScene scene;
-  std::string error;
-  ASSERT_TRUE (plc::writeSyntheticSequence (scene, plc::makeCameraPath (plc::CameraPath::Sweep, 16),
-                                            plc::syntheticDefaultIntrinsics (), (dir / "sweep").string (), &error))
-      << error;
+  ASSERT_TRUE (writeSweep (scene, 16, dir / "sweep"));
   const plc::TruthFunction truth = [&scene] (const Eigen::Vector3d& p) { return scene.objectAt (p, 0.02); };
   const RunFigures base = runSequence (dir / "sweep", dir / "out_none", "", truth);
   std::cout << "undegraded: " << base.features_per_keyframe << " features per keyframe (min " << base.min_features
@@ -257,13 +265,7 @@ TEST (DegradedSequences, SyntheticSweepHoldsUnderEachDegradation)
 
 TEST (DegradedSequences, KitchenKeepsItsFeaturesUnderEachDegradation)
 {
-  const std::string kitchen = plc_test::sharedData ("7scenes-kitchen");
-  if (kitchen.empty ())
-  {
-    if (plc_test::inCI ())
-      FAIL () << "../shared/data/7scenes-kitchen is missing in CI";
-    GTEST_SKIP () << "../shared/data/7scenes-kitchen not present";
-  }
+  PLC_REQUIRE_SHARED_DATA (kitchen, "7scenes-kitchen");
   // The first 4 keyframes (about 30 frames) of each run keep the test short
   // (also under the sanitizers); the floors do not depend on the length.
   const fs::path dir = plc_test::tempDir ("degraded_kitchen");
@@ -286,10 +288,7 @@ TEST (SequenceApp, DepthAllInvalidExitsNonZeroWithTheReason)
 {
   const fs::path dir = plc_test::tempDir ("no_depth");
   const plc::SyntheticScene scene;
-  std::string error;
-  ASSERT_TRUE (plc::writeSyntheticSequence (scene, plc::makeCameraPath (plc::CameraPath::Sweep, 6),
-                                            plc::syntheticDefaultIntrinsics (), (dir / "sweep").string (), &error))
-      << error;
+  ASSERT_TRUE (writeSweep (scene, 6, dir / "sweep"));
   // Every depth PNG zeroed: what a sensor with a broken projector delivers.
   for (const auto& e : fs::directory_iterator (dir / "sweep"))
   {
@@ -363,13 +362,7 @@ TEST (RgbdSequence7Scenes, JpegColourAndFrameNumbersWithGaps)
 
 TEST (RealSenseBox, DefaultMethodGivesTheObjectsTheirOwnClusters)
 {
-  const std::string box = plc_test::sharedData ("realsense-box");
-  if (box.empty ())
-  {
-    if (plc_test::inCI ())
-      FAIL () << "../shared/data/realsense-box is missing in CI";
-    GTEST_SKIP () << "../shared/data/realsense-box not present";
-  }
+  PLC_REQUIRE_SHARED_DATA (box, "realsense-box");
   const fs::path dir = plc_test::tempDir ("realsense_box");
   const RunFigures f = runSequence (box, dir / "out", "");
   std::cout << "realsense-box: " << f.features_per_keyframe << " features per keyframe (min " << f.min_features << "), "
