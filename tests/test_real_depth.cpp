@@ -5,6 +5,8 @@
 #include "test_support.h"
 
 #include <pcl_live_cluster/depth_degradation.h>
+#include <pcl_live_cluster/depth_edge_term.h>
+#include <pcl_live_cluster/lccp_keyframe_segmenter.h>
 #include <pcl_live_cluster/feature_tracker.h>
 #include <pcl_live_cluster/organized_projection.h>
 #include <pcl_live_cluster/rgbd_sequence.h>
@@ -507,4 +509,61 @@ TEST (KeyframeApp, UnorganizedViewIsReprojectedWithIntrinsicsAndClusteredAsTheOr
   EXPECT_EQ (clustersLine (first), clustersLine (second)) << first << second;
   // Without -intrinsics the same file is a sparse cloud of 10^5 points: refused, said why.
   EXPECT_NE (plc_test::runApp ("pcl_live_cluster_keyframe", sparse_pcd.string () + " " + (dir / "c.pcd").string (), log), 0);
+}
+
+TEST (RealSenseBox, DenseStagesOnAFrameWithAHoleGrid)
+{
+  PLC_REQUIRE_SHARED_DATA (box, "realsense-box");
+  std::string error;
+  const auto seq = plc::RgbdSequence::open (box, &error);
+  ASSERT_TRUE (seq) << error;
+  plc::RgbdFrame frame;
+  ASSERT_TRUE (seq->read (0, frame, &error)) << error;
+  plc::FeatureTracker tracker;
+  plc::TrackerKeyframe kf;
+  ASSERT_EQ (tracker.processFrame (frame, &kf, &error), plc::FeatureTracker::FrameStatus::Keyframe) << error;
+  ASSERT_GE (kf.size (), 250u);
+  EXPECT_LT (tracker.lastStatistics ().depth_valid_fraction, 0.5) << "the frame has its hole grid";
+  pcl::PointCloud<pcl::PointXYZRGBL>::Ptr organized (new pcl::PointCloud<pcl::PointXYZRGBL>);
+  pcl::IndicesPtr features (new pcl::Indices);
+  ASSERT_TRUE (plc::rgbdFrameToCloud (frame, *organized, 0.1f, 10.0f, &error)) << error;
+  ASSERT_TRUE (plc::placeFeaturesInOrganizedCloud (*kf.cloud, kf.pixels, *organized, *features, &error)) << error;
+
+  // DepthEdgeTerm: pairs of features on the front of the cracker box (one
+  // plane, marked by hand) are not cut with the holes bridged; read as
+  // missing samples, the holes cut most of them.
+  pcl::Indices face;
+  for (std::size_t k = 0; k < kf.size (); ++k)
+    if (cv::Rect (505, 160, 130, 70).contains (cv::Point (static_cast<int> (kf.pixels[k].x), static_cast<int> (kf.pixels[k].y))))
+      face.push_back ((*features)[k]);
+  ASSERT_GE (face.size (), 10u);
+  auto cutShare = [&] (bool fill)
+  {
+    plc::DepthEdgeTerm<pcl::PointXYZRGBL> term;
+    term.setFillHoles (fill);
+    Eigen::MatrixXf d = Eigen::MatrixXf::Zero (static_cast<Eigen::Index> (face.size ()),
+                                               static_cast<Eigen::Index> (face.size ()));
+    term.apply (*organized, face, d);
+    return static_cast<double> (term.getStatistics ().cut) / static_cast<double> (term.getStatistics ().pairs);
+  };
+  const double with_fill = cutShare (true), without = cutShare (false);
+  std::cout << "cracker box front: " << face.size () << " features, " << 100.0 * with_fill << " % of pairs cut ("
+            << 100.0 * without << " % with holes as missing samples)\n";
+  EXPECT_LE (with_fill, 0.1); // 4.9 % on this frame
+  EXPECT_GE (without, 0.2);   // 29 %
+  EXPECT_GE (without, 3.0 * with_fill);
+
+  // LCCP: supervoxels of the points with depth give every feature a segment.
+  plc::LccpKeyframeSegmenter<pcl::PointXYZRGBL> lccp;
+  plc::Keyframe<pcl::PointXYZRGBL> keyframe;
+  keyframe.cloud = organized;
+  std::vector<pcl::PointIndices> clusters;
+  ASSERT_TRUE (lccp.segmentKeyframe (keyframe, features, clusters));
+  std::size_t singletons = 0;
+  for (const auto& c : clusters)
+    singletons += c.indices.size () == 1 ? 1 : 0;
+  std::cout << "lccp: " << clusters.size () << " clusters of " << features->size () << " features, " << singletons
+            << " singletons\n";
+  EXPECT_GE (clusters.size (), 3u);
+  EXPECT_LE (singletons, features->size () / 10);
 }
