@@ -7,9 +7,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
 #include <exception>
 #include <fstream>
 #include <sstream>
+#include <vector>
 #include <sys/stat.h>
 
 namespace pcl
@@ -39,61 +43,312 @@ fieldTypeName (const pcl::PCLPointField& f)
   return std::string ("TYPE ") + type + ", SIZE " + std::to_string (size) + ", COUNT " + std::to_string (f.count);
 }
 
-/** PCL 1.13's readHeader allocates WIDTH x HEIGHT (or POINTS) x the sum of
-  * SIZE x COUNT bytes before it reads any data, so a 300-byte header can ask
-  * for terabytes (found by fuzz/fuzz_keyframe_pcd). This pre-scan of the
-  * header refuses non-integer or absurd SIZE / COUNT / WIDTH / HEIGHT /
-  * POINTS values and any header whose cloud could not come from a file of
-  * \a file_size bytes (ascii needs >= 2 characters per value of <= 8 bytes,
-  * LZF compresses at most ~100:1; the bound is 128 x the file size + 1 MiB). */
+/** What PCL's readHeader will make of a header that scanPcdHeader accepted. */
+struct PcdLayout
+{
+  std::uint64_t points = 0;      // POINTS (= WIDTH x HEIGHT)
+  std::uint64_t point_step = 0;  // sum of SIZE x COUNT
+  std::uint64_t values = 0;      // sum of COUNT: values per point (ascii)
+  std::uint64_t data_idx = 0;    // first byte after the DATA line
+  int data_type = 0;             // 0 ascii, 1 binary, 2 binary_compressed
+  bool header_ok = false;        // a refusal is about the data, not the header
+};
+
+// Header keywords in the order the PCD format prescribes; COLUMNS is the
+// old name of FIELDS.
+const char* const kPcdKeys[] = {"VERSION", "FIELDS", "SIZE", "TYPE", "COUNT", "WIDTH",
+                                "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
+constexpr int kPcdKeyCount = 10;
+
+/** The keyword PCL 1.13 takes \a word for: it compares only a prefix
+  * ("POINTSxyz" is POINTS), so a garbled keyword still sets its value. */
+int
+pcdKeyOf (const std::string& word)
+{
+  if (word.compare (0, 7, "COLUMNS") == 0)
+    return 1;
+  for (int k = 0; k < kPcdKeyCount; ++k)
+    if (word.compare (0, std::strlen (kPcdKeys[k]), kPcdKeys[k]) == 0)
+      return k;
+  return -1;
+}
+
+// A header word for an error message: printable and short.
+std::string
+quoted (const std::string& word)
+{
+  std::string s;
+  for (const char c : word.substr (0, 24))
+    s += (c > 32 && c < 127) ? c : '?';
+  return "'" + s + (word.size () > 24 ? "...'" : "'");
+}
+
 bool
-headerFitsFile (const std::string& path, std::uint64_t file_size, std::string& problem)
+parseCount (const std::string& token, std::uint64_t& value)
+{
+  if (token.empty () || token.size () > 10 || token.find_first_not_of ("0123456789") != std::string::npos)
+    return false;
+  value = std::stoull (token);
+  return true;
+}
+
+/** Reads the header as PCL 1.13's readHeader will (line by line, keywords by
+  * prefix, header lines after DATA too) but strictly, and checks it against
+  * the file's \a file_size bytes before PCL allocates POINTS x point size
+  * (found by fuzz/fuzz_keyframe_pcd: a 281-byte file with a garbled
+  * "POINTS..." line made PCL ask for 5.5 GB, a huge COUNT for 48 GB). Refuses
+  * what PCL would misread (keywords out of order, repeated or garbled;
+  * control characters or stray blanks, which PCL's tokenizer and its number
+  * reader split differently) and any cloud the data cannot hold: binary data
+  * needs POINTS x point size bytes, ascii data a non-empty line per point and
+  * 2 characters per value, compressed data at most LZF's 88:1. \a problem
+  * names the field. */
+bool
+scanPcdHeader (const std::string& path, std::uint64_t file_size, PcdLayout& layout, std::string& problem)
 {
   std::ifstream in (path, std::ios::binary);
-  std::string line;
-  long double sizes_max = 0, counts_sum = 0, width = 1, height = 1, points = 0;
-  bool have_count = false;
-  for (int n = 0; n < 64 && std::getline (in, line); ++n)
+  if (!in)
   {
+    problem = "cannot open";
+    return false;
+  }
+  std::string line;
+  int last_key = -1, line_no = 0;
+  bool seen[kPcdKeyCount] = {};
+  std::size_t fields = 0;
+  std::vector<std::uint64_t> sizes, counts;
+  std::uint64_t width = 0, height = 0;
+  while (std::getline (in, line))
+  {
+    ++line_no;
+    if (line.empty ())
+      continue; // PCL skips empty lines
     std::istringstream ls (line);
-    std::string key;
-    if (!(ls >> key) || key[0] == '#')
-      continue;
-    if (key == "DATA")
-      break;
-    if (key != "SIZE" && key != "COUNT" && key != "WIDTH" && key != "HEIGHT" && key != "POINTS")
-      continue;
-    std::string token;
-    while (ls >> token)
+    std::string word;
+    ls >> word;
+    if (!word.empty () && word[0] == '#')
+      continue; // a comment
+    const int key = pcdKeyOf (word);
+    if (seen[9])
     {
-      if (token.size () > 10 || token.find_first_not_of ("0123456789") != std::string::npos)
+      // PCL reads on after DATA until a line it does not know: a header
+      // keyword there would be applied after the data was sized.
+      if (key >= 0)
       {
-        problem = key + " value '" + token.substr (0, 12) + "' is not a valid count";
+        problem = "header keyword " + quoted (word) + " after DATA (line " + std::to_string (line_no) + ")";
         return false;
       }
-      const long double v = std::stold (token);
-      if (key == "SIZE")
-        sizes_max = std::max (sizes_max, v);
-      else if (key == "COUNT")
+      break;
+    }
+    const std::string where = " (line " + std::to_string (line_no) + ")";
+    if (key < 0 || word != (key == 1 && word == "COLUMNS" ? "COLUMNS" : kPcdKeys[key]))
+    {
+      problem = key < 0 ? "unknown header line " + quoted (word) + where
+                        : "garbled header keyword " + quoted (word) + " (PCL would read it as " + kPcdKeys[key] +
+                              ")" + where;
+      return false;
+    }
+    if (seen[key] || key < last_key)
+    {
+      problem = std::string (kPcdKeys[key]) + (seen[key] ? " given twice" : " out of order") + where;
+      return false;
+    }
+    seen[key] = true;
+    last_key = key;
+    // One blank between tokens, printable ASCII only: PCL splits a line at
+    // ' ', '\t', '\r' (a leading or trailing one makes an empty token) but
+    // reads its numbers with >>, which also skips '\v', '\f'.
+    for (std::size_t i = 0; i < line.size (); ++i)
+    {
+      const unsigned char c = static_cast<unsigned char> (line[i]);
+      const bool blank = c == ' ' || c == '\t';
+      if ((!blank && (c < 33 || c > 126)) ||
+          (blank && (i + 1 == line.size () || line[i + 1] == ' ' || line[i + 1] == '\t')))
       {
-        counts_sum += v;
-        have_count = true;
+        problem = std::string (kPcdKeys[key]) + " line has a control character or stray blank" + where;
+        return false;
       }
-      else if (key == "WIDTH")
-        width = v;
-      else if (key == "HEIGHT")
-        height = v;
-      else
-        points = v;
+    }
+    std::vector<std::string> tokens;
+    for (std::string t; ls >> t;)
+      tokens.push_back (t);
+    const std::string name = kPcdKeys[key];
+    if (key == 1) // FIELDS
+    {
+      fields = tokens.size ();
+      if (fields == 0)
+      {
+        problem = "FIELDS names no field" + where;
+        return false;
+      }
+      continue;
+    }
+    if ((key >= 2 && key <= 4) && !seen[1])
+    {
+      problem = name + " before FIELDS" + where;
+      return false;
+    }
+    if ((key >= 2 && key <= 4) && tokens.size () != fields)
+    {
+      problem = name + " has " + std::to_string (tokens.size ()) + " values for " + std::to_string (fields) +
+                " FIELDS" + where;
+      return false;
+    }
+    std::uint64_t v = 0;
+    if (key == 2 || key == 4) // SIZE, COUNT
+    {
+      auto& out = key == 2 ? sizes : counts;
+      for (const auto& t : tokens)
+      {
+        if (!parseCount (t, v) || (key == 2 && v != 1 && v != 2 && v != 4 && v != 8) ||
+            (key == 4 && (v == 0 || v > (1u << 24))))
+        {
+          problem = name + " value " + quoted (t) + (key == 2 ? " is not 1, 2, 4 or 8" : " is not a count of 1 to 2^24") + where;
+          return false;
+        }
+        out.push_back (v);
+      }
+    }
+    else if (key == 3) // TYPE
+    {
+      for (const auto& t : tokens)
+        if (t != "F" && t != "I" && t != "U")
+        {
+          problem = "TYPE value " + quoted (t) + " is not F, I or U" + where;
+          return false;
+        }
+    }
+    else if (key == 5 || key == 6 || key == 8) // WIDTH, HEIGHT, POINTS
+    {
+      if (tokens.size () != 1 || !parseCount (tokens[0], v) || v > 0x7fffffffu)
+      {
+        problem = name + " value " + quoted (tokens.empty () ? "" : tokens[0]) + " is not a count below 2^31" + where;
+        return false;
+      }
+      (key == 5 ? width : key == 6 ? height : layout.points) = v;
+    }
+    else if (key == 7) // VIEWPOINT
+    {
+      for (const auto& t : tokens)
+      {
+        char* end = nullptr;
+        std::strtof (t.c_str (), &end);
+        if (end != t.c_str () + t.size ())
+        {
+          problem = "VIEWPOINT value " + quoted (t) + " is not a number" + where;
+          return false;
+        }
+      }
+      if (tokens.size () != 7)
+      {
+        problem = "VIEWPOINT needs 7 values (tx ty tz qw qx qy qz)" + where;
+        return false;
+      }
+    }
+    else if (key == 9) // DATA
+    {
+      if (tokens.size () != 1 || (tokens[0] != "ascii" && tokens[0] != "binary" && tokens[0] != "binary_compressed"))
+      {
+        problem = "DATA is not ascii, binary or binary_compressed" + where;
+        return false;
+      }
+      layout.data_type = tokens[0] == "ascii" ? 0 : tokens[0] == "binary" ? 1 : 2;
+      const std::streamoff at = in.tellg ();
+      layout.data_idx = at < 0 ? file_size : static_cast<std::uint64_t> (at);
     }
   }
-  if (!have_count)
-    counts_sum = 64; // PCL assumes COUNT 1 per field; a generous bound
-  const long double bytes = std::max (width * height, points) * sizes_max * counts_sum;
-  if (bytes > 128.0L * static_cast<long double> (file_size) + 1048576.0L)
+  for (const int k : {1, 2, 3, 8, 9})
+    if (!seen[k])
+    {
+      problem = std::string ("no ") + kPcdKeys[k] + " line";
+      return false;
+    }
+  if ((seen[5] || seen[6]) && (seen[5] ? width : 1) * (seen[6] ? height : 1) != layout.points)
   {
-    problem = "the header announces far more data than the file holds";
+    problem = "WIDTH x HEIGHT is not POINTS";
     return false;
+  }
+  for (std::size_t i = 0; i < fields; ++i)
+  {
+    const std::uint64_t count = counts.empty () ? 1 : counts[i];
+    layout.point_step += sizes[i] * count;
+    layout.values += count;
+  }
+  if (layout.point_step > 0x7fffffffu)
+  {
+    problem = "SIZE x COUNT: a point of " + std::to_string (layout.point_step) + " bytes";
+    return false;
+  }
+  layout.header_ok = true;
+  const std::uint64_t data_bytes = file_size > layout.data_idx ? file_size - layout.data_idx : 0;
+  const std::uint64_t needed = layout.points * layout.point_step;
+  const std::string announced = "POINTS " + std::to_string (layout.points) + " of " +
+                                std::to_string (layout.point_step) + " bytes";
+  if (layout.data_type == 1 && needed > data_bytes)
+  {
+    problem = "truncated binary data (" + announced + " need " + std::to_string (needed) +
+              " bytes, the file has " + std::to_string (data_bytes) + " after the header)";
+    return false;
+  }
+  if (layout.data_type == 2)
+  {
+    // PCL allocates the uncompressed size stored in the file before it
+    // checks it (found by fuzz/fuzz_keyframe_pcd: a 4 GB allocation).
+    std::uint8_t b[8] = {};
+    in.clear ();
+    in.seekg (static_cast<std::streamoff> (layout.data_idx));
+    in.read (reinterpret_cast<char*> (b), 8);
+    const auto u32 = [&b] (int at) {
+      return static_cast<std::uint64_t> (b[at]) | static_cast<std::uint64_t> (b[at + 1]) << 8 |
+             static_cast<std::uint64_t> (b[at + 2]) << 16 | static_cast<std::uint64_t> (b[at + 3]) << 24;
+    };
+    // An LZF back reference writes at most 264 bytes for its 3.
+    if (!in || data_bytes < 8 || u32 (0) > data_bytes - 8 || u32 (4) != needed || needed > 88 * u32 (0))
+    {
+      problem = "corrupt compressed data (" + announced + "; the file has " + std::to_string (data_bytes) +
+                " bytes after the header, its sizes say " + std::to_string (u32 (0)) + " -> " +
+                std::to_string (u32 (4)) + ")";
+      return false;
+    }
+  }
+  if (layout.data_type == 0)
+  {
+    // PCL's ascii reader takes each non-empty line for a point; a valid one
+    // holds its values separated by one character each.
+    if (layout.points * layout.values > (data_bytes + 1) / 2)
+    {
+      problem = "truncated ascii data (" + announced + " with " + std::to_string (layout.values) +
+                " values each need at least " + std::to_string (2 * layout.points * layout.values) +
+                " bytes, the file has " + std::to_string (data_bytes) + " after the header)";
+      return false;
+    }
+    in.clear ();
+    in.seekg (static_cast<std::streamoff> (layout.data_idx));
+    std::uint64_t lines = 0;
+    bool in_line = false;
+    char buffer[1 << 16];
+    while (lines < layout.points && in)
+    {
+      in.read (buffer, sizeof (buffer));
+      const std::streamsize n = in.gcount ();
+      for (std::streamsize i = 0; i < n; ++i)
+      {
+        if (buffer[i] == '\n')
+        {
+          lines += in_line ? 1u : 0u;
+          in_line = false;
+        }
+        else
+          in_line = true;
+      }
+    }
+    lines += in_line ? 1u : 0u;
+    if (lines < layout.points)
+    {
+      problem = "truncated ascii data (" + announced + ", one line each, but the file has " +
+                std::to_string (lines) + " lines after the header)";
+      return false;
+    }
   }
   return true;
 }
@@ -151,9 +406,10 @@ loadKeyframePCD (const std::string& path, pcl::PointCloud<pcl::PointXYZRGBL>& cl
     // Validate the header before reading: PCL 1.13's reader dereferences
     // missing fields and reads past short binary data.
     std::string problem;
-    if (!headerFitsFile (path, static_cast<std::uint64_t> (st.st_size), problem))
+    PcdLayout layout;
+    if (!scanPcdHeader (path, static_cast<std::uint64_t> (st.st_size), layout, problem))
     {
-      error = path + ": not a readable PCD file (" + problem + ")";
+      error = path + ": " + (layout.header_ok ? problem : "not a PCD file (" + problem + ")");
       return false;
     }
     pcl::PCDReader reader;
@@ -187,29 +443,12 @@ loadKeyframePCD (const std::string& path, pcl::PointCloud<pcl::PointXYZRGBL>& cl
               std::to_string (points) + " points of " + std::to_string (header.point_step) + " bytes)";
       return false;
     }
-    if (data_type == 2 && static_cast<std::uint64_t> (st.st_size) < data_idx + 8u)
+    // scanPcdHeader read the same header: a disagreement is a bug there.
+    if (static_cast<std::uint64_t> (data_idx) != layout.data_idx || data_type != layout.data_type ||
+        points != layout.points || header.point_step != layout.point_step)
     {
-      error = path + ": truncated compressed data";
+      error = path + ": inconsistent PCD header";
       return false;
-    }
-    if (data_type == 2)
-    {
-      // PCL 1.13 allocates the uncompressed size stored in the file before it
-      // checks it (found by fuzz/fuzz_keyframe_pcd: a 4 GB allocation).
-      std::ifstream in (path, std::ios::binary);
-      std::uint8_t sizes[8] = {};
-      in.seekg (data_idx);
-      in.read (reinterpret_cast<char*> (sizes), 8);
-      const auto u32 = [&sizes] (int at) {
-        return static_cast<std::uint64_t> (sizes[at]) | static_cast<std::uint64_t> (sizes[at + 1]) << 8 |
-               static_cast<std::uint64_t> (sizes[at + 2]) << 16 | static_cast<std::uint64_t> (sizes[at + 3]) << 24;
-      };
-      if (!in || data_idx + 8u + u32 (0) > static_cast<std::uint64_t> (st.st_size) ||
-          u32 (4) != points * static_cast<std::uint64_t> (header.point_step))
-      {
-        error = path + ": corrupt compressed data (sizes do not match the header or the file)";
-        return false;
-      }
     }
     if (reader.read (path, blob, origin, orientation, pcd_version) < 0)
     {
