@@ -171,8 +171,10 @@ parseAbc (const char* data, std::size_t len, const std::string& name, AbcGraph& 
     double w;
   };
   std::vector<Edge> edges;
-  // One edge per line at most: reserving avoids regrowing a large array.
-  edges.reserve (static_cast<std::size_t> (std::count (data, data + len, '\n')) + 1);
+  // One edge per line at most: reserving avoids regrowing a large array. An
+  // edge line takes at least 6 bytes ("a b 1\n"): a file of empty lines must
+  // not reserve 16 bytes per byte.
+  edges.reserve (std::min (static_cast<std::size_t> (std::count (data, data + len, '\n')) + 1, len / 6 + 1));
   std::size_t line_no = 0;
   std::size_t pos = 0;
   // The label look-ups of a line are done one line late, after prefetching

@@ -3,6 +3,8 @@
  */
 #include <pcl_live_cluster/rgbd_sequence.h>
 
+#include "image_file_check.h"
+
 #include <pcl/console/print.h>
 
 #include <Eigen/SVD>
@@ -96,6 +98,11 @@ loadImages (const std::string& color_path, const std::string& depth_path, double
     return fail (error, method, color_path + ": colour image does not exist");
   if (!fs::exists (depth_path, ec))
     return fail (error, method, depth_path + ": depth image does not exist");
+  std::string problem; // imread allocates what a header announces
+  if (!detail::imageFitsFile (color_path, problem))
+    return fail (error, method, color_path + ": " + problem);
+  if (!detail::imageFitsFile (depth_path, problem))
+    return fail (error, method, depth_path + ": " + problem);
   cv::Mat color = cv::imread (color_path, cv::IMREAD_UNCHANGED);
   if (color.empty ())
     return fail (error, method, color_path + ": cannot decode colour image");
