@@ -2,8 +2,9 @@
 # Quick start, step 2: every test suite, after ./setup.sh has built build/.
 #   1. the unit, app, real-data and package tests of build/ (ctest -j2);
 #   2. ASan+UBSan: the whole suite again, built with clang under both
-#      sanitizers in build/asan, then every libFuzzer target for
-#      PLC_FUZZ_SECONDS (default 60) each on its seed corpus;
+#      sanitizers in build/asan, then every libFuzzer target on its
+#      regression inputs and seed corpus and for a fixed number of runs
+#      with a fixed seed (fuzz/check_fuzzers.sh: reproducible);
 #   3. TSan: the multithreaded suites (live pipeline, MCL) in build/tsan.
 # Phases 2 and 3 are .ci/sanitizers.sh; each prints its time.
 #   ./run_tests.sh          everything (about 30-45 min on 2 cores)

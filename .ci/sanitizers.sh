@@ -2,9 +2,12 @@
 # Sanitizer runs of the test suites (phases 2 and 3 of ./run_tests.sh):
 #   asan: one clang tree, build/asan, with AddressSanitizer and
 #         UndefinedBehaviorSanitizer on everything and the libFuzzer targets
-#         (PCL_LIVE_CLUSTER_FUZZ); the whole ctest suite, then each fuzz
-#         target for PLC_FUZZ_SECONDS (default 60) on a copy of its corpus.
-#         Sharing the tree builds the library once for both.
+#         (PCL_LIVE_CLUSTER_FUZZ); the whole ctest suite, then
+#         fuzz/check_fuzzers.sh: each fuzz target on its regression inputs
+#         and seed corpus, then PLC_FUZZ_RUNS (default 10000) runs with
+#         -seed=PLC_FUZZ_SEED (default 1): the same commit gives the same
+#         result (the open-ended search, fuzz/run_fuzzers.sh, is not run in
+#         CI). Sharing the tree builds the library once for both.
 #   tsan: ThreadSanitizer over the two multithreaded suites (live pipeline,
 #         MCL) and the apps they spawn, build/tsan; nothing else is built.
 # SANITIZERS="asan" or "tsan" (or "fuzz": the fuzz runs of an existing
@@ -13,7 +16,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 ci_dir=$PWD/.ci
 phases=${SANITIZERS:-asan tsan}
-fuzz_seconds=${PLC_FUZZ_SECONDS:-60}
+fuzz_runs=${PLC_FUZZ_RUNS:-10000}
+fuzz_seed=${PLC_FUZZ_SEED:-1}
 
 phase() { # name command...
   local name=$1 t0=$SECONDS; shift
@@ -62,7 +66,8 @@ if [[ " $phases " == *" asan "* ]]; then
 fi
 
 if [[ " $phases " == *" fuzz "* ]]; then
-  phase "fuzz (${fuzz_seconds} s per target)" bash fuzz/run_fuzzers.sh build/asan "$fuzz_seconds"
+  phase "fuzz (regressions, seeds, ${fuzz_runs} runs of -seed=${fuzz_seed} per target)" \
+    bash fuzz/check_fuzzers.sh build/asan "$fuzz_runs" "$fuzz_seed"
 fi
 
 if [[ " $phases " == *" tsan "* ]]; then

@@ -3,7 +3,8 @@
 #     -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPCL_LIVE_CLUSTER_FUZZ=ON \
 #     -DPCL_LIVE_CLUSTER_BUILD_APPS=OFF -DPCL_LIVE_CLUSTER_BUILD_BENCH=OFF
 #   cmake --build build/fuzz --target plc_fuzzers     (+ test_fuzz_regressions)
-#   fuzz/run_fuzzers.sh build/fuzz 60
+#   fuzz/check_fuzzers.sh build/fuzz     (CI: regressions, seeds, fixed runs and seed)
+#   fuzz/run_fuzzers.sh build/fuzz 600    (the open-ended search, random seeds)
 # The library of such a build is instrumented (coverage, ASan, UBSan): use it
 # for fuzzing and for the regression test under the sanitizers, not as a
 # release build.

@@ -1,20 +1,26 @@
 #!/usr/bin/env bash
-# Runs every libFuzzer target of fuzz/ for SECONDS on a copy of its seed corpus.
-#   fuzz/run_fuzzers.sh BUILD_DIR SECONDS [TARGET...]
+# The open-ended search: every libFuzzer target of fuzz/ for SECONDS (default
+# 600) with a new random seed each run, from its seed corpus and regression
+# inputs. Run it for at least 10 minutes per target before a change to a
+# loader or parser is merged. CI runs fuzz/check_fuzzers.sh instead (fixed
+# inputs, runs and seed: the same commit gives the same result).
+#   fuzz/run_fuzzers.sh BUILD_DIR [SECONDS] [TARGET...]
 # BUILD_DIR is a build configured with -DPCL_LIVE_CLUSTER_FUZZ=ON (clang).
-# Exit status: 0 when no target crashed, 1 otherwise. Crashing inputs (and
-# timeouts / out-of-memory inputs) are left in fuzz/crashes/<target>/, the
-# log of each run in BUILD_DIR/fuzz/logs/<target>.log, the grown corpus in
+# Exit status: 0 when no target crashed, 1 otherwise. What it finds (crashes,
+# timeouts, out-of-memory, single allocations of 64 MB or more) is left for
+# triage in fuzz/crashes/<target>/; once fixed, move it to
+# fuzz/regressions/<target>/. The log of each run (with its seed, "INFO:
+# Seed:") is BUILD_DIR/fuzz/logs/<target>.log, the grown corpus
 # BUILD_DIR/fuzz/corpus/<target>/ (the seeds in fuzz/corpus/ are not touched).
 set -u
-if [ $# -lt 2 ]; then
-  echo "usage: $0 BUILD_DIR SECONDS [TARGET...]" >&2
+if [ $# -lt 1 ]; then
+  echo "usage: $0 BUILD_DIR [SECONDS] [TARGET...]" >&2
   exit 2
 fi
 here=$(cd "$(dirname "$0")" && pwd)
 build=$(cd "$1" && pwd) || exit 2
-seconds=$2
-shift 2
+seconds=${2:-600}
+shift $(( $# < 2 ? $# : 2 ))
 targets=("$@")
 [ ${#targets[@]} -eq 0 ] && targets=(fuzz_keyframe_pcd fuzz_abc_graph fuzz_checkpoint)
 
@@ -33,10 +39,14 @@ for t in "${targets[@]}"; do
   logs=$build/fuzz/logs
   mkdir -p "$work" "$crashes" "$logs"
   cp -n "$here/corpus/$t/"* "$work/" 2>/dev/null || true
+  for f in "$here/regressions/$t/"*; do
+    [ -f "$f" ] && cp -n "$f" "$work/regression-$(basename "$f")"
+  done
   echo "== $t: $seconds s (log: $logs/$t.log)"
-  "$exe" "$work" -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=10 \
+  "$exe" "$work" -max_total_time="$seconds" -rss_limit_mb=2048 -malloc_limit_mb=64 -timeout=10 \
     -print_final_stats=1 -artifact_prefix="$crashes/" >"$logs/$t.log" 2>&1
   rc=$?
+  grep -m 1 -E '^INFO: Seed:' "$logs/$t.log"
   grep -E '^#[0-9]+.*(DONE|pulse)' "$logs/$t.log" | tail -n 1
   grep -E '^stat::(number_of_executed_units|average_exec_per_sec|peak_rss_mb)' "$logs/$t.log"
   if [ $rc -ne 0 ]; then
