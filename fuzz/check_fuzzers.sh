@@ -6,7 +6,8 @@
 # (2) RUNS (default 10000) mutations from that corpus with -seed=SEED
 # (default 1), the seeds listed in a fixed order (-seed_inputs; libFuzzer
 # would take a directory in readdir order) and no time-based options
-# (-reload=0, no -max_total_time). The open-ended search with varying seeds
+# (-reload=0, no -max_total_time), address-space randomisation off
+# (setarch -R) and the fuzz targets' temporary paths of a fixed length. The open-ended search with varying seeds
 # is fuzz/run_fuzzers.sh. BUILD_DIR is configured with -DPCL_LIVE_CLUSTER_FUZZ=ON.
 # Limits: -malloc_limit_mb=64 (no single allocation of 64 MB or more on these
 # inputs of at most a few kB), -rss_limit_mb=2048, -timeout=25.
@@ -30,6 +31,14 @@ targets=("$@")
 export ASAN_OPTIONS=${ASAN_OPTIONS:-abort_on_error=1:detect_leaks=1:symbolize=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 limits=(-malloc_limit_mb=64 -rss_limit_mb=2048 -timeout=25)
+# Address-space randomisation changes the heap addresses that compares and
+# hashes see, and so what libFuzzer learns from them: off where allowed.
+no_aslr=()
+if setarch "$(uname -m)" -R true 2>/dev/null; then
+  no_aslr=(setarch "$(uname -m)" -R)
+else
+  echo "check_fuzzers.sh: setarch -R not permitted; runs may differ with the heap layout" >&2
+fi
 status=0
 for t in "${targets[@]}"; do
   exe=$build/fuzz/$t
@@ -51,7 +60,7 @@ for t in "${targets[@]}"; do
     continue
   fi
   replay_log=$ci/logs/$t.replay.log
-  "$exe" "${limits[@]}" -artifact_prefix="$crashes/" "${inputs[@]}" >"$replay_log" 2>&1
+  "${no_aslr[@]}" "$exe" "${limits[@]}" -artifact_prefix="$crashes/" "${inputs[@]}" >"$replay_log" 2>&1
   rc=$?
   echo "== $t: ${#inputs[@]} regression and seed inputs replayed (exit $rc)"
   if [ $rc -ne 0 ]; then
@@ -63,7 +72,7 @@ for t in "${targets[@]}"; do
   list=$ci/$t.seeds
   (IFS=,; echo "${inputs[*]}") >"$list"
   log=$ci/logs/$t.log
-  "$exe" "$work" -seed_inputs=@"$list" -seed="$seed" -runs="$runs" -reload=0 "${limits[@]}" \
+  "${no_aslr[@]}" "$exe" "$work" -seed_inputs=@"$list" -seed="$seed" -runs="$runs" -reload=0 "${limits[@]}" \
     -print_final_stats=1 -artifact_prefix="$crashes/" >"$log" 2>&1
   rc=$?
   echo "== $t: $runs runs, -seed=$seed (exit $rc, log: $log)"

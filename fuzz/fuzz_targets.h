@@ -26,11 +26,15 @@ namespace plc_fuzz
 namespace plc = pcl::live_cluster;
 
 /** Writes the bytes to a per-process temporary file (the same path for every
-  * call with this suffix) and returns its path, "" on failure. */
+  * call with this suffix) and returns its path, "" on failure. The process id
+  * is zero-padded: a path of the same length in every run keeps the coverage
+  * of the string code that copies it, and so a fixed-seed run, reproducible. */
 inline std::string
 writeTempFile (const std::uint8_t* data, std::size_t size, const char* suffix)
 {
-  const std::string path = "/tmp/plc_fuzz_" + std::to_string (static_cast<long> (::getpid ())) + suffix;
+  char pid[16];
+  std::snprintf (pid, sizeof (pid), "%010ld", static_cast<long> (::getpid ()));
+  const std::string path = std::string ("/tmp/plc_fuzz_") + pid + suffix;
   std::FILE* f = std::fopen (path.c_str (), "wb");
   if (!f)
     return {};
