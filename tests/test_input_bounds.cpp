@@ -291,6 +291,12 @@ badInputTable (const fs::path& dir)
                 return h.replace (h.find ("WIDTH"), 0, "POINTSX 300000000\n") + asciiPoints (2, 4);
               }());
   cases.push_back ({"PCD with a garbled POINTS keyword", Expect::Refused, "POINTS", keyframe (dir / "garbled_points.pcd")});
+  // PCL splits " SIZE 4 4 4" into 5 tokens but reads 3 numbers from it.
+  std::string blank = pcdHeader ("x y z", "4 4 4", "F F F", 2, "ascii") + asciiPoints (2, 3);
+  blank.replace (blank.find ("FIELDS"), 0, " ");
+  blank.replace (blank.find ("SIZE"), 0, " ");
+  writeBytes (dir / "leading_blank.pcd", blank);
+  cases.push_back ({"PCD header line with a leading blank", Expect::Refused, "stray blank", keyframe (dir / "leading_blank.pcd")});
   // truncated binary PCD
   pcl::PointCloud<pcl::PointXYZRGBL> cloud;
   for (int i = 0; i < 1000; ++i)

@@ -163,7 +163,7 @@ scanPcdHeader (const std::string& path, std::uint64_t file_size, PcdLayout& layo
       const unsigned char c = static_cast<unsigned char> (line[i]);
       const bool blank = c == ' ' || c == '\t';
       if ((!blank && (c < 33 || c > 126)) ||
-          (blank && (i + 1 == line.size () || line[i + 1] == ' ' || line[i + 1] == '\t')))
+          (blank && (i == 0 || i + 1 == line.size () || line[i + 1] == ' ' || line[i + 1] == '\t')))
       {
         problem = std::string (kPcdKeys[key]) + " line has a control character or stray blank" + where;
         return false;
