@@ -18,7 +18,9 @@
 #include "keyframe_options.h"
 
 #include <pcl_live_cluster/depth_degradation.h>
+#include <pcl_live_cluster/feature_detection.h>
 #include <pcl_live_cluster/feature_tracker.h>
+#include <pcl_live_cluster/organized_projection.h>
 #include <pcl_live_cluster/headless_display.h>
 #include <pcl_live_cluster/keyframe_overlay.h>
 #include <pcl_live_cluster/map_render.h>
@@ -70,6 +72,9 @@ printHelp (const char* name)
       "%s"
       "    -max_features N      : features per keyframe of an RGB-D sequence (default 300)\n"
       "    -keyframe_motion T,R : new RGB-D keyframe after T metres or R degrees (default 0.05,5)\n"
+      "    -intrinsics fx,fy,cx,cy [-size WxH] : keyframe PCDs that are single views without their NaN\n"
+      "                           points are re-projected into the organized grid of these intrinsics\n"
+      "                           (default 640x480); organized PCDs get features detected on their image\n"
       "    -write_keyframes DIR : also write the RGB-D keyframes as PCD + PNG (re-readable as INPUT)\n"
       "    -degrade SPEC        : RGB-D input: degrade each depth image as real sensors do, for testing;\n"
       "                           SPEC is STEP[+STEP...] of grid:N (every Nth row and column without\n"
@@ -108,7 +113,10 @@ struct SourceNeeds
 class PcdFolderSource : public KeyframeSource
 {
 public:
-  PcdFolderSource (const fs::path& dir, const SourceNeeds& needs) : dir_ (dir), needs_ (needs)
+  PcdFolderSource (const fs::path& dir, const SourceNeeds& needs, const plc::PinholeIntrinsics& reproject_K,
+                   int reproject_width, int reproject_height)
+    : dir_ (dir), needs_ (needs), reproject_K_ (reproject_K), reproject_width_ (reproject_width),
+      reproject_height_ (reproject_height)
   {
     for (const auto& e : fs::directory_iterator (dir))
       if (e.is_regular_file () && e.path ().extension () == ".pcd")
@@ -135,6 +143,16 @@ public:
       return false;
     for (const auto& w : info.warnings)
       print_warn ("%s\n", w.c_str ());
+    if (reproject_K_.valid () && !plc::isOrganizedKeyframeCloud (*cloud))
+    {
+      // One view stored without its NaN points: back into its camera's grid.
+      std::string why;
+      if (plc::reprojectToOrganized (*cloud, reproject_K_, reproject_width_, reproject_height_, *cloud, &why) < 0)
+      {
+        error = file.string () + ": " + why;
+        return false;
+      }
+    }
     if (needs_.organized && !plc::isOrganizedKeyframeCloud (*cloud))
     {
       error = file.string () + ": not organized (" + std::to_string (cloud->width) + " x " +
@@ -143,7 +161,21 @@ public:
               "use -method paper or sparse";
       return false;
     }
-    if (!info.has_label)
+    if (plc::isOrganizedKeyframeCloud (*cloud))
+    {
+      // A whole RGB-D frame: features detected on its image; its labels (if
+      // any) are not feature ids, so ids come from association with the map.
+      plc::FeatureDetectionParameters detection;
+      kf.indices.reset (new pcl::Indices (plc::detectOrganizedFeatures (*cloud, detection)));
+      if (kf.indices->empty ())
+        print_warn ("%s: no feature detected on the %ux%u frame (no corner where there is depth)\n", file.c_str (),
+                    cloud->width, cloud->height);
+      if (has_ids_)
+        print_info ("%s: organized frame: features detected on its image, ids from 3D association with the map\n",
+                    file.c_str ());
+      has_ids_ = false;
+    }
+    else if (!info.has_label)
     {
       if (has_ids_)
         print_warn ("%s: no label field: feature ids come from 3D association with the map\n", file.c_str ());
@@ -182,6 +214,8 @@ public:
 private:
   fs::path dir_;
   SourceNeeds needs_;
+  plc::PinholeIntrinsics reproject_K_;
+  int reproject_width_ = 640, reproject_height_ = 480;
   std::vector<fs::path> files_;
   std::size_t next_ = 0;
   bool has_ids_ = true;
@@ -361,7 +395,22 @@ main (int argc, char** argv)
   bool has_pcds = false;
   for (const auto& e : fs::directory_iterator (input))
     has_pcds = has_pcds || (e.is_regular_file () && e.path ().extension () == ".pcd");
-  const bool organized_keyframes = !has_pcds || firstPcdIsOrganized (input);
+  // -intrinsics: keyframe PCDs that are single views without their NaN
+  // points are re-projected into the organized grid of these intrinsics.
+  plc::PinholeIntrinsics reproject_K;
+  int reproject_width = 640, reproject_height = 480;
+  {
+    std::string k_text, size_text;
+    parse_argument (argc, argv, "-intrinsics", k_text);
+    parse_argument (argc, argv, "-size", size_text);
+    if ((!k_text.empty () && !plc::parseIntrinsics (k_text, reproject_K)) ||
+        (!size_text.empty () && !plc::parseImageSize (size_text, reproject_width, reproject_height)))
+    {
+      print_error ("-intrinsics needs fx,fy,cx,cy (positive focal lengths), -size WxH.\n");
+      return -1;
+    }
+  }
+  const bool organized_keyframes = !has_pcds || reproject_K.valid () || firstPcdIsOrganized (input);
   plc::LiveClustering<PointT> live;
   plc_apps::KeyframeMethod method = plc_apps::KeyframeMethod::Auto;
   if (!plc_apps::applyKeyframeOptions (argc, argv, live.keyframeClustering (), &method, organized_keyframes))
@@ -388,7 +437,7 @@ main (int argc, char** argv)
   std::unique_ptr<KeyframeSource> source;
   std::unique_ptr<RgbdSource> rgbd;
   {
-    auto pcds = std::make_unique<PcdFolderSource> (input, needs);
+    auto pcds = std::make_unique<PcdFolderSource> (input, needs, reproject_K, reproject_width, reproject_height);
     if (!pcds->empty ())
       source = std::move (pcds);
     else

@@ -567,3 +567,43 @@ TEST (RealSenseBox, DenseStagesOnAFrameWithAHoleGrid)
   EXPECT_GE (clusters.size (), 3u);
   EXPECT_LE (singletons, features->size () / 10);
 }
+
+TEST (SequenceApp, FolderOfViewsWithoutTheirNanPointsIsReprojectedWithIntrinsics)
+{
+  const fs::path dir = plc_test::tempDir ("views_reprojected");
+  const plc::SyntheticScene scene;
+  const auto poses = plc::makeCameraPath (plc::CameraPath::Sweep, 8);
+  fs::create_directories (dir / "views");
+  for (std::size_t i = 0; i < poses.size (); ++i)
+  {
+    plc::SyntheticFrame frame;
+    ASSERT_TRUE (scene.render (poses[i], plc::syntheticDefaultIntrinsics (), frame));
+    pcl::PointCloud<pcl::PointXYZRGBL> organized, view;
+    plc::syntheticFrameToCloud (frame, organized);
+    for (const auto& p : organized)
+      if (pcl::isXYZFinite (p))
+      {
+        view.push_back (p);
+        view.back ().label = 0; // object ids are not feature ids
+      }
+    view.sensor_origin_ = organized.sensor_origin_;
+    view.sensor_orientation_ = organized.sensor_orientation_;
+    char name[32];
+    std::snprintf (name, sizeof (name), "view-%02zu.pcd", i);
+    ASSERT_EQ (pcl::io::savePCDFileBinaryCompressed ((dir / "views" / name).string (), view), 0);
+  }
+  const plc::PinholeIntrinsics K = plc::syntheticDefaultIntrinsics ();
+  const std::string k = std::to_string (K.fx) + "," + std::to_string (K.fy) + "," + std::to_string (K.cx) + "," +
+                        std::to_string (K.cy);
+  const plc::TruthFunction truth = [&scene] (const Eigen::Vector3d& p) { return scene.objectAt (p, 0.02); };
+  const RunFigures f = runSequence (dir / "views", dir / "out", "-intrinsics " + k, truth);
+  const std::string log = plc_test::readFile (dir.string () + "/out.log");
+  EXPECT_NE (log.find ("keyframe stage: dense"), std::string::npos) << log;
+  EXPECT_NE (log.find ("features detected on its image"), std::string::npos) << log;
+  std::cout << "8 views re-projected: " << f.features_per_keyframe << " features per keyframe, " << f.map_features
+            << " map features, ARI " << f.score.ari << ", " << f.score.objects_recovered << " of "
+            << f.score.objects_scored << " objects one cluster\n";
+  EXPECT_GE (f.min_features, 200u);
+  EXPECT_GE (f.map_features, 150u);
+  EXPECT_GE (f.score.ari, 0.8);
+}
