@@ -87,7 +87,9 @@ FeatureTracker::depthAt (const cv::Mat& depth_m, const cv::Point2f& p) const
   }
   // Depth next to the pixel too (3x3): one-pixel holes are bridged, a pixel
   // inside a wider hole (a shadow beside an occluding edge) has no depth.
-  if (n == 0 || n < std::max (1, params_.min_valid_depths) || (r >= 1 && near == 0))
+  // At most the whole window can be asked for (a 1x1 window: its pixel).
+  const int need = std::min (std::max (1, params_.min_valid_depths), (2 * r + 1) * (2 * r + 1));
+  if (n == 0 || n < need || (r >= 1 && near == 0))
     return 0.0f;
   std::nth_element (values, values + n / 2, values + n);
   return values[n / 2];
@@ -179,7 +181,9 @@ FeatureTracker::detect (const cv::Mat& gray, const RgbdFrame& frame, const cv::M
   const int half = std::max (0, params_.patch_size / 2);
   // Feasible pixels: patch inside the image, enough valid depths in the
   // depth window and no depth edge among them (min / max of the valid ones).
-  const float min_valid = static_cast<float> (std::max (1, params_.min_valid_depths)) - 0.5f;
+  const int window = 2 * std::max (0, std::min (params_.depth_window / 2, 7)) + 1;
+  const float min_valid =
+      static_cast<float> (std::min (std::max (1, params_.min_valid_depths), window * window)) - 0.5f;
   const float step = static_cast<float> (params_.max_detection_depth_step);
   const float noise = 3.0f * static_cast<float> (std::max (0.0, params_.detection_depth_noise));
   auto feasible = [&] (int x, int y, int& why) // why: 1 no depth, 2 depth edge
