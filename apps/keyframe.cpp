@@ -106,6 +106,8 @@ main (int argc, char** argv)
   print_info (" points]\n");
 
   std::string image_path, intrinsics_text, size_text;
+  cv::Mat keyframe_image;
+  plc::PinholeIntrinsics keyframe_intrinsics;
   parse_argument (argc, argv, "-image", image_path);
   parse_argument (argc, argv, "-intrinsics", intrinsics_text);
   parse_argument (argc, argv, "-size", size_text);
@@ -164,13 +166,16 @@ main (int argc, char** argv)
       print_error ("%s for %s: %s\n", image_path.c_str (), in_path.c_str (), problem.c_str ());
       return -1;
     }
-    kc.setImage (image, intrinsics);
+    keyframe_image = image;
+    keyframe_intrinsics = intrinsics;
   }
 
   const bool organized = plc::isOrganizedKeyframeCloud (*cloud);
   kc = plc::KeyframeClustering<pcl::PointXYZRGBL> (); // the first pass's settings off
   if (!plc_apps::applyKeyframeOptions (argc, argv, kc, &method, organized))
     return -1;
+  if (!keyframe_image.empty ())
+    kc.setImage (keyframe_image, keyframe_intrinsics);
   print_info ("Keyframe stage: ");
   print_value ("%s", plc_apps::keyframeMethodName (method));
   print_info (" (%s cloud)\n", organized ? "organized" : "sparse");

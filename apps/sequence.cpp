@@ -114,9 +114,9 @@ class PcdFolderSource : public KeyframeSource
 {
 public:
   PcdFolderSource (const fs::path& dir, const SourceNeeds& needs, const plc::PinholeIntrinsics& reproject_K,
-                   int reproject_width, int reproject_height)
+                   int reproject_width, int reproject_height, const plc::FeatureDetectionParameters& detection)
     : dir_ (dir), needs_ (needs), reproject_K_ (reproject_K), reproject_width_ (reproject_width),
-      reproject_height_ (reproject_height)
+      reproject_height_ (reproject_height), detection_ (detection)
   {
     for (const auto& e : fs::directory_iterator (dir))
       if (e.is_regular_file () && e.path ().extension () == ".pcd")
@@ -165,8 +165,7 @@ public:
     {
       // A whole RGB-D frame: features detected on its image; its labels (if
       // any) are not feature ids, so ids come from association with the map.
-      plc::FeatureDetectionParameters detection;
-      kf.indices.reset (new pcl::Indices (plc::detectOrganizedFeatures (*cloud, detection)));
+      kf.indices.reset (new pcl::Indices (plc::detectOrganizedFeatures (*cloud, detection_)));
       if (kf.indices->empty ())
         print_warn ("%s: no feature detected on the %ux%u frame (no corner where there is depth)\n", file.c_str (),
                     cloud->width, cloud->height);
@@ -216,6 +215,7 @@ private:
   SourceNeeds needs_;
   plc::PinholeIntrinsics reproject_K_;
   int reproject_width_ = 640, reproject_height_ = 480;
+  plc::FeatureDetectionParameters detection_;
   std::vector<fs::path> files_;
   std::size_t next_ = 0;
   bool has_ids_ = true;
@@ -437,9 +437,20 @@ main (int argc, char** argv)
   std::unique_ptr<KeyframeSource> source;
   std::unique_ptr<RgbdSource> rgbd;
   {
-    auto pcds = std::make_unique<PcdFolderSource> (input, needs, reproject_K, reproject_width, reproject_height);
+    plc::FeatureDetectionParameters detection; // organized PCD frames
+    parse_argument (argc, argv, "-max_features", detection.max_features);
+    detection.border = live.keyframeClustering ().getPatchSize () / 2;
+    auto pcds =
+        std::make_unique<PcdFolderSource> (input, needs, reproject_K, reproject_width, reproject_height, detection);
     if (!pcds->empty ())
+    {
+      if (find_argument (argc, argv, "-degrade") >= 0)
+      {
+        print_error ("-degrade applies to RGB-D sequences; %s is a folder of keyframe PCDs\n", input.c_str ());
+        return -1;
+      }
       source = std::move (pcds);
+    }
     else
     {
       std::string error;
@@ -790,7 +801,8 @@ main (int argc, char** argv)
     std::sort (labels.begin (), labels.end ());
     clusters = static_cast<std::size_t> (std::unique (labels.begin (), labels.end ()) - labels.begin ());
   }
-  if (cloud.empty () && !stopped_early)
+  // -stop_after with -state: the map may still fill when the run resumes.
+  if (cloud.empty () && !(stopped_early && !state.empty ()))
   {
     // An empty map is a failure, not a result: say why and exit non-zero.
     std::string why;
@@ -798,7 +810,7 @@ main (int argc, char** argv)
       why = "every frame was refused by the front end (last: " + rgbd_source->lastRefusal () + ")";
     else if (index == 0)
       why = "the input gave no keyframe";
-    else if (features_in_keyframes == 0)
+    else if (added > 0 && features_in_keyframes == 0)
     {
       why = "no keyframe has a feature";
       if (rgbd_source && rgbd_source->framesWithoutDepth () == rgbd_source->framesRead () - rgbd_source->framesRefused ())
@@ -808,7 +820,7 @@ main (int argc, char** argv)
     }
     else
       why = std::to_string (map.size ()) + " features seen, none in at least " + std::to_string (min_obs) +
-            " keyframes (-min_obs): " + std::to_string (index) + " keyframe(s)" +
+            " keyframes (-min_obs): " + std::to_string (index) + " keyframe(s) in all" +
             (last_shortfall.empty () ? "" : "; " + last_shortfall);
     print_error ("%s: no feature reached the global stage, no persistent cluster: %s. Wrote %s (empty)\n",
                  input.c_str (), why.c_str (), map_path.c_str ());

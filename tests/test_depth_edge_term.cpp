@@ -317,6 +317,57 @@ TEST (DepthEdgeTerm, CutsTheSamePairsAsThePlainWalkForOtherParameters)
   }
 }
 
+TEST (DepthEdgeTerm, CutsTheSamePairsAsThePlainWalkWithEveryHoleHandling)
+{
+  // The synthetic view, then the same with every 2nd row and column without
+  // depth (depth registered to colour by forward warping): hole filling and
+  // smoothing on and off, each against the plain walk.
+  std::size_t view_cuts = 0;
+  const auto view = syntheticCloud (320, 240, false, 31);
+  for (const bool grid : {false, true})
+  {
+    auto cloud = syntheticCloud (320, 240, false, 31);
+    if (grid)
+      for (int v = 0; v < 240; ++v)
+        for (int u = 0; u < 320; ++u)
+          if (u % 2 == 1 || v % 2 == 1)
+            (*cloud) (u, v).x = (*cloud) (u, v).y = (*cloud) (u, v).z = std::numeric_limits<float>::quiet_NaN ();
+    // The same features in both clouds: pixels the grid keeps, snapped to even rows and columns.
+    pcl::Indices features;
+    for (const auto i : syntheticFeatures (320, 240, 300, 33))
+    {
+      const int u = i % 320 / 2 * 2, v = i / 320 / 2 * 2;
+      if (pcl::isXYZFinite ((*cloud) (u, v)) && pcl::isXYZFinite ((*view) (u, v)))
+        features.push_back (v * 320 + u);
+    }
+    std::sort (features.begin (), features.end ());
+    features.erase (std::unique (features.begin (), features.end ()), features.end ());
+    ASSERT_GE (features.size (), 100u);
+    std::size_t cuts[2][2] = {};
+    for (const bool fill : {false, true})
+      for (const bool smooth : {false, true})
+      {
+        plc::DepthEdgeTerm<PointT> term;
+        term.setFillHoles (fill);
+        term.setSmoothDepth (smooth);
+        cuts[fill][smooth] = expectSameCuts (term, *cloud, features,
+                                             std::string (grid ? "hole grid" : "view") + (fill ? ", fill" : "") +
+                                                 (smooth ? ", smooth" : ""));
+      }
+    std::cout << (grid ? "hole grid" : "view") << ": cut pairs " << cuts[0][0] << " (holes missing), " << cuts[1][0]
+              << " (holes bridged), " << cuts[1][1] << " (bridged and smoothed)\n";
+    if (!grid)
+      view_cuts = cuts[1][0];
+    else
+    {
+      // Bridged, the grid cuts about the pairs the full view cuts (29 907 and
+      // 29 956); read as missing samples, its holes cut more (35 096).
+      EXPECT_LE (cuts[1][0], view_cuts + view_cuts / 5) << view_cuts;
+      EXPECT_GT (cuts[0][0], cuts[1][0] + cuts[1][0] / 10);
+    }
+  }
+}
+
 TEST (DepthEdgeTerm, ForgetsTheDepthOfThePreviousCloud)
 {
   // One term over clouds of the same size and of another size, in turn: no

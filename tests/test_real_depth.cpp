@@ -408,8 +408,8 @@ TEST (RealSenseBox, DefaultMethodGivesTheObjectsTheirOwnClusters)
       if (!(p.z () > 0.0))
         continue;
       const double u = K.fx * p.x () / p.z () + K.cx, v = K.fy * p.y () / p.z () + K.cy;
-      if (!r.box.contains (cv::Point (static_cast<int> (u), static_cast<int> (v))))
-        continue;
+      if (!(u >= r.box.x && u < r.box.x + r.box.width && v >= r.box.y && v < r.box.y + r.box.height))
+        continue; // (the boxes lie 2 px or more inside the image: the 5x5 window below stays in it)
       std::vector<float> around;
       for (int y = static_cast<int> (v) - 2; y <= static_cast<int> (v) + 2; ++y)
         for (int x = static_cast<int> (u) - 2; x <= static_cast<int> (u) + 2; ++x)

@@ -125,12 +125,16 @@ scoreSequenceRun (const SequenceRunResult& run, const TruthFunction& truth)
   {
     // Best IoU per object: the cluster sharing most of its features, scored
     // by intersection over union of the two feature sets.
+    // A cluster's size counts all its features, those on no object too, so
+    // that a cluster which also takes the table or the background is not
+    // an object's cluster.
     std::map<std::int64_t, std::size_t> object_size, cluster_size;
     std::map<std::pair<std::int64_t, std::int64_t>, std::size_t> both;
+    for (const auto& e : run.clusters)
+      ++cluster_size[e.second];
     for (std::size_t k = 0; k < a.size (); ++k)
     {
       ++object_size[a[k]];
-      ++cluster_size[b[k]];
       ++both[{a[k], b[k]}];
     }
     std::map<std::int64_t, double> best;

@@ -184,7 +184,7 @@ DepthEdgeTerm<PointT>::fillDepthBlock (int index)
       // columns of such holes over two thirds of the pixels, which are not
       // edges. Of the four pairs of opposite neighbours (horizontal,
       // vertical, diagonals) the one that agrees best is used, if it agrees
-      // within the jump ratio; a hole between two surfaces stays a hole.
+      // within getFillAgreement () x depth; a hole between two surfaces stays a hole.
       static constexpr int pairs[4][2] = {{1, 0}, {0, 1}, {1, 1}, {1, -1}};
       float best = std::numeric_limits<float>::infinity ();
       for (const auto& d : pairs)
