@@ -18,6 +18,8 @@
  * (SACSegmentation + EuclideanClusterExtraction), region-growing
  * (RegionGrowingRGB), lccp (LccpKeyframeSegmenter: supervoxels + LCCP).
  */
+#include "keyframe_options.h"
+
 #include <pcl_live_cluster/clustering_metrics.h>
 #include <pcl_live_cluster/depth_edge_term.h>
 #include <pcl_live_cluster/feature_detection.h>
@@ -504,19 +506,11 @@ main (int argc, char** argv)
   int patch = kc.getPatchSize (), bins = kc.getBinsPerChannel ();
   std::string json_path, methods_arg;
   parse_argument (argc, argv, "-max_features", detection.max_features);
-  plc::PinholeIntrinsics reproject_K;
-  int reproject_width = 640, reproject_height = 480;
-  {
-    std::string k_text, size_text;
-    parse_argument (argc, argv, "-intrinsics", k_text);
-    parse_argument (argc, argv, "-size", size_text);
-    if ((!k_text.empty () && !plc::parseIntrinsics (k_text, reproject_K)) ||
-        (!size_text.empty () && !plc::parseImageSize (size_text, reproject_width, reproject_height)))
-    {
-      print_error ("-intrinsics needs fx,fy,cx,cy (positive focal lengths), -size WxH.\n");
-      return -1;
-    }
-  }
+  plc_apps::ReprojectionOptions reprojection;
+  if (!plc_apps::parseReprojectionOptions (argc, argv, reprojection))
+    return -1;
+  const plc::PinholeIntrinsics& reproject_K = reprojection.K;
+  const int reproject_width = reprojection.width, reproject_height = reprojection.height;
   parse_argument (argc, argv, "-alpha", alpha);
   parse_argument (argc, argv, "-beta", beta);
   parse_argument (argc, argv, "-sigma", sigma);

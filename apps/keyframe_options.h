@@ -6,7 +6,9 @@
 
 #include <pcl_live_cluster/depth_edge_term.h>
 #include <pcl_live_cluster/keyframe_clustering.h>
+#include <pcl_live_cluster/keyframe_io.h>
 #include <pcl_live_cluster/lccp_keyframe_segmenter.h>
+#include <pcl_live_cluster/organized_projection.h>
 
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
@@ -162,6 +164,29 @@ applyLccpOptions (int argc, char** argv, pcl::live_cluster::LccpKeyframeSegmente
   lccp.setVoxelResolution (voxel);
   lccp.setSeedResolution (seed);
   lccp.setConcavityTolerance (concavity);
+  return true;
+}
+/** The grid unorganized single views are re-projected into (-intrinsics, -size). */
+struct ReprojectionOptions
+{
+  pcl::live_cluster::PinholeIntrinsics K; ///< invalid: no re-projection
+  int width = 640, height = 480;
+};
+
+/** Reads -intrinsics fx,fy,cx,cy and -size WxH (default 640x480). \return
+  * false, after printing why, on an invalid value. */
+inline bool
+parseReprojectionOptions (int argc, char** argv, ReprojectionOptions& options)
+{
+  std::string k_text, size_text;
+  pcl::console::parse_argument (argc, argv, "-intrinsics", k_text);
+  pcl::console::parse_argument (argc, argv, "-size", size_text);
+  if ((!k_text.empty () && !pcl::live_cluster::parseIntrinsics (k_text, options.K)) ||
+      (!size_text.empty () && !pcl::live_cluster::parseImageSize (size_text, options.width, options.height)))
+  {
+    pcl::console::print_error ("-intrinsics needs fx,fy,cx,cy (positive focal lengths), -size WxH.\n");
+    return false;
+  }
   return true;
 }
 } // namespace plc_apps

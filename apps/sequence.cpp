@@ -397,19 +397,11 @@ main (int argc, char** argv)
     has_pcds = has_pcds || (e.is_regular_file () && e.path ().extension () == ".pcd");
   // -intrinsics: keyframe PCDs that are single views without their NaN
   // points are re-projected into the organized grid of these intrinsics.
-  plc::PinholeIntrinsics reproject_K;
-  int reproject_width = 640, reproject_height = 480;
-  {
-    std::string k_text, size_text;
-    parse_argument (argc, argv, "-intrinsics", k_text);
-    parse_argument (argc, argv, "-size", size_text);
-    if ((!k_text.empty () && !plc::parseIntrinsics (k_text, reproject_K)) ||
-        (!size_text.empty () && !plc::parseImageSize (size_text, reproject_width, reproject_height)))
-    {
-      print_error ("-intrinsics needs fx,fy,cx,cy (positive focal lengths), -size WxH.\n");
-      return -1;
-    }
-  }
+  plc_apps::ReprojectionOptions reprojection;
+  if (!plc_apps::parseReprojectionOptions (argc, argv, reprojection))
+    return -1;
+  const plc::PinholeIntrinsics& reproject_K = reprojection.K;
+  const int reproject_width = reprojection.width, reproject_height = reprojection.height;
   const bool organized_keyframes = !has_pcds || reproject_K.valid () || firstPcdIsOrganized (input);
   plc::LiveClustering<PointT> live;
   plc_apps::KeyframeMethod method = plc_apps::KeyframeMethod::Auto;

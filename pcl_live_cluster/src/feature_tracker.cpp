@@ -96,14 +96,12 @@ FeatureTracker::depthAt (const cv::Mat& depth_m, const cv::Point2f& p) const
 }
 
 void
-FeatureTracker::depthWindowStatistics (const cv::Mat& depth_m, cv::Mat& valid_count, cv::Mat& depth_min,
-                                       cv::Mat& depth_max, cv::Mat& valid_near) const
+FeatureTracker::depthWindowStatistics (const cv::Mat& depth_m, const cv::Mat& valid, cv::Mat& valid_count,
+                                       cv::Mat& depth_min, cv::Mat& depth_max, cv::Mat& valid_near) const
 {
   // Min and max over the valid samples only: invalid ones become +inf for
   // the minimum and -inf for the maximum, so that they never win.
   const int r = std::max (0, std::min (params_.depth_window / 2, 7));
-  const float lo = params_.min_depth, hi = params_.max_depth;
-  cv::Mat valid = (depth_m >= lo) & (depth_m <= hi); // NaN compares false
   cv::Mat for_min (depth_m.size (), CV_32F, cv::Scalar (std::numeric_limits<float>::infinity ()));
   cv::Mat for_max (depth_m.size (), CV_32F, cv::Scalar (-std::numeric_limits<float>::infinity ()));
   depth_m.copyTo (for_min, valid);
@@ -396,14 +394,13 @@ FeatureTracker::processFrame (const RgbdFrame& frame, TrackerKeyframe* keyframe,
   }
 
   // ---- refill
-  stats_.depth_valid_fraction =
-      cv::countNonZero ((frame.depth_m >= params_.min_depth) & (frame.depth_m <= params_.max_depth)) /
-      static_cast<double> (frame.depth_m.total ());
+  const cv::Mat valid = (frame.depth_m >= params_.min_depth) & (frame.depth_m <= params_.max_depth); // NaN: false
+  stats_.depth_valid_fraction = cv::countNonZero (valid) / static_cast<double> (frame.depth_m.total ());
   if (is_keyframe ||
       static_cast<double> (tracks_.size ()) < params_.refill_ratio * params_.max_features)
   {
     cv::Mat valid_count, depth_min, depth_max, valid_near;
-    depthWindowStatistics (frame.depth_m, valid_count, depth_min, depth_max, valid_near);
+    depthWindowStatistics (frame.depth_m, valid, valid_count, depth_min, depth_max, valid_near);
     detect (gray, frame, valid_count, depth_min, depth_max, valid_near);
   }
 

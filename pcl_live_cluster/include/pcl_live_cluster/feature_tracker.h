@@ -281,10 +281,11 @@ public:
 private:
   void detect (const cv::Mat& gray, const RgbdFrame& frame, const cv::Mat& valid_count, const cv::Mat& depth_min,
                const cv::Mat& depth_max, const cv::Mat& valid_near);
-  /** Per pixel: valid depths in the depth window, their min and max (CV_32F),
-    * and whether the 3x3 neighbourhood has one (CV_8U). */
-  void depthWindowStatistics (const cv::Mat& depth_m, cv::Mat& valid_count, cv::Mat& depth_min,
-                              cv::Mat& depth_max, cv::Mat& valid_near) const;
+  /** Per pixel, from the mask \a valid of the depths in range: valid depths
+    * in the depth window, their min and max (CV_32F), and whether the 3x3
+    * neighbourhood has one (CV_8U). */
+  void depthWindowStatistics (const cv::Mat& depth_m, const cv::Mat& valid, cv::Mat& valid_count,
+                              cv::Mat& depth_min, cv::Mat& depth_max, cv::Mat& valid_near) const;
   float depthAt (const cv::Mat& depth_m, const cv::Point2f& p) const;
   bool insidePatchBorder (const cv::Point2f& p, int width, int height) const;
 
