@@ -10,6 +10,8 @@
 #         CI). Sharing the tree builds the library once for both.
 #   tsan: ThreadSanitizer over the two multithreaded suites (live pipeline,
 #         MCL) and the apps they spawn, build/tsan; nothing else is built.
+# Both run the unit and app tiers of tests/CMakeLists.txt (TSan also the slow
+# one); the realdata and slow tiers' accuracy runs stay in the Release tree.
 # SANITIZERS="asan" or "tsan" (or "fuzz": the fuzz runs of an existing
 # build/asan) selects phases. Run from anywhere. Build trees are git-ignored.
 set -euo pipefail
@@ -61,7 +63,11 @@ if [[ " $phases " == *" asan "* ]]; then
     [ -f "$lib" ] && keep_mapped+=("$lib")
   done
   preload=$(IFS=:; echo "${keep_mapped[*]}")
-  phase "asan tests" env LD_PRELOAD="$preload" ctest --test-dir build/asan --output-on-failure -j2
+  # unit + app tiers (tests/CMakeLists.txt): the realdata and slow tiers run
+  # the same code on more data and stay in the Release tree.
+  phase "asan tests" env LD_PRELOAD="$preload" ctest --test-dir build/asan --output-on-failure -j2 \
+    -LE 'realdata|slow'
+
   phases="$phases fuzz"
 fi
 
@@ -78,9 +84,8 @@ if [[ " $phases " == *" tsan "* ]]; then
   # The two suites spawn these apps (std::system), so they are built too.
   phase "tsan build" cmake --build build/tsan -j2 --target test_live_clustering test_markov_clustering \
     pcl_live_cluster_sequence pcl_live_cluster_mcl
-  tsan_tests() {
-    (cd build/tsan && PLC_APP_DIR=$PWD/apps ./tests/test_live_clustering &&
-       PLC_APP_DIR=$PWD/apps ./tests/test_markov_clustering)
-  }
-  phase "tsan tests" tsan_tests
+  # Every tier of the two suites but realdata (the kitchen run: the same
+  # threads as the synthetic sequences, on 20 times the frames). Tests of the
+  # targets not built here carry no label and are left out by -L.
+  phase "tsan tests" ctest --test-dir build/tsan --output-on-failure -j2 -L 'unit|app|slow'
 fi

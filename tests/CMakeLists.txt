@@ -13,14 +13,51 @@ target_compile_definitions(plc_test_support INTERFACE
   PLC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PLC_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
+# Test tiers, as ctest labels (ctest -L / -LE):
+#   realdata  reads ../shared/data (mOSD, kitchen, realsense-box ...);
+#   slow      accuracy sweeps on generated data (70 graphs against mcl, the
+#             degradation sweep, whole synthetic sequences);
+#   app       runs the built programs (exit codes, messages, files);
+#   unit      everything else.
+# The sanitizer trees run unit + app (.ci/sanitizers.sh): the accuracy tiers
+# exercise the same code on more data and find no memory errors there, at
+# ten times the Release cost. Lists are gtest filter patterns; the first tier
+# that matches wins (a name containing RealData is realdata). A test that reads ../shared/data outside the realdata
+# tier fails (plc_test::sharedData checks PLC_TEST_TIER), so this list
+# cannot drift from the code.
+set(PLC_REALDATA_TESTS
+  MosdRealScenes.* RealSenseBox.* Determinism.Kitchen* SequenceApp.RealKitchen*
+  DegradedSequences.Kitchen* FeatureTracker.Kitchen* RgbdSequenceKitchen.*
+  RgbdSequence7Scenes.JpegColour* DepthEdgeTerm.*OnMosdScenes DenseMode.*OnRealScenes
+  FeatureDetection.*OnMosdScenes KeyframeApp.RealOrganizedScene* *RealData*)
+set(PLC_SLOW_TESTS
+  DegradedSequences.* MarkovClusteringReference.RandomGraphs
+  MarkovClusteringReference.SelectionAndRecovery MarkovClusteringReference.CooccurrenceLikeGraphs
+  MarkovClusteringReference.ThreadCountDoesNotMatter SequenceAppMethods.*
+  SequenceEvaluation.GeneratedSceneEndToEnd SyntheticScene.EveryObjectIsVisible*
+  SyntheticScene.BackProjectedDepth*)
+set(PLC_APP_TESTS *App*.* *.*App* CrashSafety.* InputBounds.*)
+list(JOIN PLC_REALDATA_TESTS ":" plc_realdata)
+list(JOIN PLC_SLOW_TESTS ":" plc_slow)
+list(JOIN PLC_APP_TESTS ":" plc_app)
+set(PLC_TIER_FILTER_realdata "${plc_realdata}")
+set(PLC_TIER_FILTER_slow "${plc_slow}-${plc_realdata}")
+set(PLC_TIER_FILTER_app "${plc_app}-${plc_realdata}:${plc_slow}")
+set(PLC_TIER_FILTER_unit "*-${plc_realdata}:${plc_slow}:${plc_app}")
+
 file(GLOB PLC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(src ${PLC_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE pcl_live_cluster plc_test_support GTest::gtest_main)
   target_compile_options(${name} PRIVATE ${PLC_WARNINGS})
-  gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
-    PROPERTIES ENVIRONMENT "PLC_APP_DIR=${PROJECT_BINARY_DIR}/apps" DISCOVERY_TIMEOUT 60)
+  foreach(tier realdata slow app unit)
+    gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
+      TEST_FILTER "${PLC_TIER_FILTER_${tier}}" TEST_LIST ${name}_${tier}
+      PROPERTIES ENVIRONMENT "PLC_APP_DIR=${PROJECT_BINARY_DIR}/apps"
+                 ENVIRONMENT_MODIFICATION "PLC_TEST_TIER=set:${tier}" LABELS ${tier}
+      DISCOVERY_TIMEOUT 60)
+  endforeach()
 endforeach()
 
 # The installed package works for a separate project: install into a temporary

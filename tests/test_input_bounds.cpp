@@ -1,13 +1,14 @@
 // Bad input is refused at once: every file input of the README's bad-input
 // table and every input of fuzz/regressions/ is refused (or, for the rows that
-// only warn, accepted) within 1 s and within 64 MB of peak memory above the
+// only warn, accepted) within 1 s of CPU time and 64 MB of peak memory above the
 // baseline of the process that loads it (issue 18: a 281-byte PCD took 25 s
 // and 5.5 GB before it was refused).
 //
 // Each case runs in a child forked from this single-threaded process, so that
 // its peak resident size (getrusage ru_maxrss, which only grows) is its own:
 // the child reads its baseline first, loads, reads the peak again and sends
-// both, with the time, through a pipe. The parent kills a child that runs
+// both, with its CPU time (not wall time: the machines are shared), through a
+// pipe. The parent kills a child that runs
 // for more than 20 s or grows past 1 GB, so that a regression fails the test
 // instead of the machine.
 #include "test_support.h"
@@ -27,6 +28,7 @@
 #include <chrono>
 #include <csignal>
 #include <cstring>
+#include <ctime>
 #include <functional>
 #include <thread>
 
@@ -68,6 +70,16 @@ maxRssKb ()
   return u.ru_maxrss;
 }
 
+/** CPU time of this process, all its threads: what a load costs, whatever
+  * else the machine runs. */
+double
+cpuSeconds ()
+{
+  timespec t{};
+  ::clock_gettime (CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double> (t.tv_sec) + 1e-9 * static_cast<double> (t.tv_nsec);
+}
+
 long
 currentRssKb (pid_t pid)
 {
@@ -105,9 +117,9 @@ runBounded (const Case& c, Report* report = nullptr)
     Report r{};
     std::string error;
     const long base = maxRssKb ();
-    const auto t0 = std::chrono::steady_clock::now ();
+    const double t0 = cpuSeconds ();
     r.accepted = c.load (error) ? 1 : 0;
-    r.seconds = std::chrono::duration<double> (std::chrono::steady_clock::now () - t0).count ();
+    r.seconds = cpuSeconds () - t0;
     r.peak_kb = maxRssKb () - base;
     std::strncpy (r.error, error.c_str (), sizeof (r.error) - 1);
     const bool sent = ::write (fds[1], &r, sizeof (r)) == static_cast<ssize_t> (sizeof (r));
@@ -139,7 +151,7 @@ runBounded (const Case& c, Report* report = nullptr)
       << c.what << ": the child crashed (status " << status << ")";
   if (report)
     *report = r;
-  std::printf ("%-8s %6.3f s %6ld kB  %s%s%s\n", r.accepted ? "accepted" : "refused", r.seconds, r.peak_kb,
+  std::printf ("%-8s %6.3f s CPU %6ld kB  %s%s%s\n", r.accepted ? "accepted" : "refused", r.seconds, r.peak_kb,
                c.what.c_str (), r.error[0] ? ": " : "", r.error);
   if (c.expect == Expect::Refused)
   {

@@ -25,10 +25,16 @@ inCI ()
   return ci && std::string (ci) == "true";
 }
 
-/** ../shared/data/<sub>, or "" when absent. */
+/** ../shared/data/<sub>, or "" when absent. A test that reads it must be in
+  * the realdata tier of tests/CMakeLists.txt (the sanitizer trees skip that
+  * tier): under ctest any other tier fails here. */
 inline std::string
 sharedData (const std::string& sub)
 {
+  const char* tier = std::getenv ("PLC_TEST_TIER");
+  if (tier && std::string (tier) != "realdata")
+    ADD_FAILURE () << "this test reads ../shared/data/" << sub << " but its ctest tier is '" << tier
+                   << "': add it to PLC_REALDATA_TESTS in tests/CMakeLists.txt";
   const std::filesystem::path p = std::filesystem::path (PLC_SHARED_DATA) / sub;
   return std::filesystem::exists (p) ? p.string () : std::string ();
 }
