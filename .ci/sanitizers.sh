@@ -48,8 +48,11 @@ common=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DPCL_LIVE_CLUSTER_BUILD_BENCH=OFF
 
 if [[ " $phases " == *" asan "* ]]; then
   san="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
+  # -gline-tables-only: the reports keep file:line, the test TUs compile
+  # about a fifth faster than with full -g.
   phase "asan configure" cmake -S . -B build/asan "${common[@]}" \
     -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DPCL_LIVE_CLUSTER_FUZZ=ON \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -gline-tables-only -DNDEBUG" \
     -DCMAKE_CXX_FLAGS="$san" -DCMAKE_C_FLAGS="$san" \
     -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" \
     -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined"
