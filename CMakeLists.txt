@@ -27,6 +27,7 @@ set(PCL_LIVE_CLUSTER_PCL_COMPONENTS common io search kdtree octree features filt
 find_package(PCL 1.13 REQUIRED COMPONENTS ${PCL_LIVE_CLUSTER_PCL_COMPONENTS} visualization)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs video features2d)
 find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED) # the checkpoint's CRC-32
 # The D * S product of medoid-shift dominates the keyframe stage. Debian's
 # OpenBLAS picks AVX2 / AVX-512 kernels at run time while the rest of the
 # code stays at the baseline ISA, as PCL is; the serial build keeps the
@@ -77,6 +78,7 @@ target_compile_options(pcl_live_cluster PRIVATE ${PLC_WARNINGS})
 set_source_files_properties(pcl_live_cluster/src/feature_detection.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 target_include_directories(pcl_live_cluster PRIVATE ${PLC_OPENBLAS_INCLUDE_DIR})
 target_link_libraries(pcl_live_cluster PRIVATE ${PLC_OPENBLAS_LIBRARY})
+target_link_libraries(pcl_live_cluster PRIVATE ZLIB::ZLIB)
 # Off-screen map renders (map_render.cpp registers its VTK modules itself;
 # libX11 is opened at run time by headless_display.cpp).
 target_link_libraries(pcl_live_cluster PRIVATE pcl_visualization ${VTK_LIBRARIES} ${CMAKE_DL_LIBS})

@@ -19,6 +19,7 @@
 #include <sys/stat.h>
 #include <sys/types.h>
 #include <unistd.h>
+#include <zlib.h>
 
 namespace pcl
 {
@@ -27,47 +28,13 @@ namespace live_cluster
 namespace
 {
 // ------------------------------------------------------------------ CRC-32
-/** CRC-32 (IEEE 802.3 polynomial 0xEDB88320, reflected; the zlib / PNG / gzip
-  * checksum), slicing-by-8. It detects every error burst of up to 32 bits, so
-  * any change within one byte. crc32Update (0, data) == zlib's crc32. */
-struct Crc32Tables
-{
-  std::uint32_t t[8][256];
-  Crc32Tables ()
-  {
-    for (std::uint32_t i = 0; i < 256; ++i)
-    {
-      std::uint32_t c = i;
-      for (int k = 0; k < 8; ++k)
-        c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-      t[0][i] = c;
-    }
-    for (std::uint32_t i = 0; i < 256; ++i)
-      for (int s = 1; s < 8; ++s)
-        t[s][i] = (t[s - 1][i] >> 8) ^ t[0][t[s - 1][i] & 0xFFu];
-  }
-};
-
-std::uint32_t
+/** CRC-32 of the checkpoint (zlib's: the IEEE 802.3 polynomial, as in PNG and
+  * gzip). It detects every error burst of up to 32 bits, so any change within
+  * one byte. */
+inline std::uint32_t
 crc32Update (std::uint32_t crc, const std::uint8_t* p, std::size_t n)
 {
-  static const Crc32Tables tables;
-  const auto& t = tables.t;
-  crc = ~crc;
-  while (n >= 8)
-  {
-    const std::uint32_t lo = crc ^ (static_cast<std::uint32_t> (p[0]) | static_cast<std::uint32_t> (p[1]) << 8 |
-                                    static_cast<std::uint32_t> (p[2]) << 16 | static_cast<std::uint32_t> (p[3]) << 24);
-    const std::uint32_t hi = static_cast<std::uint32_t> (p[4]) | static_cast<std::uint32_t> (p[5]) << 8 |
-                             static_cast<std::uint32_t> (p[6]) << 16 | static_cast<std::uint32_t> (p[7]) << 24;
-    crc = t[7][lo & 0xFFu] ^ t[6][(lo >> 8) & 0xFFu] ^ t[5][(lo >> 16) & 0xFFu] ^ t[4][lo >> 24] ^
-          t[3][hi & 0xFFu] ^ t[2][(hi >> 8) & 0xFFu] ^ t[1][(hi >> 16) & 0xFFu] ^ t[0][hi >> 24];
-    p += 8;
-    n -= 8;
-  }
-  while (n-- > 0)
-    crc = t[0][(crc ^ *p++) & 0xFFu] ^ (crc >> 8);
-  return ~crc;
+  return static_cast<std::uint32_t> (::crc32_z (crc, p, n));
 }
 
 inline std::uint32_t
