@@ -476,7 +476,7 @@ main (int argc, char** argv)
   if (argc < 3 || find_switch (argc, argv, "-h") || std::string (argv[1]) != "mosd")
   {
     printHelp (argv[0]);
-    return argc < 3 ? -1 : (find_switch (argc, argv, "-h") ? 0 : -1);
+    return find_switch (argc, argv, "-h") ? 0 : -1; // help is not an error
   }
   const fs::path dir = argv[2];
   if (!fs::is_directory (dir))

@@ -55,7 +55,7 @@ main (int argc, char** argv)
   if (argc < 3 || find_switch (argc, argv, "-h"))
   {
     printHelp (argv[0]);
-    return argc < 3 ? -1 : 0;
+    return find_switch (argc, argv, "-h") ? 0 : -1; // help is not an error
   }
   const std::vector<int> pcd_args = parse_file_extension_argument (argc, argv, ".pcd");
   if (pcd_args.size () != 2)

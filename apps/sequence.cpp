@@ -559,7 +559,14 @@ main (int argc, char** argv)
   if (!resume)
     trajectory << "keyframe,tx,ty,tz,qw,qx,qy,qz\n";
   trajectory.precision (9);
+  // A resumed run continues the global rows' index where the stopped run left it.
   std::size_t global_runs = 0;
+  if (resume)
+  {
+    std::ifstream previous ((out / "timings.csv").string ());
+    for (std::string line; std::getline (previous, line);)
+      global_runs += line.rfind ("global,", 0) == 0 ? 1 : 0;
+  }
   live.setResultCallback ([&] (const plc::SequenceClusteringResult& r)
                           {
                             std::lock_guard<std::mutex> lock (timings_mutex);

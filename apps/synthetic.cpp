@@ -145,7 +145,7 @@ main (int argc, char** argv)
   if (argc < 3 || find_switch (argc, argv, "-h"))
   {
     printHelp (argv[0]);
-    return argc < 3 ? -1 : 0;
+    return find_switch (argc, argv, "-h") ? 0 : -1; // help is not an error
   }
   const std::string mode = argv[1], target = argv[2];
   if (mode != "keyframe" && mode != "sequence")

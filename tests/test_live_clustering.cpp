@@ -14,6 +14,7 @@
 #include <map>
 #include <random>
 #include <set>
+#include <sstream>
 
 namespace plc = pcl::live_cluster;
 namespace fs = std::filesystem;
@@ -398,6 +399,15 @@ TEST (SequenceApp, ResumeFromStateEqualsAnUninterruptedRun)
   ASSERT_EQ (plc_test::runApp ("pcl_live_cluster_sequence", in.string () + " -o " + (base / "parts").string () + " -state " + ckpt, base / "p3.log"), 0)
       << plc_test::readFile (base / "p3.log");
   EXPECT_NE (plc_test::readFile (base / "p3.log").find ("7 keyframes already done"), std::string::npos) << plc_test::readFile (base / "p3.log");
+  {
+    // The global rows of the three runs number on as if the run had never stopped.
+    std::istringstream timings (plc_test::readFile (base / "parts" / "timings.csv"));
+    std::size_t expected = 0;
+    for (std::string line; std::getline (timings, line);)
+      if (line.rfind ("global,", 0) == 0)
+        EXPECT_EQ (line.substr (7, line.find (',', 7) - 7), std::to_string (expected++)) << line;
+    EXPECT_GE (expected, 3u) << "each of the three runs writes global rows";
+  }
   EXPECT_EQ (plc_test::readFile (base / "whole" / "map.pcd"), plc_test::readFile (base / "parts" / "map.pcd")) << "byte-identical maps";
   // A corrupt state is refused with a message and a non-zero exit.
   {
