@@ -172,20 +172,41 @@ TEST (LiveClustering, TheCallerIsNeverBlockedByTheGlobalStage)
 {
   const SparseSequence s = makeSequence (8, 3);
   plc::LiveClustering<pcl::PointXYZRGBL> live;
-  std::promise<void> release;
+  std::promise<void> started, release;
+  std::future<void> run_started = started.get_future ();
   std::shared_future<void> released = release.get_future ().share ();
   std::atomic<int> runs{0};
   // The first global run blocks until released: addKeyframe must go on.
   live.setResultCallback ([&] (const plc::SequenceClusteringResult&)
                           {
                             if (runs++ == 0)
+                            {
+                              started.set_value ();
                               released.wait ();
+                            }
                           });
-  for (const auto& kf : s.keyframes)
-    ASSERT_TRUE (live.addKeyframe (keyframeOf (kf)));
+  // The keyframes go in on another thread, so that a blocking addKeyframe
+  // fails the test instead of hanging it: the first one, then, once its
+  // global run has started (and is held), the other seven.
+  std::shared_future<void> run_started_shared = run_started.share ();
+  auto adding = std::async (std::launch::async, [&]
+                            {
+                              bool all = live.addKeyframe (keyframeOf (s.keyframes[0]));
+                              if (run_started_shared.wait_for (std::chrono::seconds (60)) != std::future_status::ready)
+                                return false;
+                              for (std::size_t k = 1; k < s.keyframes.size (); ++k)
+                                all = live.addKeyframe (keyframeOf (s.keyframes[k])) && all;
+                              return all;
+                            });
+  const bool started_run = run_started_shared.wait_for (std::chrono::seconds (60)) == std::future_status::ready;
+  const bool returned = adding.wait_for (std::chrono::seconds (60)) == std::future_status::ready;
+  const std::size_t published_while_held = live.clusterLabels ()->keyframes;
+  release.set_value (); // also lets a blocked addKeyframe finish, so the test ends
+  ASSERT_TRUE (started_run) << "the first global run never started";
+  EXPECT_TRUE (returned) << "addKeyframe waited for the held global run";
+  EXPECT_TRUE (adding.get ());
   EXPECT_EQ (live.keyframesAdded (), 8u);
-  EXPECT_LE (live.clusterLabels ()->keyframes, 1u) << "no result may be published while the run is held";
-  release.set_value ();
+  EXPECT_EQ (published_while_held, 0u) << "no result may be published while the run is held";
   live.flush ();
   EXPECT_EQ (live.clusterLabels ()->keyframes, 8u);
   // Latest schedule: the runs after the held one skipped intermediate states.
@@ -195,32 +216,84 @@ TEST (LiveClustering, TheCallerIsNeverBlockedByTheGlobalStage)
 TEST (LiveClustering, ConcurrentReadersSeeConsistentResults)
 {
   const SparseSequence s = makeSequence (15, 4);
+  // The ids of the global stage after k keyframes: those seen in at least
+  // two of them (the default minimum number of observations).
+  std::vector<std::set<std::uint64_t>> graph_ids (s.keyframes.size () + 1);
+  {
+    std::map<std::uint64_t, int> seen;
+    for (std::size_t k = 0; k < s.keyframes.size (); ++k)
+    {
+      for (const auto& p : *s.keyframes[k])
+        ++seen[p.label];
+      for (const auto& e : seen)
+        if (e.second >= 2)
+          graph_ids[k + 1].insert (e.first);
+    }
+  }
   plc::LiveClustering<pcl::PointXYZRGBL> live;
   std::atomic<bool> done{false};
-  std::atomic<std::size_t> reads{0}, bad{0};
+  std::atomic<std::size_t> reads{0}, bad{0}, distinct{0};
+  std::string first_bad;
   std::thread reader ([&]
                       {
                         std::size_t last = 0;
+                        const plc::SequenceClusteringResult* previous = nullptr;
                         while (!done)
                         {
                           const auto r = live.clusterLabels ();
-                          if (r->keyframes < last)
-                            ++bad; // results only move forward
-                          last = r->keyframes;
-                          for (const auto& e : r->labels)
-                            if (e.second >= 1000000u)
-                              ++bad;
                           ++reads;
+                          if (r.get () == previous)
+                            continue;
+                          previous = r.get ();
+                          ++distinct;
+                          // Each snapshot in itself: the labels are those of
+                          // the graph of its keyframes, and its counts agree.
+                          std::set<std::uint64_t> ids;
+                          std::set<std::uint32_t> clusters;
+                          for (const auto& e : r->labels)
+                          {
+                            ids.insert (e.first);
+                            clusters.insert (e.second);
+                          }
+                          std::string why;
+                          if (r->keyframes < last)
+                            why = "results went back"; // results only move forward
+                          else if (r->keyframes > s.keyframes.size ())
+                            why = "more keyframes than added";
+                          else if (r->keyframes > 0 && !r->ok)
+                            why = "MCL refused the graph";
+                          else if (r->keyframes > 0 && ids != graph_ids[r->keyframes])
+                            why = "labels are not the ids of its graph";
+                          else if (r->keyframes > 0 && r->labels.size () != r->features)
+                            why = "labels and features disagree";
+                          else if (clusters.size () != r->clusters)
+                            why = "labels and cluster count disagree";
+                          last = r->keyframes;
+                          if (!why.empty () && bad++ == 0)
+                            first_bad = why + " at " + std::to_string (r->keyframes) + " keyframes: " +
+                                        std::to_string (ids.size ()) + " labels, " + std::to_string (r->features) +
+                                        " features, " + std::to_string (clusters.size ()) + " label values, " +
+                                        std::to_string (r->clusters) + " clusters";
                         }
                       });
-  for (const auto& kf : s.keyframes)
-    live.addKeyframe (keyframeOf (kf));
-  live.flush ();
+  for (std::size_t k = 0; k < s.keyframes.size (); ++k)
+  {
+    live.addKeyframe (keyframeOf (s.keyframes[k]));
+    if (k % 5 == 4)
+    {
+      // Every fifth keyframe the reader surely reads a published result.
+      live.flush ();
+      const std::size_t n = reads.load ();
+      while (reads.load () < n + 2)
+        std::this_thread::yield ();
+    }
+  }
   done = true;
   reader.join ();
-  EXPECT_EQ (bad.load (), 0u);
-  EXPECT_GT (reads.load (), 0u);
+  EXPECT_EQ (bad.load (), 0u) << first_bad;
+  EXPECT_GE (distinct.load (), 3u) << "the reader saw the results at 5, 10 and 15 keyframes at least";
   EXPECT_EQ (live.clusterLabels ()->keyframes, 15u);
+  EXPECT_EQ (live.clusterLabels ()->labels.size (), graph_ids.back ().size ());
 }
 
 TEST (LiveClustering, SchedulesAgreeOnTheFinalPartition)
