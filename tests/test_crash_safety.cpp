@@ -78,15 +78,29 @@ TEST (CrashSafety, SigkillAtRandomPointsThenResumeEqualsAnUninterruptedRun)
   const std::string ckpt = (dir / "state.ckpt").string ();
   const std::string cmd = app + in.string () + " -o " + (dir / "killed").string () + " -state " + ckpt +
                           " > " + (dir / "log").string () + " 2>&1";
+  // Each kill comes at a random moment after the run wrote a new checkpoint
+  // (a fixed delay from the start would, on a loaded machine, kill every run
+  // while it still loads its libraries, leaving nothing to resume).
   std::mt19937 rng (7);
-  std::uniform_int_distribution<int> delay_ms (20, 700);
+  std::uniform_int_distribution<int> delay_ms (0, 40);
   int kills = 0, finished_early = 0;
   for (int attempt = 0; attempt < 12; ++attempt)
   {
+    std::error_code ec;
+    const auto before = fs::exists (ckpt) ? fs::last_write_time (ckpt, ec) : fs::file_time_type::min ();
     const pid_t pid = spawn (cmd);
-    std::this_thread::sleep_for (std::chrono::milliseconds (delay_ms (rng)));
     int status = 0;
-    if (waitpid (pid, &status, WNOHANG) == 0)
+    bool exited = false;
+    for (int wait = 0; wait < 12000 && !exited; ++wait)
+    {
+      if (fs::exists (ckpt, ec) && fs::last_write_time (ckpt, ec) != before && !ec)
+        break;
+      exited = waitpid (pid, &status, WNOHANG) == pid;
+      std::this_thread::sleep_for (std::chrono::milliseconds (5));
+    }
+    if (!exited)
+      std::this_thread::sleep_for (std::chrono::milliseconds (delay_ms (rng)));
+    if (!exited && waitpid (pid, &status, WNOHANG) == 0)
     {
       kill (-pid, SIGKILL);
       waitpid (pid, &status, 0);
@@ -102,8 +116,20 @@ TEST (CrashSafety, SigkillAtRandomPointsThenResumeEqualsAnUninterruptedRun)
     // the restart below would refuse a torn one with an error.
   }
   EXPECT_GT (kills, 0) << "the kills must hit running processes";
+  ASSERT_TRUE (fs::exists (ckpt)) << "no kill came after the first checkpoint: nothing to resume";
   // Let the last restart run to the end.
   ASSERT_EQ (std::system (cmd.c_str ()), 0) << plc_test::readFile (dir / "log");
+  // It resumed: it says so and clusters only the keyframes the state lacks.
+  const std::string log = plc_test::readFile (dir / "log");
+  const std::size_t done_at = log.find (" keyframes already done");
+  ASSERT_NE (done_at, std::string::npos) << log;
+  const std::size_t number_at = log.rfind (' ', done_at - 1) + 1;
+  const int done = std::stoi (log.substr (number_at, done_at - number_at));
+  EXPECT_GE (done, 1) << log;
+  std::size_t clustered = 0;
+  for (std::size_t at = log.find ("[keyframe "); at != std::string::npos; at = log.find ("[keyframe ", at + 1))
+    ++clustered;
+  EXPECT_EQ (static_cast<int> (clustered), 16 - done) << log;
   EXPECT_EQ (plc_test::readFile (dir / "whole" / "map.pcd"), plc_test::readFile (dir / "killed" / "map.pcd"))
       << "after " << kills << " kills the final map differs from an uninterrupted run's";
   EXPECT_EQ (plc_test::readFile (dir / "whole" / "map_features.csv"), plc_test::readFile (dir / "killed" / "map_features.csv"));
@@ -124,8 +150,16 @@ TEST (Determinism, KitchenOutputsAreByteIdenticalAcrossRunsAndThreadCounts)
   {
     EXPECT_EQ (plc_test::readFile (dir / "a" / "map.pcd"), plc_test::readFile (dir / name / "map.pcd")) << name;
     EXPECT_EQ (plc_test::readFile (dir / "a" / "map_features.csv"), plc_test::readFile (dir / name / "map_features.csv")) << name;
-    EXPECT_EQ (plc_test::readFile (dir / "a" / "keyframes" / "keyframe-000003.csv"),
-               plc_test::readFile (dir / name / "keyframes" / "keyframe-000003.csv"))
+    std::size_t keyframes = 0;
+    for (const auto& e : fs::directory_iterator (dir / "a" / "keyframes"))
+    {
+      EXPECT_EQ (plc_test::readFile (e.path ()), plc_test::readFile (dir / name / "keyframes" / e.path ().filename ()))
+          << name << " " << e.path ().filename ();
+      ++keyframes;
+    }
+    EXPECT_EQ (keyframes, 7u) << "the kitchen has 7 keyframes";
+    EXPECT_EQ (static_cast<std::size_t> (std::distance (fs::directory_iterator (dir / name / "keyframes"), fs::directory_iterator ())),
+               keyframes)
         << name;
   }
   EXPECT_GT (fs::file_size (dir / "a" / "map.pcd"), 1000u);
