@@ -13,6 +13,7 @@
 #include <pcl_live_cluster/live_clustering.h>
 #include <pcl_live_cluster/markov_clustering.h>
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -137,27 +138,45 @@ crc32 (const std::uint8_t* p, std::size_t n)
 /** CooccurrenceAccumulator::load and LiveClustering<PointXYZRGBL>::loadState,
   * first on the bytes as they are, then (inputs of at least 24 bytes) on the
   * bytes with the header's payload size set to size - 24 and a correct CRC-32
-  * appended, so that the fuzzer reaches the structure checks behind the CRC. */
+  * appended, so that the fuzzer reaches the structure checks behind the CRC.
+  * A loaded state is valid when it survives a round trip: saved again and
+  * reloaded it is the same state (the accumulator) or loads again with the
+  * same keyframe count (the live pipeline). */
 inline int
 checkpoint (const std::uint8_t* data, std::size_t size)
 {
   // LiveClustering owns a worker thread: one instance per process.
   static auto* live = new plc::LiveClustering<pcl::PointXYZRGBL> ();
+  // 0 refused by both, 1 accepted and valid, -1 accepted but invalid.
   auto once = [] (const std::uint8_t* bytes, std::size_t n)
   {
     const std::string path = writeTempFile (bytes, n, ".ckpt");
     if (path.empty ())
-      return false;
+      return 0;
+    const std::string again = path + ".again";
     std::string error;
+    int result = 0;
     plc::CooccurrenceAccumulator acc;
-    const bool acc_ok = acc.load (path, &error);
+    if (acc.load (path, &error))
+    {
+      plc::CooccurrenceAccumulator reloaded;
+      result = acc.save (again, &error) && reloaded.load (again, &error) && reloaded.sameState (acc) ? 1 : -1;
+      std::remove (again.c_str ());
+    }
     error.clear ();
-    const bool live_ok = live->loadState (path, &error);
+    if (live->loadState (path, &error))
+    {
+      const std::size_t keyframes = live->keyframesAdded ();
+      const bool round_trip = live->saveState (again, &error) && live->loadState (again, &error) &&
+                              live->keyframesAdded () == keyframes;
+      std::remove (again.c_str ());
+      result = round_trip && result >= 0 ? 1 : -1;
+    }
     std::remove (path.c_str ());
-    return acc_ok || live_ok;
+    return result;
   };
-  bool ok = once (data, size);
-  if (size >= 24)
+  int result = once (data, size);
+  if (size >= 24 && result >= 0)
   {
     std::vector<std::uint8_t> fixed (data, data + size);
     const std::uint64_t payload = size - 24;
@@ -166,8 +185,9 @@ checkpoint (const std::uint8_t* data, std::size_t size)
     const std::uint32_t crc = crc32 (fixed.data (), fixed.size ());
     for (int k = 0; k < 4; ++k)
       fixed.push_back (static_cast<std::uint8_t> (crc >> (8 * k)));
-    ok = once (fixed.data (), fixed.size ()) || ok;
+    const int fixed_result = once (fixed.data (), fixed.size ());
+    result = fixed_result < 0 ? -1 : std::max (result, fixed_result);
   }
-  return ok ? 1 : 0;
+  return result;
 }
 } // namespace plc_fuzz
