@@ -703,6 +703,31 @@ TEST (CooccurrenceAccumulatorCheckpoint, SaveIntoMissingDirectoryFailsAndKeepsNo
   std::string error;
   EXPECT_FALSE (acc.save (scratchDir () + "/no/such/dir/x.plcc", &error));
   EXPECT_NE (error.find ("x.plcc"), std::string::npos) << error;
+  EXPECT_FALSE (std::filesystem::exists (scratchDir () + "/no"));
+
+  // The temporary file is written but cannot replace the target (here a
+  // folder; for root a read-only folder would not stop the write): the save
+  // fails, names the path and leaves neither a temporary file nor a change.
+  const std::string target = scratchDir () + "/occupied.plcc";
+  std::filesystem::create_directories (target + "/inside");
+  error.clear ();
+  EXPECT_FALSE (acc.save (target, &error));
+  EXPECT_NE (error.find ("occupied.plcc"), std::string::npos) << error;
+  EXPECT_FALSE (std::filesystem::exists (target + ".tmp")) << "the temporary file was left behind";
+  EXPECT_TRUE (std::filesystem::is_directory (target + "/inside"));
+
+  // A read-only folder refuses the temporary file itself (not for root).
+  const std::string locked = scratchDir () + "/read_only";
+  std::filesystem::create_directories (locked);
+  std::filesystem::permissions (locked, std::filesystem::perms::owner_read | std::filesystem::perms::owner_exec);
+  if (::geteuid () != 0)
+  {
+    error.clear ();
+    EXPECT_FALSE (acc.save (locked + "/x.plcc", &error));
+    EXPECT_NE (error.find ("x.plcc"), std::string::npos) << error;
+    EXPECT_TRUE (std::filesystem::is_empty (locked));
+  }
+  std::filesystem::permissions (locked, std::filesystem::perms::owner_all);
 }
 
 TEST (CooccurrenceAccumulatorCheckpoint, KilledSaveLeavesOldOrNewCompleteFile)
@@ -725,6 +750,9 @@ TEST (CooccurrenceAccumulatorCheckpoint, KilledSaveLeavesOldOrNewCompleteFile)
   int saw_old = 0, saw_new = 0;
   for (int trial = 0; trial < 12; ++trial)
   {
+    // The last trial waits long enough for several saves to complete.
+    const int wait_us = trial == 11 ? 10 * save_us + 200000
+                                    : std::uniform_int_distribution<int> (0, 3 * save_us + 1000) (rng);
     ASSERT_TRUE (old_state.save (path));
     const pid_t child = ::fork ();
     ASSERT_GE (child, 0);
@@ -734,8 +762,7 @@ TEST (CooccurrenceAccumulatorCheckpoint, KilledSaveLeavesOldOrNewCompleteFile)
         new_state.save (path);
       ::_exit (0);
     }
-    std::this_thread::sleep_for (std::chrono::microseconds (
-        std::uniform_int_distribution<int> (0, 3 * save_us + 1000) (rng)));
+    std::this_thread::sleep_for (std::chrono::microseconds (wait_us));
     ::kill (child, SIGKILL);
     int status = 0;
     ::waitpid (child, &status, 0);
@@ -750,6 +777,7 @@ TEST (CooccurrenceAccumulatorCheckpoint, KilledSaveLeavesOldOrNewCompleteFile)
       ADD_FAILURE () << "trial " << trial << ": neither the old nor the new state";
   }
   EXPECT_EQ (saw_old + saw_new, 12);
+  EXPECT_GT (saw_new, 0) << "no save over the old checkpoint ever completed";
   RecordProperty ("saw_old", saw_old);
   RecordProperty ("saw_new", saw_new);
 }
