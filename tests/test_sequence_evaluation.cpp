@@ -5,6 +5,8 @@
 #include <pcl_live_cluster/sequence_evaluation.h>
 #include <pcl_live_cluster/synthetic_scene.h>
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 
 namespace plc = pcl::live_cluster;
@@ -72,14 +74,25 @@ TEST (SequenceEvaluation, ScoresAgainstTruthOverTimeAndAcrossRuns)
   EXPECT_EQ (sa.features, 4u);
   EXPECT_DOUBLE_EQ (sa.ari, 1.0);
   EXPECT_EQ (sa.clusters, 2u);
-  // Keyframe ARIs: 1 and ARI({1,1,2,2},{0,1,1,1}) = -0.5; mean 0.25.
-  EXPECT_NEAR (sa.keyframe_ari, 0.5 * (1.0 + plc::adjustedRandIndex ({1, 1, 2, 2}, {0, 1, 1, 1})), 1e-12);
+  EXPECT_NEAR (sa.nmi, 1.0, 1e-12);
+  // Keyframe ARIs by hand: the first keyframe is exact (1). The second,
+  // truth {1,1,2,2} against {0,1,1,1}: contingency [[1,1],[0,2]];
+  // sum C(nij,2) = 1, sum C(ai,2) = 2, sum C(bj,2) = 0 + 3 = 3, C(4,2) = 6;
+  // expected = 2 * 3 / 6 = 1, max = 2.5, ARI = (1 - 1) / (2.5 - 1) = 0.
+  // Mean 0.5.
+  EXPECT_NEAR (sa.keyframe_ari, 0.5, 1e-12);
   EXPECT_NEAR (sa.mean_stability, 0.75, 1e-12); // global runs after the first: 0.5 and 1
   std::size_t shared = 0;
   const double agreement = plc::crossRunAgreement (a, b, 0.01, &shared);
   EXPECT_EQ (shared, 4u);
-  EXPECT_NEAR (agreement, plc::adjustedRandIndex ({7, 7, 9, 9}, {3, 3, 4, 5}), 1e-12);
-  plc::crossRunAgreement (a, b, 0.001, &shared); // the 2 mm shift no longer matches
+  // By hand, {7,7,9,9} against {3,3,4,5}: contingency [[2,0,0],[0,1,1]];
+  // sum C(nij,2) = 1, sum C(ai,2) = 2, sum C(bj,2) = 1, C(4,2) = 6;
+  // expected = 2 * 1 / 6 = 1/3, max = 1.5, ARI = (2/3) / (7/6) = 4/7.
+  EXPECT_NEAR (agreement, 4.0 / 7.0, 1e-12);
+  // The 2 mm shift no longer matches: features 2, 3, 4 against 12, 13, 14,
+  // {7,9,9} against {3,4,5}: sum C(nij,2) = 0, sum C(ai,2) = 1,
+  // sum C(bj,2) = 0; expected 0, max 0.5, ARI = 0.
+  EXPECT_NEAR (plc::crossRunAgreement (a, b, 0.001, &shared), 0.0, 1e-12);
   EXPECT_EQ (shared, 3u);
 
   // Bad input names the file.
@@ -127,9 +140,21 @@ TEST (SequenceEvaluation, GeneratedSceneEndToEnd)
                            (dir / "sweep").string () + " -json " + (dir / "seq.json").string () + " > " +
                            (dir / "eval.log").string () + " 2>&1";
   ASSERT_EQ (std::system (eval.c_str ()), 0);
-  std::ifstream json (dir / "seq.json");
-  const std::string text ((std::istreambuf_iterator<char> (json)), std::istreambuf_iterator<char> ());
-  EXPECT_NE (text.find ("\"ari\": "), std::string::npos) << text;
+  // Its JSON holds the scores computed above in this process (6 digits).
+  const std::string text = plc_test::readFile (dir / "seq.json");
+  const auto field = [&] (const std::string& key)
+  {
+    const std::size_t at = text.find ("\"" + key + "\": ");
+    EXPECT_NE (at, std::string::npos) << key << " missing in\n" << text;
+    return at == std::string::npos ? -1e9 : std::stod (text.substr (at + key.size () + 4));
+  };
+  EXPECT_EQ (field ("features"), static_cast<double> (s.features)) << text;
+  EXPECT_NEAR (field ("ari"), s.ari, 1e-5 * std::max (1.0, std::abs (s.ari))) << text;
+  EXPECT_NEAR (field ("nmi"), s.nmi, 1e-5) << text;
+  EXPECT_EQ (field ("clusters"), static_cast<double> (s.clusters)) << text;
+  EXPECT_EQ (field ("objects"), static_cast<double> (s.objects)) << text;
+  EXPECT_NEAR (field ("keyframe_ari"), s.keyframe_ari, 1e-5) << text;
+  EXPECT_NEAR (field ("stability"), s.mean_stability, 1e-5) << text;
   const std::string bad = plc_test::appDir () + "/pcl_live_cluster_eval sequence " + (dir / "out").string () + " " +
                           (dir / "out").string () + " > /dev/null 2>&1";
   EXPECT_NE (std::system (bad.c_str ()), 0) << "a TRUTH without scene.txt must be refused";
