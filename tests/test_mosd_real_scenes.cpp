@@ -51,6 +51,26 @@ run (const std::string& file, SceneRun& r, bool dense = false)
   r.levels = r.kc.getAgglomeration ().levels.size ();
 }
 
+// The best ARI over the levels of the run's hierarchy.
+double
+bestLevelAri (const SceneRun& r)
+{
+  double b = -1.0;
+  for (std::size_t l = 0; l < r.levels; ++l)
+  {
+    std::map<pcl::index_t, std::int64_t> label;
+    const auto cl = r.kc.getClustersAtLevel (l);
+    for (std::size_t c = 0; c < cl.size (); ++c)
+      for (const auto k : cl[c].indices)
+        label[k] = static_cast<std::int64_t> (c);
+    std::vector<std::int64_t> p;
+    for (const auto k : *r.features)
+      p.push_back (label.at (k));
+    b = std::max (b, plc::adjustedRandIndex (r.truth, p));
+  }
+  return b;
+}
+
 // Share of features whose cluster's majority (table or object) is their own.
 double
 tableObjectPurity (const SceneRun& r)
@@ -105,20 +125,7 @@ TEST (MosdRealScenes, PaperDefaultsReproduceTheIndependentImplementation)
     run (dir + "/learn" + std::to_string (i) + ".pcd", r);
     clusters += static_cast<double> (r.clusters.size ());
     ari += plc::adjustedRandIndex (r.truth, r.predicted);
-    double b = -1.0;
-    for (std::size_t l = 0; l < r.levels; ++l)
-    {
-      std::map<pcl::index_t, std::int64_t> label;
-      const auto cl = r.kc.getClustersAtLevel (l);
-      for (std::size_t c = 0; c < cl.size (); ++c)
-        for (const auto k : cl[c].indices)
-          label[k] = static_cast<std::int64_t> (c);
-      std::vector<std::int64_t> p;
-      for (const auto k : *r.features)
-        p.push_back (label.at (k));
-      b = std::max (b, plc::adjustedRandIndex (r.truth, p));
-    }
-    best += b;
+    best += bestLevelAri (r);
     ++scenes;
   }
   clusters /= scenes;
@@ -141,23 +148,35 @@ TEST (MosdRealScenes, DenseModeChoosesNearlyTheBestLevel)
   // (3.5 objects) against 0.94 for the best level of its hierarchy; the
   // previous AIC level choice (beta 40) gave 0.87 (README, mOSD table).
   PLC_REQUIRE_SHARED_DATA (dir, "mosd-learn");
-  double clusters = 0.0, ari = 0.0;
-  int scenes = 0;
+  double clusters = 0.0, ari = 0.0, best = 0.0;
+  int scenes = 0, far_off = 0;
   for (int i = 0; i < 45; ++i)
   {
     SceneRun r;
     run (dir + "/learn" + std::to_string (i) + ".pcd", r, true);
     EXPECT_EQ (r.kc.getLevelSelection (), plc::LevelSelection::Association);
     clusters += static_cast<double> (r.clusters.size ());
-    ari += plc::adjustedRandIndex (r.truth, r.predicted);
+    const double a = plc::adjustedRandIndex (r.truth, r.predicted), b = bestLevelAri (r);
+    EXPECT_LE (a, b + 1e-12) << "learn" << i << ": the chosen level is one of the hierarchy's";
+    far_off += a < b - 0.2;
+    ari += a;
+    best += b;
     ++scenes;
   }
   clusters /= scenes;
   ari /= scenes;
+  best /= scenes;
   RecordProperty ("dense_mean_clusters", std::to_string (clusters));
   RecordProperty ("dense_mean_ari", std::to_string (ari));
-  std::cout << "mOSD learn, dense mode: " << clusters << " clusters, ARI " << ari << std::endl;
+  RecordProperty ("dense_mean_best_level_ari", std::to_string (best));
+  std::cout << "mOSD learn, dense mode: " << clusters << " clusters, ARI " << ari << ", best level ARI " << best
+            << ", " << far_off << " scenes more than 0.2 below their best level" << std::endl;
   EXPECT_GE (ari, 0.905);
+  // Nearly the best level: within 0.04 of the per-scene best on average
+  // (measured 0.916 against 0.948), and far from it (0.2 of ARI) on few
+  // scenes (measured 3 of 45).
+  EXPECT_GE (ari, best - 0.04);
+  EXPECT_LE (far_off, 5);
   EXPECT_NEAR (clusters, 4.0, 0.5);
 }
 
