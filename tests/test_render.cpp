@@ -91,11 +91,19 @@ TEST (ClusterPalette, IsAFixedFunctionOfTheId)
   // Fixed values: the same id must look the same in every run and build.
   EXPECT_EQ (plc::clusterColour (0), (plc::PaletteColour{230, 25, 75}));
   EXPECT_EQ (plc::clusterColour (1), (plc::PaletteColour{60, 180, 75}));
-  const plc::PaletteColour big = plc::clusterColour (1000);
-  for (int k = 0; k < 3; ++k)
-    EXPECT_EQ (plc::clusterColour (1000), big);
+  // The last table entries (19, 20) and ids beyond the table of 21 (hashed
+  // hue), recorded from this implementation: a change of the palette or of
+  // its hash changes them (the old test compared clusterColour (1000) with
+  // itself).
+  EXPECT_EQ (plc::clusterColour (19), (plc::PaletteColour{200, 80, 40}));
+  EXPECT_EQ (plc::clusterColour (20), (plc::PaletteColour{140, 160, 255}));
+  EXPECT_EQ (plc::clusterColour (21), (plc::PaletteColour{237, 102, 88}));
+  EXPECT_EQ (plc::clusterColour (1000), (plc::PaletteColour{208, 124, 57}));
+  EXPECT_EQ (plc::clusterColour (123456), (plc::PaletteColour{201, 116, 88}));
+  EXPECT_EQ (plc::clusterColour (4000000000u), (plc::PaletteColour{249, 150, 76}));
+  EXPECT_EQ (plc::unlabelledColour (), (plc::PaletteColour{128, 128, 128}));
   EXPECT_EQ (plc::clusterColour (plc::kUnlabelled), plc::unlabelledColour ());
-  EXPECT_GE (plc::clusterPaletteTableSize (), 20u);
+  EXPECT_EQ (plc::clusterPaletteTableSize (), 21u);
 }
 
 TEST (ClusterPalette, TableColoursAreWellSeparated)
@@ -301,7 +309,11 @@ TEST (MapRender, InProcessWithAPrivateDisplay)
 {
   if (plc::HeadlessDisplay::findXvfb ().empty () &&
       !(std::getenv ("DISPLAY") && plc::HeadlessDisplay::canOpen (std::getenv ("DISPLAY"))))
+  {
+    if (plc_test::inCI ())
+      FAIL () << "CI=true but there is no X display and no Xvfb (setup.sh installs xvfb)";
     GTEST_SKIP () << "no X display and no Xvfb";
+  }
   const fs::path dir = plc_test::tempDir ("render_lib");
   const fs::path map_path = writeTwoClusterMap (dir);
   pcl::PointCloud<pcl::PointXYZRGBL> map;
@@ -359,7 +371,11 @@ TEST (MapRender, InProcessWithAPrivateDisplay)
 TEST (RenderApp, RendersTwoClustersLeftAndRightWithoutADisplay)
 {
   if (plc::HeadlessDisplay::findXvfb ().empty ())
+  {
+    if (plc_test::inCI ())
+      FAIL () << "CI=true but Xvfb is not installed (setup.sh installs xvfb)";
     GTEST_SKIP () << "Xvfb is not installed";
+  }
   const fs::path dir = plc_test::tempDir ("render_app");
   const fs::path map = writeTwoClusterMap (dir);
   const fs::path png = dir / "map.png";
