@@ -57,6 +57,9 @@ struct SequenceScore
   std::size_t nan_features = 0;
   std::size_t nan_with_id = 0;
   double max_tree_ms = 0.0;
+  std::vector<std::vector<std::uint64_t>> ids;  // per keyframe, the ids given to its points
+  std::vector<std::uint64_t> map_ids;           // the map at the end: ids and positions
+  std::vector<Eigen::Vector3d> map_positions;
 };
 
 /** Random features in front of a camera that moves along x; each keyframe
@@ -128,6 +131,7 @@ runSequence (unsigned seed, int features, double min_separation, double noise, i
     pcl::Indices indices (cloud.size ());
     std::iota (indices.begin (), indices.end (), 0);
     const std::vector<std::uint64_t> ids = association.associate (cloud, indices);
+    score.ids.push_back (ids);
     score.max_tree_ms = std::max (score.max_tree_ms, association.stats ().tree_build_ms);
     for (std::size_t q = 0; q < ids.size (); ++q)
     {
@@ -147,6 +151,8 @@ runSequence (unsigned seed, int features, double min_separation, double noise, i
   }
   score.true_features = first_recovered.size ();
   score.map_features = association.map ().size ();
+  score.map_ids.assign (association.map ().ids ().begin (), association.map ().ids ().end ());
+  score.map_positions = association.map ().positions ();
   return score;
 }
 } // namespace
@@ -355,6 +361,13 @@ TEST (FeatureAssociation, DeterministicAcrossRuns)
   EXPECT_EQ (a.consistent, b.consistent);
   EXPECT_EQ (a.pure, b.pure);
   EXPECT_EQ (a.map_features, b.map_features);
+  // Not only the totals: every id of every keyframe, and the map itself.
+  ASSERT_EQ (a.ids.size (), 10u);
+  EXPECT_EQ (a.ids, b.ids);
+  EXPECT_EQ (a.map_ids, b.map_ids);
+  ASSERT_EQ (a.map_positions.size (), b.map_positions.size ());
+  for (std::size_t i = 0; i < a.map_positions.size (); ++i)
+    EXPECT_TRUE (a.map_positions[i] == b.map_positions[i]) << i;
 }
 
 TEST (FeatureAssociation, MapSerializesIntoTheCheckpointBlob)
