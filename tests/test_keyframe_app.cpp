@@ -5,6 +5,8 @@
 
 #include <pcl/io/pcd_io.h>
 
+#include <opencv2/imgcodecs.hpp>
+
 #include <fstream>
 #include <set>
 
@@ -81,9 +83,25 @@ TEST (KeyframeApp, ParametersAndImageOptions)
   // A huge beta merges everything (beta weighs the AIC of the paper's stage).
   ASSERT_EQ (plc_test::runApp ("pcl_live_cluster_keyframe", in.string () + " " + out.string () + " -method paper -beta 100000", log), 0) << plc_test::readFile (log);
   EXPECT_NE (plc_test::readFile (log).find ("Final clusters: 1"), std::string::npos) << plc_test::readFile (log);
-  // An image without intrinsics is refused.
-  EXPECT_NE (plc_test::runApp ("pcl_live_cluster_keyframe", in.string () + " " + out.string () + " -image " + (dir / "x.png").string (), log), 0);
+  // A readable image without intrinsics is refused for that reason: -image
+  // and -intrinsics go together.
+  const fs::path png = dir / "x.png";
+  ASSERT_TRUE (cv::imwrite (png.string (), cv::Mat (480, 640, CV_8UC3, cv::Scalar (90, 120, 150))));
+  EXPECT_NE (plc_test::runApp ("pcl_live_cluster_keyframe", in.string () + " " + out.string () + " -image " + png.string (), log), 0);
+  EXPECT_NE (plc_test::readFile (log).find ("-image needs -intrinsics"), std::string::npos) << plc_test::readFile (log);
+  // With its intrinsics the same image is accepted and the patches come from it.
+  ASSERT_EQ (plc_test::runApp ("pcl_live_cluster_keyframe", in.string () + " " + out.string () + " -image " + png.string () +
+                                   " -intrinsics 500,500,320,240", log),
+             0)
+      << plc_test::readFile (log);
+  EXPECT_NE (plc_test::readFile (log).find ("patches from image"), std::string::npos) << plc_test::readFile (log);
+  // Malformed intrinsics are refused with the same message.
+  EXPECT_NE (plc_test::runApp ("pcl_live_cluster_keyframe", in.string () + " " + out.string () + " -image " + png.string () +
+                                   " -intrinsics 500,-500,320,240", log),
+             0);
+  EXPECT_NE (plc_test::readFile (log).find ("-image needs -intrinsics"), std::string::npos) << plc_test::readFile (log);
   EXPECT_NE (plc_test::runApp ("pcl_live_cluster_keyframe", in.string () + " " + out.string () + " -sigma 0", log), 0);
+  EXPECT_NE (plc_test::readFile (log).find ("Invalid keyframe parameters"), std::string::npos) << plc_test::readFile (log);
 }
 
 TEST (KeyframeApp, RealOrganizedSceneOpensAsPcd)
