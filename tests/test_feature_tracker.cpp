@@ -1,5 +1,7 @@
 // Tests of the RGB-D front end: detection, tracking with persistent ids,
 // geometric checks, keyframe selection, keyframe output and files.
+#include "test_support.h"
+
 #include <pcl_live_cluster/feature_tracker.h>
 #include <pcl_live_cluster/rgbd_sequence.h>
 
@@ -22,24 +24,6 @@ using namespace pcl::live_cluster;
 
 namespace
 {
-bool
-inCI ()
-{
-  const char* ci = std::getenv ("CI");
-  return ci && std::string (ci) == "true";
-}
-
-#define REQUIRE_SHARED_PATH(path)                                                                   \
-  do                                                                                                \
-  {                                                                                                 \
-    if (!fs::exists (path))                                                                         \
-    {                                                                                               \
-      if (inCI ())                                                                                  \
-        FAIL () << "shared data missing (CI=true): " << (path);                                     \
-      GTEST_SKIP () << "shared data missing: " << (path);                                           \
-    }                                                                                               \
-  } while (0)
-
 /** Removes the scratch folders when the test program ends. */
 std::vector<fs::path>&
 scratchFolders ()
@@ -457,8 +441,7 @@ TEST (FeatureTracker, KeyframeFilesRoundTrip)
 
 TEST (FeatureTracker, KitchenTracksAcrossKeyframes)
 {
-  const std::string dir = std::string (PLC_SHARED_DATA) + "/7scenes-kitchen";
-  REQUIRE_SHARED_PATH (dir);
+  PLC_REQUIRE_SHARED_DATA (dir, "7scenes-kitchen");
   std::string error;
   auto seq = RgbdSequence::open (dir, &error);
   ASSERT_TRUE (seq) << error;

@@ -1,4 +1,6 @@
 // Tests of the RGB-D sequence readers (7-Scenes and TUM layouts).
+#include "test_support.h"
+
 #include <pcl_live_cluster/rgbd_sequence.h>
 
 #include <gtest/gtest.h>
@@ -17,24 +19,6 @@ using namespace pcl::live_cluster;
 
 namespace
 {
-bool
-inCI ()
-{
-  const char* ci = std::getenv ("CI");
-  return ci && std::string (ci) == "true";
-}
-
-#define REQUIRE_SHARED_PATH(path)                                                                   \
-  do                                                                                                \
-  {                                                                                                 \
-    if (!fs::exists (path))                                                                         \
-    {                                                                                               \
-      if (inCI ())                                                                                  \
-        FAIL () << "shared data missing (CI=true): " << (path);                                     \
-      GTEST_SKIP () << "shared data missing: " << (path);                                           \
-    }                                                                                               \
-  } while (0)
-
 /** A fresh, empty folder per test. */
 /** Removes the scratch folders when the test program ends. */
 std::vector<fs::path>&
@@ -502,8 +486,7 @@ TEST (RgbdSequenceTum, BadInput)
 
 TEST (RgbdSequenceKitchen, ReadsAllFrames)
 {
-  const std::string dir = std::string (PLC_SHARED_DATA) + "/7scenes-kitchen";
-  REQUIRE_SHARED_PATH (dir);
+  PLC_REQUIRE_SHARED_DATA (dir, "7scenes-kitchen");
   std::string error;
   auto seq = RgbdSequence::open (dir, &error);
   ASSERT_TRUE (seq) << error;

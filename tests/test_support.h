@@ -77,7 +77,8 @@ tempDir (const std::string& name)
   return p;
 }
 /** Runs the reference `mcl --abc -I 2` and pcl_live_cluster_mcl on the same
-  * abc graph and expects the same set of clusters. Fails in CI without mcl. */
+  * abc graph and expects the same set of clusters. Fails in CI without mcl,
+  * records a skip elsewhere. */
 inline void
 expectSameClustersAsMcl (const std::string& abc)
 {
@@ -85,6 +86,8 @@ expectSameClustersAsMcl (const std::string& abc)
   {
     if (inCI ())
       ADD_FAILURE () << "CI=true but the mcl program is not installed";
+    else // recorded: the test shows as skipped, not as passed (the rest of it still runs)
+      GTEST_SKIP () << "the mcl program is not installed: the comparison with the reference mcl is skipped";
     return;
   }
   ASSERT_EQ (std::system (("mcl " + abc + " --abc -I 2 -te 1 -o " + abc + ".mcl -V all 2> /dev/null").c_str ()), 0);
