@@ -6,7 +6,11 @@
 #include <pcl_live_cluster/cluster_id_tracker.h>
 #include <pcl_live_cluster/live_clustering.h>
 
+#include <pcl_live_cluster/cluster_palette.h>
+
 #include <pcl/io/pcd_io.h>
+
+#include <opencv2/imgcodecs.hpp>
 
 #include <atomic>
 #include <fstream>
@@ -507,6 +511,35 @@ TEST (SequenceApp, BadInputGivesAClearError)
   EXPECT_NE (plc_test::readFile (dir / "d.log").find ("broken.pcd"), std::string::npos) << plc_test::readFile (dir / "d.log");
 }
 
+namespace
+{
+// feature_id -> cluster of a map_features.csv.
+std::map<std::uint64_t, std::int64_t>
+mapClusters (const fs::path& csv)
+{
+  std::map<std::uint64_t, std::int64_t> clusters;
+  std::istringstream in (plc_test::readFile (csv));
+  std::string line;
+  std::getline (in, line); // header
+  while (std::getline (in, line))
+    clusters[std::stoull (line.substr (0, line.find (',')))] = std::stoll (line.substr (line.rfind (',') + 1));
+  return clusters;
+}
+
+// The partition of a feature_id -> cluster map: its clusters as sets of ids.
+std::set<std::set<std::uint64_t>>
+partition (const std::map<std::uint64_t, std::int64_t>& clusters)
+{
+  std::map<std::int64_t, std::set<std::uint64_t>> by_cluster;
+  for (const auto& [id, c] : clusters)
+    by_cluster[c].insert (id);
+  std::set<std::set<std::uint64_t>> result;
+  for (auto& e : by_cluster)
+    result.insert (std::move (e.second));
+  return result;
+}
+} // namespace
+
 TEST (SequenceApp, RealKitchenSequenceEndToEnd)
 {
   PLC_REQUIRE_SHARED_DATA (kitchen, "7scenes-kitchen");
@@ -519,25 +552,36 @@ TEST (SequenceApp, RealKitchenSequenceEndToEnd)
       << plc_test::readFile (dir / "log");
   pcl::PointCloud<pcl::PointXYZRGBL> map;
   ASSERT_EQ (pcl::io::loadPCDFile ((out / "map.pcd").string (), map), 0);
-  EXPECT_GT (map.size (), 200u);
   std::set<std::uint32_t> clusters;
   for (const auto& p : map)
   {
     clusters.insert (p.label);
     EXPECT_TRUE (std::isfinite (p.x) && std::isfinite (p.y) && std::isfinite (p.z));
   }
-  EXPECT_GT (clusters.size (), 3u);
-  EXPECT_LT (clusters.size (), map.size () / 3) << "persistent clusters must group features";
+  // The figures of the README's real-sequence table (default method, dense):
+  // 7 keyframes, 580 map features, 29 persistent clusters.
+  const std::string log = plc_test::readFile (dir / "log");
+  EXPECT_NE (log.find ("Done: 7 keyframes this run"), std::string::npos) << log;
+  EXPECT_NEAR (static_cast<double> (map.size ()), 580.0, 20.0);
+  EXPECT_NEAR (static_cast<double> (clusters.size ()), 29.0, 4.0);
+  const auto dense = mapClusters (out / "map_features.csv");
+  EXPECT_EQ (dense.size (), map.size ());
   EXPECT_GT (fs::file_size (dir / "graph.abc"), 1000u);
   // The co-occurrence graph of this real run: our MCL and the reference mcl
   // give the same set of clusters.
   plc_test::expectSameClustersAsMcl ((dir / "graph.abc").string ());
-  // The keyframes written out re-run as a folder of keyframe PCDs.
+  // The keyframes written out re-run as a folder of keyframe PCDs. They are
+  // sparse, so the folder runs the sparse stage: the same partition, id for
+  // id, as the RGB-D sequence with -method sparse (measured 14 clusters).
   ASSERT_EQ (plc_test::runApp ("pcl_live_cluster_sequence", (dir / "kf").string () + " -o " + (dir / "again").string (), dir / "log2"), 0)
       << plc_test::readFile (dir / "log2");
-  pcl::PointCloud<pcl::PointXYZRGBL> again;
-  ASSERT_EQ (pcl::io::loadPCDFile ((dir / "again" / "map.pcd").string (), again), 0);
+  ASSERT_EQ (plc_test::runApp ("pcl_live_cluster_sequence", kitchen + " -o " + (dir / "sparse").string () + " -method sparse", dir / "log4"), 0)
+      << plc_test::readFile (dir / "log4");
+  const auto again = mapClusters (dir / "again" / "map_features.csv"), sparse = mapClusters (dir / "sparse" / "map_features.csv");
   EXPECT_EQ (again.size (), map.size ());
+  EXPECT_EQ (partition (again), partition (sparse)) << "the written keyframes do not re-run as the sequence did";
+  EXPECT_EQ (plc_test::readFile (dir / "again" / "map_features.csv"), plc_test::readFile (dir / "sparse" / "map_features.csv"));
+  EXPECT_NEAR (static_cast<double> (partition (sparse).size ()), 14.0, 3.0);
 
   // Pictures on a machine without a display: the app starts a private Xvfb
   // (or says what to install) and leaves the map render, overlays and plot.
@@ -548,8 +592,36 @@ TEST (SequenceApp, RealKitchenSequenceEndToEnd)
   if (std::system ("command -v Xvfb > /dev/null 2>&1") == 0)
   {
     ASSERT_EQ (rc, 0) << plc_test::readFile (dir / "log3");
+    const fs::path render = dir / "pictures" / "render";
     for (const char* f : {"map.png", "timings.png", "overlay-keyframe-000000.png", "stages-keyframe-000000.png"})
-      EXPECT_GT (fs::file_size (dir / "pictures" / "render" / f), 1000u) << f;
+      EXPECT_GT (fs::file_size (render / f), 1000u) << f;
+    for (int k = 0; k < 7; ++k)
+    {
+      char name[48];
+      std::snprintf (name, sizeof (name), "overlay-keyframe-%06d.png", k);
+      const cv::Mat overlay = cv::imread ((render / name).string (), cv::IMREAD_COLOR);
+      EXPECT_EQ (overlay.cols, 640) << name;
+      EXPECT_EQ (overlay.rows, 480) << name;
+    }
+    // The map render shows the persistent clusters in their palette colours:
+    // most of the 29 with a few pixels each (points are drawn flat).
+    const cv::Mat img = cv::imread ((render / "map.png").string (), cv::IMREAD_COLOR);
+    ASSERT_FALSE (img.empty ());
+    std::size_t shown = 0;
+    for (const std::uint32_t label : clusters)
+    {
+      const plc::PaletteColour c = plc::clusterColour (label);
+      int pixels = 0;
+      for (int y = 0; y < img.rows; ++y)
+        for (int x = 0; x < img.cols; ++x)
+        {
+          const cv::Vec3b& v = img.at<cv::Vec3b> (y, x);
+          pixels += std::abs (v[2] - c.r) <= 8 && std::abs (v[1] - c.g) <= 8 && std::abs (v[0] - c.b) <= 8;
+        }
+      shown += pixels >= 9;
+    }
+    std::cout << shown << " of " << clusters.size () << " persistent clusters drawn in map.png" << std::endl;
+    EXPECT_GE (shown, clusters.size () * 3 / 4) << "of " << clusters.size () << " clusters in map.png";
   }
   else
   {
