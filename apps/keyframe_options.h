@@ -92,10 +92,12 @@ keyframeOptionsHelp ()
          "    -lccp_voxel V    : lccp: supervoxel voxel size, m (default 0.0075)\n"
          "    -lccp_seed S     : lccp: supervoxel seed size, m (default 0.03)\n"
          "    -lccp_concavity D: lccp: concavity tolerance, degrees (default 20)\n"
-         "    -alpha A         : weight of geometry in Eq. 2 (default 10)\n"
-         "    -beta B          : weight of the number of clusters in the AIC (default 5; paper only)\n"
-         "    -sigma F         : sigma as a fraction of each distance's range (default 0.4)\n"
-         "    -min_association F: sparse and dense: association below which merging stops (1e-5, 0.5)\n"
+         "    -alpha A         : weight of geometry in Eq. 2 (by -method: paper and sparse 10, dense 1)\n"
+         "    -beta B          : weight of the number of clusters in the AIC (paper only: 5)\n"
+         "    -sigma F         : sigma as a fraction of each distance's range (by -method: paper 0.4,\n"
+         "                       sparse 0.175, dense 1.5)\n"
+         "    -min_association F: sparse and dense: association below which merging stops (by -method:\n"
+         "                       sparse 1e-5, dense 0.5)\n"
          "    -patch P         : patch side, pixels (default 15)\n"
          "    -bins N          : histogram bins per channel (default 16)\n";
 }

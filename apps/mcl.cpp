@@ -40,6 +40,7 @@ printHelp (const char* prog)
               "  -te N            expansion threads (default 1; result does not depend on it)\n"
               "  -P N, -S N, -R N, -pct N   pruning / selection / recovery, as mcl (10000, 1100, 1400, 90)\n"
               "  --abc            accepted for compatibility with mcl (always on)\n"
+              "  -V X, -v X       accepted for compatibility with mcl (its verbosity; ignored)\n"
               "  -q               no progress output\n",
               prog);
 }
