@@ -32,8 +32,8 @@ printHelp (const char* name)
                name, name);
   print_info ("  keyframe out.pcd : one organized PointXYZRGBL cloud in the world frame, label = object id,\n"
               "                     viewpoint = camera pose (binary_compressed PCD)\n"
-              "  sequence OUTDIR  : a 7-Scenes folder (frame-NNNNNN.color/depth/pose/label + camera-intrinsics.txt,\n"
-              "                     scene.txt); with -path all, one sub-folder per path\n"
+              "  sequence OUTDIR  : one 7-Scenes folder per path, OUTDIR/PATH (frame-NNNNNN.color/depth/pose/label\n"
+              "                     + camera-intrinsics.txt, scene.txt): -path sweep writes OUTDIR/sweep\n"
               "  where options are:\n"
               "    -path NAME   : sweep | orbit | dolly | topdown | approach (sequence also: all)\n"
               "                   (default: sweep for keyframe, all for sequence)\n"
@@ -216,7 +216,8 @@ main (int argc, char** argv)
   total.tic ();
   for (plc::CameraPath p : paths)
   {
-    const std::string dir = paths.size () > 1 ? (fs::path (target) / plc::cameraPathName (p)).string () : target;
+    // One rule for one path or all: the frames of path P go to OUTDIR/P.
+    const std::string dir = (fs::path (target) / plc::cameraPathName (p)).string ();
     if (!writeSequence (scene, p, frames, dir))
       return -1;
   }

@@ -16,7 +16,7 @@ echo "== clustering its features (default method: dense mode on this organized k
 echo "== wrote $out/tabletop_keyframe_clusters.pcd (label = cluster)"
 
 echo "== generating a synthetic RGB-D sequence (camera sweeping past the tabletop, 24 frames)"
-"$apps/pcl_live_cluster_synthetic" sequence "$out/sweep" -path sweep -frames 24
+"$apps/pcl_live_cluster_synthetic" sequence "$out" -path sweep -frames 24 # frames in $out/sweep
 
 echo "== the live pipeline on it (default method): tracking, keyframe clustering, co-occurrence, background MCL"
 "$apps/pcl_live_cluster_sequence" "$out/sweep" -o "$out/sweep_result"

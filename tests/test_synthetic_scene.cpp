@@ -503,9 +503,10 @@ TEST (SyntheticApp, KeyframeModeWritesALabelledPcdWithTheViewpoint)
   }
   EXPECT_EQ (differ, 0u);
 
-  // Sequence mode with one path writes straight into the folder.
-  const fs::path seq = dir / "seq";
-  ASSERT_EQ (run ("sequence \"" + seq.string () + "\" -path approach -frames 2"), 0);
+  // Sequence mode with one path writes OUTDIR/PATH, as with -path all.
+  ASSERT_EQ (run ("sequence \"" + (dir / "seq").string () + "\" -path approach -frames 2"), 0);
+  const fs::path seq = dir / "seq" / "approach";
+  EXPECT_FALSE (fs::exists (dir / "seq" / "scene.txt")) << "the frames go to OUTDIR/PATH, not OUTDIR";
   EXPECT_TRUE (fs::exists (seq / "camera-intrinsics.txt"));
   EXPECT_TRUE (fs::exists (seq / "scene.txt"));
   EXPECT_TRUE (fs::exists (seq / "frame-000001.color.png"));
