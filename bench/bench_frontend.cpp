@@ -1,5 +1,6 @@
 // Time per frame of the RGB-D front end (FeatureTracker) on the real 7-Scenes
-// kitchen frames (../shared/data/7scenes-kitchen). OpenCV runs on one thread
+// kitchen frames ($PLC_SHARED_DATA/7scenes-kitchen, default ../shared/data
+// beside the project). OpenCV runs on one thread
 // (cv::setNumThreads (1)): the front end must keep up with a 30 Hz 640x480
 // stream (33 ms per frame) on one core.
 //
@@ -20,6 +21,7 @@
 #include <chrono>
 #include <ctime>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <vector>
@@ -31,13 +33,11 @@ namespace
 std::string
 kitchenDir ()
 {
-#ifdef PLC_SHARED_DATA
-  return std::string (PLC_SHARED_DATA) + "/7scenes-kitchen";
-#else
-  // bench/ is built beside the checkout; the data sits at ../shared/data.
+  // PLC_SHARED_DATA when set, else ../shared/data beside the project.
   const char* env = std::getenv ("PLC_SHARED_DATA");
-  return std::string (env ? env : "/work/shared/data") + "/7scenes-kitchen";
-#endif
+  const std::filesystem::path data =
+      env && *env ? std::filesystem::path (env) : std::filesystem::path (PLC_BENCH_SOURCE_DIR) / ".." / "shared" / "data";
+  return (data / "7scenes-kitchen").lexically_normal ().string ();
 }
 
 double
