@@ -3,6 +3,8 @@
  * against the reference program mcl (Debian mcl 22-282), the oracle of
  * DESIGN.md section 5.
  */
+#include "test_support.h"
+
 #include <pcl_live_cluster/abc_graph_io.h>
 #include <pcl_live_cluster/markov_clustering.h>
 
@@ -546,9 +548,7 @@ TEST (AbcGraphIo, ClusterFileRoundTrip)
   const std::string path = (tempDir () / "roundtrip.txt").string ();
   std::string error;
   ASSERT_TRUE (pcl::live_cluster::writeClusterFile (path, clusters, labels, error)) << error;
-  std::ifstream in (path);
-  std::string all ((std::istreambuf_iterator<char> (in)), std::istreambuf_iterator<char> ());
-  EXPECT_EQ (all, "y\tz\nx\nw\n");
+  EXPECT_EQ (plc_test::readFile (path), "y\tz\nx\nw\n");
   std::vector<std::vector<int>> back;
   ASSERT_TRUE (pcl::live_cluster::readClusterFile (path, labels, back, error)) << error;
   EXPECT_EQ (back, clusters);
@@ -632,8 +632,7 @@ TEST (MclApp, BadInputExitsNonZeroWithMessage)
     const int code = exitCode (std::system (cmd.c_str ()));
     EXPECT_NE (code, 0) << bad.name;
     EXPECT_LT (code, 128) << bad.name << ": the app must not crash";
-    std::ifstream in (log);
-    std::string all ((std::istreambuf_iterator<char> (in)), std::istreambuf_iterator<char> ());
+    const std::string all = plc_test::readFile (log);
     EXPECT_NE (all.find ("error"), std::string::npos) << bad.name << ": " << all;
     EXPECT_NE (all.find (bad.expect), std::string::npos) << bad.name << ": " << all;
     EXPECT_LE (std::count (all.begin (), all.end (), '\n'), 1) << bad.name << ": one line expected: " << all;
