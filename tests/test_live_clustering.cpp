@@ -482,7 +482,9 @@ TEST (SequenceApp, ResumeFromStateEqualsAnUninterruptedRun)
     std::size_t expected = 0;
     for (std::string line; std::getline (timings, line);)
       if (line.rfind ("global,", 0) == 0)
+      {
         EXPECT_EQ (line.substr (7, line.find (',', 7) - 7), std::to_string (expected++)) << line;
+      }
     EXPECT_GE (expected, 3u) << "each of the three runs writes global rows";
   }
   EXPECT_EQ (plc_test::readFile (base / "whole" / "map.pcd"), plc_test::readFile (base / "parts" / "map.pcd")) << "byte-identical maps";
