@@ -6,7 +6,11 @@
 #include <pcl_live_cluster/cluster_id_tracker.h>
 #include <pcl_live_cluster/live_clustering.h>
 
+#include <pcl_live_cluster/cluster_palette.h>
+
 #include <pcl/io/pcd_io.h>
+
+#include <opencv2/imgcodecs.hpp>
 
 #include <atomic>
 #include <fstream>
@@ -14,6 +18,7 @@
 #include <map>
 #include <random>
 #include <set>
+#include <sstream>
 
 namespace plc = pcl::live_cluster;
 namespace fs = std::filesystem;
@@ -171,20 +176,41 @@ TEST (LiveClustering, TheCallerIsNeverBlockedByTheGlobalStage)
 {
   const SparseSequence s = makeSequence (8, 3);
   plc::LiveClustering<pcl::PointXYZRGBL> live;
-  std::promise<void> release;
+  std::promise<void> started, release;
+  std::future<void> run_started = started.get_future ();
   std::shared_future<void> released = release.get_future ().share ();
   std::atomic<int> runs{0};
   // The first global run blocks until released: addKeyframe must go on.
   live.setResultCallback ([&] (const plc::SequenceClusteringResult&)
                           {
                             if (runs++ == 0)
+                            {
+                              started.set_value ();
                               released.wait ();
+                            }
                           });
-  for (const auto& kf : s.keyframes)
-    ASSERT_TRUE (live.addKeyframe (keyframeOf (kf)));
+  // The keyframes go in on another thread, so that a blocking addKeyframe
+  // fails the test instead of hanging it: the first one, then, once its
+  // global run has started (and is held), the other seven.
+  std::shared_future<void> run_started_shared = run_started.share ();
+  auto adding = std::async (std::launch::async, [&]
+                            {
+                              bool all = live.addKeyframe (keyframeOf (s.keyframes[0]));
+                              if (run_started_shared.wait_for (std::chrono::seconds (60)) != std::future_status::ready)
+                                return false;
+                              for (std::size_t k = 1; k < s.keyframes.size (); ++k)
+                                all = live.addKeyframe (keyframeOf (s.keyframes[k])) && all;
+                              return all;
+                            });
+  const bool started_run = run_started_shared.wait_for (std::chrono::seconds (60)) == std::future_status::ready;
+  const bool returned = adding.wait_for (std::chrono::seconds (60)) == std::future_status::ready;
+  const std::size_t published_while_held = live.clusterLabels ()->keyframes;
+  release.set_value (); // also lets a blocked addKeyframe finish, so the test ends
+  ASSERT_TRUE (started_run) << "the first global run never started";
+  EXPECT_TRUE (returned) << "addKeyframe waited for the held global run";
+  EXPECT_TRUE (adding.get ());
   EXPECT_EQ (live.keyframesAdded (), 8u);
-  EXPECT_LE (live.clusterLabels ()->keyframes, 1u) << "no result may be published while the run is held";
-  release.set_value ();
+  EXPECT_EQ (published_while_held, 0u) << "no result may be published while the run is held";
   live.flush ();
   EXPECT_EQ (live.clusterLabels ()->keyframes, 8u);
   // Latest schedule: the runs after the held one skipped intermediate states.
@@ -194,32 +220,84 @@ TEST (LiveClustering, TheCallerIsNeverBlockedByTheGlobalStage)
 TEST (LiveClustering, ConcurrentReadersSeeConsistentResults)
 {
   const SparseSequence s = makeSequence (15, 4);
+  // The ids of the global stage after k keyframes: those seen in at least
+  // two of them (the default minimum number of observations).
+  std::vector<std::set<std::uint64_t>> graph_ids (s.keyframes.size () + 1);
+  {
+    std::map<std::uint64_t, int> seen;
+    for (std::size_t k = 0; k < s.keyframes.size (); ++k)
+    {
+      for (const auto& p : *s.keyframes[k])
+        ++seen[p.label];
+      for (const auto& e : seen)
+        if (e.second >= 2)
+          graph_ids[k + 1].insert (e.first);
+    }
+  }
   plc::LiveClustering<pcl::PointXYZRGBL> live;
   std::atomic<bool> done{false};
-  std::atomic<std::size_t> reads{0}, bad{0};
+  std::atomic<std::size_t> reads{0}, bad{0}, distinct{0};
+  std::string first_bad;
   std::thread reader ([&]
                       {
                         std::size_t last = 0;
+                        const plc::SequenceClusteringResult* previous = nullptr;
                         while (!done)
                         {
                           const auto r = live.clusterLabels ();
-                          if (r->keyframes < last)
-                            ++bad; // results only move forward
-                          last = r->keyframes;
-                          for (const auto& e : r->labels)
-                            if (e.second >= 1000000u)
-                              ++bad;
                           ++reads;
+                          if (r.get () == previous)
+                            continue;
+                          previous = r.get ();
+                          ++distinct;
+                          // Each snapshot in itself: the labels are those of
+                          // the graph of its keyframes, and its counts agree.
+                          std::set<std::uint64_t> ids;
+                          std::set<std::uint32_t> clusters;
+                          for (const auto& e : r->labels)
+                          {
+                            ids.insert (e.first);
+                            clusters.insert (e.second);
+                          }
+                          std::string why;
+                          if (r->keyframes < last)
+                            why = "results went back"; // results only move forward
+                          else if (r->keyframes > s.keyframes.size ())
+                            why = "more keyframes than added";
+                          else if (r->keyframes > 0 && !r->ok)
+                            why = "MCL refused the graph";
+                          else if (r->keyframes > 0 && ids != graph_ids[r->keyframes])
+                            why = "labels are not the ids of its graph";
+                          else if (r->keyframes > 0 && r->labels.size () != r->features)
+                            why = "labels and features disagree";
+                          else if (clusters.size () != r->clusters)
+                            why = "labels and cluster count disagree";
+                          last = r->keyframes;
+                          if (!why.empty () && bad++ == 0)
+                            first_bad = why + " at " + std::to_string (r->keyframes) + " keyframes: " +
+                                        std::to_string (ids.size ()) + " labels, " + std::to_string (r->features) +
+                                        " features, " + std::to_string (clusters.size ()) + " label values, " +
+                                        std::to_string (r->clusters) + " clusters";
                         }
                       });
-  for (const auto& kf : s.keyframes)
-    live.addKeyframe (keyframeOf (kf));
-  live.flush ();
+  for (std::size_t k = 0; k < s.keyframes.size (); ++k)
+  {
+    live.addKeyframe (keyframeOf (s.keyframes[k]));
+    if (k % 5 == 4)
+    {
+      // Every fifth keyframe the reader surely reads a published result.
+      live.flush ();
+      const std::size_t n = reads.load ();
+      while (reads.load () < n + 2)
+        std::this_thread::yield ();
+    }
+  }
   done = true;
   reader.join ();
-  EXPECT_EQ (bad.load (), 0u);
-  EXPECT_GT (reads.load (), 0u);
+  EXPECT_EQ (bad.load (), 0u) << first_bad;
+  EXPECT_GE (distinct.load (), 3u) << "the reader saw the results at 5, 10 and 15 keyframes at least";
   EXPECT_EQ (live.clusterLabels ()->keyframes, 15u);
+  EXPECT_EQ (live.clusterLabels ()->labels.size (), graph_ids.back ().size ());
 }
 
 TEST (LiveClustering, SchedulesAgreeOnTheFinalPartition)
@@ -398,6 +476,17 @@ TEST (SequenceApp, ResumeFromStateEqualsAnUninterruptedRun)
   ASSERT_EQ (plc_test::runApp ("pcl_live_cluster_sequence", in.string () + " -o " + (base / "parts").string () + " -state " + ckpt, base / "p3.log"), 0)
       << plc_test::readFile (base / "p3.log");
   EXPECT_NE (plc_test::readFile (base / "p3.log").find ("7 keyframes already done"), std::string::npos) << plc_test::readFile (base / "p3.log");
+  {
+    // The global rows of the three runs number on as if the run had never stopped.
+    std::istringstream timings (plc_test::readFile (base / "parts" / "timings.csv"));
+    std::size_t expected = 0;
+    for (std::string line; std::getline (timings, line);)
+      if (line.rfind ("global,", 0) == 0)
+      {
+        EXPECT_EQ (line.substr (7, line.find (',', 7) - 7), std::to_string (expected++)) << line;
+      }
+    EXPECT_GE (expected, 3u) << "each of the three runs writes global rows";
+  }
   EXPECT_EQ (plc_test::readFile (base / "whole" / "map.pcd"), plc_test::readFile (base / "parts" / "map.pcd")) << "byte-identical maps";
   // A corrupt state is refused with a message and a non-zero exit.
   {
@@ -424,6 +513,35 @@ TEST (SequenceApp, BadInputGivesAClearError)
   EXPECT_NE (plc_test::readFile (dir / "d.log").find ("broken.pcd"), std::string::npos) << plc_test::readFile (dir / "d.log");
 }
 
+namespace
+{
+// feature_id -> cluster of a map_features.csv.
+std::map<std::uint64_t, std::int64_t>
+mapClusters (const fs::path& csv)
+{
+  std::map<std::uint64_t, std::int64_t> clusters;
+  std::istringstream in (plc_test::readFile (csv));
+  std::string line;
+  std::getline (in, line); // header
+  while (std::getline (in, line))
+    clusters[std::stoull (line.substr (0, line.find (',')))] = std::stoll (line.substr (line.rfind (',') + 1));
+  return clusters;
+}
+
+// The partition of a feature_id -> cluster map: its clusters as sets of ids.
+std::set<std::set<std::uint64_t>>
+partition (const std::map<std::uint64_t, std::int64_t>& clusters)
+{
+  std::map<std::int64_t, std::set<std::uint64_t>> by_cluster;
+  for (const auto& [id, c] : clusters)
+    by_cluster[c].insert (id);
+  std::set<std::set<std::uint64_t>> result;
+  for (auto& e : by_cluster)
+    result.insert (std::move (e.second));
+  return result;
+}
+} // namespace
+
 TEST (SequenceApp, RealKitchenSequenceEndToEnd)
 {
   PLC_REQUIRE_SHARED_DATA (kitchen, "7scenes-kitchen");
@@ -436,25 +554,36 @@ TEST (SequenceApp, RealKitchenSequenceEndToEnd)
       << plc_test::readFile (dir / "log");
   pcl::PointCloud<pcl::PointXYZRGBL> map;
   ASSERT_EQ (pcl::io::loadPCDFile ((out / "map.pcd").string (), map), 0);
-  EXPECT_GT (map.size (), 200u);
   std::set<std::uint32_t> clusters;
   for (const auto& p : map)
   {
     clusters.insert (p.label);
     EXPECT_TRUE (std::isfinite (p.x) && std::isfinite (p.y) && std::isfinite (p.z));
   }
-  EXPECT_GT (clusters.size (), 3u);
-  EXPECT_LT (clusters.size (), map.size () / 3) << "persistent clusters must group features";
+  // The figures of the README's real-sequence table (default method, dense):
+  // 7 keyframes, 580 map features, 29 persistent clusters.
+  const std::string log = plc_test::readFile (dir / "log");
+  EXPECT_NE (log.find ("Done: 7 keyframes this run"), std::string::npos) << log;
+  EXPECT_NEAR (static_cast<double> (map.size ()), 580.0, 20.0);
+  EXPECT_NEAR (static_cast<double> (clusters.size ()), 29.0, 4.0);
+  const auto dense = mapClusters (out / "map_features.csv");
+  EXPECT_EQ (dense.size (), map.size ());
   EXPECT_GT (fs::file_size (dir / "graph.abc"), 1000u);
   // The co-occurrence graph of this real run: our MCL and the reference mcl
   // give the same set of clusters.
   plc_test::expectSameClustersAsMcl ((dir / "graph.abc").string ());
-  // The keyframes written out re-run as a folder of keyframe PCDs.
+  // The keyframes written out re-run as a folder of keyframe PCDs. They are
+  // sparse, so the folder runs the sparse stage: the same partition, id for
+  // id, as the RGB-D sequence with -method sparse (measured 14 clusters).
   ASSERT_EQ (plc_test::runApp ("pcl_live_cluster_sequence", (dir / "kf").string () + " -o " + (dir / "again").string (), dir / "log2"), 0)
       << plc_test::readFile (dir / "log2");
-  pcl::PointCloud<pcl::PointXYZRGBL> again;
-  ASSERT_EQ (pcl::io::loadPCDFile ((dir / "again" / "map.pcd").string (), again), 0);
+  ASSERT_EQ (plc_test::runApp ("pcl_live_cluster_sequence", kitchen + " -o " + (dir / "sparse").string () + " -method sparse", dir / "log4"), 0)
+      << plc_test::readFile (dir / "log4");
+  const auto again = mapClusters (dir / "again" / "map_features.csv"), sparse = mapClusters (dir / "sparse" / "map_features.csv");
   EXPECT_EQ (again.size (), map.size ());
+  EXPECT_EQ (partition (again), partition (sparse)) << "the written keyframes do not re-run as the sequence did";
+  EXPECT_EQ (plc_test::readFile (dir / "again" / "map_features.csv"), plc_test::readFile (dir / "sparse" / "map_features.csv"));
+  EXPECT_NEAR (static_cast<double> (partition (sparse).size ()), 14.0, 3.0);
 
   // Pictures on a machine without a display: the app starts a private Xvfb
   // (or says what to install) and leaves the map render, overlays and plot.
@@ -465,8 +594,36 @@ TEST (SequenceApp, RealKitchenSequenceEndToEnd)
   if (std::system ("command -v Xvfb > /dev/null 2>&1") == 0)
   {
     ASSERT_EQ (rc, 0) << plc_test::readFile (dir / "log3");
+    const fs::path render = dir / "pictures" / "render";
     for (const char* f : {"map.png", "timings.png", "overlay-keyframe-000000.png", "stages-keyframe-000000.png"})
-      EXPECT_GT (fs::file_size (dir / "pictures" / "render" / f), 1000u) << f;
+      EXPECT_GT (fs::file_size (render / f), 1000u) << f;
+    for (int k = 0; k < 7; ++k)
+    {
+      char name[48];
+      std::snprintf (name, sizeof (name), "overlay-keyframe-%06d.png", k);
+      const cv::Mat overlay = cv::imread ((render / name).string (), cv::IMREAD_COLOR);
+      EXPECT_EQ (overlay.cols, 640) << name;
+      EXPECT_EQ (overlay.rows, 480) << name;
+    }
+    // The map render shows the persistent clusters in their palette colours:
+    // most of the 29 with a few pixels each (points are drawn flat).
+    const cv::Mat img = cv::imread ((render / "map.png").string (), cv::IMREAD_COLOR);
+    ASSERT_FALSE (img.empty ());
+    std::size_t shown = 0;
+    for (const std::uint32_t label : clusters)
+    {
+      const plc::PaletteColour c = plc::clusterColour (label);
+      int pixels = 0;
+      for (int y = 0; y < img.rows; ++y)
+        for (int x = 0; x < img.cols; ++x)
+        {
+          const cv::Vec3b& v = img.at<cv::Vec3b> (y, x);
+          pixels += std::abs (v[2] - c.r) <= 8 && std::abs (v[1] - c.g) <= 8 && std::abs (v[0] - c.b) <= 8;
+        }
+      shown += pixels >= 9;
+    }
+    std::cout << shown << " of " << clusters.size () << " persistent clusters drawn in map.png" << std::endl;
+    EXPECT_GE (shown, clusters.size () * 3 / 4) << "of " << clusters.size () << " clusters in map.png";
   }
   else
   {
