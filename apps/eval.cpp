@@ -30,6 +30,7 @@
 #include <pcl_live_cluster/organized_projection.h>
 #include <pcl_live_cluster/sequence_evaluation.h>
 #include <pcl_live_cluster/synthetic_scene.h>
+#include <pcl_live_cluster/whole_frame.h>
 
 #include <pcl/ModelCoefficients.h>
 #include <pcl/common/io.h>
@@ -291,6 +292,8 @@ printHelp (const char* name)
               "  mosd DIR : every organized labelled PointXYZRGBL PCD in DIR (mOSD labels)\n"
               "  options:\n"
               "    -json FILE        : also write the results as JSON\n"
+              "    -per_point        : also score every labelled point: sparse and dense spread to the points as\n"
+              "                        pcl_live_cluster_keyframe -label_all does, lccp by its segments\n"
               "    -methods a,b,...  : of paper (with paper-best-level), sparse, dense (with dense-best-level), euclidean,\n"
               "                        conditional, plane-euclidean, region-growing, lccp (default: all)\n"
               "    -max_features N   : features detected per scene (default 300)\n"
@@ -359,6 +362,21 @@ patchMeanColours (const Cloud& cloud, const pcl::Indices& features, int patch)
     out->push_back (f);
   }
   return out;
+}
+
+/** -per_point: ARI over every finite point with an mOSD label (label != 0)
+  * of \a point_label (< 0: a point left out, alone) against the objects. */
+double
+perPointAri (const Cloud& cloud, const std::vector<int>& point_label)
+{
+  std::vector<std::int64_t> truth, found;
+  for (std::size_t i = 0; i < cloud.size () && i < point_label.size (); ++i)
+    if (cloud[i].label != 0 && pcl::isXYZFinite (cloud[i]))
+    {
+      truth.push_back (plc::mosdObjectLabel (cloud[i].label));
+      found.push_back (point_label[i] >= 0 ? point_label[i] : -2 - static_cast<std::int64_t> (i));
+    }
+  return truth.empty () ? 0.0 : plc::adjustedRandIndex (truth, found);
 }
 
 /** Maps clusters of positions in \a features back to cloud indices. */
@@ -721,6 +739,8 @@ main (int argc, char** argv)
 
   std::vector<SceneResult> results;
   int failures = 0;
+  const bool per_point = find_switch (argc, argv, "-per_point");
+  std::map<std::string, std::vector<double>> point_ari; // -per_point, per method and scene
   print_info ("%-12s %5s %4s", "scene", "feat", "obj");
   for (const auto& m : methods)
     print_info (" | %-16s ARI   NMI   k    ms", m.c_str ());
@@ -791,6 +811,8 @@ main (int argc, char** argv)
       std::vector<pcl::PointIndices> clusters;
       sparse.extract (clusters);
       r.scores["sparse"] = score (clusters, *features, truth, detect_ms + sparse.getTimings ().total_ms);
+      if (per_point)
+        point_ari["sparse"].push_back (perPointAri (*cloud, plc::labelEveryPoint (*cloud, clusters)));
       if (sparse_levels_out.is_open ())
       {
         const auto& agglomeration = sparse.getAgglomeration ();
@@ -811,6 +833,11 @@ main (int argc, char** argv)
       std::vector<pcl::PointIndices> clusters;
       dense.extract (clusters);
       r.scores["dense"] = score (clusters, *features, truth, detect_ms + dense.getTimings ().total_ms);
+      if (per_point)
+      {
+        point_ari["dense"].push_back (perPointAri (*cloud, plc::labelEveryPoint (*cloud, clusters)));
+        print_info ("%s: dense per point %.3f\n", r.name.c_str (), point_ari["dense"].back ());
+      }
       Score best;
       best.ari = -1.0;
       const auto& agglomeration = dense.getAgglomeration ();
@@ -979,6 +1006,13 @@ main (int argc, char** argv)
       std::vector<pcl::PointIndices> clusters;
       lccp.extract (clusters);
       r.scores["lccp"] = score (clusters, *features, truth, detect_ms + lccp.getTimings ().total_ms);
+      if (per_point)
+      {
+        std::vector<int> segment (lccp.getPointLabels ().begin (), lccp.getPointLabels ().end ());
+        for (auto& l : segment)
+          l = l == 0 ? -1 : l;
+        point_ari["lccp"].push_back (perPointAri (*cloud, segment));
+      }
     }
 
     print_info ("%-12s %5zu %4d", r.name.c_str (), r.features, r.objects);
@@ -1101,6 +1135,18 @@ main (int argc, char** argv)
       if (name != "mean")
         print_info (" %.2f |", means[name][m].ari);
     print_info ("\n");
+  }
+  if (per_point)
+  {
+    print_info ("\nPer point (-per_point: every point with an mOSD label) vs per feature, mean ARI:\n"
+                "| method | per point | per feature |\n|---|---|---|\n");
+    for (const auto& [m, values] : point_ari)
+    {
+      double mean = 0.0;
+      for (const double v : values)
+        mean += v / static_cast<double> (values.size ());
+      print_info ("| %s | %.3f | %.3f |\n", m.c_str (), mean, means["mean"][m].ari);
+    }
   }
   return failures == 0 ? 0 : 1;
 }

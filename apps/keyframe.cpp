@@ -14,6 +14,7 @@
 #include <pcl_live_cluster/keyframe_segmenter.h>
 #include <pcl_live_cluster/lccp_keyframe_segmenter.h>
 #include <pcl_live_cluster/organized_projection.h>
+#include <pcl_live_cluster/whole_frame.h>
 
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
@@ -34,7 +35,11 @@ printHelp (const char* name)
   print_error ("Syntax is: %s in.pcd out.pcd <options>\n", name);
   print_info ("  in.pcd: a sparse feature cloud (viewpoint = camera pose) or an organized RGB-D cloud\n"
               "          (features are then detected on its image)\n"
-              "  out.pcd: the features as PointXYZRGBL, label = cluster index (0 = largest), viewpoint kept\n"
+              "  out.pcd: PointXYZRGBL, viewpoint kept (corrected where it contradicts an organized cloud's grid):\n"
+              "           organized input: the whole cloud, label = 1 + cluster index (1 = largest) on every valid\n"
+              "           point, 0 on points without depth (-label_all, the default; -features_only for the\n"
+              "           features alone); unorganized input: the features, label = cluster index (0 = largest)\n"
+              "           (-label_all: every finite point, label = 1 + the cluster of its nearest feature in 3D)\n"
               "  where options are:\n"
               "    -image img.png             : keyframe image the patches are read from (with -intrinsics)\n"
               "    -intrinsics fx,fy,cx,cy    : pinhole intrinsics of -image, pixels; without -image, an\n"
@@ -42,7 +47,12 @@ printHelp (const char* name)
               "                                 the organized grid of these intrinsics first\n"
               "    -size WxH                  : that grid's size (default 640x480)\n"
               "%s"
-              "    -max_features N  : features detected on an organized cloud (default 300)\n",
+              "    -max_features N  : features detected on an organized cloud, or chosen by uniform sampling\n"
+              "                       (pcl::UniformSampling) from an unorganized cloud of more points than that\n"
+              "                       without feature ids (label field), or of more than 5000 (default 300)\n"
+              "    -label_all       : write every valid point with the cluster of its region (default for\n"
+              "                       organized input)\n"
+              "    -features_only   : write the features alone (default for unorganized input)\n",
               plc_apps::keyframeOptionsHelp ());
 }
 } // namespace
@@ -82,6 +92,11 @@ main (int argc, char** argv)
     return -1;
   }
   detection.border = kc.getPatchSize () / 2;
+  if (find_switch (argc, argv, "-label_all") && find_switch (argc, argv, "-features_only"))
+  {
+    print_error ("-label_all and -features_only exclude each other.\n");
+    return -1;
+  }
 
   TicToc tt;
   tt.tic ();
@@ -95,8 +110,6 @@ main (int argc, char** argv)
   }
   for (const auto& w : info.warnings)
     print_warn ("%s\n", w.c_str ());
-  if (!info.has_colour)
-    print_warn ("%s: no rgb field; appearance compares black patches\n", in_path.c_str ());
   print_info ("Loaded ");
   print_value ("%s", in_path.c_str ());
   print_info (" [done, ");
@@ -179,7 +192,44 @@ main (int argc, char** argv)
   print_info ("Keyframe stage: ");
   print_value ("%s", plc_apps::keyframeMethodName (method));
   print_info (" (%s cloud)\n", organized ? "organized" : "sparse");
-  kc.setInputCloud (cloud);
+  // The cloud the stages see: an organized frame in its camera's frame when
+  // its VIEWPOINT contradicts its grid or it has no colour (then shaded by
+  // its surface normals); otherwise the cloud as read. Indices are shared.
+  pcl::PointCloud<pcl::PointXYZRGBL>::Ptr work = cloud;
+  const bool colourless = !info.has_colour || plc::hasNoColour (*cloud);
+  const char* no_colour_reason = !info.has_colour ? "no rgb field" : "rgb is black on every point";
+  if (organized)
+  {
+    const auto viewpoint = plc::resolveOrganizedViewpoint (*cloud);
+    if (!viewpoint.message.empty ())
+      print_warn ("%s: %s\n", in_path.c_str (), viewpoint.message.c_str ());
+    if (viewpoint.changed)
+    {
+      cloud->sensor_origin_ = viewpoint.origin;
+      cloud->sensor_orientation_ = viewpoint.orientation;
+    }
+    if (viewpoint.changed || colourless)
+    {
+      work.reset (new pcl::PointCloud<pcl::PointXYZRGBL>);
+      plc::toCameraFrame (*cloud, *work);
+    }
+    if (colourless)
+    {
+      const std::size_t shaded = plc::shadeByNormals (*work);
+      if (shaded == 0)
+      {
+        print_error ("%s: %s and no point has a surface normal: neither colour nor geometry to detect features "
+                     "on\n", in_path.c_str (), no_colour_reason);
+        return 3;
+      }
+      print_warn ("%s: %s: features detected and patches read on its surface normals shaded as colour (geometry "
+                  "only; %zu points have a normal)\n", in_path.c_str (), no_colour_reason, shaded);
+    }
+  }
+  else if (colourless)
+    print_warn ("%s: %s: every point is black, so appearance is alike for all and 3D geometry alone separates the "
+                "clusters\n", in_path.c_str (), no_colour_reason);
+  kc.setInputCloud (work);
   if (plc_apps::needsOrganizedCloud (method) && !organized)
   {
     print_error ("%s: not organized (%u x %u points): -method %s needs an organized RGB-D cloud\n", in_path.c_str (),
@@ -190,7 +240,7 @@ main (int argc, char** argv)
   if (organized)
   {
     tt.tic ();
-    pcl::IndicesPtr features (new pcl::Indices (plc::detectOrganizedFeatures (*cloud, detection)));
+    pcl::IndicesPtr features (new pcl::Indices (plc::detectOrganizedFeatures (*work, detection)));
     detect_ms = tt.toc ();
     kc.setIndices (features);
     print_info ("Detected ");
@@ -203,6 +253,22 @@ main (int argc, char** argv)
   std::size_t finite = 0;
   for (const auto& p : *cloud)
     finite += pcl::isXYZFinite (p) ? 1 : 0;
+  if (!organized && finite > static_cast<std::size_t> (detection.max_features) &&
+      (!info.has_label || finite > kc.getMaxFeatures ()))
+  {
+    // A scan, not a feature cloud: features spread evenly over it.
+    tt.tic ();
+    float leaf = 0.0f;
+    pcl::IndicesPtr features (new pcl::Indices (
+        plc::uniformSubsample (*cloud, static_cast<std::size_t> (detection.max_features), &leaf)));
+    kc.setIndices (features);
+    print_info ("Chose ");
+    print_value ("%zu", features->size ());
+    print_info (" of %zu points as features by uniform sampling (pcl::UniformSampling, voxel %.4g m; "
+                "-max_features %d) in ", finite, leaf, detection.max_features);
+    print_value ("%g", tt.toc ());
+    print_info (" ms\n");
+  }
   if (finite == 0)
   {
     print_error ("%s: no point has a finite position (%zu points: no usable depth); nothing to cluster\n",
@@ -224,13 +290,20 @@ main (int argc, char** argv)
     print_info ("\nFinal clusters: ");
     print_value ("%zu", clusters.size ());
     print_info (" (sizes");
+    std::size_t total = 0;
     for (const auto& c : clusters)
+    {
       print_info (" %zu", c.indices.size ());
-    print_info (")\n");
+      total += c.indices.size ();
+    }
+    print_info (")");
+    if (total > 0)
+      print_info ("; largest %.0f %% of the features", 100.0 * clusters.front ().indices.size () / total);
+    print_info ("\n");
   };
   if (method == plc_apps::KeyframeMethod::Lccp)
   {
-    lccp.setInputCloud (cloud);
+    lccp.setInputCloud (work);
     lccp.setIndices (kc.getIndices ()); // the detected features (organized is checked above)
     lccp.extract (clusters);
     const auto& t = lccp.getTimings ();
@@ -288,18 +361,52 @@ main (int argc, char** argv)
       print_error ("%s: the keyframe stage gave no cluster for %zu features\n", in_path.c_str (), n);
     return 3;
   }
+  const bool label_all =
+      find_switch (argc, argv, "-label_all") || (organized && !find_switch (argc, argv, "-features_only"));
   pcl::PointCloud<pcl::PointXYZRGBL> out;
-  for (std::size_t c = 0; c < clusters.size (); ++c)
-    for (const auto idx : clusters[c].indices)
+  std::size_t labelled = 0;
+  if (label_all)
+  {
+    // Every point takes the cluster of its region's features, as PCL's
+    // segmentations label every point: label 1 + cluster, 0 without depth.
+    tt.tic ();
+    plc::PointLabelling how;
+    const std::vector<int> labels = plc::labelEveryPoint (*work, clusters, &how);
+    out = *cloud;
+    for (std::size_t i = 0; i < out.size (); ++i)
     {
-      pcl::PointXYZRGBL p = (*cloud)[idx];
-      p.label = static_cast<std::uint32_t> (c);
-      out.push_back (p);
+      out[i].label = labels[i] < 0 ? 0u : static_cast<std::uint32_t> (labels[i]) + 1u;
+      labelled += labels[i] < 0 ? 0u : 1u;
     }
+    print_info ("Labelled ");
+    print_value ("%zu", labelled);
+    print_info (" of %zu valid points (%zu over the %s from a feature across no depth edge, %zu by the nearest "
+                "feature in 3D) in ", how.valid, how.by_region, organized ? "image grid" : "(no) grid",
+                how.by_nearest);
+    print_value ("%g", tt.toc ());
+    print_info (" ms\n");
+  }
+  else
+    for (std::size_t c = 0; c < clusters.size (); ++c)
+      for (const auto idx : clusters[c].indices)
+      {
+        pcl::PointXYZRGBL p = (*cloud)[idx];
+        p.label = static_cast<std::uint32_t> (c);
+        out.push_back (p);
+        ++labelled;
+      }
   out.sensor_origin_ = cloud->sensor_origin_;
   out.sensor_orientation_ = cloud->sensor_orientation_;
   tt.tic ();
-  if (out.empty ())
+  if (label_all && !out.empty ())
+  {
+    if (pcl::io::savePCDFileBinaryCompressed (out_path, out) < 0)
+    {
+      print_error ("%s: cannot write\n", out_path.c_str ());
+      return -1;
+    }
+  }
+  else if (out.empty ())
   {
     // PCL refuses to write an empty binary cloud; an ASCII header-only file is valid.
     if (pcl::io::savePCDFileASCII (out_path, out) < 0)
@@ -316,8 +423,11 @@ main (int argc, char** argv)
   print_info ("Wrote ");
   print_value ("%s", out_path.c_str ());
   print_info (" [");
-  print_value ("%zu", out.size ());
-  print_info (" labelled features, ");
+  print_value ("%zu", labelled);
+  if (label_all)
+    print_info (" labelled points of %zu, ", out.size ());
+  else
+    print_info (" labelled features, ");
   print_value ("%g", tt.toc ());
   print_info (" ms]\n");
   return 0;

@@ -5,6 +5,7 @@
  * (Figure 6). Map renders need an X display; without one a private Xvfb is
  * started when installed.
  */
+#include <pcl_live_cluster/cluster_palette.h>
 #include <pcl_live_cluster/headless_display.h>
 #include <pcl_live_cluster/keyframe_clustering.h>
 #include <pcl_live_cluster/keyframe_io.h>
@@ -58,7 +59,11 @@ printHelp (const char* name)
       "    -stages                : cluster the keyframe and draw medoid-shift modes beside merged clusters (Fig. 1)\n"
       "    -image img.png         : keyframe image (default: <stem>.png next to the PCD)\n"
       "    -intrinsics fx,fy,cx,cy: pinhole intrinsics, pixels (default: <stem>.intrinsics.txt or intrinsics.txt)\n"
-      "    -radius R              : feature disc radius, pixels (default: image width / 160)\n");
+      "    -radius R              : feature disc radius, pixels (default: image width / 160)\n"
+      "  labelled whole frames (no display needed):\n"
+      "    -labels                : an organized PCD with a label on every point (pcl_live_cluster_keyframe's\n"
+      "                             output, -label_all: 1 + cluster, 0 = no depth): its colour image beside\n"
+      "                             the points in cluster colours, black where there is no depth\n");
 }
 
 bool
@@ -167,6 +172,63 @@ keyframeOverlay (int argc, char** argv, const std::string& in_path, const std::s
   print_info (" ms]\n");
   return 0;
 }
+/** `-labels`: an organized cloud labelled on every point, as an image pair. */
+int
+labelledFrame (const std::string& in_path, const std::string& out_path)
+{
+  TicToc tt;
+  tt.tic ();
+  pcl::PointCloud<pcl::PointXYZRGBL> cloud;
+  plc::KeyframeFileInfo info;
+  std::string error;
+  if (!plc::loadKeyframePCD (in_path, cloud, info, error))
+  {
+    print_error ("%s\n", error.c_str ());
+    return -1;
+  }
+  if (cloud.height <= 1 || !info.has_label)
+  {
+    print_error ("%s: -labels needs an organized cloud with a label field (pcl_live_cluster_keyframe -label_all)\n",
+                 in_path.c_str ());
+    return -1;
+  }
+  const int w = static_cast<int> (cloud.width), h = static_cast<int> (cloud.height);
+  cv::Mat image (h, 2 * w, CV_8UC3, cv::Scalar (0, 0, 0));
+  std::set<std::uint32_t> labels;
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u)
+    {
+      const auto& p = cloud (u, v);
+      image.at<cv::Vec3b> (v, u) = cv::Vec3b (p.b, p.g, p.r);
+      if (p.label == 0 || !std::isfinite (p.z))
+        continue;
+      labels.insert (p.label);
+      // The cluster's colour, shaded by the point's brightness so that the scene stays legible.
+      const plc::PaletteColour c = plc::clusterColour (p.label - 1);
+      const float grey = (0.299f * p.r + 0.587f * p.g + 0.114f * p.b) / 255.0f, k = 0.55f + 0.45f * grey;
+      image.at<cv::Vec3b> (v, w + u) = cv::Vec3b (static_cast<std::uint8_t> (c.b * k), static_cast<std::uint8_t> (c.g * k),
+                                                  static_cast<std::uint8_t> (c.r * k));
+    }
+  // Cluster boundaries in white.
+  for (int v = 1; v < h; ++v)
+    for (int u = 1; u < w; ++u)
+    {
+      const auto a = cloud (u, v).label, l = cloud (u - 1, v).label, t = cloud (u, v - 1).label;
+      if (a != 0 && ((l != 0 && l != a) || (t != 0 && t != a)))
+        image.at<cv::Vec3b> (v, w + u) = cv::Vec3b (255, 255, 255);
+    }
+  if (!cv::imwrite (out_path, image))
+  {
+    print_error ("%s: cannot write\n", out_path.c_str ());
+    return -1;
+  }
+  print_info ("Wrote ");
+  print_value ("%s", out_path.c_str ());
+  print_info (" [%d x %d, %zu clusters, ", 2 * w, h, labels.size ());
+  print_value ("%g", tt.toc ());
+  print_info (" ms]\n");
+  return 0;
+}
 } // namespace
 
 int
@@ -242,6 +304,8 @@ main (int argc, char** argv)
     return 0;
   }
 
+  if (find_switch (argc, argv, "-labels"))
+    return labelledFrame (in_path, out_path);
   const bool stages = find_switch (argc, argv, "-stages");
   if (stages || find_switch (argc, argv, "-overlay"))
     return keyframeOverlay (argc, argv, in_path, out_path, stages);

@@ -4,11 +4,14 @@
  * along the camera paths of the consistency experiments (Angeli & Davison,
  * BMVC 2010, Figures 3 and 4).
  */
+#include <pcl_live_cluster/frame_fixtures.h>
+#include <pcl_live_cluster/keyframe_io.h>
 #include <pcl_live_cluster/synthetic_scene.h>
 
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
 #include <pcl/console/time.h>
+#include <pcl/common/io.h>
 #include <pcl/io/pcd_io.h>
 
 #include <opencv2/imgcodecs.hpp>
@@ -28,8 +31,9 @@ void
 printHelp (const char* name)
 {
   print_error ("Syntax is: %s keyframe out.pcd <options>\n"
-               "       or: %s sequence OUTDIR <options>\n",
-               name, name);
+               "       or: %s sequence OUTDIR <options>\n"
+               "       or: %s rewrite in.pcd out.pcd <rewrite options>\n",
+               name, name, name);
   print_info ("  keyframe out.pcd : one organized PointXYZRGBL cloud in the world frame, label = object id,\n"
               "                     viewpoint = camera pose (binary_compressed PCD)\n"
               "  sequence OUTDIR  : a 7-Scenes folder (frame-NNNNNN.color/depth/pose/label + camera-intrinsics.txt,\n"
@@ -40,7 +44,17 @@ printHelp (const char* name)
               "    -frames N    : frames per path (default 40)\n"
               "    -frame I     : keyframe: which frame of the path (default N / 2)\n"
               "    -seed S      : texture seed (default 42; the geometry does not change)\n"
-              "    -image F.png : keyframe: also write the colour image\n");
+              "    -image F.png : keyframe: also write the colour image\n"
+              "  rewrite in.pcd out.pcd : an organized frame (e.g. mOSD, the keyframe above) as other clouds PCL\n"
+              "                     users have (the fixtures of the whole-frame tests):\n"
+              "    -convention C: keep | identity | viewpoint-x180 (camera-frame points, VIEWPOINT 0 0 0 0 1 0 0)\n"
+              "                   | negz (points turned 180 deg about x) | negz-mirror (about y) (default keep)\n"
+              "    -walls D     : fill the regions without depth of >= 1 %% of the image with a back wall at D m,\n"
+              "                   a left wall and a floor (labels 100, 110, 120)\n"
+              "    -stereo K    : depth noise sigma = K z^2 m, correlated over ~5 px (0.004: a 12 cm stereo rig)\n"
+              "    -strip_colour: write FIELDS x y z only;  -black : rgb 0 on every point\n"
+              "    -unorganize  : drop the points without depth, height 1\n"
+              "    -seed S      : noise and grain seed (default 1)\n");
 }
 
 bool
@@ -138,6 +152,79 @@ writeSequence (const plc::SyntheticScene& scene, plc::CameraPath path, int frame
 }
 } // namespace
 
+/** `rewrite in.pcd out.pcd`: frame_fixtures.h on a file. */
+int
+rewrite (int argc, char** argv)
+{
+  const std::vector<int> pcds = parse_file_extension_argument (argc, argv, ".pcd");
+  if (pcds.size () != 2)
+  {
+    print_error ("rewrite needs an input and an output .pcd file.\n");
+    return -1;
+  }
+  const std::string in_path = argv[pcds[0]], out_path = argv[pcds[1]];
+  plc::FrameFixtureOptions options;
+  std::string convention = "keep";
+  int seed = 1;
+  parse_argument (argc, argv, "-convention", convention);
+  parse_argument (argc, argv, "-walls", options.wall_distance);
+  parse_argument (argc, argv, "-stereo", options.stereo_noise);
+  parse_argument (argc, argv, "-seed", seed);
+  options.seed = static_cast<unsigned> (seed);
+  options.black = find_switch (argc, argv, "-black");
+  options.unorganize = find_switch (argc, argv, "-unorganize");
+  const bool strip = find_switch (argc, argv, "-strip_colour");
+  const std::pair<const char*, plc::FixtureConvention> names[] = {
+      {"keep", plc::FixtureConvention::Keep},
+      {"identity", plc::FixtureConvention::Identity},
+      {"viewpoint-x180", plc::FixtureConvention::ViewpointX180},
+      {"negz", plc::FixtureConvention::NegativeZ},
+      {"negz-mirror", plc::FixtureConvention::NegativeZMirror}};
+  bool known = false;
+  for (const auto& [name, c] : names)
+    if (convention == name)
+    {
+      options.convention = c;
+      known = true;
+    }
+  if (!known || !(options.wall_distance >= 0.0f) || !(options.stereo_noise >= 0.0f))
+  {
+    print_error ("-convention keep|identity|viewpoint-x180|negz|negz-mirror, -walls >= 0, -stereo >= 0.\n");
+    return -1;
+  }
+  pcl::PointCloud<pcl::PointXYZRGBL> cloud, out;
+  plc::KeyframeFileInfo info;
+  std::string error;
+  if (!plc::loadKeyframePCD (in_path, cloud, info, error))
+  {
+    print_error ("%s\n", error.c_str ());
+    return -1;
+  }
+  if (!plc::rewriteFrame (cloud, options, out, &error))
+  {
+    print_error ("%s: %s\n", in_path.c_str (), error.c_str ());
+    return -1;
+  }
+  int rc = 0;
+  if (strip)
+  {
+    pcl::PointCloud<pcl::PointXYZ> xyz;
+    pcl::copyPointCloud (out, xyz);
+    rc = pcl::io::savePCDFileBinaryCompressed (out_path, xyz);
+  }
+  else
+    rc = pcl::io::savePCDFileBinaryCompressed (out_path, out);
+  if (rc < 0)
+  {
+    print_error ("%s: cannot write\n", out_path.c_str ());
+    return -1;
+  }
+  print_info ("Wrote ");
+  print_value ("%s", out_path.c_str ());
+  print_info (" (%u x %u points)\n", out.width, out.height);
+  return 0;
+}
+
 int
 main (int argc, char** argv)
 {
@@ -148,6 +235,8 @@ main (int argc, char** argv)
     return argc < 3 ? -1 : 0;
   }
   const std::string mode = argv[1], target = argv[2];
+  if (mode == "rewrite")
+    return rewrite (argc, argv);
   if (mode != "keyframe" && mode != "sequence")
   {
     print_error ("Unknown mode '%s': use keyframe or sequence.\n", mode.c_str ());

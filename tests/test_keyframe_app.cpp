@@ -91,7 +91,7 @@ TEST (KeyframeApp, RealOrganizedSceneOpensAsPcd)
   PLC_REQUIRE_SHARED_DATA (dir, "mosd-learn");
   const fs::path tmp = plc_test::tempDir ("kfapp_real");
   const fs::path out = tmp / "learn20_clusters.pcd", log = tmp / "log.txt";
-  ASSERT_EQ (plc_test::runApp ("pcl_live_cluster_keyframe", dir + "/learn20.pcd " + out.string (), log), 0) << plc_test::readFile (log);
+  ASSERT_EQ (plc_test::runApp ("pcl_live_cluster_keyframe", dir + "/learn20.pcd " + out.string () + " -features_only", log), 0) << plc_test::readFile (log);
   EXPECT_NE (plc_test::readFile (log).find ("Detected "), std::string::npos);
   pcl::PointCloud<pcl::PointXYZRGBL> result;
   ASSERT_EQ (pcl::io::loadPCDFile (out.string (), result), 0);

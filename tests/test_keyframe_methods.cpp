@@ -264,7 +264,7 @@ TEST (KeyframeAppMethods, DenseAndLccpOnAnOrganizedKeyframeAndRefusedOnASparseOn
   for (const std::string method : {"dense", "lccp"})
   {
     const fs::path out = dir / (method + ".pcd"), log = dir / (method + ".log");
-    ASSERT_EQ (plc_test::runLogged (app + organized.string () + " " + out.string () + " -method " + method, log), 0) << plc_test::readFile (log);
+    ASSERT_EQ (plc_test::runLogged (app + organized.string () + " " + out.string () + " -method " + method + " -features_only", log), 0) << plc_test::readFile (log);
     pcl::PointCloud<PointT> labelled;
     ASSERT_EQ (pcl::io::loadPCDFile (out.string (), labelled), 0);
     // Score against the object ids of the organized cloud, at the features.

@@ -507,8 +507,16 @@ TEST (KeyframeApp, UnorganizedViewIsReprojectedWithIntrinsicsAndClusteredAsTheOr
   { const auto at = text.find ("Final clusters:"); return at == std::string::npos ? std::string () : text.substr (at, text.find ('\n', at) - at); };
   EXPECT_FALSE (clustersLine (first).empty ()) << first;
   EXPECT_EQ (clustersLine (first), clustersLine (second)) << first << second;
-  // Without -intrinsics the same file is a sparse cloud of 10^5 points: refused, said why.
-  EXPECT_NE (plc_test::runApp ("pcl_live_cluster_keyframe", sparse_pcd.string () + " " + (dir / "c.pcd").string (), log), 0);
+  // Without -intrinsics the same file is an unorganized cloud of 10^5 points:
+  // features chosen by uniform sampling (at most -max_features, 300), clustered
+  // by sparse mode and written.
+  ASSERT_EQ (plc_test::runApp ("pcl_live_cluster_keyframe", sparse_pcd.string () + " " + (dir / "c.pcd").string (), log), 0)
+      << plc_test::readFile (log);
+  EXPECT_NE (plc_test::readFile (log).find ("by uniform sampling"), std::string::npos) << plc_test::readFile (log);
+  pcl::PointCloud<pcl::PointXYZRGBL> sampled;
+  ASSERT_EQ (pcl::io::loadPCDFile ((dir / "c.pcd").string (), sampled), 0);
+  EXPECT_GT (sampled.size (), 150u);
+  EXPECT_LE (sampled.size (), 300u);
 }
 
 TEST (RealSenseBox, DenseStagesOnAFrameWithAHoleGrid)

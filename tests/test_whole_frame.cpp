@@ -1,0 +1,327 @@
+// Any PCD a PCL user has (issue 17): organized frames written in another
+// viewpoint convention, frames without colour, big unorganized clouds, every
+// point labelled, whole frames with walls and floor behind the objects.
+// The fixtures are the synthetic keyframe and mOSD scenes rewritten by
+// frame_fixtures.h (pcl_live_cluster_synthetic rewrite).
+#include "test_support.h"
+
+#include <pcl_live_cluster/clustering_metrics.h>
+#include <pcl_live_cluster/frame_fixtures.h>
+#include <pcl_live_cluster/keyframe_io.h>
+#include <pcl_live_cluster/mosd.h>
+#include <pcl_live_cluster/whole_frame.h>
+
+#include <pcl/common/io.h>
+#include <pcl/io/pcd_io.h>
+
+#include <iostream>
+#include <map>
+#include <regex>
+
+namespace plc = pcl::live_cluster;
+namespace fs = std::filesystem;
+using PointT = pcl::PointXYZRGBL;
+using Cloud = pcl::PointCloud<PointT>;
+
+namespace
+{
+/** The synthetic organized keyframe (world frame, label = object id). */
+Cloud
+syntheticFrame (const fs::path& dir)
+{
+  Cloud cloud;
+  const fs::path file = dir / "synthetic.pcd";
+  if (!fs::exists (file))
+  {
+    const int rc = plc_test::runApp ("pcl_live_cluster_synthetic", "keyframe " + file.string (), dir / "gen.log");
+    EXPECT_EQ (rc, 0) << plc_test::readFile (dir / "gen.log");
+  }
+  EXPECT_EQ (pcl::io::loadPCDFile (file.string (), cloud), 0);
+  return cloud;
+}
+
+Cloud
+rewritten (const Cloud& in, plc::FixtureConvention convention, float walls = 0.0f, float stereo = 0.0f)
+{
+  plc::FrameFixtureOptions options;
+  options.convention = convention;
+  options.wall_distance = walls;
+  options.stereo_noise = stereo;
+  Cloud out;
+  std::string why;
+  EXPECT_TRUE (plc::rewriteFrame (in, options, out, &why)) << why;
+  return out;
+}
+
+/** Runs the keyframe app on \a in with \a args; the output cloud (empty on failure). */
+Cloud
+runKeyframe (const fs::path& in, const std::string& args, const fs::path& dir, const std::string& name,
+             std::string* log_text = nullptr, int* rc_out = nullptr)
+{
+  const fs::path out = dir / (name + ".out.pcd"), log = dir / (name + ".log");
+  const int rc = plc_test::runApp ("pcl_live_cluster_keyframe", in.string () + " " + out.string () + " " + args, log);
+  if (log_text)
+    *log_text = plc_test::readFile (log);
+  if (rc_out)
+    *rc_out = rc;
+  else
+    EXPECT_EQ (rc, 0) << plc_test::readFile (log);
+  Cloud cloud;
+  if (rc == 0)
+  {
+    EXPECT_EQ (pcl::io::loadPCDFile (out.string (), cloud), 0);
+  }
+  return cloud;
+}
+
+/** K of "Final clusters: K (sizes ...); largest P % of the features". */
+int
+finalClusters (const std::string& log, double* largest_percent = nullptr)
+{
+  std::smatch m;
+  static const std::regex re ("Final clusters: ([0-9]+) \\(sizes[0-9 ]*\\)(; largest ([0-9]+) %)?");
+  if (!std::regex_search (log, m, re))
+    return -1;
+  if (largest_percent)
+    *largest_percent = m[3].matched ? std::stod (m[3]) : 100.0;
+  return std::stoi (m[1]);
+}
+
+/** ARI of the labels of \a labelled against the object ids of \a truth (same
+  * grid), over the points both label (truth 0 and output 0 left out);
+  * \a truth_of maps a truth label to its object. */
+template <typename F> double
+perPointAri (const Cloud& labelled, const Cloud& truth, F truth_of, std::size_t* points = nullptr)
+{
+  std::vector<std::int64_t> a, b;
+  for (std::size_t i = 0; i < labelled.size () && i < truth.size (); ++i)
+    if (labelled[i].label != 0 && truth[i].label != 0 && pcl::isXYZFinite (truth[i]))
+    {
+      a.push_back (truth_of (truth[i].label));
+      b.push_back (labelled[i].label);
+    }
+  if (points)
+    *points = a.size ();
+  return a.empty () ? 0.0 : plc::adjustedRandIndex (a, b);
+}
+
+void
+expectEveryValidPointLabelled (const Cloud& out, const Cloud& in)
+{
+  ASSERT_EQ (out.width, in.width);
+  ASSERT_EQ (out.height, in.height);
+  std::size_t valid = 0, labelled = 0, wrong = 0;
+  for (std::size_t i = 0; i < out.size (); ++i)
+  {
+    const bool finite = pcl::isXYZFinite (in[i]);
+    valid += finite;
+    labelled += finite && out[i].label != 0;
+    wrong += !finite && out[i].label != 0;
+  }
+  EXPECT_GT (valid, 0u);
+  EXPECT_EQ (labelled, valid);
+  EXPECT_EQ (wrong, 0u);
+}
+
+std::vector<std::uint32_t>
+labelsOf (const Cloud& cloud)
+{
+  std::vector<std::uint32_t> out;
+  for (const auto& p : cloud)
+    out.push_back (p.label);
+  return out;
+}
+
+const plc::FixtureConvention kConventions[] = {plc::FixtureConvention::ViewpointX180, plc::FixtureConvention::NegativeZ,
+                                               plc::FixtureConvention::NegativeZMirror};
+const char* const kConventionNames[] = {"viewpoint-x180", "negz", "negz-mirror"};
+
+/** Writes \a frame in the identity convention and in each other one, runs the
+  * keyframe app on each with \a args and expects the same label on every
+  * point as the identity run, and a one-line notice naming the file. */
+void
+expectSameResultInEveryConvention (const Cloud& frame, const fs::path& dir, const std::string& stem,
+                                   const std::string& args = "")
+{
+  const Cloud identity = rewritten (frame, plc::FixtureConvention::Identity);
+  const fs::path identity_file = dir / (stem + "_identity.pcd");
+  ASSERT_EQ (pcl::io::savePCDFileBinaryCompressed (identity_file.string (), identity), 0);
+  std::string log;
+  const Cloud reference = runKeyframe (identity_file, args, dir, stem + "_identity", &log);
+  EXPECT_EQ (log.find ("VIEWPOINT"), std::string::npos) << log;
+  const int clusters = finalClusters (log);
+  EXPECT_GE (clusters, 2) << log;
+  for (std::size_t c = 0; c < 3; ++c)
+  {
+    const Cloud other = rewritten (frame, kConventions[c]);
+    const fs::path file = dir / (stem + "_" + kConventionNames[c] + ".pcd");
+    ASSERT_EQ (pcl::io::savePCDFileBinaryCompressed (file.string (), other), 0);
+    // The library sees it as the issue describes: behind the camera or off the grid.
+    const auto resolution = plc::resolveOrganizedViewpoint (other);
+    EXPECT_TRUE (resolution.found && resolution.changed) << kConventionNames[c];
+    EXPECT_LT (resolution.written.in_front * resolution.written.on_grid, 0.5) << kConventionNames[c];
+    const Cloud out = runKeyframe (file, args, dir, stem + "_" + kConventionNames[c], &log);
+    EXPECT_NE (log.find (file.string () + ": VIEWPOINT"), std::string::npos) << log;
+    EXPECT_EQ (finalClusters (log), clusters) << log;
+    EXPECT_EQ (labelsOf (out), labelsOf (reference)) << kConventionNames[c];
+    // The output keeps the points as written, with the viewpoint that explains them.
+    ASSERT_EQ (out.size (), other.size ());
+    for (std::size_t i = 0; i < out.size (); i += 997)
+      if (pcl::isXYZFinite (other[i]))
+      {
+        EXPECT_EQ (out[i].getVector3fMap (), other[i].getVector3fMap ());
+      }
+    const auto again = plc::resolveOrganizedViewpoint (out);
+    EXPECT_TRUE (again.found && !again.changed) << kConventionNames[c];
+  }
+}
+} // namespace
+
+TEST (WholeFrame, ViewpointConventionIsFoundFromTheGrid)
+{
+  const fs::path dir = plc_test::tempDir ("wf_conventions");
+  const Cloud world = syntheticFrame (dir);
+  // The synthetic keyframe: world frame with its camera pose, which fits.
+  auto r = plc::resolveOrganizedViewpoint (world);
+  EXPECT_TRUE (r.found);
+  EXPECT_FALSE (r.changed);
+  EXPECT_TRUE (r.message.empty ()) << r.message;
+  EXPECT_GT (r.written.on_grid, 0.95);
+  const Cloud identity = rewritten (world, plc::FixtureConvention::Identity);
+  r = plc::resolveOrganizedViewpoint (identity);
+  EXPECT_TRUE (r.found && !r.changed);
+  const std::pair<plc::FixtureConvention, plc::ViewpointConvention> expected[] = {
+      {plc::FixtureConvention::ViewpointX180, plc::ViewpointConvention::Identity},
+      {plc::FixtureConvention::NegativeZ, plc::ViewpointConvention::TurnX180},
+      {plc::FixtureConvention::NegativeZMirror, plc::ViewpointConvention::TurnY180}};
+  for (const auto& [written, found] : expected)
+  {
+    r = plc::resolveOrganizedViewpoint (rewritten (world, written));
+    EXPECT_TRUE (r.found && r.changed);
+    EXPECT_EQ (static_cast<int> (r.convention), static_cast<int> (found));
+    EXPECT_GT (r.used.on_grid, 0.95);
+    EXPECT_FALSE (r.message.empty ());
+  }
+  // Points at negative z under VIEWPOINT 0 0 0 0 1 0 0 are consistent: kept.
+  Cloud negz = rewritten (world, plc::FixtureConvention::NegativeZ);
+  negz.sensor_orientation_ = Eigen::Quaternionf (0, 1, 0, 0);
+  r = plc::resolveOrganizedViewpoint (negz);
+  EXPECT_TRUE (r.found && !r.changed);
+  // A grid that is no pinhole image: said so, the VIEWPOINT kept.
+  Cloud shuffled = identity;
+  std::reverse (shuffled.points.begin (), shuffled.points.begin () + shuffled.size () / 2);
+  r = plc::resolveOrganizedViewpoint (shuffled);
+  EXPECT_FALSE (r.found);
+  EXPECT_FALSE (r.changed);
+  EXPECT_NE (r.message.find ("no camera convention"), std::string::npos) << r.message;
+  // Unorganized: nothing to check.
+  Cloud sparse;
+  sparse.push_back (identity[identity.size () / 2]);
+  r = plc::resolveOrganizedViewpoint (sparse);
+  EXPECT_FALSE (r.found || r.changed);
+}
+
+TEST (KeyframeApp, ViewpointConventionsGiveTheIdentityResult)
+{
+  const fs::path dir = plc_test::tempDir ("kf_conventions");
+  expectSameResultInEveryConvention (syntheticFrame (dir), dir, "synthetic");
+}
+
+TEST (KeyframeApp, EveryValidPointOfAnOrganizedFrameIsLabelled)
+{
+  const fs::path dir = plc_test::tempDir ("kf_label_all");
+  const Cloud frame = syntheticFrame (dir);
+  std::string log;
+  const Cloud out = runKeyframe (dir / "synthetic.pcd", "", dir, "all", &log);
+  expectEveryValidPointLabelled (out, frame);
+  EXPECT_NE (log.find ("over the image grid"), std::string::npos) << log;
+  std::size_t points = 0;
+  const double ari = perPointAri (out, frame, [] (std::uint32_t l) { return static_cast<std::int64_t> (l); }, &points);
+  std::cout << "synthetic keyframe, every point: ARI " << ari << " on " << points << " points" << std::endl;
+  EXPECT_GT (ari, 0.8);
+  // -features_only: the features alone, label = cluster index.
+  const Cloud features = runKeyframe (dir / "synthetic.pcd", "-features_only", dir, "features");
+  EXPECT_GT (features.size (), 100u);
+  EXPECT_LE (features.size (), 300u);
+  EXPECT_EQ (features.height, 1u);
+  int rc = 0;
+  runKeyframe (dir / "synthetic.pcd", "-features_only -label_all", dir, "both", &log, &rc);
+  EXPECT_NE (rc, 0);
+}
+
+TEST (KeyframeApp, ColourlessOrganizedFrameIsClusteredByGeometry)
+{
+  const fs::path dir = plc_test::tempDir ("kf_colourless");
+  const Cloud frame = syntheticFrame (dir);
+  // FIELDS x y z, and rgb all black.
+  pcl::PointCloud<pcl::PointXYZ> xyz;
+  pcl::copyPointCloud (frame, xyz);
+  ASSERT_EQ (pcl::io::savePCDFileBinaryCompressed ((dir / "xyz.pcd").string (), xyz), 0);
+  Cloud black = frame;
+  for (auto& p : black)
+    p.r = p.g = p.b = 0;
+  ASSERT_EQ (pcl::io::savePCDFileBinaryCompressed ((dir / "black.pcd").string (), black), 0);
+  for (const std::string name : {"xyz", "black"})
+  {
+    std::string log;
+    const Cloud out = runKeyframe (dir / (name + ".pcd"), "", dir, name, &log);
+    EXPECT_NE (log.find ("surface normals"), std::string::npos) << log;
+    EXPECT_NE (log.find (name == "xyz" ? "no rgb field" : "rgb is black"), std::string::npos) << log;
+    EXPECT_GE (finalClusters (log), 2) << log;
+    expectEveryValidPointLabelled (out, frame);
+    const double ari = perPointAri (out, frame, [] (std::uint32_t l) { return static_cast<std::int64_t> (l); });
+    std::cout << name << ": per-point ARI " << ari << std::endl;
+    EXPECT_GT (ari, 0.3) << log;
+  }
+}
+
+TEST (KeyframeApp, BigUnorganizedCloudIsSubsampledAndClustered)
+{
+  const fs::path dir = plc_test::tempDir ("kf_unorganized");
+  const Cloud frame = syntheticFrame (dir);
+  plc::FrameFixtureOptions options;
+  options.unorganize = true;
+  Cloud scan;
+  std::string why;
+  ASSERT_TRUE (plc::rewriteFrame (frame, options, scan, &why)) << why;
+  ASSERT_GT (scan.size (), 50000u);
+  ASSERT_EQ (scan.height, 1u);
+  ASSERT_EQ (pcl::io::savePCDFileBinaryCompressed ((dir / "scan.pcd").string (), scan), 0);
+  std::string log;
+  const Cloud features = runKeyframe (dir / "scan.pcd", "", dir, "scan", &log);
+  EXPECT_NE (log.find ("by uniform sampling"), std::string::npos) << log;
+  EXPECT_GT (features.size (), 150u);
+  EXPECT_LE (features.size (), 300u);
+  EXPECT_GE (finalClusters (log), 2) << log;
+  // -max_features bounds the sample.
+  const Cloud fewer = runKeyframe (dir / "scan.pcd", "-max_features 100", dir, "fewer", &log);
+  EXPECT_LE (fewer.size (), 100u);
+  EXPECT_GT (fewer.size (), 50u);
+  // -label_all: every point, by its nearest feature in 3D.
+  const Cloud all = runKeyframe (dir / "scan.pcd", "-label_all", dir, "all", &log);
+  ASSERT_EQ (all.size (), scan.size ());
+  std::size_t unlabelled = 0;
+  for (const auto& p : all)
+    unlabelled += p.label == 0;
+  EXPECT_EQ (unlabelled, 0u);
+  const double ari = perPointAri (all, scan, [] (std::uint32_t l) { return static_cast<std::int64_t> (l); });
+  std::cout << "unorganized scan, every point: ARI " << ari << std::endl;
+  EXPECT_GT (ari, 0.3);
+  // Without colour (FIELDS x y z) too.
+  pcl::PointCloud<pcl::PointXYZ> xyz;
+  pcl::copyPointCloud (scan, xyz);
+  ASSERT_EQ (pcl::io::savePCDFileBinaryCompressed ((dir / "xyz.pcd").string (), xyz), 0);
+  const Cloud geometric = runKeyframe (dir / "xyz.pcd", "", dir, "xyz", &log);
+  EXPECT_NE (log.find ("no rgb field"), std::string::npos) << log;
+  EXPECT_GE (finalClusters (log), 2) << log;
+  // Nothing written, nothing claimed: a cloud without a finite point exits non-zero naming the file.
+  Cloud empty = scan;
+  for (auto& p : empty)
+    p.x = p.y = p.z = std::numeric_limits<float>::quiet_NaN ();
+  empty.is_dense = false;
+  ASSERT_EQ (pcl::io::savePCDFileBinary ((dir / "nan.pcd").string (), empty), 0);
+  int rc = 0;
+  runKeyframe (dir / "nan.pcd", "", dir, "nan", &log, &rc);
+  EXPECT_NE (rc, 0);
+  EXPECT_NE (log.find ("nan.pcd"), std::string::npos) << log;
+}
