@@ -378,21 +378,32 @@ struct PointLabelling
 /** \brief The cluster of every finite point of \a cloud from the clusters of
   * its features (\a clusters hold cloud indices; cluster c gets label c).
   *
-  * Organized clouds: every \a step-th pixel of every \a step-th row takes the
-  * cluster of the nearest of its \a candidates nearest features in the image
-  * whose image segment to it crosses no depth edge or concave fold
-  * (DepthEdgeTerm::separates with \a edges, the test dense mode cuts pairs
-  * with); the other points grow from those pixels and the features over the
-  * grid (4-neighbour steps, nearest first) across no depth jump (neighbours
-  * whose distances to the camera centre differ by more than
-  * \a depth_jump_ratio of the smaller). Points of regions that hold neither,
-  * and every point of an unorganized cloud, take the cluster of the nearest
-  * feature in 3D. \return a label per point, -1 for non-finite points (and
-  * for all points when there is no feature). */
+  * Organized clouds, a coarse grid (every \a step-th pixel of every
+  * \a step-th row) first:
+  *  1. a coarse pixel takes the cluster of the nearest of its \a candidates
+  *     nearest features (in the image) that lies on its surface: neither
+  *     their image segment nor its extension 8 px past the feature crosses a
+  *     depth edge or concave fold (DepthEdgeTerm::separates with \a edges,
+  *     the test dense mode cuts pairs with; the extension keeps features
+  *     sitting on a fold, e.g. the bottom edge of a box, from labelling
+  *     the table);
+  *  2. in rounds, coarse pixels still without a cluster take that of the
+  *     nearest labelled coarse pixel 5-12 steps away on their surface (same
+  *     test), so labels spread over featureless parts of a surface;
+  *  3. what is left and connected without an edge, if at least 1 % of the
+  *     coarse pixels (a bare table or wall), becomes a segment of its own
+  *     (labels from clusters.size () on, PointLabelling::own_segments).
+  * Every other point grows from those pixels and the features over the grid
+  * (4-neighbour steps, nearest first) across no depth jump (neighbours whose
+  * distances to the camera centre differ by more than \a depth_jump_ratio of
+  * the smaller). Points that none reaches, and every point of an unorganized
+  * cloud, take the cluster of the nearest feature in 3D.
+  * \return a label per point, -1 for non-finite points (and for all points
+  * when there is no feature). */
 template <typename PointT> std::vector<int>
 labelEveryPoint (const pcl::PointCloud<PointT>& cloud, const std::vector<pcl::PointIndices>& clusters,
                  PointLabelling* stats = nullptr, DepthEdgeTerm<PointT> edges = DepthEdgeTerm<PointT> (),
-                 int step = 4, int candidates = 8, float depth_jump_ratio = 0.04f, float max_normal_angle = 10.0f)
+                 int step = 4, int candidates = 8, float depth_jump_ratio = 0.04f)
 {
   std::vector<int> label (cloud.size (), -1);
   PointLabelling s;
@@ -430,6 +441,27 @@ labelEveryPoint (const pcl::PointCloud<PointT>& cloud, const std::vector<pcl::Po
         queue.push_back (i);
       }
     }
+    // Point i and source j (a feature or a labelled pixel) are on one surface
+    // when neither the segment i-j nor its extension 8 pixels past j crosses
+    // an edge: a source on a fold (GFTT features sit on the bottom edges of
+    // boxes) is then on neither side.
+    const auto same_surface = [&] (std::size_t i, std::size_t j)
+    {
+      if (edges.separates (cloud, static_cast<pcl::index_t> (j), static_cast<pcl::index_t> (i)))
+        return false;
+      const double du = static_cast<double> (j % width) - static_cast<double> (i % width),
+                   dv = static_cast<double> (j / width) - static_cast<double> (i / width);
+      const double len = std::sqrt (du * du + dv * dv);
+      if (len < 1.0)
+        return true;
+      const long x = std::lround (static_cast<double> (j % width) + 8.0 * du / len),
+                 y = std::lround (static_cast<double> (j / width) + 8.0 * dv / len);
+      if (x < 0 || y < 0 || x >= width || y >= height)
+        return false;
+      const std::size_t e = static_cast<std::size_t> (y) * width + static_cast<std::size_t> (x);
+      return pcl::isXYZFinite (cloud[e]) && !edges.separates (cloud, static_cast<pcl::index_t> (e),
+                                                              static_cast<pcl::index_t> (i));
+    };
     // The pixels of a coarse grid: the nearest feature of their region.
     step = std::max (1, step);
     std::vector<std::pair<long, std::size_t>> nearest;
@@ -450,7 +482,7 @@ labelEveryPoint (const pcl::PointCloud<PointT>& cloud, const std::vector<pcl::Po
                                                      nearest.size ());
         std::partial_sort (nearest.begin (), nearest.begin () + static_cast<long> (k), nearest.end ());
         for (std::size_t c = 0; c < k; ++c)
-          if (!edges.separates (cloud, feature_index[nearest[c].second], static_cast<pcl::index_t> (i)))
+          if (same_surface (i, static_cast<std::size_t> (feature_index[nearest[c].second])))
           {
             label[i] = feature_label[nearest[c].second];
             queue.push_back (i);
@@ -503,7 +535,7 @@ labelEveryPoint (const pcl::PointCloud<PointT>& cloud, const std::vector<pcl::Po
               const std::size_t j = at (x, y);
               if (label[j] < 0)
                 continue;
-              if (!edges.separates (cloud, static_cast<pcl::index_t> (j), static_cast<pcl::index_t> (i)))
+              if (same_surface (i, j))
               {
                 found.emplace_back (i, label[j]);
                 break;
@@ -520,6 +552,57 @@ labelEveryPoint (const pcl::PointCloud<PointT>& cloud, const std::vector<pcl::Po
           queue.push_back (i);
         }
       }
+      // What is left: surfaces no feature reaches (a bare table or wall).
+      // Coarse pixels joined where their segment crosses no edge; components
+      // of at least 1 % of the coarse pixels become segments of their own.
+      std::vector<int> component (static_cast<std::size_t> (cw) * ch, -1);
+      std::vector<std::pair<int, int>> stack, members;
+      std::size_t coarse_valid = 0;
+      for (int cv = 0; cv < ch; ++cv)
+        for (int cu = 0; cu < cw; ++cu)
+          coarse_valid += pcl::isXYZFinite (cloud[at (cu, cv)]) ? 1u : 0u;
+      const std::size_t min_own = std::max<std::size_t> (4, coarse_valid / 100);
+      int components = 0;
+      for (int cv = 0; cv < ch; ++cv)
+        for (int cu = 0; cu < cw; ++cu)
+        {
+          const std::size_t c0 = static_cast<std::size_t> (cv) * cw + cu;
+          if (component[c0] >= 0 || label[at (cu, cv)] >= 0 || !pcl::isXYZFinite (cloud[at (cu, cv)]))
+            continue;
+          members.clear ();
+          stack.assign (1, {cu, cv});
+          component[c0] = components;
+          while (!stack.empty ())
+          {
+            const auto [x, y] = stack.back ();
+            stack.pop_back ();
+            members.emplace_back (x, y);
+            const int nx[4] = {x + 1, x - 1, x, x}, ny[4] = {y, y, y + 1, y - 1};
+            for (int k = 0; k < 4; ++k)
+            {
+              if (nx[k] < 0 || ny[k] < 0 || nx[k] >= cw || ny[k] >= ch)
+                continue;
+              const std::size_t c = static_cast<std::size_t> (ny[k]) * cw + nx[k];
+              const std::size_t a = at (x, y), b = at (nx[k], ny[k]);
+              if (component[c] >= 0 || label[b] >= 0 || !pcl::isXYZFinite (cloud[b]) ||
+                  edges.separates (cloud, static_cast<pcl::index_t> (a), static_cast<pcl::index_t> (b)) ||
+                  jump (a, b))
+                continue;
+              component[c] = components;
+              stack.emplace_back (nx[k], ny[k]);
+            }
+          }
+          ++components;
+          if (members.size () < min_own)
+            continue;
+          const int own = static_cast<int> (clusters.size () + s.own_segments);
+          ++s.own_segments;
+          for (const auto& [x, y] : members)
+          {
+            label[at (x, y)] = own;
+            queue.push_back (at (x, y));
+          }
+        }
     }
     while (!queue.empty ())
     {
