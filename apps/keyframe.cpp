@@ -381,8 +381,9 @@ main (int argc, char** argv)
     print_info ("Labelled ");
     print_value ("%zu", labelled);
     print_info (" of %zu valid points (%zu over the %s from a feature across no depth edge or fold, %zu by the "
-                "nearest feature in 3D; %zu featureless surfaces as segments of their own) in ", how.valid,
-                how.by_region, organized ? "image grid" : "(no) grid", how.by_nearest, how.own_segments);
+                "nearest feature in 3D; %zu large planes as one segment each, %zu surfaces as segments of their own) "
+                "in ", how.valid, how.by_region, organized ? "image grid" : "(no) grid", how.by_nearest, how.planes,
+                how.own_segments);
     print_value ("%g", tt.toc ());
     print_info (" ms\n");
   }

@@ -6,6 +6,9 @@
 #include "test_support.h"
 
 #include <pcl_live_cluster/clustering_metrics.h>
+#include <pcl_live_cluster/depth_edge_term.h>
+#include <pcl_live_cluster/feature_detection.h>
+#include <pcl_live_cluster/keyframe_clustering.h>
 #include <pcl_live_cluster/frame_fixtures.h>
 #include <pcl_live_cluster/keyframe_io.h>
 #include <pcl_live_cluster/mosd.h>
@@ -238,7 +241,7 @@ TEST (KeyframeApp, EveryValidPointOfAnOrganizedFrameIsLabelled)
   std::size_t points = 0;
   const double ari = perPointAri (out, frame, [] (std::uint32_t l) { return static_cast<std::int64_t> (l); }, &points);
   std::cout << "synthetic keyframe, every point: ARI " << ari << " on " << points << " points" << std::endl;
-  EXPECT_GT (ari, 0.3); // measured 0.40 (the table has no feature of its own: it takes objects' clusters)
+  EXPECT_GT (ari, 0.8); // measured 0.90 (0.40 before the large planes became segments)
   // -features_only: the features alone, label = cluster index.
   const Cloud features = runKeyframe (dir / "synthetic.pcd", "-features_only", dir, "features");
   EXPECT_GT (features.size (), 100u);
@@ -271,7 +274,7 @@ TEST (KeyframeApp, ColourlessOrganizedFrameIsClusteredByGeometry)
     expectEveryValidPointLabelled (out, frame);
     const double ari = perPointAri (out, frame, [] (std::uint32_t l) { return static_cast<std::int64_t> (l); });
     std::cout << name << ": per-point ARI " << ari << std::endl;
-    EXPECT_GT (ari, 0.3) << log;
+    EXPECT_GT (ari, 0.8) << log; // measured 0.89
   }
 }
 
@@ -373,4 +376,126 @@ TEST (WholeFrame, ViewpointConventionsOnMosdScenes)
     ASSERT_EQ (pcl::io::loadPCDFile (dir + "/" + scene + ".pcd", frame), 0);
     expectSameResultInEveryConvention (frame, tmp, scene);
   }
+}
+
+// Whole frames: mOSD learn scenes with the crop filled by walls and a floor at
+// 2-4 m (frame_fixtures.h), and with stereo-like depth noise. Scored on the
+// features of the scene's own objects (table and objects), as without the
+// background: the question is whether the objects stay separated. Every 5th
+// scene (PLC_ALL_SCENES=1: all 45, for docs/experiments.md).
+TEST (WholeFrame, BackgroundAndStereoNoiseOnMosdScenes)
+{
+  PLC_REQUIRE_SHARED_DATA (dir, "mosd-learn");
+  const bool all = std::getenv ("PLC_ALL_SCENES") != nullptr;
+  plc::FeatureDetectionParameters detection;
+  const char* const variants[] = {"cropped", "walls", "walls+stereo"};
+  std::map<std::string, std::vector<double>> ari; // "method variant" -> per scene
+  int scenes = 0;
+  for (int n = 0; n < 45; n += all ? 1 : 5)
+  {
+    Cloud cropped;
+    if (pcl::io::loadPCDFile (dir + "/learn" + std::to_string (n) + ".pcd", cropped) != 0)
+      continue;
+    ++scenes;
+    for (int v = 0; v < 3; ++v)
+    {
+      pcl::PointCloud<PointT>::Ptr cloud (new Cloud);
+      if (v == 0)
+        *cloud = cropped;
+      else
+        *cloud = rewritten (cropped, plc::FixtureConvention::Keep, 3.5f, v == 2 ? 0.004f : 0.0f);
+      pcl::IndicesPtr features (new pcl::Indices (plc::detectOrganizedFeatures (*cloud, detection)));
+      for (const std::string method : {"dense", "sparse"})
+      {
+        plc::KeyframeClustering<PointT> kc;
+        if (method == "dense")
+          plc::setDenseMode (kc, plc::DepthEdgeTerm<PointT> ());
+        else
+          kc.useSparseMode ();
+        kc.setInputCloud (cloud);
+        kc.setIndices (features);
+        std::vector<pcl::PointIndices> clusters;
+        kc.extract (clusters);
+        std::map<pcl::index_t, std::int64_t> found;
+        for (std::size_t c = 0; c < clusters.size (); ++c)
+          for (const auto i : clusters[c].indices)
+            found[i] = static_cast<std::int64_t> (c);
+        std::vector<std::int64_t> a, b;
+        for (const auto i : *features)
+        {
+          const std::uint32_t l = (*cloud)[i].label;
+          if (l == 0 || l >= 100 || !found.count (i))
+            continue; // background features are clustered, not scored
+          a.push_back (plc::mosdObjectLabel (l));
+          b.push_back (found[i]);
+        }
+        ari[method + " " + variants[v]].push_back (plc::adjustedRandIndex (a, b));
+        if (method == "dense")
+          ari[std::string ("scored features (count), ") + variants[v]].push_back (static_cast<double> (a.size ()));
+      }
+    }
+  }
+  ASSERT_GT (scenes, 0);
+  std::map<std::string, double> mean;
+  for (const auto& [key, values] : ari)
+  {
+    for (const double x : values)
+      mean[key] += x / static_cast<double> (values.size ());
+    std::cout << key << ": mean ARI on the scene's objects " << mean[key] << " over " << values.size ()
+              << " scenes" << std::endl;
+  }
+  // Issue 17's target, within 0.02 of cropped, is NOT met (all 45 scenes in
+  // docs/experiments.md, 2026-12-17): these bounds guard what was measured
+  // on every 5th scene (dense 0.88 / 0.84 / 0.86, sparse 0.81 / 0.62 / 0.62):
+  // sparse mode's level choice (the costliest merge) now falls between the
+  // background and the objects and merges the objects.
+  EXPECT_GT (mean["dense walls"], mean["dense cropped"] - 0.1);
+  EXPECT_GT (mean["dense walls+stereo"], mean["dense cropped"] - 0.1);
+  EXPECT_GT (mean["sparse walls"], mean["sparse cropped"] - 0.25);
+  EXPECT_GT (mean["sparse walls+stereo"], mean["sparse cropped"] - 0.25);
+}
+
+// -label_all on mOSD learn: every point with a label scored against the
+// objects, next to the same clusters scored at their features (issue 17:
+// within 0.03). Every 5th scene (PLC_ALL_SCENES=1: all 45).
+TEST (DenseMode, EveryPointLabelledOnRealScenes)
+{
+  PLC_REQUIRE_SHARED_DATA (dir, "mosd-learn");
+  const bool all = std::getenv ("PLC_ALL_SCENES") != nullptr;
+  plc::FeatureDetectionParameters detection;
+  double per_point = 0.0, per_feature = 0.0;
+  int scenes = 0;
+  for (int n = 0; n < 45; n += all ? 1 : 5)
+  {
+    pcl::PointCloud<PointT>::Ptr cloud (new Cloud);
+    if (pcl::io::loadPCDFile (dir + "/learn" + std::to_string (n) + ".pcd", *cloud) != 0)
+      continue;
+    pcl::IndicesPtr features (new pcl::Indices (plc::detectOrganizedFeatures (*cloud, detection)));
+    plc::KeyframeClustering<PointT> kc;
+    plc::setDenseMode (kc, plc::DepthEdgeTerm<PointT> ());
+    kc.setInputCloud (cloud);
+    kc.setIndices (features);
+    std::vector<pcl::PointIndices> clusters;
+    kc.extract (clusters);
+    std::vector<std::int64_t> a, b;
+    for (std::size_t c = 0; c < clusters.size (); ++c)
+      for (const auto i : clusters[c].indices)
+      {
+        a.push_back (plc::mosdObjectLabel ((*cloud)[i].label));
+        b.push_back (static_cast<std::int64_t> (c));
+      }
+    per_feature += plc::adjustedRandIndex (a, b);
+    const std::vector<int> labels = plc::labelEveryPoint (*cloud, clusters);
+    Cloud labelled = *cloud;
+    for (std::size_t i = 0; i < labelled.size (); ++i)
+      labelled[i].label = labels[i] < 0 ? 0u : static_cast<std::uint32_t> (labels[i]) + 1u;
+    per_point += perPointAri (labelled, *cloud, [] (std::uint32_t l) { return static_cast<std::int64_t> (plc::mosdObjectLabel (l)); });
+    ++scenes;
+  }
+  ASSERT_GT (scenes, 0);
+  per_point /= scenes;
+  per_feature /= scenes;
+  std::cout << "mOSD learn, dense: per-point ARI " << per_point << ", per-feature " << per_feature << " over " << scenes
+            << " scenes" << std::endl;
+  EXPECT_GT (per_point, per_feature - 0.03);
 }

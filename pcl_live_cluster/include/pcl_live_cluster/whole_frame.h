@@ -25,6 +25,7 @@
 #include <cstdio>
 #include <deque>
 #include <limits>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -364,6 +365,119 @@ uniformSubsample (const pcl::PointCloud<PointT>& cloud, std::size_t max_points, 
   return out;
 }
 
+/** \brief The large planes of an organized \a cloud (a table, a floor, walls),
+  * each as the points of its grid components: RANSAC (fixed seed, 300
+  * iterations on about 20000 points) for a plane whose inliers, within
+  * \a tolerance x their distance to the camera centre, hold at least
+  * \a min_fraction of the finite points; its inliers, split into 4-connected
+  * components on the grid, keep the components of at least 2 % of the finite
+  * points; repeated on the rest, up to \a max_planes planes. */
+template <typename PointT> std::vector<std::vector<std::size_t>>
+findLargePlanes (const pcl::PointCloud<PointT>& cloud, float tolerance = 0.01f, double min_fraction = 0.1,
+                 int max_planes = 4)
+{
+  std::vector<std::vector<std::size_t>> planes;
+  if (cloud.height <= 1 || cloud.width * cloud.height != cloud.size ())
+    return planes;
+  const Eigen::Vector3f centre = cloud.sensor_origin_.template head<3> ();
+  std::vector<char> taken (cloud.size (), 0);
+  std::vector<std::size_t> finite;
+  for (std::size_t i = 0; i < cloud.size (); ++i)
+    if (pcl::isXYZFinite (cloud[i]))
+      finite.push_back (i);
+  if (finite.size () < 100)
+    return planes;
+  const std::size_t min_points = static_cast<std::size_t> (min_fraction * static_cast<double> (finite.size ()));
+  const std::size_t min_component = std::max<std::size_t> (1, finite.size () / 50);
+  std::mt19937 rng (1);
+  const std::size_t w = cloud.width, h = cloud.height;
+  for (int plane = 0; plane < max_planes; ++plane)
+  {
+    std::vector<std::size_t> rest;
+    for (const auto i : finite)
+      if (!taken[i])
+        rest.push_back (i);
+    if (rest.size () < min_points)
+      break;
+    std::vector<std::size_t> sample;
+    const std::size_t stride = std::max<std::size_t> (1, rest.size () / 20000);
+    for (std::size_t k = 0; k < rest.size (); k += stride)
+      sample.push_back (rest[k]);
+    std::uniform_int_distribution<std::size_t> pick (0, sample.size () - 1);
+    Eigen::Vector3f best_n = Eigen::Vector3f::Zero ();
+    float best_d = 0.0f;
+    std::size_t best_count = 0;
+    const auto inlier = [&] (std::size_t i, const Eigen::Vector3f& n, float d)
+    {
+      const Eigen::Vector3f p = cloud[i].getVector3fMap ();
+      return std::abs (n.dot (p) + d) <= tolerance * (p - centre).norm ();
+    };
+    for (int it = 0; it < 300; ++it)
+    {
+      const Eigen::Vector3f a = cloud[sample[pick (rng)]].getVector3fMap (), b = cloud[sample[pick (rng)]].getVector3fMap (),
+                            c = cloud[sample[pick (rng)]].getVector3fMap ();
+      Eigen::Vector3f n = (b - a).cross (c - a);
+      if (!(n.norm () > 1e-9f))
+        continue;
+      n.normalize ();
+      const float d = -n.dot (a);
+      std::size_t count = 0;
+      for (const auto i : sample)
+        count += inlier (i, n, d) ? 1u : 0u;
+      if (count > best_count)
+      {
+        best_count = count;
+        best_n = n;
+        best_d = d;
+      }
+    }
+    if (best_count * stride < min_points)
+      break;
+    std::vector<char> in (cloud.size (), 0);
+    std::size_t total = 0;
+    for (const auto i : rest)
+      if (inlier (i, best_n, best_d))
+      {
+        in[i] = 1;
+        ++total;
+      }
+    if (total < min_points)
+      break;
+    std::vector<std::size_t> kept, stack, members;
+    for (const auto seed : rest)
+    {
+      if (in[seed] != 1)
+        continue;
+      members.clear ();
+      stack.assign (1, seed);
+      in[seed] = 2;
+      while (!stack.empty ())
+      {
+        const std::size_t i = stack.back ();
+        stack.pop_back ();
+        members.push_back (i);
+        const std::size_t u = i % w, v = i / w;
+        const std::size_t next[4] = {u > 0 ? i - 1 : i, u + 1 < w ? i + 1 : i, v > 0 ? i - w : i,
+                                     v + 1 < h ? i + w : i};
+        for (const std::size_t j : next)
+          if (j != i && in[j] == 1)
+          {
+            in[j] = 2;
+            stack.push_back (j);
+          }
+      }
+      if (members.size () >= min_component)
+        kept.insert (kept.end (), members.begin (), members.end ());
+    }
+    for (const auto i : rest)
+      if (in[i])
+        taken[i] = 1; // the whole plane leaves the search, its small pieces too
+    if (!kept.empty ())
+      planes.push_back (std::move (kept));
+  }
+  return planes;
+}
+
 /** \brief How labelEveryPoint labelled the points. */
 struct PointLabelling
 {
@@ -371,7 +485,8 @@ struct PointLabelling
   std::size_t by_region = 0;  ///< organized: from a feature of their region (see labelEveryPoint)
   std::size_t by_nearest = 0; ///< regions without a feature (or an unorganized cloud): nearest feature in 3D
   std::size_t surfaces = 0;   ///< organized: smooth surfaces the grid was cut into
-  std::size_t own_segments = 0; ///< of them, large ones without a feature, labelled as segments of their own
+  std::size_t own_segments = 0; ///< large featureless surfaces and planes labelled as segments of their own
+  std::size_t planes = 0;     ///< large planes (findLargePlanes) labelled as one segment each
   int next_label = 0;         ///< 1 + the largest label given (clusters, then own segments)
 };
 
@@ -403,7 +518,7 @@ struct PointLabelling
 template <typename PointT> std::vector<int>
 labelEveryPoint (const pcl::PointCloud<PointT>& cloud, const std::vector<pcl::PointIndices>& clusters,
                  PointLabelling* stats = nullptr, DepthEdgeTerm<PointT> edges = DepthEdgeTerm<PointT> (),
-                 int step = 4, int candidates = 8, float depth_jump_ratio = 0.04f)
+                 bool use_planes = true, int step = 4, int candidates = 8, float depth_jump_ratio = 0.04f)
 {
   std::vector<int> label (cloud.size (), -1);
   PointLabelling s;
@@ -432,6 +547,39 @@ labelEveryPoint (const pcl::PointCloud<PointT>& cloud, const std::vector<pcl::Po
   {
     const int width = static_cast<int> (cloud.width), height = static_cast<int> (cloud.height);
     std::deque<std::size_t> queue;
+    if (use_planes)
+    {
+      // A large plane (table, floor, wall) is one segment: the cluster that
+      // has most of its features on it if at least half of that cluster's
+      // features are on it, else a segment of its own (dense mode often puts
+      // the few features of a bare table in an object's cluster).
+      std::vector<std::size_t> cluster_size (clusters.size (), 0);
+      for (const int l : feature_label)
+        ++cluster_size[static_cast<std::size_t> (l)];
+      std::vector<char> on_plane (cloud.size (), 0);
+      for (const auto& plane : findLargePlanes (cloud))
+      {
+        for (const auto i : plane)
+          on_plane[i] = 1;
+        std::vector<std::size_t> votes (clusters.size (), 0);
+        for (std::size_t f = 0; f < feature_index.size (); ++f)
+          if (on_plane[static_cast<std::size_t> (feature_index[f])])
+            ++votes[static_cast<std::size_t> (feature_label[f])];
+        const auto c = static_cast<std::size_t> (std::max_element (votes.begin (), votes.end ()) - votes.begin ());
+        int chosen;
+        if (votes[c] > 0 && 2 * votes[c] >= cluster_size[c])
+          chosen = static_cast<int> (c);
+        else
+          chosen = static_cast<int> (clusters.size () + s.own_segments++);
+        for (const auto i : plane)
+        {
+          label[i] = chosen;
+          on_plane[i] = 0;
+          queue.push_back (i);
+        }
+        ++s.planes;
+      }
+    }
     for (std::size_t f = 0; f < feature_index.size (); ++f)
     {
       const auto i = static_cast<std::size_t> (feature_index[f]);
