@@ -499,3 +499,32 @@ TEST (DenseMode, EveryPointLabelledOnRealScenes)
             << " scenes" << std::endl;
   EXPECT_GT (per_point, per_feature - 0.03);
 }
+
+// The sequence app's keyframe reader checks organized PCDs the same way.
+TEST (SequenceApp, OrganizedKeyframePcdsInAnotherViewpointConvention)
+{
+  const fs::path dir = plc_test::tempDir ("seq_conventions");
+  const Cloud frame = syntheticFrame (dir);
+  std::string summary[2];
+  for (int k = 0; k < 2; ++k)
+  {
+    const fs::path in = dir / (k == 0 ? "identity" : "x180");
+    fs::create_directories (in);
+    const Cloud written = rewritten (frame, k == 0 ? plc::FixtureConvention::Identity
+                                                   : plc::FixtureConvention::ViewpointX180);
+    for (const std::string name : {"kf0.pcd", "kf1.pcd"})
+      ASSERT_EQ (pcl::io::savePCDFileBinaryCompressed ((in / name).string (), written), 0);
+    const fs::path log = dir / (in.filename ().string () + ".log");
+    ASSERT_EQ (plc_test::runApp ("pcl_live_cluster_sequence", in.string () + " -o " + (dir / ("out" + std::to_string (k))).string (), log), 0)
+        << plc_test::readFile (log);
+    const std::string text = plc_test::readFile (log);
+    EXPECT_EQ (text.find ((in / "kf0.pcd").string () + ": VIEWPOINT") != std::string::npos, k == 1) << text;
+    const auto at = text.find ("Done:");
+    ASSERT_NE (at, std::string::npos) << text;
+    // "Done: 2 keyframes ... N persistent clusters" without the timings.
+    const auto clusters = text.find ("persistent clusters", at);
+    ASSERT_NE (clusters, std::string::npos) << text;
+    summary[k] = text.substr (text.rfind (',', clusters), clusters - text.rfind (',', clusters));
+  }
+  EXPECT_EQ (summary[0], summary[1]);
+}
