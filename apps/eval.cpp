@@ -218,7 +218,7 @@ describeLevel (plc::LevelSelection level, double beta, double merge_cost, double
 std::string
 describe (const std::string& m, const Parameters& p, float alpha, double beta, float sigma, int patch, int bins)
 {
-  char buf[512];
+  char buf[768];
   if (m == "sparse")
   {
     std::snprintf (buf, sizeof buf,
@@ -245,11 +245,12 @@ describe (const std::string& m, const Parameters& p, float alpha, double beta, f
       std::snprintf (level, sizeof level, "merge cost");
     std::snprintf (buf, sizeof buf,
                    "alpha %g, sigma %g, level: %s + DepthEdgeTerm (penalty %g, step %g px, <= %d samples, fold %g, "
-                   "jump %g (far side %g behind chord), invalid <= %d, max %g px)",
+                   "jump %g (far side %g behind chord), invalid <= %d, max %g px, concavity %g deg, occluder bridge %g deg, normal radius %d px)",
                    p.dense_alpha, p.dense_sigma, level, p.edges.getPenalty (), p.edges.getSampleStep (),
                    p.edges.getMaxSamples (), p.edges.getFoldTolerance (), p.edges.getDepthJumpRatio (),
                    p.edges.getJumpChordTolerance (),
-                   p.edges.getMaxInvalidSamples (), p.edges.getMaxPixelDistance ());
+                   p.edges.getMaxInvalidSamples (), p.edges.getMaxPixelDistance (), p.edges.getConcavityAngle (),
+                   p.edges.getOccluderBridgeAngle (), p.edges.getNormalRadius ());
   }
   else if (m == "euclidean")
     std::snprintf (buf, sizeof buf, "EuclideanClusterExtraction on the features, tolerance %g m, min size 1",
@@ -300,7 +301,8 @@ printHelp (const char* name)
               "    -alpha A -beta B -sigma F -patch P -bins N : KeyframeClustering parameters (paper rows)\n"
               "    -dense_alpha A -dense_beta B -dense_sigma F : KeyframeClustering parameters of the dense row\n"
               "    -dense_penalty D -dense_step PX -dense_samples N -dense_fold F -dense_jump F -dense_jump_chord F\n"
-              "    -dense_invalid N -dense_maxpx PX -dense_fill 0|1 -dense_smooth 0|1 : DepthEdgeTerm parameters of the\n"
+              "    -dense_invalid N -dense_maxpx PX -dense_fill 0|1 -dense_smooth 0|1 -dense_concavity DEG\n"
+              "    -dense_bridge DEG -dense_normal_radius PX : DepthEdgeTerm parameters of the\n"
               "                        dense row\n"
               "    -dense_merge_cost F : dense row: choose the level by merge cost F instead of the AIC\n"
               "    -dense_assoc F    : dense row: merge while a pair of clusters has association >= F (default 0.5)\n"
@@ -561,6 +563,15 @@ main (int argc, char** argv)
           jump = p.edges.getDepthJumpRatio (), maxpx = p.edges.getMaxPixelDistance (),
           jump_chord = p.edges.getJumpChordTolerance ();
     int samples = p.edges.getMaxSamples (), invalid = p.edges.getMaxInvalidSamples ();
+    float concavity = p.edges.getConcavityAngle ();
+    int normal_radius = p.edges.getNormalRadius ();
+    float bridge = p.edges.getOccluderBridgeAngle ();
+    parse_argument (argc, argv, "-dense_bridge", bridge);
+    p.edges.setOccluderBridgeAngle (bridge);
+    parse_argument (argc, argv, "-dense_concavity", concavity);
+    parse_argument (argc, argv, "-dense_normal_radius", normal_radius);
+    p.edges.setConcavityAngle (concavity);
+    p.edges.setNormalRadius (normal_radius);
     parse_argument (argc, argv, "-dense_penalty", penalty);
     parse_argument (argc, argv, "-dense_step", step);
     parse_argument (argc, argv, "-dense_samples", samples);

@@ -26,6 +26,8 @@ struct DepthEdgeStatistics
   std::size_t pairs = 0;   ///< pairs of features considered
   std::size_t sampled = 0; ///< pairs whose segment was walked (within the pixel limit)
   std::size_t cut = 0;     ///< pairs that received the penalty
+  std::size_t bridged = 0; ///< pairs not cut because the occluder bridging exempted their jumps
+  std::size_t concave = 0; ///< of those, pairs cut by the concavity test (getConcavityAngle()) alone
   double ms = 0.0;         ///< wall time of apply, depth image included
 };
 
@@ -146,6 +148,52 @@ public:
   void setMaxPixelDistance (float pixels) { max_pixel_distance_ = pixels; }
   float getMaxPixelDistance () const { return max_pixel_distance_; }
 
+  /** \brief Sets the concavity test between the two features of a pair, degrees
+    * (default 0: off). Each feature gets the normal of its surface (the plane
+    * fitted, with pcl::computeMeanAndCovarianceMatrix and pcl::eigen33, to the
+    * points of its (2 getNormalRadius() + 1)^2 pixel window whose depth is within
+    * getDepthJumpRatio() x depth of its own, turned towards the camera). A pair
+    * (i, j) not cut by the walk is cut when j lies in front of the tangent plane
+    * of i and i in front of that of j, each by more than this angle seen from
+    * the other feature: n_i . (x_j - x_i) > sin (angle) |x_j - x_i| and
+    * n_j . (x_i - x_j) > sin (angle) |x_j - x_i|. Two points of one convex
+    * surface lie behind each other's tangent planes; a box standing on a box or
+    * on a table does not. This is the convexity criterion of LCCP (Stein et
+    * al., CVPR 2014), applied between features instead of adjacent
+    * supervoxels, an extension of the pairwise distances of Angeli & Davison,
+    * BMVC 2010, Eq. 2. A feature with fewer than 6 such points has no normal
+    * and is not tested. On the mOSD learn scenes 20 degrees gave 0.922 against
+    * 0.916 (stacked boxes and occluded objects up, cylindric objects down) and
+    * nothing with the occluder bridging (docs/experiments.md): off by default. */
+  void setConcavityAngle (float degrees) { concavity_angle_ = degrees; }
+  float getConcavityAngle () const { return concavity_angle_; }
+
+  /** \brief Sets the tolerance of the occluder bridging, degrees (default 10; 0:
+    * off). A pair cut by the walk whose two features lie on one plane (normals,
+    * as for setConcavityAngle(), within this angle of each other, and each
+    * feature within this angle of the other's tangent plane) is walked again
+    * with the jumps whose far side is within getOccluderChordTolerance() of the
+    * chord exempt: the segment crosses something in front of one surface, an
+    * occluder, and the surface continues behind it. The fold test and the
+    * missing-sample test still apply. Chosen on the mOSD learn scenes (5, 10,
+    * 15 degrees; 10 on either half of the scenes): best level of the
+    * hierarchy 0.948 -> 0.966, chosen level 0.916 -> 0.921, occluded objects
+    * 0.79 -> 0.82. */
+  void setOccluderBridgeAngle (float degrees) { occluder_bridge_angle_ = degrees; }
+  float getOccluderBridgeAngle () const { return occluder_bridge_angle_; }
+
+  /** \brief Sets how far behind the chord the far side of a jump may lie for the
+    * occluder bridging to exempt it, as a fraction of depth (default 0.002, as
+    * for setJumpChordTolerance()). */
+  void setOccluderChordTolerance (float fraction) { occluder_chord_tolerance_ = fraction; }
+  float getOccluderChordTolerance () const { return occluder_chord_tolerance_; }
+
+  /** \brief Sets the half-size of the pixel window of a feature's normal for
+    * the concavity test and the occluder bridging, pixels (default 3: a 7 x 7
+    * window; 5 gave the same ARI on the mOSD learn scenes). */
+  void setNormalRadius (int pixels) { normal_radius_ = pixels; }
+  int getNormalRadius () const { return normal_radius_; }
+
   /** \brief Adds the penalty to \a distance for the cut pairs of \a features
     * (cloud indices in the row order of \a distance); the PairwiseTerm signature. */
   void apply (const PointCloud& cloud, const pcl::Indices& features, Eigen::Ref<Eigen::MatrixXf> distance);
@@ -182,6 +230,9 @@ private:
   float pointDepth (const PointT& p) const;
   int fractionRow (int intervals);
   bool cutsSegment (const Endpoint& a, const Endpoint& b);
+  /** Normal of the surface at cloud point \a index (camera-facing), false when
+    * its window has too few points of its depth. */
+  bool featureNormal (int index, Eigen::Vector3f& normal);
 
   float penalty_ = 10.0f;
   float sample_step_ = 5.0f;
@@ -194,6 +245,15 @@ private:
   bool fill_holes_ = true;
   float fill_agreement_ = 0.02f;
   bool smooth_depth_ = false;
+  float concavity_angle_ = 0.0f;
+  float occluder_bridge_angle_ = 10.0f;
+  float occluder_chord_tolerance_ = 0.002f;
+  int normal_radius_ = 3;
+  /** Per feature of the last apply: camera-facing unit normal and point (world
+    * frame), and whether the normal is known. */
+  std::vector<Eigen::Vector3f> normals_, positions_;
+  std::vector<char> has_normal_;
+  pcl::Indices window_;
 
   /** Camera-frame z per pixel of the cloud being processed, NaN where
     * invalid. The segments reach a few percent of the pixels, so the depth is

@@ -12,6 +12,8 @@
 
 #include <pcl_live_cluster/depth_edge_term.h>
 
+#include <pcl/common/centroid.h>
+#include <pcl/common/eigen.h>
 #include <pcl/common/point_tests.h>
 #include <pcl/common/time.h>
 #include <pcl/console/print.h>
@@ -405,6 +407,39 @@ DepthEdgeTerm<PointT>::cutsSegment (const Endpoint& a, const Endpoint& b)
          (b.z > previous ? 1.0f : previous * previous_inv_chord) > jump_limit;
 }
 
+template <typename PointT> bool
+DepthEdgeTerm<PointT>::featureNormal (int index, Eigen::Vector3f& normal)
+{
+  const int u0 = index % width_, v0 = index / width_;
+  const float z0 = depthAt (index);
+  if (!(z0 > 0.0f))
+    return false;
+  const float tolerance = (depth_jump_ratio_ > 0.0f ? depth_jump_ratio_ : 0.04f) * z0;
+  window_.clear ();
+  for (int v = std::max (v0 - normal_radius_, 0); v <= std::min (v0 + normal_radius_, height_ - 1); ++v)
+    for (int u = std::max (u0 - normal_radius_, 0); u <= std::min (u0 + normal_radius_, width_ - 1); ++u)
+    {
+      const int i = v * width_ + u;
+      if (pcl::isXYZFinite ((*cloud_)[i]) && std::abs (pointDepth ((*cloud_)[i]) - z0) <= tolerance)
+        window_.push_back (i);
+    }
+  if (window_.size () < 6)
+    return false;
+  Eigen::Matrix3f covariance;
+  Eigen::Vector4f centroid;
+  if (pcl::computeMeanAndCovarianceMatrix (*cloud_, window_, covariance, centroid) < 6)
+    return false;
+  float eigen_value;
+  pcl::eigen33 (covariance, eigen_value, normal);
+  if (!normal.allFinite ())
+    return false;
+  // Towards the camera: the viewpoint is the cloud's sensor origin.
+  const Eigen::Vector3f to_camera = cloud_->sensor_origin_.template head<3> () - (*cloud_)[index].getVector3fMap ();
+  if (normal.dot (to_camera) < 0.0f)
+    normal = -normal;
+  return true;
+}
+
 template <typename PointT> void
 DepthEdgeTerm<PointT>::apply (const PointCloud& cloud, const pcl::Indices& features,
                               Eigen::Ref<Eigen::MatrixXf> distance)
@@ -444,6 +479,22 @@ DepthEdgeTerm<PointT>::apply (const PointCloud& cloud, const pcl::Indices& featu
   }
   const float max_sq = max_pixel_distance_ > 0.0f ? max_pixel_distance_ * max_pixel_distance_
                                                   : std::numeric_limits<float>::infinity ();
+  const bool concavity = concavity_angle_ > 0.0f, bridging = occluder_bridge_angle_ > 0.0f;
+  if (concavity || bridging)
+  {
+    normals_.resize (features.size ());
+    positions_.resize (features.size ());
+    has_normal_.assign (features.size (), 0);
+    for (std::size_t i = 0; i < features.size (); ++i)
+    {
+      positions_[i] = cloud[features[i]].getVector3fMap ();
+      has_normal_[i] = featureNormal (static_cast<int> (features[i]), normals_[i]) ? 1 : 0;
+    }
+  }
+  constexpr float degrees = static_cast<float> (M_PI) / 180.0f;
+  const float sin_concavity = std::sin (concavity_angle_ * degrees);
+  const float sin_bridge = std::sin (occluder_bridge_angle_ * degrees);
+  const float cos_bridge = std::cos (occluder_bridge_angle_ * degrees);
   for (Eigen::Index i = 0; i < n; ++i)
     for (Eigen::Index j = i + 1; j < n; ++j)
     {
@@ -454,7 +505,34 @@ DepthEdgeTerm<PointT>::apply (const PointCloud& cloud, const pcl::Indices& featu
       if (du * du + dv * dv > max_sq)
         continue;
       ++stats_.sampled;
-      if (cutsSegment (ends[i], ends[j]))
+      bool cut = cutsSegment (ends[i], ends[j]);
+      const bool normals = (concavity || bridging) && has_normal_[i] && has_normal_[j];
+      if (cut && bridging && normals)
+      {
+        // Both features on one plane, the segment maybe crossing an occluder:
+        // walk again with the jumps to something in front of the chord exempt.
+        const Eigen::Vector3f d = positions_[j] - positions_[i];
+        const float limit = sin_bridge * d.norm ();
+        if (normals_[i].dot (normals_[j]) > cos_bridge && std::abs (normals_[i].dot (d)) < limit &&
+            std::abs (normals_[j].dot (d)) < limit)
+        {
+          const float saved = jump_chord_tolerance_;
+          jump_chord_tolerance_ = std::max (saved, occluder_chord_tolerance_);
+          cut = cutsSegment (ends[i], ends[j]);
+          jump_chord_tolerance_ = saved;
+          stats_.bridged += cut ? 0 : 1;
+        }
+      }
+      if (!cut && concavity && normals)
+      {
+        // LCCP's convexity criterion between the two features: each lies in
+        // front of the other's tangent plane by more than the angle.
+        const Eigen::Vector3f d = positions_[j] - positions_[i];
+        const float limit = sin_concavity * d.norm ();
+        cut = normals_[i].dot (d) > limit && -normals_[j].dot (d) > limit;
+        stats_.concave += cut ? 1 : 0;
+      }
+      if (cut)
       {
         ++stats_.cut;
         distance (i, j) += penalty_;
