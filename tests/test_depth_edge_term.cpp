@@ -166,6 +166,9 @@ template <typename PointT> std::size_t
 expectSameCuts (plc::DepthEdgeTerm<PointT>& term, const pcl::PointCloud<PointT>& cloud,
                 const pcl::Indices& features, const std::string& what)
 {
+  // The plain walk has no normals: the tests made from them are compared apart.
+  term.setOccluderBridgeAngle (0.0f);
+  term.setConcavityAngle (0.0f);
   const auto n = static_cast<Eigen::Index> (features.size ());
   const Eigen::MatrixXi cut = PlainWalk<PointT> (term).cutPairs (cloud, features);
   Eigen::MatrixXf d0 = (Eigen::MatrixXf::Random (n, n).array () + 2.0f).matrix ();
@@ -407,4 +410,97 @@ TEST (DepthEdgeTerm, CutsTheSamePairsAsThePlainWalkOnMosdScenes)
   }
   std::cout << "mOSD learn (9 scenes): " << pairs << " pairs, " << cuts << " cut, as the plain walk\n";
   EXPECT_GT (cuts, pairs / 10);
+}
+
+namespace
+{
+/** A camera-frame pinhole view (f = 0.9 width) of the depth \a z (u, v), with
+  * \a noise metres of Gaussian noise (NaN depth: no point). */
+template <typename DepthFunction> pcl::PointCloud<PointT>::Ptr
+cloudOfDepth (int width, int height, DepthFunction z, float noise, unsigned seed)
+{
+  pcl::PointCloud<PointT>::Ptr cloud (new pcl::PointCloud<PointT> (width, height));
+  const float f = 0.9f * width, cx = width / 2.0f, cy = height / 2.0f;
+  std::mt19937 rng (seed);
+  std::normal_distribution<float> gauss (0.0f, noise);
+  for (int v = 0; v < height; ++v)
+    for (int u = 0; u < width; ++u)
+    {
+      const float depth = z (u, v) + (noise > 0.0f ? gauss (rng) : 0.0f);
+      PointT& p = (*cloud) (u, v);
+      p.x = (u - cx) / f * depth;
+      p.y = (v - cy) / f * depth;
+      p.z = depth;
+      p.r = p.g = p.b = 128;
+    }
+  cloud->is_dense = false;
+  return cloud;
+}
+
+/** True when \a term cuts the pair of pixels (u0, v0), (u1, v1) of \a cloud. */
+bool
+cutsPair (plc::DepthEdgeTerm<PointT>& term, const pcl::PointCloud<PointT>& cloud, int u0, int v0, int u1, int v1)
+{
+  const pcl::Indices features = {v0 * static_cast<int> (cloud.width) + u0, v1 * static_cast<int> (cloud.width) + u1};
+  Eigen::MatrixXf d = Eigen::MatrixXf::Zero (2, 2);
+  term.apply (cloud, features, d);
+  EXPECT_EQ (d (0, 1), d (1, 0));
+  return d (0, 1) > 0.0f;
+}
+} // namespace
+
+TEST (DepthEdgeTerm, OccluderBridgingJoinsAPlaneSeenOnBothSidesOfAPole)
+{
+  // A slanted wall at about 2 m, a pole 0.8 m in front of it in the middle of
+  // the image, and to the right a second wall, parallel to the first, 0.3 m
+  // behind it (in the lower half of the image).
+  const int w = 320, h = 240;
+  const auto cloud = cloudOfDepth (w, h, [w, h] (int u, int v) {
+    const float x = (u - w / 2.0f) / (0.9f * w);
+    if (u >= 150 && u < 166)
+      return 1.2f; // the pole
+    return 2.0f + 0.3f * x + (u > 250 && v > h / 2 ? 0.3f : 0.0f);
+  }, 0.0005f, 7);
+  plc::DepthEdgeTerm<PointT> term;
+  ASSERT_EQ (term.getOccluderBridgeAngle (), 10.0f); // the default
+  // Both sides of the pole on one plane: joined.
+  EXPECT_FALSE (cutsPair (term, *cloud, 100, 60, 220, 70));
+  EXPECT_EQ (term.getStatistics ().bridged, 1u);
+  // Without the bridging the pole's depth jumps cut the pair.
+  term.setOccluderBridgeAngle (0.0f);
+  EXPECT_TRUE (cutsPair (term, *cloud, 100, 60, 220, 70));
+  term.setOccluderBridgeAngle (10.0f);
+  // The parallel wall behind: same normals, but not the same plane.
+  EXPECT_TRUE (cutsPair (term, *cloud, 100, 180, 290, 180));
+  // A pole pixel and the wall: a real depth edge, not bridged.
+  EXPECT_TRUE (cutsPair (term, *cloud, 157, 100, 220, 100));
+  // A pair not crossing the pole is not cut either way.
+  EXPECT_FALSE (cutsPair (term, *cloud, 20, 60, 120, 80));
+}
+
+TEST (DepthEdgeTerm, ConcavityTestCutsAValleyAndKeepsARidge)
+{
+  // Two faces meeting in a vertical crease at u = 160, 10 cm deep at 1.5 m:
+  // a valley (the crease farthest) in the upper half, a ridge (the crease
+  // nearest) in the lower half. The walk's own tests are off (fold tolerance
+  // 1, no jump test), so only the concavity test can cut.
+  const int w = 320, h = 240;
+  const auto cloud = cloudOfDepth (w, h, [w, h] (int u, int v) {
+    const float across = std::abs (u - w / 2.0f) / (0.9f * w); // tan of the angle from the crease
+    return v < h / 2 ? 1.6f - 0.5f * across : 1.4f + 0.5f * across;
+  }, 0.0005f, 9);
+  plc::DepthEdgeTerm<PointT> term;
+  term.setFoldTolerance (1.0f);
+  term.setDepthJumpRatio (0.0f);
+  term.setOccluderBridgeAngle (0.0f);
+  EXPECT_EQ (term.getConcavityAngle (), 0.0f); // off by default
+  EXPECT_FALSE (cutsPair (term, *cloud, 60, 50, 260, 60));
+  term.setConcavityAngle (20.0f);
+  EXPECT_TRUE (cutsPair (term, *cloud, 60, 50, 260, 60)); // across the valley
+  EXPECT_EQ (term.getStatistics ().concave, 1u);
+  EXPECT_FALSE (cutsPair (term, *cloud, 60, 180, 260, 190)); // across the ridge: convex
+  EXPECT_FALSE (cutsPair (term, *cloud, 40, 50, 120, 70));   // one face of the valley: a plane
+  // A steeper angle than the valley's faces (about 24 degrees to the chord) keeps it.
+  term.setConcavityAngle (40.0f);
+  EXPECT_FALSE (cutsPair (term, *cloud, 60, 50, 260, 60));
 }
