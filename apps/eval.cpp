@@ -21,6 +21,7 @@
 #include "keyframe_options.h"
 
 #include <pcl_live_cluster/clustering_metrics.h>
+#include <pcl_live_cluster/depth_degradation.h>
 #include <pcl_live_cluster/depth_edge_term.h>
 #include <pcl_live_cluster/feature_detection.h>
 #include <pcl_live_cluster/keyframe_clustering.h>
@@ -76,6 +77,8 @@ struct SceneResult
   std::size_t features = 0;
   int objects = 0;
   std::map<std::string, Score> scores;
+  bool synthetic = false;
+  std::string category, content; ///< category reported; category by content (mosdContentCategory)
 };
 
 Score
@@ -291,7 +294,17 @@ printHelp (const char* name)
               "            -match metres (default 0.01)\n"
               "  mosd DIR : every organized labelled PointXYZRGBL PCD in DIR (mOSD labels)\n"
               "  options:\n"
+              "  mosd - ...: no files, only the -synthetic scenes\n"
               "    -json FILE        : also write the results as JSON\n"
+              "    -categories FILE|content : per-category rows by FILE (lines \"SCENE CATEGORY\", SCENE a file\n"
+              "                        stem, a range test0-15 or a regex) or by the scenes' labels (content: 5+ objects,\n"
+              "                        stacked, occluded, apart; mosdSceneContent); default: learnN by the learn\n"
+              "                        split's ranges, any other scene by content\n"
+              "    -synthetic N      : also N generated hard tabletops (5-20 objects, stacked/touching boxes, occluders,\n"
+              "                        clutter; kinds in turn), scored apart (rows 'syn ...')\n"
+              "    -synthetic_seed S : seed of the first generated scene (default 1; scene k: S + k)\n"
+              "    -synthetic_depth D: their depth degradation (default noise:0.0028+blobs:0.05, z^2 noise and\n"
+              "                        holes at borders; none: exact depth)\n"
               "    -methods a,b,...  : of paper (with paper-best-level), sparse, dense (with dense-best-level), euclidean,\n"
               "                        conditional, plane-euclidean, region-growing, lccp (default: all)\n"
               "    -max_features N   : features detected per scene (default 300)\n"
@@ -361,6 +374,69 @@ patchMeanColours (const Cloud& cloud, const pcl::Indices& features, int patch)
     out->push_back (f);
   }
   return out;
+}
+
+/** Reads a -categories file: one "SCENE CATEGORY..." per line ('#' comments),
+  * SCENE a scene's file stem, a range "PREFIXa-b" (e.g. test0-15: the stems
+  * test0 .. test15) or a regular expression (ECMAScript, whole stem). */
+bool
+readCategoryRules (const std::string& path, std::vector<std::pair<std::regex, std::string>>& rules,
+                   std::string& error)
+{
+  std::ifstream in (path);
+  if (!in)
+  {
+    error = path + ": cannot read";
+    return false;
+  }
+  std::string line;
+  int number = 0;
+  static const std::regex range ("^([^0-9]*)([0-9]+)-([0-9]+)$");
+  while (std::getline (in, line))
+  {
+    ++number;
+    if (line.empty () || line[0] == '#')
+      continue;
+    std::istringstream ss (line);
+    std::string scene, category, word;
+    ss >> scene;
+    while (ss >> word)
+      category += (category.empty () ? "" : " ") + word;
+    if (scene.empty ())
+      continue;
+    if (category.empty ())
+    {
+      error = path + ":" + std::to_string (number) + ": no category after '" + scene + "'";
+      return false;
+    }
+    std::smatch m;
+    std::string pattern;
+    if (std::regex_match (scene, m, range))
+    {
+      const int a = std::stoi (m[2]), b = std::stoi (m[3]);
+      pattern = std::regex_replace (m[1].str (), std::regex ("[.^$|()\\[\\]{}*+?\\\\]"), "\\$&") + "(";
+      for (int k = a; k <= b; ++k)
+        pattern += (k > a ? "|" : "") + std::to_string (k);
+      pattern += ")";
+    }
+    else
+      pattern = scene;
+    try
+    {
+      rules.emplace_back (std::regex (pattern), category);
+    }
+    catch (const std::regex_error&)
+    {
+      error = path + ":" + std::to_string (number) + ": '" + scene + "' is not a stem, range or regex";
+      return false;
+    }
+  }
+  if (rules.empty ())
+  {
+    error = path + ": no categories";
+    return false;
+  }
+  return true;
 }
 
 /** Maps clusters of positions in \a features back to cloud indices. */
@@ -481,24 +557,78 @@ main (int argc, char** argv)
     return argc < 3 ? -1 : (find_switch (argc, argv, "-h") ? 0 : -1);
   }
   const fs::path dir = argv[2];
-  if (!fs::is_directory (dir))
-  {
-    print_error ("%s: not a directory\n", dir.c_str ());
-    return -1;
-  }
   std::vector<fs::path> files;
-  for (const auto& e : fs::directory_iterator (dir))
-    if (e.path ().extension () == ".pcd")
-      files.push_back (e.path ());
+  if (dir != "-")
+  {
+    if (!fs::is_directory (dir))
+    {
+      print_error ("%s: not a directory\n", dir.c_str ());
+      return -1;
+    }
+    for (const auto& e : fs::directory_iterator (dir))
+      if (e.path ().extension () == ".pcd")
+        files.push_back (e.path ());
+  }
   std::sort (files.begin (), files.end (), [] (const fs::path& a, const fs::path& b)
              {
                const int ia = sceneIndex (a.stem ().string ()), ib = sceneIndex (b.stem ().string ());
                return ia != ib ? ia < ib : a < b;
              });
-  if (files.empty ())
+  // Categories of the scenes (-categories FILE | content): per-category rows
+  // for any split.
+  std::string categories_arg;
+  parse_argument (argc, argv, "-categories", categories_arg);
+  std::vector<std::pair<std::regex, std::string>> category_rules;
+  if (!categories_arg.empty () && categories_arg != "content")
+  {
+    std::string error;
+    if (!readCategoryRules (categories_arg, category_rules, error))
+    {
+      print_error ("-categories: %s\n", error.c_str ());
+      return -1;
+    }
+  }
+  int synthetic_scenes = 0;
+  std::uint32_t synthetic_seed = 1;
+  std::string synthetic_degradation = "noise:0.0028+blobs:0.05";
+  parse_argument (argc, argv, "-synthetic", synthetic_scenes);
+  parse_argument (argc, argv, "-synthetic_seed", synthetic_seed);
+  parse_argument (argc, argv, "-synthetic_depth", synthetic_degradation);
+  plc::DepthDegradation synthetic_depth;
+  if (synthetic_scenes > 0 && synthetic_degradation != "none")
+  {
+    std::string error;
+    if (!plc::parseDepthDegradation (synthetic_degradation, synthetic_depth, &error))
+    {
+      print_error ("-synthetic_depth: %s\n", error.c_str ());
+      return -1;
+    }
+  }
+  if (files.empty () && synthetic_scenes <= 0)
   {
     print_error ("%s: no .pcd files\n", dir.c_str ());
     return -1;
+  }
+  struct SceneSource
+  {
+    std::string name;
+    bool synthetic = false;
+    fs::path file;
+    int kind = 0; // synthetic: its plc::HardTabletopKind
+    std::uint32_t seed = 0;
+  };
+  std::vector<SceneSource> sources;
+  for (const auto& f : files)
+    sources.push_back ({f.stem ().string (), false, f, 0, 0});
+  for (int k = 0; k < synthetic_scenes; ++k)
+  {
+    const auto kind = plc::allHardTabletopKinds ()[static_cast<std::size_t> (k) % plc::allHardTabletopKinds ().size ()];
+    SceneSource s;
+    s.seed = synthetic_seed + static_cast<std::uint32_t> (k);
+    s.name = "syn-" + plc::hardTabletopKindName (kind) + "-" + std::to_string (s.seed);
+    s.synthetic = true;
+    s.kind = static_cast<int> (kind);
+    sources.push_back (s);
   }
 
   plc::FeatureDetectionParameters detection;
@@ -736,12 +866,21 @@ main (int argc, char** argv)
   for (const auto& m : methods)
     print_info (" | %-16s ARI   NMI   k    ms", m.c_str ());
   print_info ("\n");
-  for (const auto& file : files)
+  for (const auto& source : sources)
   {
+    const fs::path& file = source.file;
     Cloud::Ptr cloud (new Cloud);
     plc::KeyframeFileInfo info;
     std::string error;
-    const bool loaded = plc::loadKeyframePCD (file.string (), *cloud, info, error);
+    bool loaded = false;
+    if (source.synthetic)
+    {
+      loaded = plc::renderHardTabletop (static_cast<plc::HardTabletopKind> (source.kind), source.seed, *cloud,
+                                        synthetic_depth, &error);
+      info.has_label = true;
+    }
+    else
+      loaded = plc::loadKeyframePCD (file.string (), *cloud, info, error);
     if (loaded && info.has_label && cloud->height <= 1 && reproject_K.valid ())
     {
       // A scene stored without its NaN points: back into its camera's grid.
@@ -756,8 +895,24 @@ main (int argc, char** argv)
       continue;
     }
     SceneResult r;
-    r.name = file.stem ().string ();
+    r.name = source.name;
     r.index = sceneIndex (r.name);
+    r.synthetic = source.synthetic;
+    r.content = plc::mosdContentCategory (plc::mosdSceneContent (*cloud));
+    r.category = r.content;
+    if (source.synthetic)
+      r.category = "syn " + plc::hardTabletopKindName (static_cast<plc::HardTabletopKind> (source.kind));
+    else if (!category_rules.empty ())
+    {
+      for (const auto& [re, category] : category_rules)
+        if (std::regex_match (r.name, re))
+        {
+          r.category = category;
+          break;
+        }
+    }
+    else if (categories_arg.empty () && r.name.rfind ("learn", 0) == 0 && plc::mosdLearnCategory (r.index) != "other")
+      r.category = plc::mosdLearnCategory (r.index); // the learn split's documented ranges
     pcl::StopWatch sw;
     pcl::IndicesPtr features (new pcl::Indices (plc::detectOrganizedFeatures (*cloud, detection)));
     const double detect_ms = sw.getTime ();
@@ -1008,8 +1163,18 @@ main (int argc, char** argv)
   std::map<std::string, std::vector<const SceneResult*>> groups;
   for (const auto& r : results)
   {
-    groups[plc::mosdLearnCategory (r.index)].push_back (&r);
-    groups["mean"].push_back (&r);
+    groups[r.category].push_back (&r);
+    groups[r.synthetic ? "syn mean" : "mean"].push_back (&r);
+  }
+  // Report order: the mOSD categories, their mean, the synthetic ones, theirs.
+  std::vector<std::string> order;
+  for (const bool synthetic : {false, true})
+  {
+    for (const auto& [name, members] : groups)
+      if (name != "mean" && name != "syn mean" && members.front ()->synthetic == synthetic)
+        order.push_back (name);
+    if (groups.count (synthetic ? "syn mean" : "mean"))
+      order.push_back (synthetic ? "syn mean" : "mean");
   }
   std::map<std::string, std::map<std::string, Score>> means;
   std::map<std::string, double> mean_objects;
@@ -1053,8 +1218,9 @@ main (int argc, char** argv)
     for (std::size_t i = 0; i < results.size (); ++i)
     {
       const auto& r = results[i];
-      json << "    {\"scene\": \"" << r.name << "\", \"category\": \"" << plc::mosdLearnCategory (r.index)
-           << "\", \"features\": " << r.features << ", \"objects\": " << r.objects;
+      json << "    {\"scene\": \"" << r.name << "\", \"category\": \"" << r.category
+           << "\", \"content\": \"" << r.content << "\", \"synthetic\": " << (r.synthetic ? "true" : "false")
+           << ", \"features\": " << r.features << ", \"objects\": " << r.objects;
       for (const auto& m : methods)
       {
         const Score& s = r.scores.at (m);
@@ -1070,8 +1236,9 @@ main (int argc, char** argv)
     print_info (" | %-16s ARI   NMI   k     ms", m.c_str ());
   print_info ("\n");
   std::size_t g = 0;
-  for (const auto& [name, members] : groups)
+  for (const auto& name : order)
   {
+    const auto& members = groups[name];
     print_info ("%-18s %3zu %5.1f", name.c_str (), members.size (), mean_objects[name]);
     if (json.is_open ())
       json << "    \"" << name << "\": {\"scenes\": " << members.size () << ", \"objects\": " << mean_objects[name];
@@ -1091,27 +1258,48 @@ main (int argc, char** argv)
     json << "  }\n}\n";
 
   // README-ready tables: one row per method.
-  print_info ("\n| method | ARI | NMI | clusters (objects %.1f) | ms |\n|---|---|---|---|---|\n", mean_objects["mean"]);
-  for (const auto& m : methods)
+  for (const std::string mean : {"mean", "syn mean"})
   {
-    const Score& s = means["mean"][m];
-    print_info ("| %s | %.2f | %.2f | %.1f | %.1f |\n", m.c_str (), s.ari, s.nmi, s.clusters, s.ms);
+    if (!groups.count (mean))
+      continue;
+    print_info ("\n%s: | method | ARI | NMI | clusters (objects %.1f) | ms |\n|---|---|---|---|---|\n",
+                mean == "mean" ? "scenes of DIR" : "synthetic scenes", mean_objects[mean]);
+    for (const auto& m : methods)
+    {
+      const Score& s = means[mean][m];
+      print_info ("| %s | %.2f | %.2f | %.1f | %.1f |\n", m.c_str (), s.ari, s.nmi, s.clusters, s.ms);
+    }
   }
   print_info ("\nARI per category:\n| method |");
-  for (const auto& [name, members] : groups)
-    if (name != "mean")
-      print_info (" %s (%zu) |", name.c_str (), members.size ());
+  for (const auto& name : order)
+    print_info (" %s (%zu) |", name.c_str (), groups[name].size ());
   print_info ("\n|---|");
-  for (std::size_t i = 1; i < groups.size (); ++i)
+  for (std::size_t i = 0; i < order.size (); ++i)
     print_info ("---|");
   print_info ("\n");
   for (const auto& m : methods)
   {
     print_info ("| %s |", m.c_str ());
-    for (const auto& [name, members] : groups)
-      if (name != "mean")
-        print_info (" %.2f |", means[name][m].ari);
+    for (const auto& name : order)
+      print_info (" %.3f |", means[name][m].ari);
     print_info ("\n");
+  }
+  if (wants ("dense") && wants ("lccp"))
+    for (const std::string mean : {"mean", "syn mean"})
+      if (groups.count (mean))
+        print_info ("%s: dense / lccp time per scene %.1f / %.1f ms = %.3f\n", mean.c_str (), means[mean]["dense"].ms,
+                    means[mean]["lccp"].ms, means[mean]["dense"].ms / means[mean]["lccp"].ms);
+  // How the categories by content (any split) agree with the reported ones.
+  std::map<std::string, std::map<std::string, int>> agreement;
+  for (const auto& r : results)
+    if (!r.synthetic && r.category != r.content)
+      ++agreement[r.category][r.content];
+  if (!agreement.empty ())
+  {
+    print_info ("\nCategories by content that differ from the reported ones:\n");
+    for (const auto& [category, contents] : agreement)
+      for (const auto& [content, n] : contents)
+        print_info ("  %s: %d scene(s) by content '%s'\n", category.c_str (), n, content.c_str ());
   }
   return failures == 0 ? 0 : 1;
 }

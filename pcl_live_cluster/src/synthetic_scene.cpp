@@ -4,7 +4,9 @@
  */
 #include <pcl_live_cluster/synthetic_scene.h>
 #include <pcl_live_cluster/rgbd_sequence.h>
+#include <pcl_live_cluster/depth_degradation.h>
 
+#include <pcl/common/point_tests.h>
 #include <pcl/console/print.h>
 
 #include <opencv2/core/utility.hpp>
@@ -476,6 +478,17 @@ SyntheticScene::SyntheticScene (std::uint32_t seed) : seed_ (seed)
     yaw_cos_sin_.push_back (yawCosSin (o));
 }
 
+SyntheticScene::SyntheticScene (std::vector<SyntheticObject> objects, std::uint32_t seed)
+    : objects_ (std::move (objects)), seed_ (seed)
+{
+  for (std::size_t k = 0; k < objects_.size (); ++k)
+  {
+    if (objects_[k].id != static_cast<int> (k) + 1)
+      PCL_ERROR ("[pcl::live_cluster::SyntheticScene] Object %zu has id %d, not %zu!\n", k, objects_[k].id, k + 1);
+    yaw_cos_sin_.push_back (yawCosSin (objects_[k]));
+  }
+}
+
 const SyntheticObject*
 SyntheticScene::object (int id) const
 {
@@ -878,6 +891,294 @@ writeSyntheticSequence (const SyntheticScene& scene, const std::vector<Eigen::Is
     if (!writeSevenScenesFrame (dir, i, frame, error))
       return false;
   }
+  return true;
+}
+} // namespace live_cluster
+} // namespace pcl
+
+// ------------------------------------------------------------ hard tabletops
+
+namespace pcl
+{
+namespace live_cluster
+{
+namespace
+{
+/** splitmix64: the same numbers on every platform (std::*_distribution are not). */
+class PortableRandom
+{
+public:
+  explicit PortableRandom (std::uint64_t seed) : state_ (seed * 0x9E3779B97F4A7C15ull + 0x632BE59BD9B4E019ull) {}
+  std::uint64_t next ()
+  {
+    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+  }
+  /** Uniform in [a, b). */
+  double uniform (double a, double b) { return a + (b - a) * static_cast<double> (next () >> 11) * 0x1.0p-53; }
+  /** Uniform integer in [a, b]. */
+  int integer (int a, int b) { return a + static_cast<int> (next () % static_cast<std::uint64_t> (b - a + 1)); }
+
+private:
+  std::uint64_t state_;
+};
+
+/** Footprint of an object on the table, for placement without overlap: a disc. */
+struct Footprint
+{
+  double x, y, r;
+};
+
+class HardTabletopBuilder
+{
+public:
+  explicit HardTabletopBuilder (std::uint32_t seed) : rng_ (seed)
+  {
+    SyntheticObject table = makeObject (1, "table", SyntheticShape::Box, Eigen::Vector3d (0.0, 0.2, -0.02),
+                                        Eigen::Vector3d (2.0, 2.0, 0.04), 0.0, SyntheticPattern::Wood,
+                                        rgb (150, 112, 78), rgb (118, 84, 56), "brown_wood", 0.045);
+    // A random table colour: sometimes close to an object's.
+    const double shade = rng_.uniform (0.6, 1.2);
+    table.colour = (table.colour * shade).cwiseMin (1.0);
+    table.colour2 = (table.colour2 * shade).cwiseMin (1.0);
+    objects_.push_back (table);
+  }
+
+  /** A textured object of random pattern and colours. */
+  SyntheticObject make (SyntheticShape shape, const Eigen::Vector3d& centre, const Eigen::Vector3d& size, double yaw_deg)
+  {
+    static const SyntheticPattern patterns[] = {SyntheticPattern::Plaid, SyntheticPattern::Checks,
+                                                SyntheticPattern::Blobs, SyntheticPattern::Text,
+                                                SyntheticPattern::Dots};
+    const Eigen::Vector3d c1 (rng_.uniform (0.1, 0.95), rng_.uniform (0.1, 0.95), rng_.uniform (0.1, 0.95));
+    const Eigen::Vector3d c2 (rng_.uniform (0.05, 1.0), rng_.uniform (0.05, 1.0), rng_.uniform (0.05, 1.0));
+    const int id = static_cast<int> (objects_.size ()) + 1;
+    return makeObject (id, "object" + std::to_string (id), shape, centre, size, yaw_deg,
+                       patterns[rng_.integer (0, 4)], c1, c2, "random", rng_.uniform (0.015, 0.04));
+  }
+
+  void add (const SyntheticObject& o) { objects_.push_back (o); }
+
+  /** A free spot on the table for a disc of radius \a r, or false. */
+  bool place (double r, double& x, double& y, double gap = 0.01)
+  {
+    for (int attempt = 0; attempt < 200; ++attempt)
+    {
+      x = rng_.uniform (-0.35 + r, 0.35 - r);
+      y = rng_.uniform (-0.05 + r, 0.45 - r);
+      bool free = true;
+      for (const auto& f : used_)
+        free = free && std::hypot (f.x - x, f.y - y) >= f.r + r + gap;
+      if (free)
+      {
+        used_.push_back ({x, y, r});
+        return true;
+      }
+    }
+    return false;
+  }
+  void reserve (double x, double y, double r) { used_.push_back ({x, y, r}); }
+
+  /** A random free object (box, cylinder or ball) standing on the table. */
+  bool addFreeObject (double scale = 1.0)
+  {
+    const int shape = rng_.integer (0, 5);
+    double x, y;
+    if (shape <= 2)
+    {
+      const Eigen::Vector3d size (scale * rng_.uniform (0.05, 0.16), scale * rng_.uniform (0.05, 0.16),
+                                  scale * rng_.uniform (0.04, 0.2));
+      if (!place (0.5 * std::hypot (size.x (), size.y ()), x, y))
+        return false;
+      add (make (SyntheticShape::Box, Eigen::Vector3d (x, y, 0.5 * size.z ()), size, rng_.uniform (-45.0, 45.0)));
+    }
+    else if (shape <= 4)
+    {
+      const double d = scale * rng_.uniform (0.05, 0.1), hgt = scale * rng_.uniform (0.06, 0.2);
+      if (!place (0.5 * d, x, y))
+        return false;
+      add (make (SyntheticShape::Cylinder, Eigen::Vector3d (x, y, 0.5 * hgt), Eigen::Vector3d (d, d, hgt), 0.0));
+    }
+    else
+    {
+      const double d = scale * rng_.uniform (0.05, 0.1);
+      if (!place (0.5 * d, x, y))
+        return false;
+      add (make (SyntheticShape::Sphere, Eigen::Vector3d (x, y, 0.5 * d), Eigen::Vector3d (d, d, d), 0.0));
+    }
+    return true;
+  }
+
+  PortableRandom& rng () { return rng_; }
+  std::size_t objectCount () const { return objects_.size () - 1; }
+  std::vector<SyntheticObject> take () { return std::move (objects_); }
+
+private:
+  PortableRandom rng_;
+  std::vector<SyntheticObject> objects_;
+  std::vector<Footprint> used_;
+};
+} // namespace
+
+std::vector<HardTabletopKind>
+allHardTabletopKinds ()
+{
+  return {HardTabletopKind::Stacked, HardTabletopKind::Touching, HardTabletopKind::Occluded,
+          HardTabletopKind::Cluttered};
+}
+
+std::string
+hardTabletopKindName (HardTabletopKind kind)
+{
+  switch (kind)
+  {
+  case HardTabletopKind::Stacked: return "stacked";
+  case HardTabletopKind::Touching: return "touching";
+  case HardTabletopKind::Occluded: return "occluded";
+  case HardTabletopKind::Cluttered: return "cluttered";
+  }
+  return "?";
+}
+
+SyntheticScene
+makeHardTabletop (HardTabletopKind kind, std::uint32_t seed, Eigen::Isometry3d& camera_to_world)
+{
+  HardTabletopBuilder b (seed * 4u + static_cast<std::uint32_t> (kind));
+  auto& rng = b.rng ();
+  using V = Eigen::Vector3d;
+  // The camera: 0.7-1.0 m from the table centre, 35-55 degrees above it.
+  const double distance = rng.uniform (0.7, 1.0), elevation = rng.uniform (35.0, 55.0) * kPi / 180.0;
+  const double azimuth = rng.uniform (-20.0, 20.0) * kPi / 180.0;
+  const V target (0.0, 0.2, 0.05);
+  const V eye = target + distance * V (std::sin (azimuth) * std::cos (elevation),
+                                       -std::cos (azimuth) * std::cos (elevation), std::sin (elevation));
+  camera_to_world = lookAt (eye, target);
+  switch (kind)
+  {
+  case HardTabletopKind::Stacked:
+  {
+    const int stacks = rng.integer (2, 4);
+    for (int s = 0; s < stacks; ++s)
+    {
+      V size (rng.uniform (0.1, 0.2), rng.uniform (0.1, 0.2), rng.uniform (0.04, 0.12));
+      double x, y;
+      if (!b.place (0.5 * std::hypot (size.x (), size.y ()), x, y))
+        continue;
+      double yaw = rng.uniform (-40.0, 40.0), z = 0.0;
+      const int height = rng.integer (2, 3);
+      for (int k = 0; k < height; ++k)
+      {
+        b.add (b.make (SyntheticShape::Box, V (x, y, z + 0.5 * size.z ()), size, yaw));
+        z += size.z ();
+        // The next box: smaller, shifted and turned a little, within the one below.
+        const V next (size.x () * rng.uniform (0.5, 0.95), size.y () * rng.uniform (0.5, 0.95),
+                      rng.uniform (0.03, 0.1));
+        x += 0.5 * (size.x () - next.x ()) * rng.uniform (-0.8, 0.8);
+        y += 0.5 * (size.y () - next.y ()) * rng.uniform (-0.8, 0.8);
+        yaw += rng.uniform (-10.0, 10.0);
+        size = next;
+      }
+    }
+    while (b.objectCount () < 5 || (b.objectCount () < 12 && rng.integer (0, 2) > 0))
+      if (!b.addFreeObject ())
+        break;
+    break;
+  }
+  case HardTabletopKind::Touching:
+  {
+    const int rows = rng.integer (2, 3);
+    for (int r = 0; r < rows && b.objectCount () < 10; ++r)
+    {
+      // A row along x at depth y, objects side by side without a gap.
+      const double y = 0.0 + 0.17 * r + rng.uniform (0.0, 0.03);
+      double x = -0.3 + rng.uniform (0.0, 0.05);
+      const int n = rng.integer (2, 4);
+      for (int k = 0; k < n && b.objectCount () < 10; ++k)
+      {
+        if (rng.integer (0, 3) > 0)
+        {
+          const V size (rng.uniform (0.06, 0.14), rng.uniform (0.08, 0.12), rng.uniform (0.05, 0.2));
+          b.add (b.make (SyntheticShape::Box, V (x + 0.5 * size.x (), y, 0.5 * size.z ()), size, 0.0));
+          x += size.x ();
+        }
+        else
+        {
+          const double d = rng.uniform (0.06, 0.1), hgt = rng.uniform (0.06, 0.2);
+          b.add (b.make (SyntheticShape::Cylinder, V (x + 0.5 * d, y, 0.5 * hgt), V (d, d, hgt), 0.0));
+          x += d;
+        }
+      }
+    }
+    break;
+  }
+  case HardTabletopKind::Occluded:
+  {
+    // Objects in a back row, thin poles in front of them, between them and the camera.
+    const int n = rng.integer (4, 7);
+    std::vector<V> centres;
+    for (int k = 0; k < n; ++k)
+    {
+      const V size (rng.uniform (0.07, 0.15), rng.uniform (0.06, 0.12), rng.uniform (0.06, 0.2));
+      const double x = -0.3 + 0.6 * (k + 0.5) / n + rng.uniform (-0.02, 0.02), y = 0.3 + rng.uniform (-0.05, 0.05);
+      if (rng.integer (0, 2) > 0)
+        b.add (b.make (SyntheticShape::Box, V (x, y, 0.5 * size.z ()), V (std::min (size.x (), 0.55 / n), size.y (), size.z ()),
+                       rng.uniform (-20.0, 20.0)));
+      else
+      {
+        const double d = std::min (size.x (), 0.55 / n);
+        b.add (b.make (SyntheticShape::Cylinder, V (x, y, 0.5 * size.z ()), V (d, d, size.z ()), 0.0));
+      }
+      centres.push_back (V (x, y, 0.5 * size.z ()));
+    }
+    const int poles = rng.integer (1, 2);
+    for (int k = 0; k < poles; ++k)
+    {
+      // On the line of sight to an object's centre, 0.2-0.35 m in front of it.
+      // Taller than the line of sight to the object's top there, so that it
+      // splits the object from top to bottom in the image.
+      const V c = centres[static_cast<std::size_t> (rng.integer (0, n - 1))];
+      const double t = rng.uniform (0.2, 0.35) / (c - eye).head<2> ().norm ();
+      const V at = c + t * (eye - c), top (c.x (), c.y (), 2.0 * c.z ());
+      const double w = rng.uniform (0.02, 0.04), hgt = top.z () + t * (eye.z () - top.z ()) + rng.uniform (0.03, 0.1);
+      b.add (b.make (rng.integer (0, 1) ? SyntheticShape::Box : SyntheticShape::Cylinder, V (at.x (), at.y (), 0.5 * hgt),
+                     V (w, w, hgt), rng.uniform (-45.0, 45.0)));
+    }
+    break;
+  }
+  case HardTabletopKind::Cluttered:
+  {
+    const int n = rng.integer (12, 20);
+    for (int k = 0; k < n; ++k)
+      b.addFreeObject (0.7);
+    break;
+  }
+  }
+  return SyntheticScene (b.take (), seed);
+}
+
+bool
+renderHardTabletop (HardTabletopKind kind, std::uint32_t seed, pcl::PointCloud<pcl::PointXYZRGBL>& cloud,
+                    const DepthDegradation& degradation, std::string* error)
+{
+  Eigen::Isometry3d pose;
+  const SyntheticScene scene = makeHardTabletop (kind, seed, pose);
+  SyntheticFrame frame;
+  if (!scene.render (pose, syntheticDefaultIntrinsics (), frame))
+    return fail (error, "renderHardTabletop", "rendering failed");
+  if (!degradation.empty ())
+    degradeDepth (frame.depth, degradation, seed);
+  // mOSD's frame: the camera at the origin, the cloud in its frame.
+  depthImageToOrganizedCloud (frame.bgr, frame.depth, frame.K, Eigen::Isometry3d::Identity (),
+                              std::numeric_limits<float>::min (), std::numeric_limits<float>::infinity (), cloud);
+  for (int v = 0; v < frame.labels.rows; ++v)
+    for (int u = 0; u < frame.labels.cols; ++u)
+    {
+      auto& p = cloud (static_cast<std::size_t> (u), static_cast<std::size_t> (v));
+      const int id = frame.labels.at<std::int32_t> (v, u);
+      p.label = !pcl::isXYZFinite (p) || id <= 0 ? 0u : id == 1 ? 1u : static_cast<std::uint32_t> (10 * id);
+    }
   return true;
 }
 } // namespace live_cluster

@@ -145,6 +145,10 @@ public:
     * does not depend on it, so ground-truth positions are the same for every seed. */
   explicit SyntheticScene (std::uint32_t seed = 42);
 
+  /** \brief A scene of the given solids (ids must run 1, 2, ... in order:
+    * object (id) is objects[id - 1]); \a seed seeds the textures. */
+  SyntheticScene (std::vector<SyntheticObject> objects, std::uint32_t seed);
+
   /** \brief The solids of the scene, in id order (index i holds id i + 1). */
   const std::vector<SyntheticObject>&
   objects () const { return objects_; }
@@ -286,5 +290,47 @@ bool
 writeSyntheticSequence (const SyntheticScene& scene, const std::vector<Eigen::Isometry3d>& poses,
                         const PinholeIntrinsics& K, const std::string& dir, std::string* error = nullptr,
                         const SyntheticRenderOptions& options = SyntheticRenderOptions ());
+
+struct DepthDegradation;
+
+/** \brief Kinds of the hard tabletops (makeHardTabletop), the validation
+  * set of the keyframe stages beside the mOSD scenes. */
+enum class HardTabletopKind
+{
+  /** 2-4 stacks of 2-3 boxes, plus free objects: 5-12 objects. */
+  Stacked,
+  /** Rows of boxes and cylinders standing against each other: 5-10 objects. */
+  Touching,
+  /** 4-8 objects behind 1-2 thin poles that split them in the image: 5-10. */
+  Occluded,
+  /** 12-20 small boxes, cylinders and balls, some touching. */
+  Cluttered
+};
+
+/** \brief Every HardTabletopKind, in enum order. */
+std::vector<HardTabletopKind>
+allHardTabletopKinds ();
+
+/** \brief "stacked", "touching", "occluded", "cluttered". */
+std::string
+hardTabletopKindName (HardTabletopKind kind);
+
+/** \brief A hard tabletop of \a kind drawn from \a seed (deterministic, the
+  * same on every platform: its own integer random numbers): a 2 x 2 m table
+  * (id 1) and the objects (ids 2, 3, ...) with random sizes, textures and
+  * colours, and the camera looking down at them from 0.7-1.0 m, 35-55
+  * degrees above the table (\a camera_to_world). */
+SyntheticScene
+makeHardTabletop (HardTabletopKind kind, std::uint32_t seed, Eigen::Isometry3d& camera_to_world);
+
+/** \brief Renders makeHardTabletop (\a kind, \a seed) at 640 x 480 with the
+  * default intrinsics, degrades the depth (degradeDepth, frame index \a
+  * seed; e.g. noise growing with z^2 and holes at borders) and writes it as an
+  * mOSD scene: an organized camera-frame cloud (identity viewpoint), label 1
+  * on the table, 10 k on object k (mosdObjectLabel gives k), 0 and NaN where
+  * there is no depth. \return false with a message on a rendering failure. */
+bool
+renderHardTabletop (HardTabletopKind kind, std::uint32_t seed, pcl::PointCloud<pcl::PointXYZRGBL>& cloud,
+                    const DepthDegradation& degradation, std::string* error = nullptr);
 } // namespace live_cluster
 } // namespace pcl
