@@ -213,6 +213,9 @@ describeLevel (plc::LevelSelection level, double beta, double merge_cost, double
     std::snprintf (buf, sizeof buf, "AIC beta %g", beta);
   else if (level == plc::LevelSelection::CostliestMerge)
     std::snprintf (buf, sizeof buf, "before the costliest merge or a merge of association < %g", association);
+  else if (level == plc::LevelSelection::PointCost)
+    std::snprintf (buf, sizeof buf, "before the first merge raising the residual by > %g per point (smaller side >= %g of "
+                   "the features)", merge_cost, small);
   else
     std::snprintf (buf, sizeof buf, "merge cost %g", merge_cost);
   return buf;
@@ -248,12 +251,12 @@ describe (const std::string& m, const Parameters& p, float alpha, double beta, f
       std::snprintf (level, sizeof level, "merge cost");
     std::snprintf (buf, sizeof buf,
                    "alpha %g, sigma %g, level: %s + DepthEdgeTerm (penalty %g, step %g px, <= %d samples, fold %g, "
-                   "jump %g (far side %g behind chord), invalid <= %d, max %g px, concavity %g deg, occluder bridge %g deg, normal radius %d px)",
+                   "jump %g (far side %g behind chord), invalid <= %d, max %g px, concavity %g deg, occluder bridge %g deg, normal radius %d px, fold noise factor %g)",
                    p.dense_alpha, p.dense_sigma, level, p.edges.getPenalty (), p.edges.getSampleStep (),
                    p.edges.getMaxSamples (), p.edges.getFoldTolerance (), p.edges.getDepthJumpRatio (),
                    p.edges.getJumpChordTolerance (),
                    p.edges.getMaxInvalidSamples (), p.edges.getMaxPixelDistance (), p.edges.getConcavityAngle (),
-                   p.edges.getOccluderBridgeAngle (), p.edges.getNormalRadius ());
+                   p.edges.getOccluderBridgeAngle (), p.edges.getNormalRadius (), p.edges.getFoldNoiseFactor ());
   }
   else if (m == "euclidean")
     std::snprintf (buf, sizeof buf, "EuclideanClusterExtraction on the features, tolerance %g m, min size 1",
@@ -315,7 +318,7 @@ printHelp (const char* name)
               "    -dense_alpha A -dense_beta B -dense_sigma F : KeyframeClustering parameters of the dense row\n"
               "    -dense_penalty D -dense_step PX -dense_samples N -dense_fold F -dense_jump F -dense_jump_chord F\n"
               "    -dense_invalid N -dense_maxpx PX -dense_fill 0|1 -dense_smooth 0|1 -dense_concavity DEG\n"
-              "    -dense_bridge DEG -dense_normal_radius PX : DepthEdgeTerm parameters of the\n"
+              "    -dense_bridge DEG -dense_normal_radius PX -dense_fold_noise K : DepthEdgeTerm parameters of the\n"
               "                        dense row\n"
               "    -dense_merge_cost F : dense row: choose the level by merge cost F instead of the AIC\n"
               "    -dense_assoc F    : dense row: merge while a pair of clusters has association >= F (default 0.5)\n"
@@ -323,9 +326,9 @@ printHelp (const char* name)
               "    -dense_aic        : dense row: choose the level by the AIC with -dense_beta (default 40) instead\n"
               "    -sparse_alpha A -sparse_sigma F : KeyframeClustering parameters of the sparse row (default:\n"
               "                        useSparseMode)\n"
-              "    -sparse_select aic|cost|assoc|costliest -sparse_threshold F -sparse_small F -sparse_beta B : level\n"
-              "                        choice of the sparse row (threshold: merge cost fraction for cost, association\n"
-              "                        for assoc and costliest)\n"
+              "    -sparse_select aic|cost|assoc|costliest|pointcost -sparse_threshold F -sparse_small F -sparse_beta B :\n"
+              "                        level choice of the sparse row (threshold: merge cost fraction for cost,\n"
+              "                        association for assoc and costliest, rise per point for pointcost)\n"
               "    -sparse_dump_levels FILE : write every level of each sparse hierarchy (k, residual, AIC, linkage,\n"
               "                        association, chosen or not, ARI) to FILE\n"
               "    -dump_levels FILE : write every level of each dense hierarchy (k, residual, AIC, linkage,\n"
@@ -695,7 +698,9 @@ main (int argc, char** argv)
     int samples = p.edges.getMaxSamples (), invalid = p.edges.getMaxInvalidSamples ();
     float concavity = p.edges.getConcavityAngle ();
     int normal_radius = p.edges.getNormalRadius ();
-    float bridge = p.edges.getOccluderBridgeAngle ();
+    float bridge = p.edges.getOccluderBridgeAngle (), fold_noise = p.edges.getFoldNoiseFactor ();
+    parse_argument (argc, argv, "-dense_fold_noise", fold_noise);
+    p.edges.setFoldNoiseFactor (fold_noise);
     parse_argument (argc, argv, "-dense_bridge", bridge);
     p.edges.setOccluderBridgeAngle (bridge);
     parse_argument (argc, argv, "-dense_concavity", concavity);
@@ -785,9 +790,12 @@ main (int argc, char** argv)
       sparse.setLevelSelection (plc::LevelSelection::Association);
     else if (select == "costliest")
       sparse.setLevelSelection (plc::LevelSelection::CostliestMerge);
+    else if (select == "pointcost")
+      sparse.setLevelSelection (plc::LevelSelection::PointCost);
     else if (!select.empty ())
     {
-      print_error ("-sparse_select: unknown level choice '%s' (aic, cost, assoc, costliest)\n", select.c_str ());
+      print_error ("-sparse_select: unknown level choice '%s' (aic, cost, assoc, costliest, pointcost)\n",
+                   select.c_str ());
       return -1;
     }
     if (threshold >= 0.0 && sparse.getLevelSelection () == plc::LevelSelection::MergeCost)
@@ -795,11 +803,14 @@ main (int argc, char** argv)
     else if (threshold >= 0.0 && (sparse.getLevelSelection () == plc::LevelSelection::Association ||
                                   sparse.getLevelSelection () == plc::LevelSelection::CostliestMerge))
       sparse.setMinAssociation (threshold);
+    else if (threshold >= 0.0 && sparse.getLevelSelection () == plc::LevelSelection::PointCost)
+      sparse.setPointCost (threshold);
     p.sparse_alpha = sparse.getAlpha ();
     p.sparse_sigma = sparse.getSigmaFraction ();
     p.sparse_level = sparse.getLevelSelection ();
     p.sparse_beta = sparse.getBeta ();
-    p.sparse_merge_cost = sparse.getMergeCostFraction ();
+    p.sparse_merge_cost = sparse.getLevelSelection () == plc::LevelSelection::PointCost ? sparse.getPointCost ()
+                                                                                        : sparse.getMergeCostFraction ();
     p.sparse_association = sparse.getMinAssociation ();
     p.sparse_small = sparse.getSmallClusterFraction ();
   }
@@ -1289,17 +1300,21 @@ main (int argc, char** argv)
       if (groups.count (mean))
         print_info ("%s: dense / lccp time per scene %.1f / %.1f ms = %.3f\n", mean.c_str (), means[mean]["dense"].ms,
                     means[mean]["lccp"].ms, means[mean]["dense"].ms / means[mean]["lccp"].ms);
-  // How the categories by content (any split) agree with the reported ones.
+  // The categories read from the labels (any split) against the reported ones.
   std::map<std::string, std::map<std::string, int>> agreement;
   for (const auto& r : results)
-    if (!r.synthetic && r.category != r.content)
+    if (!r.synthetic)
       ++agreement[r.category][r.content];
-  if (!agreement.empty ())
+  if (!agreement.empty () && categories_arg != "content")
   {
-    print_info ("\nCategories by content that differ from the reported ones:\n");
+    print_info ("\nScenes per category by content (mosdSceneContent) in each reported category:\n");
     for (const auto& [category, contents] : agreement)
+    {
+      print_info ("  %-18s:", category.c_str ());
       for (const auto& [content, n] : contents)
-        print_info ("  %s: %d scene(s) by content '%s'\n", category.c_str (), n, content.c_str ());
+        print_info (" %s %d;", content.c_str (), n);
+      print_info ("\n");
+    }
   }
   return failures == 0 ? 0 : 1;
 }

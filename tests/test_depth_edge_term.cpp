@@ -169,6 +169,7 @@ expectSameCuts (plc::DepthEdgeTerm<PointT>& term, const pcl::PointCloud<PointT>&
   // The plain walk has no normals: the tests made from them are compared apart.
   term.setOccluderBridgeAngle (0.0f);
   term.setConcavityAngle (0.0f);
+  term.setFoldNoiseFactor (0.0f);
   const auto n = static_cast<Eigen::Index> (features.size ());
   const Eigen::MatrixXi cut = PlainWalk<PointT> (term).cutPairs (cloud, features);
   Eigen::MatrixXf d0 = (Eigen::MatrixXf::Random (n, n).array () + 2.0f).matrix ();
@@ -503,4 +504,46 @@ TEST (DepthEdgeTerm, ConcavityTestCutsAValleyAndKeepsARidge)
   // A steeper angle than the valley's faces (about 24 degrees to the chord) keeps it.
   term.setConcavityAngle (40.0f);
   EXPECT_FALSE (cutsPair (term, *cloud, 60, 50, 260, 60));
+}
+
+TEST (DepthEdgeTerm, FoldToleranceFollowsTheDepthNoiseOfTheFrame)
+{
+  // A wall at 2-2.4 m with axial noise sigma = 0.0028 z^2 (11 mm at 2 m, above
+  // the fixed fold tolerance of 0.5 % of depth), and a concave crease 0.3 m
+  // deep in its right third: the noise cuts pairs on the wall, the noise
+  // factor stops that, and the crease stays cut.
+  const int w = 320, h = 240;
+  const auto cloud = cloudOfDepth (w, h, [w] (int u, int) {
+    const float x = (u - w / 2.0f) / (0.9f * w);
+    return 2.0f + 0.2f * x + (u > 220 ? 0.6f * (u - 220) / (0.9f * w) * (u < 270 ? 1.0f : -1.0f) : 0.0f) +
+           (u >= 270 ? 0.6f * 50.0f / (0.9f * w) * 2.0f : 0.0f);
+  }, 0.0f, 3);
+  // The noise: sigma = c z^2 per pixel, deterministic.
+  std::mt19937 rng (5);
+  std::normal_distribution<float> gauss (0.0f, 1.0f);
+  for (auto& p : *cloud)
+  {
+    const float z = p.z, dz = 0.0028f * z * z * gauss (rng);
+    p.x *= (z + dz) / z;
+    p.y *= (z + dz) / z;
+    p.z = z + dz;
+  }
+  plc::DepthEdgeTerm<PointT> term;
+  ASSERT_EQ (term.getFoldNoiseFactor (), 4.0f); // the default
+  term.setFoldNoiseFactor (0.0f);
+  int wall_cut = 0;
+  for (int k = 0; k < 10; ++k)
+    wall_cut += cutsPair (term, *cloud, 20 + 3 * k, 40 + 10 * k, 190 - 2 * k, 200 - 10 * k) ? 1 : 0;
+  EXPECT_GE (wall_cut, 5); // the noise alone cuts most pairs of the wall
+  EXPECT_EQ (term.getStatistics ().noise_coefficient, 0.0f); // not estimated when off
+  term.setFoldNoiseFactor (4.0f);
+  wall_cut = 0;
+  for (int k = 0; k < 10; ++k)
+    wall_cut += cutsPair (term, *cloud, 20 + 3 * k, 40 + 10 * k, 190 - 2 * k, 200 - 10 * k) ? 1 : 0;
+  EXPECT_LE (wall_cut, 1);
+  // The estimate: about 0.0028 (the lower quartile of the windows' plane fits).
+  EXPECT_GT (term.getStatistics ().noise_coefficient, 0.0015f);
+  EXPECT_LT (term.getStatistics ().noise_coefficient, 0.0045f);
+  // Across the crease: still cut.
+  EXPECT_TRUE (cutsPair (term, *cloud, 150, 120, 300, 120));
 }

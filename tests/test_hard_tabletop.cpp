@@ -2,6 +2,7 @@
 // stages beside mOSD) and of the mOSD categories read from a scene's labels.
 #include <pcl_live_cluster/depth_degradation.h>
 #include <pcl_live_cluster/keyframe_io.h>
+#include <pcl_live_cluster/min_max_cut_agglomeration.h>
 #include <pcl_live_cluster/mosd.h>
 #include <pcl_live_cluster/synthetic_scene.h>
 
@@ -125,4 +126,34 @@ TEST (MosdSceneContent, ReadsTheLearnCategoriesOnMosdScenes)
   EXPECT_GE (found["stacked boxes"]["stacked"], 6);
   EXPECT_GE (found["occluded objects"]["occluded"], 5);
   EXPECT_GE (found["boxes"]["apart"] + found["cylindric objects"]["apart"], 24);
+}
+
+TEST (PointCostSelection, StopsBeforeTheFirstMergeCostlyPerPoint)
+{
+  // Levels: residual after each merge, merged cluster sizes, smaller sides.
+  // Merges 1-3 are cheap per point, merge 4 costs 3 per point of a 40-point
+  // cluster, merge 5 costs more in total but joins a 2-point cluster.
+  std::vector<plc::AgglomerationLevel> levels (7);
+  const double residual[] = {0, 5, 10, 20, 140, 150, 600};
+  const int merged[] = {0, 10, 20, 30, 40, 42, 100}, smaller[] = {0, 5, 10, 10, 10, 2, 42};
+  for (int l = 0; l < 7; ++l)
+  {
+    levels[l].num_clusters = 7 - l;
+    levels[l].residual = residual[l];
+    levels[l].merged_size = merged[l];
+    levels[l].smaller_size = smaller[l];
+  }
+  plc::LevelSelectionParameters p;
+  p.method = plc::LevelSelection::PointCost;
+  p.point_cost = 1.0;
+  EXPECT_EQ (plc::selectLevel (levels, p), 3u); // 120 / 40 = 3 > 1
+  p.point_cost = 3.5;
+  EXPECT_EQ (plc::selectLevel (levels, p), 5u); // 450 / 100 = 4.5 > 3.5
+  p.point_cost = 10.0;
+  EXPECT_EQ (plc::selectLevel (levels, p), 6u); // every merge
+  // Merges with a smaller side under the fraction never stop it.
+  levels[4].smaller_size = 2;
+  p.point_cost = 1.0;
+  p.small_cluster_fraction = 0.05; // 5 of 100 points
+  EXPECT_EQ (plc::selectLevel (levels, p), 5u);
 }

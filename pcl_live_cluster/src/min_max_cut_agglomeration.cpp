@@ -64,6 +64,20 @@ selectLevel (const std::vector<AgglomerationLevel>& levels, const LevelSelection
       ++chosen;
     return chosen;
   }
+  if (params.method == LevelSelection::PointCost)
+  {
+    const double points = levels.back ().merged_size;
+    const double small = params.small_cluster_fraction * points;
+    while (chosen + 1 < levels.size ())
+    {
+      const AgglomerationLevel& next = levels[chosen + 1];
+      if (next.smaller_size >= small && next.merged_size > 0 &&
+          (next.residual - levels[chosen].residual) / next.merged_size > params.point_cost)
+        break;
+      ++chosen;
+    }
+    return chosen;
+  }
   if (params.method == LevelSelection::CostliestMerge)
   {
     // levels[costliest] is reached by the merge with the largest rise of the
@@ -143,9 +157,11 @@ agglomerateMinMaxCut (const Eigen::Ref<const Eigen::MatrixXf>& S, const Eigen::R
     residual[c] = cost[medoidOf (c)];
     total_residual += residual[c];
   }
-  auto record = [&] (int k, double linkage, double association)
+  auto record = [&] (int k, double linkage, double association, int merged_size = 0, int smaller_size = 0)
   {
     AgglomerationLevel level;
+    level.merged_size = merged_size;
+    level.smaller_size = smaller_size;
     level.num_clusters = k;
     level.residual = total_residual;
     level.aic = 2.0 * beta * k + 2.0 * total_residual;
@@ -211,6 +227,8 @@ agglomerateMinMaxCut (const Eigen::Ref<const Eigen::MatrixXf>& S, const Eigen::R
     }
     const int a = best_a, b = best_b;
     const double association = associationOf (a, b);
+    const int smaller = static_cast<int> (std::min (members[a].size (), members[b].size ()));
+    const int merged = static_cast<int> (members[a].size () + members[b].size ());
     // Each point's cost gains its distances to the other side.
     for (int j : members[a])
       for (int i : members[b])
@@ -230,7 +248,7 @@ agglomerateMinMaxCut (const Eigen::Ref<const Eigen::MatrixXf>& S, const Eigen::R
     residual[b] = 0.0;
     total_residual += residual[a];
     out.merges.emplace_back (a, b);
-    record (k - 1, best, association);
+    record (k - 1, best, association, merged, smaller);
   }
 
   out.chosen_level = selection.method == LevelSelection::Association ? constrained_level

@@ -28,6 +28,9 @@ struct DepthEdgeStatistics
   std::size_t cut = 0;     ///< pairs that received the penalty
   std::size_t bridged = 0; ///< pairs not cut because the occluder bridging exempted their jumps
   std::size_t concave = 0; ///< of those, pairs cut by the concavity test (getConcavityAngle()) alone
+  /** Depth noise of the frame, sigma = noise_coefficient x z^2 (1/m), estimated
+    * from the features' windows when getFoldNoiseFactor() > 0 (else 0). */
+  float noise_coefficient = 0.0f;
   double ms = 0.0;         ///< wall time of apply, depth image included
 };
 
@@ -188,9 +191,29 @@ public:
   void setOccluderChordTolerance (float fraction) { occluder_chord_tolerance_ = fraction; }
   float getOccluderChordTolerance () const { return occluder_chord_tolerance_; }
 
+  /** \brief Sets how the fold tolerance follows the depth noise of the frame
+    * (default 4; 0: off). The noise is estimated per frame: each feature's window
+    * (as for setConcavityAngle()) gets the RMS distance of its points to their
+    * fitted plane, sigma_i, and the frame's noise coefficient c (sigma = c z^2,
+    * the axial noise model of structured light and stereo) is the lower
+    * quartile of sigma_i / z_i^2 over the features (windows on corners and
+    * edges fit worse, so a low quantile reads the flat surfaces). A pair at
+    * depth z (the larger of its two features') is then tested with the fold
+    * tolerance max (getFoldTolerance(), factor x c x z): the samples' depth
+    * noise, as a fraction of depth, is c z. Chosen (3, 4, 5, 6 with normal
+    * radius 5) on the mOSD learn scenes and 40 synthetic hard tabletops with
+    * noise 0.0028 z^2 (makeHardTabletop): 4 and 6 tie on both together (mean
+    * ARI 0.879 against 0.866 off, docs/experiments.md); 4 is the better on
+    * the synthetic scenes. On the Kinect scenes of mOSD it rarely exceeds the
+    * fixed tolerance. */
+  void setFoldNoiseFactor (float factor) { fold_noise_factor_ = factor; }
+  float getFoldNoiseFactor () const { return fold_noise_factor_; }
+
   /** \brief Sets the half-size of the pixel window of a feature's normal for
-    * the concavity test and the occluder bridging, pixels (default 3: a 7 x 7
-    * window; 5 gave the same ARI on the mOSD learn scenes). */
+    * the concavity test, the occluder bridging and the noise estimate of
+    * setFoldNoiseFactor(), pixels (default 5: an 11 x 11 window; 3 gave the
+    * same ARI on the mOSD learn scenes, 0.015 less on the synthetic hard
+    * tabletops with z^2 depth noise, whose normals it blurs). */
   void setNormalRadius (int pixels) { normal_radius_ = pixels; }
   int getNormalRadius () const { return normal_radius_; }
 
@@ -232,7 +255,7 @@ private:
   bool cutsSegment (const Endpoint& a, const Endpoint& b);
   /** Normal of the surface at cloud point \a index (camera-facing), false when
     * its window has too few points of its depth. */
-  bool featureNormal (int index, Eigen::Vector3f& normal);
+  bool featureNormal (int index, Eigen::Vector3f& normal, float* rms = nullptr);
 
   float penalty_ = 10.0f;
   float sample_step_ = 5.0f;
@@ -248,7 +271,8 @@ private:
   float concavity_angle_ = 0.0f;
   float occluder_bridge_angle_ = 10.0f;
   float occluder_chord_tolerance_ = 0.002f;
-  int normal_radius_ = 3;
+  int normal_radius_ = 5;
+  float fold_noise_factor_ = 4.0f;
   /** Per feature of the last apply: camera-facing unit normal and point (world
     * frame), and whether the normal is known. */
   std::vector<Eigen::Vector3f> normals_, positions_;

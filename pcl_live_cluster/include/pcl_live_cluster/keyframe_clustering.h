@@ -132,6 +132,10 @@ public:
     * fraction of the features merge whatever their association (default 0). */
   void setSmallClusterFraction (double fraction) { selection_.small_cluster_fraction = fraction; }
   double getSmallClusterFraction () const { return selection_.small_cluster_fraction; }
+  /** \brief For LevelSelection::PointCost: largest rise of the residual per
+    * point of the merged cluster that is still merged (default 1). */
+  void setPointCost (double cost) { selection_.point_cost = cost; }
+  double getPointCost () const { return selection_.point_cost; }
 
   /** \brief Switches to the project's sparse mode, for features + image
     * without depth between the features (a monocular SLAM map): alpha 10,

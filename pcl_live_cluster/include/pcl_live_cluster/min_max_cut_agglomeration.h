@@ -35,6 +35,9 @@ struct AgglomerationLevel
     * replicated, and lies in [0, 1] for a positive semi-definite S; two
     * clusters that only share pairs cut by a DepthEdgeTerm get about e^-penalty. */
   double association = 0.0;
+  /** Points of the cluster the merge into this level made, and of the
+    * smaller of the two clusters merged (0 at level 0). */
+  int merged_size = 0, smaller_size = 0;
 };
 
 /** \brief The merge hierarchy and the level the AIC picked. */
@@ -95,7 +98,17 @@ enum class LevelSelection
     * residual's units, and unlike MergeCost it never runs on to one cluster
     * when all merges are cheap against the one-cluster residual. At least
     * two clusters are kept when medoid-shift gives two or more. */
-  CostliestMerge
+  CostliestMerge,
+  /** Scale-free stop for sparse keyframes on many objects (an extension of
+    * section 2.1.3): merge, in the paper's MinMaxCut order, up to the first
+    * merge whose rise of the residual of Eq. 4 per point of the merged cluster
+    * exceeds point_cost, not counting merges whose smaller cluster has fewer
+    * than small_cluster_fraction of the points. The rise per point is the mean
+    * distance D (in units of sigma^2, so independent of the residual's units)
+    * the merge adds: small within an object, large between two objects, and
+    * unlike the costliest merge of CostliestMerge it does not depend on how
+    * many objects the keyframe holds. */
+  PointCost
 };
 
 /** \brief Parameters of the level choice. */
@@ -117,6 +130,9 @@ struct LevelSelectionParameters
     * from all others (on a silhouette, in a depth hole) are no evidence of an
     * object; MinMaxCut then joins them to the cluster they are most linked to. */
   double small_cluster_fraction = 0.0;
+  /** For PointCost: largest rise of the residual per point of the merged
+    * cluster that is still merged (see LevelSelection::PointCost). */
+  double point_cost = 1.0;
 };
 
 /** \brief The level of \a levels that \a params choose. For Association: the

@@ -408,7 +408,7 @@ DepthEdgeTerm<PointT>::cutsSegment (const Endpoint& a, const Endpoint& b)
 }
 
 template <typename PointT> bool
-DepthEdgeTerm<PointT>::featureNormal (int index, Eigen::Vector3f& normal)
+DepthEdgeTerm<PointT>::featureNormal (int index, Eigen::Vector3f& normal, float* rms)
 {
   const int u0 = index % width_, v0 = index / width_;
   const float z0 = depthAt (index);
@@ -433,6 +433,8 @@ DepthEdgeTerm<PointT>::featureNormal (int index, Eigen::Vector3f& normal)
   pcl::eigen33 (covariance, eigen_value, normal);
   if (!normal.allFinite ())
     return false;
+  if (rms)
+    *rms = std::sqrt (std::max (eigen_value, 0.0f));
   // Towards the camera: the viewpoint is the cloud's sensor origin.
   const Eigen::Vector3f to_camera = cloud_->sensor_origin_.template head<3> () - (*cloud_)[index].getVector3fMap ();
   if (normal.dot (to_camera) < 0.0f)
@@ -480,17 +482,30 @@ DepthEdgeTerm<PointT>::apply (const PointCloud& cloud, const pcl::Indices& featu
   const float max_sq = max_pixel_distance_ > 0.0f ? max_pixel_distance_ * max_pixel_distance_
                                                   : std::numeric_limits<float>::infinity ();
   const bool concavity = concavity_angle_ > 0.0f, bridging = occluder_bridge_angle_ > 0.0f;
-  if (concavity || bridging)
+  const bool follow_noise = fold_noise_factor_ > 0.0f;
+  if (concavity || bridging || follow_noise)
   {
     normals_.resize (features.size ());
     positions_.resize (features.size ());
     has_normal_.assign (features.size (), 0);
+    std::vector<float> noise;
     for (std::size_t i = 0; i < features.size (); ++i)
     {
       positions_[i] = cloud[features[i]].getVector3fMap ();
-      has_normal_[i] = featureNormal (static_cast<int> (features[i]), normals_[i]) ? 1 : 0;
+      float rms = 0.0f;
+      has_normal_[i] = featureNormal (static_cast<int> (features[i]), normals_[i], &rms) ? 1 : 0;
+      if (has_normal_[i] && follow_noise)
+        noise.push_back (rms / (ends[i].z * ends[i].z));
+    }
+    if (follow_noise && !noise.empty ())
+    {
+      // The lower quartile: corners and edges fit their planes worse.
+      auto quartile = noise.begin () + static_cast<std::ptrdiff_t> (noise.size () / 4);
+      std::nth_element (noise.begin (), quartile, noise.end ());
+      stats_.noise_coefficient = *quartile;
     }
   }
+  const float fold_tolerance = fold_tolerance_, noise_fold = fold_noise_factor_ * stats_.noise_coefficient;
   constexpr float degrees = static_cast<float> (M_PI) / 180.0f;
   const float sin_concavity = std::sin (concavity_angle_ * degrees);
   const float sin_bridge = std::sin (occluder_bridge_angle_ * degrees);
@@ -505,6 +520,8 @@ DepthEdgeTerm<PointT>::apply (const PointCloud& cloud, const pcl::Indices& featu
       if (du * du + dv * dv > max_sq)
         continue;
       ++stats_.sampled;
+      if (noise_fold > 0.0f)
+        fold_tolerance_ = std::max (fold_tolerance, noise_fold * std::max (ends[i].z, ends[j].z));
       bool cut = cutsSegment (ends[i], ends[j]);
       const bool normals = (concavity || bridging) && has_normal_[i] && has_normal_[j];
       if (cut && bridging && normals)
@@ -539,6 +556,7 @@ DepthEdgeTerm<PointT>::apply (const PointCloud& cloud, const pcl::Indices& featu
         distance (j, i) += penalty_;
       }
     }
+  fold_tolerance_ = fold_tolerance;
   cloud_ = nullptr;
   stats_.ms = sw.getTime ();
 }
