@@ -319,7 +319,8 @@ printHelp (const char* name)
               "    -dense_alpha A -dense_beta B -dense_sigma F : KeyframeClustering parameters of the dense row\n"
               "    -dense_penalty D -dense_step PX -dense_samples N -dense_fold F -dense_jump F -dense_jump_chord F\n"
               "    -dense_invalid N -dense_maxpx PX -dense_fill 0|1 -dense_smooth 0|1 -dense_concavity DEG\n"
-              "    -dense_bridge DEG -dense_normal_radius PX -dense_fold_noise K : DepthEdgeTerm parameters of the\n"
+              "    -dense_bridge DEG -dense_normal_radius PX -dense_fold_noise K -dense_convex_bridge DEG :\n"
+              "                        DepthEdgeTerm parameters of the\n"
               "                        dense row\n"
               "    -dense_merge_cost F : dense row: choose the level by merge cost F instead of the AIC\n"
               "    -dense_assoc F    : dense row: merge while a pair of clusters has association >= F (default 0.5)\n"
@@ -701,6 +702,9 @@ main (int argc, char** argv)
     int normal_radius = p.edges.getNormalRadius ();
     float bridge = p.edges.getOccluderBridgeAngle (), fold_noise = p.edges.getFoldNoiseFactor ();
     parse_argument (argc, argv, "-dense_fold_noise", fold_noise);
+    float convex_bridge = p.edges.getConvexBridgeAngle ();
+    parse_argument (argc, argv, "-dense_convex_bridge", convex_bridge);
+    p.edges.setConvexBridgeAngle (convex_bridge);
     p.edges.setFoldNoiseFactor (fold_noise);
     parse_argument (argc, argv, "-dense_bridge", bridge);
     p.edges.setOccluderBridgeAngle (bridge);

@@ -547,3 +547,28 @@ TEST (DepthEdgeTerm, FoldToleranceFollowsTheDepthNoiseOfTheFrame)
   // Across the crease: still cut.
   EXPECT_TRUE (cutsPair (term, *cloud, 150, 120, 300, 120));
 }
+
+TEST (DepthEdgeTerm, ConvexBridgingJoinsACylinderSeenOnBothSidesOfAPole)
+{
+  // A vertical cylinder of radius 0.5 m with its axis at 2 m, a pole 0.8 m
+  // in front of it in the middle of the image.
+  const int w = 320, h = 240;
+  const auto cloud = cloudOfDepth (w, h, [w] (int u, int) {
+    if (u >= 150 && u < 166)
+      return 1.2f; // the pole
+    const float x = (u - w / 2.0f) / (0.9f * w) * 1.8f;
+    return 2.0f - std::sqrt (0.25f - x * x);
+  }, 0.0002f, 11);
+  plc::DepthEdgeTerm<PointT> term;
+  EXPECT_EQ (term.getConvexBridgeAngle (), 0.0f); // off by default
+  // The two sides' normals differ by about 45 degrees: not coplanar, cut.
+  EXPECT_TRUE (cutsPair (term, *cloud, 130, 100, 190, 110));
+  term.setConvexBridgeAngle (60.0f);
+  EXPECT_FALSE (cutsPair (term, *cloud, 130, 100, 190, 110));
+  EXPECT_EQ (term.getStatistics ().bridged, 1u);
+  // A pole pixel and the cylinder: still a depth edge.
+  EXPECT_TRUE (cutsPair (term, *cloud, 157, 100, 190, 100));
+  // Normals further apart than the angle: cut.
+  term.setConvexBridgeAngle (20.0f);
+  EXPECT_TRUE (cutsPair (term, *cloud, 130, 100, 190, 110));
+}

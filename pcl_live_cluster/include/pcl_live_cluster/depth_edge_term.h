@@ -185,6 +185,19 @@ public:
   void setOccluderBridgeAngle (float degrees) { occluder_bridge_angle_ = degrees; }
   float getOccluderBridgeAngle () const { return occluder_bridge_angle_; }
 
+  /** \brief Extends the occluder bridging to pairs on one convex surface,
+    * degrees (default 0: off): a pair cut by the walk whose normals are within
+    * this angle of each other and that is convex (each feature behind the
+    * other's tangent plane, up to getOccluderBridgeAngle()) is walked again as
+    * for the bridging: a can or a ball split by an occluder, whose two sides
+    * are not coplanar. On the mOSD learn scenes and the 40 synthetic hard
+    * tabletops (docs/experiments.md, 2026-12-17): 20 degrees gave 0.925 /
+    * 0.840 against 0.922 / 0.830 (occluded objects up 0.02, stacked boxes of
+    * learn down 0.03), but the halves of learn disagree (cross-validated
+    * 0.918): off by default. */
+  void setConvexBridgeAngle (float degrees) { convex_bridge_angle_ = degrees; }
+  float getConvexBridgeAngle () const { return convex_bridge_angle_; }
+
   /** \brief Sets how far behind the chord the far side of a jump may lie for the
     * occluder bridging to exempt it, as a fraction of depth (default 0.002, as
     * for setJumpChordTolerance()). */
@@ -273,6 +286,7 @@ private:
   float occluder_chord_tolerance_ = 0.002f;
   int normal_radius_ = 5;
   float fold_noise_factor_ = 4.0f;
+  float convex_bridge_angle_ = 0.0f;
   /** Per feature of the last apply: camera-facing unit normal and point (world
     * frame), and whether the normal is known. */
   std::vector<Eigen::Vector3f> normals_, positions_;

@@ -510,6 +510,7 @@ DepthEdgeTerm<PointT>::apply (const PointCloud& cloud, const pcl::Indices& featu
   const float sin_concavity = std::sin (concavity_angle_ * degrees);
   const float sin_bridge = std::sin (occluder_bridge_angle_ * degrees);
   const float cos_bridge = std::cos (occluder_bridge_angle_ * degrees);
+  const float cos_convex = std::cos (convex_bridge_angle_ * degrees);
   for (Eigen::Index i = 0; i < n; ++i)
     for (Eigen::Index j = i + 1; j < n; ++j)
     {
@@ -530,8 +531,11 @@ DepthEdgeTerm<PointT>::apply (const PointCloud& cloud, const pcl::Indices& featu
         // walk again with the jumps to something in front of the chord exempt.
         const Eigen::Vector3f d = positions_[j] - positions_[i];
         const float limit = sin_bridge * d.norm ();
-        if (normals_[i].dot (normals_[j]) > cos_bridge && std::abs (normals_[i].dot (d)) < limit &&
-            std::abs (normals_[j].dot (d)) < limit)
+        const bool coplanar = normals_[i].dot (normals_[j]) > cos_bridge &&
+                              std::abs (normals_[i].dot (d)) < limit && std::abs (normals_[j].dot (d)) < limit;
+        const bool convex = convex_bridge_angle_ > 0.0f && normals_[i].dot (normals_[j]) > cos_convex &&
+                            normals_[i].dot (d) < limit && -normals_[j].dot (d) < limit;
+        if (coplanar || convex)
         {
           const float saved = jump_chord_tolerance_;
           jump_chord_tolerance_ = std::max (saved, occluder_chord_tolerance_);
