@@ -26,6 +26,11 @@ struct DepthEdgeStatistics
   std::size_t pairs = 0;   ///< pairs of features considered
   std::size_t sampled = 0; ///< pairs whose segment was walked (within the pixel limit)
   std::size_t cut = 0;     ///< pairs that received the penalty
+  std::size_t bridged = 0; ///< pairs not cut because the occluder bridging exempted their jumps
+  std::size_t concave = 0; ///< of those, pairs cut by the concavity test (getConcavityAngle()) alone
+  /** Depth noise of the frame, sigma = noise_coefficient x z^2 (1/m), estimated
+    * from the features' windows when getFoldNoiseFactor() > 0 (else 0). */
+  float noise_coefficient = 0.0f;
   double ms = 0.0;         ///< wall time of apply, depth image included
 };
 
@@ -146,6 +151,85 @@ public:
   void setMaxPixelDistance (float pixels) { max_pixel_distance_ = pixels; }
   float getMaxPixelDistance () const { return max_pixel_distance_; }
 
+  /** \brief Sets the concavity test between the two features of a pair, degrees
+    * (default 0: off). Each feature gets the normal of its surface (the plane
+    * fitted, with pcl::computeMeanAndCovarianceMatrix and pcl::eigen33, to the
+    * points of its (2 getNormalRadius() + 1)^2 pixel window whose depth is within
+    * getDepthJumpRatio() x depth of its own, turned towards the camera). A pair
+    * (i, j) not cut by the walk is cut when j lies in front of the tangent plane
+    * of i and i in front of that of j, each by more than this angle seen from
+    * the other feature: n_i . (x_j - x_i) > sin (angle) |x_j - x_i| and
+    * n_j . (x_i - x_j) > sin (angle) |x_j - x_i|. Two points of one convex
+    * surface lie behind each other's tangent planes; a box standing on a box or
+    * on a table does not. This is the convexity criterion of LCCP (Stein et
+    * al., CVPR 2014), applied between features instead of adjacent
+    * supervoxels, an extension of the pairwise distances of Angeli & Davison,
+    * BMVC 2010, Eq. 2. A feature with fewer than 6 such points has no normal
+    * and is not tested. On the mOSD learn scenes 20 degrees gave 0.922 against
+    * 0.916 (stacked boxes and occluded objects up, cylindric objects down) and
+    * nothing with the occluder bridging (docs/experiments.md): off by default. */
+  void setConcavityAngle (float degrees) { concavity_angle_ = degrees; }
+  float getConcavityAngle () const { return concavity_angle_; }
+
+  /** \brief Sets the tolerance of the occluder bridging, degrees (default 10; 0:
+    * off). A pair cut by the walk whose two features lie on one plane (normals,
+    * as for setConcavityAngle(), within this angle of each other, and each
+    * feature within this angle of the other's tangent plane) is walked again
+    * with the jumps whose far side is within getOccluderChordTolerance() of the
+    * chord exempt: the segment crosses something in front of one surface, an
+    * occluder, and the surface continues behind it. The fold test and the
+    * missing-sample test still apply. Chosen on the mOSD learn scenes (5, 10,
+    * 15 degrees; 10 on either half of the scenes): best level of the
+    * hierarchy 0.948 -> 0.966, chosen level 0.916 -> 0.921, occluded objects
+    * 0.79 -> 0.82. */
+  void setOccluderBridgeAngle (float degrees) { occluder_bridge_angle_ = degrees; }
+  float getOccluderBridgeAngle () const { return occluder_bridge_angle_; }
+
+  /** \brief Extends the occluder bridging to pairs on one convex surface,
+    * degrees (default 0: off): a pair cut by the walk whose normals are within
+    * this angle of each other and that is convex (each feature behind the
+    * other's tangent plane, up to getOccluderBridgeAngle()) is walked again as
+    * for the bridging: a can or a ball split by an occluder, whose two sides
+    * are not coplanar. On the mOSD learn scenes and the 40 synthetic hard
+    * tabletops (docs/experiments.md, 2026-12-17): 20 degrees gave 0.925 /
+    * 0.840 against 0.922 / 0.830 (occluded objects up 0.02, stacked boxes of
+    * learn down 0.03), but the halves of learn disagree (cross-validated
+    * 0.918): off by default. */
+  void setConvexBridgeAngle (float degrees) { convex_bridge_angle_ = degrees; }
+  float getConvexBridgeAngle () const { return convex_bridge_angle_; }
+
+  /** \brief Sets how far behind the chord the far side of a jump may lie for the
+    * occluder bridging to exempt it, as a fraction of depth (default 0.002, as
+    * for setJumpChordTolerance()). */
+  void setOccluderChordTolerance (float fraction) { occluder_chord_tolerance_ = fraction; }
+  float getOccluderChordTolerance () const { return occluder_chord_tolerance_; }
+
+  /** \brief Sets how the fold tolerance follows the depth noise of the frame
+    * (default 4; 0: off). The noise is estimated per frame: each feature's window
+    * (as for setConcavityAngle()) gets the RMS distance of its points to their
+    * fitted plane, sigma_i, and the frame's noise coefficient c (sigma = c z^2,
+    * the axial noise model of structured light and stereo) is the lower
+    * quartile of sigma_i / z_i^2 over the features (windows on corners and
+    * edges fit worse, so a low quantile reads the flat surfaces). A pair at
+    * depth z (the larger of its two features') is then tested with the fold
+    * tolerance max (getFoldTolerance(), factor x c x z): the samples' depth
+    * noise, as a fraction of depth, is c z. Chosen (3, 4, 5, 6 with normal
+    * radius 5) on the mOSD learn scenes and 40 synthetic hard tabletops with
+    * noise 0.0028 z^2 (makeHardTabletop): 4 and 6 tie on both together (mean
+    * ARI 0.879 against 0.866 off, docs/experiments.md); 4 is the better on
+    * the synthetic scenes. On the Kinect scenes of mOSD it rarely exceeds the
+    * fixed tolerance. */
+  void setFoldNoiseFactor (float factor) { fold_noise_factor_ = factor; }
+  float getFoldNoiseFactor () const { return fold_noise_factor_; }
+
+  /** \brief Sets the half-size of the pixel window of a feature's normal for
+    * the concavity test, the occluder bridging and the noise estimate of
+    * setFoldNoiseFactor(), pixels (default 5: an 11 x 11 window; 3 gave the
+    * same ARI on the mOSD learn scenes, 0.015 less on the synthetic hard
+    * tabletops with z^2 depth noise, whose normals it blurs). */
+  void setNormalRadius (int pixels) { normal_radius_ = pixels; }
+  int getNormalRadius () const { return normal_radius_; }
+
   /** \brief Adds the penalty to \a distance for the cut pairs of \a features
     * (cloud indices in the row order of \a distance); the PairwiseTerm signature. */
   void apply (const PointCloud& cloud, const pcl::Indices& features, Eigen::Ref<Eigen::MatrixXf> distance);
@@ -182,6 +266,9 @@ private:
   float pointDepth (const PointT& p) const;
   int fractionRow (int intervals);
   bool cutsSegment (const Endpoint& a, const Endpoint& b);
+  /** Normal of the surface at cloud point \a index (camera-facing), false when
+    * its window has too few points of its depth. */
+  bool featureNormal (int index, Eigen::Vector3f& normal, float* rms = nullptr);
 
   float penalty_ = 10.0f;
   float sample_step_ = 5.0f;
@@ -194,6 +281,17 @@ private:
   bool fill_holes_ = true;
   float fill_agreement_ = 0.02f;
   bool smooth_depth_ = false;
+  float concavity_angle_ = 0.0f;
+  float occluder_bridge_angle_ = 10.0f;
+  float occluder_chord_tolerance_ = 0.002f;
+  int normal_radius_ = 5;
+  float fold_noise_factor_ = 4.0f;
+  float convex_bridge_angle_ = 0.0f;
+  /** Per feature of the last apply: camera-facing unit normal and point (world
+    * frame), and whether the normal is known. */
+  std::vector<Eigen::Vector3f> normals_, positions_;
+  std::vector<char> has_normal_;
+  pcl::Indices window_;
 
   /** Camera-frame z per pixel of the cloud being processed, NaN where
     * invalid. The segments reach a few percent of the pixels, so the depth is
