@@ -8,7 +8,7 @@ set -euo pipefail
 cd "$(dirname "$0")"
 
 packages=(cmake g++ make pkg-config libpcl-dev libopencv-dev libgtest-dev libbenchmark-dev
-          libopenblas-serial-dev zlib1g-dev mcl xvfb xauth pcl-tools
+          libopenblas-serial-dev zlib1g-dev mcl xvfb xauth pcl-tools time
           clang libclang-rt-14-dev) # clang: the ASan/UBSan + libFuzzer tree of run_tests.sh
 missing=()
 for p in "${packages[@]}"; do

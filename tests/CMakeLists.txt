@@ -22,20 +22,21 @@ target_compile_definitions(plc_test_support INTERFACE
 # The sanitizer trees run unit + app (.ci/sanitizers.sh): the accuracy tiers
 # exercise the same code on more data and find no memory errors there, at
 # ten times the Release cost. Lists are gtest filter patterns; the first tier
-# that matches wins (a name containing RealData is realdata). A test that reads ../shared/data outside the realdata
-# tier fails (plc_test::sharedData checks PLC_TEST_TIER), so this list
-# cannot drift from the code.
+# that matches wins (a name containing RealData, or ending in OnMosdScenes or
+# OnRealScenes, is realdata). A test that reads ../shared/data outside the
+# realdata tier fails (plc_test::sharedData checks PLC_TEST_TIER), so this
+# list cannot drift from the code.
 set(PLC_REALDATA_TESTS
   MosdRealScenes.* RealSenseBox.* Determinism.Kitchen* SequenceApp.RealKitchen*
   DegradedSequences.Kitchen* FeatureTracker.Kitchen* RgbdSequenceKitchen.*
-  RgbdSequence7Scenes.JpegColour* DepthEdgeTerm.*OnMosdScenes DenseMode.*OnRealScenes
-  FeatureDetection.*OnMosdScenes KeyframeApp.RealOrganizedScene* *RealData*)
+  RgbdSequence7Scenes.JpegColour* KeyframeApp.RealOrganizedScene*
+  *.*OnMosdScenes *.*OnRealScenes *RealData*)
 set(PLC_SLOW_TESTS
   DegradedSequences.* MarkovClusteringReference.RandomGraphs
   MarkovClusteringReference.SelectionAndRecovery MarkovClusteringReference.CooccurrenceLikeGraphs
   MarkovClusteringReference.ThreadCountDoesNotMatter SequenceAppMethods.*
   SequenceEvaluation.GeneratedSceneEndToEnd SyntheticScene.EveryObjectIsVisible*
-  SyntheticScene.BackProjectedDepth*)
+  SyntheticScene.BackProjectedDepth* KeyframeApp.BigUnorganizedCloudIsSubsampledAndClustered)
 set(PLC_APP_TESTS *App*.* *.*App* CrashSafety.* InputBounds.*)
 list(JOIN PLC_REALDATA_TESTS ":" plc_realdata)
 list(JOIN PLC_SLOW_TESTS ":" plc_slow)

@@ -30,6 +30,7 @@
 #include <cstring>
 #include <ctime>
 #include <functional>
+#include <set>
 #include <thread>
 
 #include <sys/resource.h>
@@ -411,7 +412,9 @@ badInputTable (const fs::path& dir)
 using TargetFn = int (*) (const std::uint8_t*, std::size_t);
 
 /** The inputs of fuzz/regressions/<target>/, through the fuzz target's own
-  * function; they must all be refused. */
+  * function; they must all be refused but the valid ones (those the table of
+  * test_fuzz_regressions.cpp expects accepted), which must load, and all
+  * within the bounds. */
 std::vector<Case>
 regressionInputs (const std::string& target, TargetFn fn)
 {
@@ -425,13 +428,19 @@ regressionInputs (const std::string& target, TargetFn fn)
       files.push_back (e.path ());
   std::sort (files.begin (), files.end ());
   for (const auto& f : files)
-    cases.push_back ({target + "/" + f.filename ().string (), Expect::Refused, "", [f, fn] (std::string& error) {
+  {
+    // Valid inputs that once misled a loader (test_fuzz_regressions.cpp).
+    static const std::set<std::string> valid = {"fuzz_abc_graph/nul_byte_in_label.abc",
+                                                "fuzz_abc_graph/only_self_loops.abc"};
+    const std::string name = target + "/" + f.filename ().string ();
+    cases.push_back ({name, valid.count (name) ? Expect::Accepted : Expect::Refused, "", [f, fn] (std::string& error) {
                         const std::string bytes = plc_test::readFile (f);
                         const int r = fn (reinterpret_cast<const std::uint8_t*> (bytes.data ()), bytes.size ());
                         if (r < 0)
                           error = "accepted, but the result is invalid";
                         return r != 0;
                       }});
+  }
   return cases;
 }
 } // namespace

@@ -561,11 +561,12 @@ TEST (SequenceApp, RealKitchenSequenceEndToEnd)
     EXPECT_TRUE (std::isfinite (p.x) && std::isfinite (p.y) && std::isfinite (p.z));
   }
   // The figures of the README's real-sequence table (default method, dense):
-  // 7 keyframes, 580 map features, 29 persistent clusters.
+  // 7 keyframes, 580 map features, 24 persistent clusters (29 before the
+  // dense fold tolerance followed the frame's depth noise).
   const std::string log = plc_test::readFile (dir / "log");
   EXPECT_NE (log.find ("Done: 7 keyframes this run"), std::string::npos) << log;
   EXPECT_NEAR (static_cast<double> (map.size ()), 580.0, 20.0);
-  EXPECT_NEAR (static_cast<double> (clusters.size ()), 29.0, 4.0);
+  EXPECT_NEAR (static_cast<double> (clusters.size ()), 24.0, 4.0);
   const auto dense = mapClusters (out / "map_features.csv");
   EXPECT_EQ (dense.size (), map.size ());
   EXPECT_GT (fs::file_size (dir / "graph.abc"), 1000u);
