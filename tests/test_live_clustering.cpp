@@ -566,7 +566,7 @@ TEST (SequenceApp, RealKitchenSequenceEndToEnd)
   const std::string log = plc_test::readFile (dir / "log");
   EXPECT_NE (log.find ("Done: 7 keyframes this run"), std::string::npos) << log;
   EXPECT_NEAR (static_cast<double> (map.size ()), 580.0, 20.0);
-  EXPECT_NEAR (static_cast<double> (clusters.size ()), 24.0, 4.0);
+  EXPECT_NEAR (static_cast<double> (clusters.size ()), 24.0, 1.0) << "-I 1.6 gives 22, -I 2.6 gives 26";
   const auto dense = mapClusters (out / "map_features.csv");
   EXPECT_EQ (dense.size (), map.size ());
   EXPECT_GT (fs::file_size (dir / "graph.abc"), 1000u);
