@@ -200,15 +200,8 @@ main (int argc, char** argv)
   const char* no_colour_reason = !info.has_colour ? "no rgb field" : "rgb is black on every point";
   if (organized)
   {
-    const auto viewpoint = plc::resolveOrganizedViewpoint (*cloud);
-    if (!viewpoint.message.empty ())
-      print_warn ("%s: %s\n", in_path.c_str (), viewpoint.message.c_str ());
-    if (viewpoint.changed)
-    {
-      cloud->sensor_origin_ = viewpoint.origin;
-      cloud->sensor_orientation_ = viewpoint.orientation;
-    }
-    if (viewpoint.changed || colourless)
+    const bool turned = plc_apps::correctOrganizedViewpoint (*cloud, in_path);
+    if (turned || colourless)
     {
       work.reset (new pcl::PointCloud<pcl::PointXYZRGBL>);
       plc::toCameraFrame (*cloud, *work);

@@ -9,6 +9,7 @@
 #include <pcl_live_cluster/keyframe_io.h>
 #include <pcl_live_cluster/lccp_keyframe_segmenter.h>
 #include <pcl_live_cluster/organized_projection.h>
+#include <pcl_live_cluster/whole_frame.h>
 
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
@@ -189,6 +190,24 @@ parseReprojectionOptions (int argc, char** argv, ReprojectionOptions& options)
     pcl::console::print_error ("-intrinsics needs fx,fy,cx,cy (positive focal lengths), -size WxH.\n");
     return false;
   }
+  return true;
+}
+
+/** The grid of an organized keyframe fixes each point's pixel: a VIEWPOINT
+  * under which the points lie behind the camera or off their cells is
+  * replaced by the convention that explains the grid
+  * (resolveOrganizedViewpoint), said in one line naming \a file.
+  * \return true when the viewpoint was replaced. */
+template <typename PointT> bool
+correctOrganizedViewpoint (pcl::PointCloud<PointT>& cloud, const std::string& file)
+{
+  const auto viewpoint = pcl::live_cluster::resolveOrganizedViewpoint (cloud);
+  if (!viewpoint.message.empty ())
+    pcl::console::print_warn ("%s: %s\n", file.c_str (), viewpoint.message.c_str ());
+  if (!viewpoint.changed)
+    return false;
+  cloud.sensor_origin_ = viewpoint.origin;
+  cloud.sensor_orientation_ = viewpoint.orientation;
   return true;
 }
 } // namespace plc_apps

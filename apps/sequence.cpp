@@ -21,7 +21,6 @@
 #include <pcl_live_cluster/feature_detection.h>
 #include <pcl_live_cluster/feature_tracker.h>
 #include <pcl_live_cluster/organized_projection.h>
-#include <pcl_live_cluster/whole_frame.h>
 #include <pcl_live_cluster/headless_display.h>
 #include <pcl_live_cluster/keyframe_overlay.h>
 #include <pcl_live_cluster/map_render.h>
@@ -164,19 +163,7 @@ public:
     }
     if (plc::isOrganizedKeyframeCloud (*cloud))
     {
-      // The grid fixes each point's pixel: a VIEWPOINT under which the
-      // points lie behind the camera or off their cells is replaced.
-      const auto viewpoint = plc::resolveOrganizedViewpoint (*cloud);
-      if (!viewpoint.message.empty ())
-        print_warn ("%s: %s\n", file.c_str (), viewpoint.message.c_str ());
-      if (viewpoint.changed)
-      {
-        cloud->sensor_origin_ = viewpoint.origin;
-        cloud->sensor_orientation_ = viewpoint.orientation;
-      }
-    }
-    if (plc::isOrganizedKeyframeCloud (*cloud))
-    {
+      plc_apps::correctOrganizedViewpoint (*cloud, file);
       // A whole RGB-D frame: features detected on its image; its labels (if
       // any) are not feature ids, so ids come from association with the map.
       kf.indices.reset (new pcl::Indices (plc::detectOrganizedFeatures (*cloud, detection_)));
