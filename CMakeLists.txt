@@ -1,6 +1,6 @@
 cmake_minimum_required(VERSION 3.16)
 # C is enabled on purpose: PCL's visualization component pulls VTK::mpi, whose
-# MPI::MPI_C target needs the C language (DESIGN.md section 6).
+# MPI::MPI_C target needs the C language (docs/design.md section 6).
 project(pcl_live_cluster VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 17)

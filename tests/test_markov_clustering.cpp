@@ -1,7 +1,7 @@
 /*
  * Tests of pcl::live_cluster::MarkovClustering and the abc graph I/O, checked
  * against the reference program mcl (Debian mcl 22-282), the oracle of
- * DESIGN.md section 5.
+ * docs/design.md section 4.
  */
 #include "test_support.h"
 

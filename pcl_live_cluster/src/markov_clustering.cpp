@@ -1,7 +1,7 @@
 /*
  * pcl_live_cluster - Markov Cluster algorithm (van Dongen 2000), see
  * markov_clustering.h. Written from the observable behaviour of mcl 22-282
- * (DESIGN.md section 5); no code of mcl is used.
+ * (docs/design.md section 4); no code of mcl is used.
  */
 #include <pcl_live_cluster/markov_clustering.h>
 

@@ -1,5 +1,5 @@
 /*
- * pcl_live_cluster - the keyframe model (DESIGN.md section 3): what one
+ * pcl_live_cluster - the keyframe model (docs/design.md section 3): what one
  * keyframe of a SLAM system or RGB-D front end hands to the pipeline.
  */
 #pragma once

@@ -12,7 +12,7 @@
  *
  * This is an independent implementation written from the behaviour of the
  * reference program `mcl` (Debian package mcl 22-282), whose partition it
- * reproduces for `mcl FILE --abc -I 2` (see DESIGN.md, section 5).
+ * reproduces for `mcl FILE --abc -I 2` (see docs/design.md, section 4).
  */
 #pragma once
 
@@ -80,7 +80,7 @@ struct MarkovClusteringParameters
 /** \brief Markov Cluster algorithm (van Dongen 2000), matching the partition
   * of the reference program `mcl` 22-282 run as `mcl FILE --abc -I 2`.
   *
-  * Steps, as the reference performs them (DESIGN.md, section 5):
+  * Steps, as the reference performs them (docs/design.md, section 4):
   *  - the adjacency is mirrored (a missing or smaller reverse weight is
   *    replaced by the larger one), existing self-loops are dropped and every
   *    node gets a loop equal to its largest edge weight (1 if it has none);
