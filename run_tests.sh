@@ -2,7 +2,9 @@
 # Quick start, step 2: every test suite, after ./setup.sh has built build/.
 #   1. every test of build/ (ctest -j2): the four tiers of tests/CMakeLists.txt,
 #      unit, app (runs the programs), realdata (../shared/data) and slow
-#      (accuracy sweeps on generated data), and the installed-package test;
+#      (accuracy sweeps on generated data), and package: the installed
+#      package (consumer projects, pkg-config) and the .deb (cpack, dpkg -x,
+#      the programs run from the unpacked folder);
 #   2. ASan+UBSan: the unit and app tiers built with clang under both
 #      sanitizers in build/asan, then every libFuzzer target on its
 #      regression inputs and seed corpus and for a fixed number of runs

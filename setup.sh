@@ -9,7 +9,8 @@ cd "$(dirname "$0")"
 
 packages=(cmake g++ make pkg-config libpcl-dev libopencv-dev libgtest-dev libbenchmark-dev
           libopenblas-serial-dev zlib1g-dev mcl xvfb xauth pcl-tools time
-          clang libclang-rt-14-dev) # clang: the ASan/UBSan + libFuzzer tree of run_tests.sh
+          clang libclang-rt-14-dev # clang: the ASan/UBSan + libFuzzer tree of run_tests.sh
+          dpkg-dev) # dpkg-shlibdeps: the Depends of the .deb (cpack -G DEB)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

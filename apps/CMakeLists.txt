@@ -11,5 +11,7 @@ foreach(src ${PLC_APP_SOURCES})
     target_link_libraries(pcl_live_cluster_${name} PRIVATE pcl_live_cluster)
   endif()
   target_compile_options(pcl_live_cluster_${name} PRIVATE ${PLC_WARNINGS})
+  # Installed under any prefix, the program finds the libraries next to it.
+  set_target_properties(pcl_live_cluster_${name} PROPERTIES INSTALL_RPATH "${PLC_APP_INSTALL_RPATH}")
   install(TARGETS pcl_live_cluster_${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endforeach()

@@ -20,18 +20,18 @@
  */
 #include "keyframe_options.h"
 
-#include <pcl_live_cluster/clustering_metrics.h>
-#include <pcl_live_cluster/depth_degradation.h>
-#include <pcl_live_cluster/depth_edge_term.h>
-#include <pcl_live_cluster/feature_detection.h>
-#include <pcl_live_cluster/keyframe_clustering.h>
-#include <pcl_live_cluster/keyframe_io.h>
-#include <pcl_live_cluster/lccp_keyframe_segmenter.h>
-#include <pcl_live_cluster/mosd.h>
-#include <pcl_live_cluster/organized_projection.h>
-#include <pcl_live_cluster/sequence_evaluation.h>
-#include <pcl_live_cluster/synthetic_scene.h>
-#include <pcl_live_cluster/whole_frame.h>
+#include <pcl_live_cluster/evaluation/clustering_metrics.h>
+#include <pcl_live_cluster/frontend/depth_degradation.h>
+#include <pcl_live_cluster/keyframe/extensions/depth_edge_term.h>
+#include <pcl_live_cluster/frontend/feature_detection.h>
+#include <pcl_live_cluster/keyframe/keyframe_clustering.h>
+#include <pcl_live_cluster/io/keyframe_io.h>
+#include <pcl_live_cluster/keyframe/extensions/lccp_keyframe_segmenter.h>
+#include <pcl_live_cluster/evaluation/mosd.h>
+#include <pcl_live_cluster/frontend/organized_projection.h>
+#include <pcl_live_cluster/evaluation/sequence_evaluation.h>
+#include <pcl_live_cluster/evaluation/synthetic_scene.h>
+#include <pcl_live_cluster/frontend/whole_frame.h>
 
 #include <pcl/ModelCoefficients.h>
 #include <pcl/common/io.h>

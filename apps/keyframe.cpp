@@ -8,13 +8,13 @@
  */
 #include "keyframe_options.h"
 
-#include <pcl_live_cluster/feature_detection.h>
-#include <pcl_live_cluster/keyframe_clustering.h>
-#include <pcl_live_cluster/keyframe_io.h>
-#include <pcl_live_cluster/keyframe_segmenter.h>
-#include <pcl_live_cluster/lccp_keyframe_segmenter.h>
-#include <pcl_live_cluster/organized_projection.h>
-#include <pcl_live_cluster/whole_frame.h>
+#include <pcl_live_cluster/frontend/feature_detection.h>
+#include <pcl_live_cluster/keyframe/keyframe_clustering.h>
+#include <pcl_live_cluster/io/keyframe_io.h>
+#include <pcl_live_cluster/keyframe/keyframe_segmenter.h>
+#include <pcl_live_cluster/keyframe/extensions/lccp_keyframe_segmenter.h>
+#include <pcl_live_cluster/frontend/organized_projection.h>
+#include <pcl_live_cluster/frontend/whole_frame.h>
 
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>

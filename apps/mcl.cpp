@@ -4,8 +4,8 @@
  * pcl::live_cluster::MarkovClustering (sequence clustering of Angeli &
  * Davison, BMVC 2010, section 2.2).
  */
-#include <pcl_live_cluster/abc_graph_io.h>
-#include <pcl_live_cluster/markov_clustering.h>
+#include <pcl_live_cluster/io/abc_graph_io.h>
+#include <pcl_live_cluster/sequence/markov_clustering.h>
 
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>

@@ -5,13 +5,13 @@
  * (Figure 6). Map renders need an X display; without one a private Xvfb is
  * started when installed.
  */
-#include <pcl_live_cluster/cluster_palette.h>
-#include <pcl_live_cluster/headless_display.h>
-#include <pcl_live_cluster/keyframe_clustering.h>
-#include <pcl_live_cluster/keyframe_io.h>
-#include <pcl_live_cluster/keyframe_overlay.h>
-#include <pcl_live_cluster/map_render.h>
-#include <pcl_live_cluster/rgbd_sequence.h>
+#include <pcl_live_cluster/visualization/cluster_palette.h>
+#include <pcl_live_cluster/visualization/headless_display.h>
+#include <pcl_live_cluster/keyframe/keyframe_clustering.h>
+#include <pcl_live_cluster/io/keyframe_io.h>
+#include <pcl_live_cluster/visualization/keyframe_overlay.h>
+#include <pcl_live_cluster/visualization/map_render.h>
+#include <pcl_live_cluster/frontend/rgbd_sequence.h>
 
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>

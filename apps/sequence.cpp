@@ -17,16 +17,16 @@
  */
 #include "keyframe_options.h"
 
-#include <pcl_live_cluster/depth_degradation.h>
-#include <pcl_live_cluster/feature_detection.h>
-#include <pcl_live_cluster/feature_tracker.h>
-#include <pcl_live_cluster/organized_projection.h>
-#include <pcl_live_cluster/headless_display.h>
-#include <pcl_live_cluster/keyframe_overlay.h>
-#include <pcl_live_cluster/map_render.h>
-#include <pcl_live_cluster/keyframe_io.h>
-#include <pcl_live_cluster/live_clustering.h>
-#include <pcl_live_cluster/rgbd_sequence.h>
+#include <pcl_live_cluster/frontend/depth_degradation.h>
+#include <pcl_live_cluster/frontend/feature_detection.h>
+#include <pcl_live_cluster/frontend/feature_tracker.h>
+#include <pcl_live_cluster/frontend/organized_projection.h>
+#include <pcl_live_cluster/visualization/headless_display.h>
+#include <pcl_live_cluster/visualization/keyframe_overlay.h>
+#include <pcl_live_cluster/visualization/map_render.h>
+#include <pcl_live_cluster/io/keyframe_io.h>
+#include <pcl_live_cluster/sequence/live_clustering.h>
+#include <pcl_live_cluster/frontend/rgbd_sequence.h>
 
 #include <pcl/common/time.h>
 #include <pcl/console/parse.h>

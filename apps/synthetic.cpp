@@ -4,9 +4,9 @@
  * along the camera paths of the consistency experiments (Angeli & Davison,
  * BMVC 2010, Figures 3 and 4).
  */
-#include <pcl_live_cluster/frame_fixtures.h>
-#include <pcl_live_cluster/keyframe_io.h>
-#include <pcl_live_cluster/synthetic_scene.h>
+#include <pcl_live_cluster/evaluation/frame_fixtures.h>
+#include <pcl_live_cluster/io/keyframe_io.h>
+#include <pcl_live_cluster/evaluation/synthetic_scene.h>
 
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>

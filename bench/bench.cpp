@@ -4,14 +4,14 @@
 // Features come from a real organized Kinect scene (mOSD learn0, GFTT on its
 // image) when ../shared/data is there, else from a synthetic tabletop-like
 // keyframe (clumps of features with colours and depths), said in the output.
-#include <pcl_live_cluster/appearance.h>
-#include <pcl_live_cluster/feature_detection.h>
-#include <pcl_live_cluster/feature_similarity.h>
-#include <pcl_live_cluster/keyframe_clustering.h>
-#include <pcl_live_cluster/keyframe_io.h>
-#include <pcl_live_cluster/medoid_shift.h>
-#include <pcl_live_cluster/min_max_cut_agglomeration.h>
-#include <pcl_live_cluster/relative_distance.h>
+#include <pcl_live_cluster/keyframe/appearance.h>
+#include <pcl_live_cluster/frontend/feature_detection.h>
+#include <pcl_live_cluster/keyframe/feature_similarity.h>
+#include <pcl_live_cluster/keyframe/keyframe_clustering.h>
+#include <pcl_live_cluster/io/keyframe_io.h>
+#include <pcl_live_cluster/keyframe/medoid_shift.h>
+#include <pcl_live_cluster/keyframe/min_max_cut_agglomeration.h>
+#include <pcl_live_cluster/keyframe/relative_distance.h>
 
 #include <benchmark/benchmark.h>
 

@@ -8,8 +8,8 @@
  * The maps are built once per size (sliding window of 300 consecutive ids,
  * stride 100: every feature is seen in 3 keyframes, ~400 neighbours each).
  */
-#include <pcl_live_cluster/cooccurrence_accumulator.h>
-#include <pcl_live_cluster/feature_association.h>
+#include <pcl_live_cluster/sequence/cooccurrence_accumulator.h>
+#include <pcl_live_cluster/sequence/feature_association.h>
 
 #include <benchmark/benchmark.h>
 

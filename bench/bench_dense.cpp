@@ -7,12 +7,12 @@
 // or PLC_MOSD_DIR) when present, else one synthetic 640x480 tabletop frame;
 // the label says which. One iteration processes every frame once; the
 // counters give the mean per frame and per step.
-#include <pcl_live_cluster/depth_edge_term.h>
-#include <pcl_live_cluster/feature_detection.h>
-#include <pcl_live_cluster/keyframe_clustering.h>
-#include <pcl_live_cluster/keyframe_io.h>
-#include <pcl_live_cluster/lccp_keyframe_segmenter.h>
-#include <pcl_live_cluster/synthetic_scene.h>
+#include <pcl_live_cluster/keyframe/extensions/depth_edge_term.h>
+#include <pcl_live_cluster/frontend/feature_detection.h>
+#include <pcl_live_cluster/keyframe/keyframe_clustering.h>
+#include <pcl_live_cluster/io/keyframe_io.h>
+#include <pcl_live_cluster/keyframe/extensions/lccp_keyframe_segmenter.h>
+#include <pcl_live_cluster/evaluation/synthetic_scene.h>
 
 #include <pcl/common/time.h>
 

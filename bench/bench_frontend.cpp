@@ -10,8 +10,8 @@
 // Counters: "ms_per_frame" is the mean wall time per frame, "cpu_ms_per_frame"
 // the mean CPU time of the benchmark thread per frame (the honest figure when
 // other processes share the cores).
-#include <pcl_live_cluster/feature_tracker.h>
-#include <pcl_live_cluster/rgbd_sequence.h>
+#include <pcl_live_cluster/frontend/feature_tracker.h>
+#include <pcl_live_cluster/frontend/rgbd_sequence.h>
 
 #include <benchmark/benchmark.h>
 #include <pcl/console/print.h>

@@ -8,7 +8,7 @@
  *   pcl_live_cluster_bench_mcl [google benchmark options]
  *   pcl_live_cluster_bench_mcl --generate NODES SEED OUT.abc   (graph for compare_mcl.sh)
  */
-#include <pcl_live_cluster/markov_clustering.h>
+#include <pcl_live_cluster/sequence/markov_clustering.h>
 
 #include <benchmark/benchmark.h>
 

@@ -17,9 +17,9 @@ endif()
 set(PLC_FUZZ_SANITIZERS address,undefined)
 set(PLC_FUZZ_NO_RECOVER -fno-sanitize-recover=undefined)
 
-# The library is instrumented for coverage and the sanitizers too (the
+# The libraries are instrumented for coverage and the sanitizers too (the
 # executables link the libFuzzer and sanitizer runtimes).
-foreach(lib pcl_live_cluster pcl_live_cluster_graph)
+foreach(lib ${PLC_LIBRARY_TARGETS})
   target_compile_options(${lib} PRIVATE
     $<$<BOOL:${PCL_LIVE_CLUSTER_FUZZ}>:-fsanitize=fuzzer-no-link,${PLC_FUZZ_SANITIZERS};${PLC_FUZZ_NO_RECOVER};-fno-omit-frame-pointer>)
   # PUBLIC: whatever links the instrumented library (tests, apps of this
@@ -31,7 +31,7 @@ endforeach()
 set(PLC_FUZZ_TARGETS fuzz_keyframe_pcd fuzz_abc_graph fuzz_checkpoint)
 foreach(name ${PLC_FUZZ_TARGETS})
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE pcl_live_cluster pcl_live_cluster_graph)
+  target_link_libraries(${name} PRIVATE pcl_live_cluster)
   target_compile_options(${name} PRIVATE
     -fsanitize=fuzzer,${PLC_FUZZ_SANITIZERS} ${PLC_FUZZ_NO_RECOVER} -fno-omit-frame-pointer ${PLC_WARNINGS})
   target_link_options(${name} PRIVATE -fsanitize=fuzzer,${PLC_FUZZ_SANITIZERS})

@@ -6,12 +6,12 @@
 //  -1  the input was accepted but the result is invalid (a bug).
 #pragma once
 
-#include <pcl_live_cluster/abc_graph_io.h>
-#include <pcl_live_cluster/cooccurrence_accumulator.h>
-#include <pcl_live_cluster/keyframe_clustering.h>
-#include <pcl_live_cluster/keyframe_io.h>
-#include <pcl_live_cluster/live_clustering.h>
-#include <pcl_live_cluster/markov_clustering.h>
+#include <pcl_live_cluster/io/abc_graph_io.h>
+#include <pcl_live_cluster/sequence/cooccurrence_accumulator.h>
+#include <pcl_live_cluster/keyframe/keyframe_clustering.h>
+#include <pcl_live_cluster/io/keyframe_io.h>
+#include <pcl_live_cluster/sequence/live_clustering.h>
+#include <pcl_live_cluster/sequence/markov_clustering.h>
 
 #include <algorithm>
 #include <cstddef>

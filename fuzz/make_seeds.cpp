@@ -1,7 +1,7 @@
 // Writes the seed corpora of fuzz/corpus/ with the library itself:
 //   fuzz_make_seeds OUTPUT_DIR   (creates OUTPUT_DIR/<target>/...)
-#include <pcl_live_cluster/cooccurrence_accumulator.h>
-#include <pcl_live_cluster/live_clustering.h>
+#include <pcl_live_cluster/sequence/cooccurrence_accumulator.h>
+#include <pcl_live_cluster/sequence/live_clustering.h>
 
 #include <pcl/io/pcd_io.h>
 

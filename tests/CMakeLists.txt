@@ -18,7 +18,8 @@ target_compile_definitions(plc_test_support INTERFACE
 #   slow      accuracy sweeps on generated data (70 graphs against mcl, the
 #             degradation sweep, whole synthetic sequences);
 #   app       runs the built programs (exit codes, messages, files);
-#   unit      everything else.
+#   unit      everything else;
+#   package   the installed package and the .deb (at the end of this file).
 # The sanitizer trees run unit + app (.ci/sanitizers.sh): the accuracy tiers
 # exercise the same code on more data and find no memory errors there, at
 # ten times the Release cost. Lists are gtest filter patterns; the first tier
@@ -61,12 +62,20 @@ foreach(src ${PLC_TEST_SOURCES})
   endforeach()
 endforeach()
 
-# The installed package works for a separate project: install into a temporary
-# prefix, then configure and build a tiny consumer against it.
+# The installed package (label "package"; run by ./run_tests.sh, not by its
+# --quick): package_consumer installs into a temporary prefix and builds
+# separate projects against it (every component; the keyframe component alone,
+# which must load no VTK; pkg-config); package_deb builds the .deb with cpack,
+# unpacks it with dpkg -x into a fresh folder and runs the programs from there
+# with nothing but the system's libraries.
 if(PCL_LIVE_CLUSTER_PACKAGE_TEST)
-add_test(NAME package_consumer
-  COMMAND ${CMAKE_COMMAND}
-    -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${PROJECT_BINARY_DIR}
-    -DWORK_DIR=${PROJECT_BINARY_DIR}/package_consumer_test
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
+  add_test(NAME package_consumer
+    COMMAND ${CMAKE_COMMAND}
+      -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${PROJECT_BINARY_DIR}
+      -DWORK_DIR=${PROJECT_BINARY_DIR}/package_consumer_test -DCXX=${CMAKE_CXX_COMPILER}
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
+  add_test(NAME package_deb
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/run_deb_test.sh
+      ${PROJECT_BINARY_DIR} ${PROJECT_BINARY_DIR}/package_deb_test)
+  set_tests_properties(package_consumer package_deb PROPERTIES LABELS package TIMEOUT 600)
 endif()

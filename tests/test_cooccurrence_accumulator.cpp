@@ -1,7 +1,7 @@
 /*
  * Tests of pcl::live_cluster::CooccurrenceAccumulator (paper section 2.2).
  */
-#include <pcl_live_cluster/cooccurrence_accumulator.h>
+#include <pcl_live_cluster/sequence/cooccurrence_accumulator.h>
 
 #include <gtest/gtest.h>
 

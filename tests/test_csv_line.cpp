@@ -1,5 +1,5 @@
 // The CSV line reader shared by the evaluation, overlay and render code.
-#include <pcl_live_cluster/csv_line.h>
+#include <pcl_live_cluster/io/csv_line.h>
 
 #include <gtest/gtest.h>
 

@@ -3,9 +3,9 @@
 // must cut exactly the pairs the straightforward algorithm cuts.
 #include "test_support.h"
 
-#include <pcl_live_cluster/depth_edge_term.h>
-#include <pcl_live_cluster/feature_detection.h>
-#include <pcl_live_cluster/keyframe_io.h>
+#include <pcl_live_cluster/keyframe/extensions/depth_edge_term.h>
+#include <pcl_live_cluster/frontend/feature_detection.h>
+#include <pcl_live_cluster/io/keyframe_io.h>
 
 #include <pcl/common/point_tests.h>
 

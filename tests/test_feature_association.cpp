@@ -2,8 +2,8 @@
  * Tests of pcl::live_cluster::FeatureAssociation: persistent feature ids from
  * 3D proximity with a depth-relative tolerance (paper Eq. 1).
  */
-#include <pcl_live_cluster/cooccurrence_accumulator.h>
-#include <pcl_live_cluster/feature_association.h>
+#include <pcl_live_cluster/sequence/cooccurrence_accumulator.h>
+#include <pcl_live_cluster/sequence/feature_association.h>
 
 #include <gtest/gtest.h>
 

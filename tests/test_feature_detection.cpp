@@ -3,9 +3,9 @@
 // near-ties, on generated frames and on the real mOSD scenes.
 #include "test_support.h"
 
-#include <pcl_live_cluster/feature_detection.h>
-#include <pcl_live_cluster/keyframe_io.h>
-#include <pcl_live_cluster/synthetic_scene.h>
+#include <pcl_live_cluster/frontend/feature_detection.h>
+#include <pcl_live_cluster/io/keyframe_io.h>
+#include <pcl_live_cluster/evaluation/synthetic_scene.h>
 
 #include <opencv2/imgproc.hpp>
 

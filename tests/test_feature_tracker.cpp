@@ -2,8 +2,8 @@
 // geometric checks, keyframe selection, keyframe output and files.
 #include "test_support.h"
 
-#include <pcl_live_cluster/feature_tracker.h>
-#include <pcl_live_cluster/rgbd_sequence.h>
+#include <pcl_live_cluster/frontend/feature_tracker.h>
+#include <pcl_live_cluster/frontend/rgbd_sequence.h>
 
 #include <gtest/gtest.h>
 

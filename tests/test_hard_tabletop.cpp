@@ -1,10 +1,10 @@
 // Tests of the hard synthetic tabletops (the validation set of the keyframe
 // stages beside mOSD) and of the mOSD categories read from a scene's labels.
-#include <pcl_live_cluster/depth_degradation.h>
-#include <pcl_live_cluster/keyframe_io.h>
-#include <pcl_live_cluster/min_max_cut_agglomeration.h>
-#include <pcl_live_cluster/mosd.h>
-#include <pcl_live_cluster/synthetic_scene.h>
+#include <pcl_live_cluster/frontend/depth_degradation.h>
+#include <pcl_live_cluster/io/keyframe_io.h>
+#include <pcl_live_cluster/keyframe/min_max_cut_agglomeration.h>
+#include <pcl_live_cluster/evaluation/mosd.h>
+#include <pcl_live_cluster/evaluation/synthetic_scene.h>
 
 #include "test_support.h"
 

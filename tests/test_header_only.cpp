@@ -1,8 +1,8 @@
 // The header-only opt-in: with PCL_NO_PRECOMPILE the templates compile for a
 // point type the library was not built for.
 #define PCL_NO_PRECOMPILE
-#include <pcl_live_cluster/keyframe_clustering.h>
-#include <pcl_live_cluster/live_clustering.h>
+#include <pcl_live_cluster/keyframe/keyframe_clustering.h>
+#include <pcl_live_cluster/sequence/live_clustering.h>
 
 #include <gtest/gtest.h>
 

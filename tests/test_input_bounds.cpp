@@ -17,7 +17,7 @@
 
 #include <gtest/gtest-spi.h>
 
-#include <pcl_live_cluster/rgbd_sequence.h>
+#include <pcl_live_cluster/frontend/rgbd_sequence.h>
 
 #include <pcl/console/print.h>
 #include <pcl/io/pcd_io.h>

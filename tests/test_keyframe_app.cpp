@@ -1,7 +1,7 @@
 // The pcl_live_cluster_keyframe program, run as a user runs it.
 #include "test_support.h"
 
-#include <pcl_live_cluster/keyframe_io.h>
+#include <pcl_live_cluster/io/keyframe_io.h>
 
 #include <pcl/io/pcd_io.h>
 

@@ -1,13 +1,13 @@
 // Tests of the single keyframe clustering stage (paper section 2.1).
 #include "test_support.h"
 
-#include <pcl_live_cluster/appearance.h>
-#include <pcl_live_cluster/clustering_metrics.h>
-#include <pcl_live_cluster/feature_similarity.h>
-#include <pcl_live_cluster/keyframe_clustering.h>
-#include <pcl_live_cluster/medoid_shift.h>
-#include <pcl_live_cluster/min_max_cut_agglomeration.h>
-#include <pcl_live_cluster/relative_distance.h>
+#include <pcl_live_cluster/keyframe/appearance.h>
+#include <pcl_live_cluster/evaluation/clustering_metrics.h>
+#include <pcl_live_cluster/keyframe/feature_similarity.h>
+#include <pcl_live_cluster/keyframe/keyframe_clustering.h>
+#include <pcl_live_cluster/keyframe/medoid_shift.h>
+#include <pcl_live_cluster/keyframe/min_max_cut_agglomeration.h>
+#include <pcl_live_cluster/keyframe/relative_distance.h>
 
 #include <algorithm>
 #include <cmath>

@@ -2,9 +2,9 @@
 // library refuses, the keyframe app names the file and exits non-zero.
 #include "test_support.h"
 
-#include <pcl_live_cluster/keyframe.h>
-#include <pcl_live_cluster/keyframe_clustering.h>
-#include <pcl_live_cluster/keyframe_io.h>
+#include <pcl_live_cluster/keyframe/keyframe.h>
+#include <pcl_live_cluster/keyframe/keyframe_clustering.h>
+#include <pcl_live_cluster/io/keyframe_io.h>
 
 #include <pcl/io/pcd_io.h>
 

@@ -2,12 +2,12 @@
 // and -method paper|sparse|dense|lccp in the sequence and keyframe apps.
 #include "test_support.h"
 
-#include <pcl_live_cluster/clustering_metrics.h>
-#include <pcl_live_cluster/lccp_keyframe_segmenter.h>
-#include <pcl_live_cluster/live_clustering.h>
-#include <pcl_live_cluster/rgbd_sequence.h>
-#include <pcl_live_cluster/sequence_evaluation.h>
-#include <pcl_live_cluster/synthetic_scene.h>
+#include <pcl_live_cluster/evaluation/clustering_metrics.h>
+#include <pcl_live_cluster/keyframe/extensions/lccp_keyframe_segmenter.h>
+#include <pcl_live_cluster/sequence/live_clustering.h>
+#include <pcl_live_cluster/frontend/rgbd_sequence.h>
+#include <pcl_live_cluster/evaluation/sequence_evaluation.h>
+#include <pcl_live_cluster/evaluation/synthetic_scene.h>
 
 #include <pcl/io/pcd_io.h>
 

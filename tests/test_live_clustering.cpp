@@ -2,11 +2,11 @@
 // flush, checkpoints, and the sequence app.
 #include "test_support.h"
 
-#include <pcl_live_cluster/clustering_metrics.h>
-#include <pcl_live_cluster/cluster_id_tracker.h>
-#include <pcl_live_cluster/live_clustering.h>
+#include <pcl_live_cluster/evaluation/clustering_metrics.h>
+#include <pcl_live_cluster/sequence/cluster_id_tracker.h>
+#include <pcl_live_cluster/sequence/live_clustering.h>
 
-#include <pcl_live_cluster/cluster_palette.h>
+#include <pcl_live_cluster/visualization/cluster_palette.h>
 
 #include <pcl/io/pcd_io.h>
 

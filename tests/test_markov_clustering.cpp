@@ -5,8 +5,8 @@
  */
 #include "test_support.h"
 
-#include <pcl_live_cluster/abc_graph_io.h>
-#include <pcl_live_cluster/markov_clustering.h>
+#include <pcl_live_cluster/io/abc_graph_io.h>
+#include <pcl_live_cluster/sequence/markov_clustering.h>
 
 #include <gtest/gtest.h>
 

@@ -1,12 +1,12 @@
 // Keyframe clustering on real organized Kinect scenes (mOSD learn split).
 #include "test_support.h"
 
-#include <pcl_live_cluster/clustering_metrics.h>
-#include <pcl_live_cluster/depth_edge_term.h>
-#include <pcl_live_cluster/feature_detection.h>
-#include <pcl_live_cluster/keyframe_clustering.h>
-#include <pcl_live_cluster/keyframe_io.h>
-#include <pcl_live_cluster/mosd.h>
+#include <pcl_live_cluster/evaluation/clustering_metrics.h>
+#include <pcl_live_cluster/keyframe/extensions/depth_edge_term.h>
+#include <pcl_live_cluster/frontend/feature_detection.h>
+#include <pcl_live_cluster/keyframe/keyframe_clustering.h>
+#include <pcl_live_cluster/io/keyframe_io.h>
+#include <pcl_live_cluster/evaluation/mosd.h>
 
 #include <map>
 

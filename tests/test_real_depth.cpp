@@ -4,14 +4,14 @@
 // the real RealSense-class sequence gives its objects with the default method.
 #include "test_support.h"
 
-#include <pcl_live_cluster/depth_degradation.h>
-#include <pcl_live_cluster/depth_edge_term.h>
-#include <pcl_live_cluster/lccp_keyframe_segmenter.h>
-#include <pcl_live_cluster/feature_tracker.h>
-#include <pcl_live_cluster/organized_projection.h>
-#include <pcl_live_cluster/rgbd_sequence.h>
-#include <pcl_live_cluster/sequence_evaluation.h>
-#include <pcl_live_cluster/synthetic_scene.h>
+#include <pcl_live_cluster/frontend/depth_degradation.h>
+#include <pcl_live_cluster/keyframe/extensions/depth_edge_term.h>
+#include <pcl_live_cluster/keyframe/extensions/lccp_keyframe_segmenter.h>
+#include <pcl_live_cluster/frontend/feature_tracker.h>
+#include <pcl_live_cluster/frontend/organized_projection.h>
+#include <pcl_live_cluster/frontend/rgbd_sequence.h>
+#include <pcl_live_cluster/evaluation/sequence_evaluation.h>
+#include <pcl_live_cluster/evaluation/synthetic_scene.h>
 
 #include <pcl/common/point_tests.h>
 #include <pcl/io/pcd_io.h>

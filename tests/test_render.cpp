@@ -2,10 +2,10 @@
 // readers, the headless display and pcl_live_cluster_render run as a user runs it.
 #include "test_support.h"
 
-#include <pcl_live_cluster/cluster_palette.h>
-#include <pcl_live_cluster/headless_display.h>
-#include <pcl_live_cluster/keyframe_overlay.h>
-#include <pcl_live_cluster/map_render.h>
+#include <pcl_live_cluster/visualization/cluster_palette.h>
+#include <pcl_live_cluster/visualization/headless_display.h>
+#include <pcl_live_cluster/visualization/keyframe_overlay.h>
+#include <pcl_live_cluster/visualization/map_render.h>
 
 #include <pcl/io/pcd_io.h>
 

@@ -1,7 +1,7 @@
 // Tests of the RGB-D sequence readers (7-Scenes and TUM layouts).
 #include "test_support.h"
 
-#include <pcl_live_cluster/rgbd_sequence.h>
+#include <pcl_live_cluster/frontend/rgbd_sequence.h>
 
 #include <gtest/gtest.h>
 

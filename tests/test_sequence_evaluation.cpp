@@ -1,9 +1,9 @@
 // Scoring finished sequence runs, and the whole pipeline on a generated scene.
 #include "test_support.h"
 
-#include <pcl_live_cluster/clustering_metrics.h>
-#include <pcl_live_cluster/sequence_evaluation.h>
-#include <pcl_live_cluster/synthetic_scene.h>
+#include <pcl_live_cluster/evaluation/clustering_metrics.h>
+#include <pcl_live_cluster/evaluation/sequence_evaluation.h>
+#include <pcl_live_cluster/evaluation/synthetic_scene.h>
 
 #include <algorithm>
 #include <cmath>

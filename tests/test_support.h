@@ -1,7 +1,7 @@
 // Helpers shared by the gtest suites.
 #pragma once
 
-#include <pcl_live_cluster/abc_graph_io.h>
+#include <pcl_live_cluster/io/abc_graph_io.h>
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
 // Tests of the synthetic tabletop scene: the ground truth of the quick-start
 // demo and of the consistency-across-camera-motions evaluation.
-#include <pcl_live_cluster/rgbd_sequence.h>
-#include <pcl_live_cluster/synthetic_scene.h>
+#include <pcl_live_cluster/frontend/rgbd_sequence.h>
+#include <pcl_live_cluster/evaluation/synthetic_scene.h>
 
 #include <pcl/io/pcd_io.h>
 

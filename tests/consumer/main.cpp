@@ -1,6 +1,8 @@
 // A separate project that uses the installed package: clusters two
-// well-separated groups of features and checks it gets two clusters.
-#include <pcl_live_cluster/keyframe_clustering.h>
+// well-separated groups of features and checks it gets two clusters. Built
+// against the whole package (CMakeLists.txt here), against the keyframe
+// component alone (keyframe/CMakeLists.txt) and with pkg-config.
+#include <pcl_live_cluster/keyframe/keyframe_clustering.h>
 
 #include <iostream>
 

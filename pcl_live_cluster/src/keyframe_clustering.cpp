@@ -1,8 +1,0 @@
-// Explicit instantiations of KeyframeClustering for the point types with
-// colour that PCL users hand over; other types: define PCL_NO_PRECOMPILE.
-#include <pcl_live_cluster/keyframe_clustering.h>
-#include <pcl_live_cluster/impl/keyframe_clustering.hpp>
-
-PCL_INSTANTIATE_KeyframeClustering (pcl::PointXYZRGB)
-PCL_INSTANTIATE_KeyframeClustering (pcl::PointXYZRGBA)
-PCL_INSTANTIATE_KeyframeClustering (pcl::PointXYZRGBL)

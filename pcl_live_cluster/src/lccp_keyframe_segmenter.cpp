@@ -1,8 +1,0 @@
-// Explicit instantiations of LccpKeyframeSegmenter for the point types with
-// colour; others: define PCL_NO_PRECOMPILE.
-#include <pcl_live_cluster/lccp_keyframe_segmenter.h>
-#include <pcl_live_cluster/impl/lccp_keyframe_segmenter.hpp>
-
-PCL_INSTANTIATE_LccpKeyframeSegmenter (pcl::PointXYZRGB)
-PCL_INSTANTIATE_LccpKeyframeSegmenter (pcl::PointXYZRGBA)
-PCL_INSTANTIATE_LccpKeyframeSegmenter (pcl::PointXYZRGBL)
