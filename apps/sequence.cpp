@@ -21,6 +21,7 @@
 #include <pcl_live_cluster/frontend/feature_detection.h>
 #include <pcl_live_cluster/frontend/feature_tracker.h>
 #include <pcl_live_cluster/frontend/organized_projection.h>
+#include <pcl_live_cluster/frontend/rgbd_keyframe_source.h>
 #include <pcl_live_cluster/visualization/headless_display.h>
 #include <pcl_live_cluster/visualization/keyframe_overlay.h>
 #include <pcl_live_cluster/visualization/map_render.h>
@@ -222,104 +223,27 @@ private:
   bool has_ids_ = true;
 };
 
+/** The front end's RGB-D -> keyframe source (frontend component) as the
+  * app's keyframe source. */
 class RgbdSource : public KeyframeSource
 {
 public:
   RgbdSource (std::unique_ptr<plc::RgbdSequence> seq, const plc::FeatureTrackerParameters& params,
               const std::string& write_dir, const SourceNeeds& needs, const plc::DepthDegradation& degradation)
-    : seq_ (std::move (seq)), tracker_ (params), write_dir_ (write_dir), needs_ (needs), degradation_ (degradation)
+    : source_ (std::move (seq), params, write_dir, needs.organized, degradation)
   {}
-  /** Time to build the last keyframe's organized cloud, ms (0 without). */
-  double organizedMs () const { return organized_ms_; }
-  /** The front end's counters of the last keyframe's frame. */
-  const plc::FrameStatistics& keyframeStatistics () const { return keyframe_stats_; }
-  /** Frames read, refused by the front end (with the last reason), and
-    * frames with no valid depth at all. */
-  std::size_t framesRead () const { return frame_; }
-  std::size_t framesRefused () const { return refused_; }
-  const std::string& lastRefusal () const { return last_refusal_; }
-  std::size_t framesWithoutDepth () const { return without_depth_; }
-  /** The source frame name of the last keyframe. */
-  const std::string& keyframeFrameName () const { return keyframe_frame_; }
-  std::string describe () const override
-  {
-    return std::to_string (seq_->size ()) + " RGB-D frames (" +
-           (seq_->layout () == plc::RgbdSequence::Layout::Tum ? "TUM" : "7-Scenes") + " layout)";
-  }
-
+  std::string describe () const override { return source_.describe (); }
   bool
   next (plc::Keyframe<PointT>& kf, std::string& stem, bool /*skip: tracking must run anyway*/,
         std::string& error) override
   {
-    while (frame_ < seq_->size ())
-    {
-      plc::RgbdFrame frame;
-      if (!seq_->read (frame_++, frame, &error))
-        return false;
-      if (!degradation_.empty ())
-        plc::degradeDepth (frame.depth_m, degradation_, frame_ - 1);
-      plc::TrackerKeyframe tkf;
-      std::string why;
-      const auto status = tracker_.processFrame (frame, &tkf, &why);
-      if (status == plc::FeatureTracker::FrameStatus::Invalid)
-      {
-        print_warn ("%s: frame skipped (%s)\n", frame.name.c_str (), why.c_str ());
-        ++refused_;
-        last_refusal_ = frame.name + ": " + why;
-        continue;
-      }
-      if (tracker_.lastStatistics ().depth_valid_fraction == 0.0)
-        ++without_depth_;
-      if (status != plc::FeatureTracker::FrameStatus::Keyframe)
-        continue;
-      keyframe_stats_ = tracker_.lastStatistics ();
-      keyframe_frame_ = frame.name;
-      stem = plc::keyframeStem (tkf.keyframe_index);
-      kf = plc::Keyframe<PointT> ();
-      kf.cloud = tkf.cloud;
-      kf.ids = tkf.ids;
-      kf.image = tkf.bgr;
-      kf.intrinsics = tkf.K;
-      organized_ms_ = 0.0;
-      if (needs_.organized)
-      {
-        // The dense stages see the whole frame: world-frame organized cloud
-        // with the viewpoint = pose, the tracker's features written at their
-        // pixels (so that the map gets the same positions as with the sparse
-        // keyframe). It lives only as long as this keyframe.
-        pcl::StopWatch sw;
-        pcl::PointCloud<PointT>::Ptr organized (new pcl::PointCloud<PointT>);
-        pcl::IndicesPtr indices (new pcl::Indices);
-        const auto& p = tracker_.getParameters ();
-        if (!plc::rgbdFrameToCloud (frame, *organized, p.min_depth, p.max_depth, &why) ||
-            !plc::placeFeaturesInOrganizedCloud (*tkf.cloud, tkf.pixels, *organized, *indices, &why))
-        {
-          error = frame.name + ": cannot build the organized keyframe (" + why + ")";
-          return false;
-        }
-        kf.cloud = organized;
-        kf.indices = indices;
-        organized_ms_ = sw.getTime ();
-      }
-      // -write_keyframes: the sparse feature keyframe, whatever the method.
-      if (!write_dir_.empty () && !plc::saveKeyframe (tkf, write_dir_, stem, &error))
-        return false;
-      return true;
-    }
-    return false;
+    return source_.next (kf, stem, error);
   }
+  /** Its counters: frames read and refused, timings of the last keyframe. */
+  const plc::RgbdKeyframeSource& frontEnd () const { return source_; }
 
 private:
-  std::unique_ptr<plc::RgbdSequence> seq_;
-  plc::FeatureTracker tracker_;
-  std::string write_dir_;
-  SourceNeeds needs_;
-  plc::DepthDegradation degradation_;
-  std::size_t frame_ = 0;
-  double organized_ms_ = 0.0;
-  plc::FrameStatistics keyframe_stats_;
-  std::string keyframe_frame_, last_refusal_;
-  std::size_t refused_ = 0, without_depth_ = 0;
+  plc::RgbdKeyframeSource source_;
 };
 
 /** True when the first keyframe PCD of \a dir is an organized cloud (what
@@ -484,7 +408,7 @@ main (int argc, char** argv)
     }
   }
 
-  const RgbdSource* rgbd_source = rgbd.get ();
+  const plc::RgbdKeyframeSource* rgbd_source = rgbd ? &rgbd->frontEnd () : nullptr;
   if (rgbd)
     source = std::move (rgbd);
 

@@ -3,6 +3,7 @@
  * (Angeli & Davison, BMVC 2010, section 2.2).
  */
 #include <pcl_live_cluster/sequence/cooccurrence_accumulator.h>
+#include <pcl_live_cluster/sequence/impl/little_endian.h>
 
 #include <pcl/console/print.h>
 
@@ -44,36 +45,6 @@ slotHash (std::uint32_t key, std::uint32_t shift)
   return static_cast<std::uint32_t> (key * 2654435769u) >> shift;
 }
 
-// ------------------------------------------------------------ little endian
-inline void
-putU32 (std::uint8_t* p, std::uint32_t v)
-{
-  for (int i = 0; i < 4; ++i)
-    p[i] = static_cast<std::uint8_t> (v >> (8 * i));
-}
-inline void
-putU64 (std::uint8_t* p, std::uint64_t v)
-{
-  for (int i = 0; i < 8; ++i)
-    p[i] = static_cast<std::uint8_t> (v >> (8 * i));
-}
-inline std::uint32_t
-getU32 (const std::uint8_t* p)
-{
-  std::uint32_t v = 0;
-  for (int i = 3; i >= 0; --i)
-    v = (v << 8) | p[i];
-  return v;
-}
-inline std::uint64_t
-getU64 (const std::uint8_t* p)
-{
-  std::uint64_t v = 0;
-  for (int i = 7; i >= 0; --i)
-    v = (v << 8) | p[i];
-  return v;
-}
-
 constexpr std::size_t HEADER_SIZE = 24;
 constexpr std::size_t TRAILER_SIZE = 4;
 constexpr std::size_t IO_BUFFER = 1 << 20;
@@ -108,13 +79,13 @@ public:
   void
   u32 (std::uint32_t v)
   {
-    putU32 (room (4), v);
+    detail::storeLE<std::uint32_t> (room (4), v);
     used_ += 4;
   }
   void
   u64 (std::uint64_t v)
   {
-    putU64 (room (8), v);
+    detail::storeLE<std::uint64_t> (room (8), v);
     used_ += 8;
   }
   /** Writes the CRC-32 of everything written so far (itself not included). */
@@ -123,7 +94,7 @@ public:
   {
     flush ();
     std::uint8_t b[4];
-    putU32 (b, crc_);
+    detail::storeLE<std::uint32_t> (b, crc_);
     writeRaw (b, 4);
   }
   void
@@ -204,14 +175,14 @@ public:
   {
     if (end_ - pos_ >= 4)
     {
-      v = getU32 (buffer_.data () + pos_);
+      v = detail::loadLE<std::uint32_t> (buffer_.data () + pos_);
       pos_ += 4;
       return true;
     }
     std::uint8_t b[4];
     if (!bytes (b, 4))
       return false;
-    v = getU32 (b);
+    v = detail::loadLE<std::uint32_t> (b);
     return true;
   }
   bool
@@ -219,14 +190,14 @@ public:
   {
     if (end_ - pos_ >= 8)
     {
-      v = getU64 (buffer_.data () + pos_);
+      v = detail::loadLE<std::uint64_t> (buffer_.data () + pos_);
       pos_ += 8;
       return true;
     }
     std::uint8_t b[8];
     if (!bytes (b, 8))
       return false;
-    v = getU64 (b);
+    v = detail::loadLE<std::uint64_t> (b);
     return true;
   }
   void
@@ -842,16 +813,16 @@ CooccurrenceAccumulator::load (const std::string& path, std::string* error)
     return fail (error, "load", where + "file is truncated (" + std::to_string (file_size) +
                                     " bytes, shorter than the " + std::to_string (HEADER_SIZE) +
                                     "-byte header)");
-  const std::uint32_t version = getU32 (header + 8);
+  const std::uint32_t version = detail::loadLE<std::uint32_t> (header + 8);
   if (version != CHECKPOINT_VERSION)
     return fail (error, "load", where + "unsupported format version " + std::to_string (version) +
                                     " (this build reads version " +
                                     std::to_string (CHECKPOINT_VERSION) + ")");
-  const std::uint32_t flags = getU32 (header + 12);
+  const std::uint32_t flags = detail::loadLE<std::uint32_t> (header + 12);
   if (flags != 0)
     return fail (error, "load", where + "unknown flags " + std::to_string (flags) +
                                     " (corrupted or written by a newer version)");
-  const std::uint64_t payload = getU64 (header + 16);
+  const std::uint64_t payload = detail::loadLE<std::uint64_t> (header + 16);
   if (payload > file_size || file_size - payload != HEADER_SIZE + TRAILER_SIZE)
   {
     const bool short_file = payload > file_size || file_size < payload + HEADER_SIZE + TRAILER_SIZE;

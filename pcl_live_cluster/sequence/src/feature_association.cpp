@@ -5,6 +5,7 @@
  */
 #include <pcl_live_cluster/sequence/feature_association.h>
 #include <pcl_live_cluster/sequence/impl/feature_association.hpp>
+#include <pcl_live_cluster/sequence/impl/little_endian.h>
 
 #include <pcl/common/time.h>
 #include <pcl/console/print.h>
@@ -21,34 +22,6 @@ namespace live_cluster
 {
 namespace
 {
-void
-putBytes (std::vector<std::uint8_t>& out, std::uint64_t v, int n)
-{
-  for (int i = 0; i < n; ++i)
-    out.push_back (static_cast<std::uint8_t> (v >> (8 * i)));
-}
-std::uint64_t
-getBytes (const std::uint8_t* p, int n)
-{
-  std::uint64_t v = 0;
-  for (int i = n - 1; i >= 0; --i)
-    v = (v << 8) | p[i];
-  return v;
-}
-std::uint64_t
-doubleBits (double d)
-{
-  std::uint64_t v;
-  std::memcpy (&v, &d, 8);
-  return v;
-}
-double
-bitsDouble (std::uint64_t v)
-{
-  double d;
-  std::memcpy (&d, &v, 8);
-  return d;
-}
 constexpr char MAP_MAGIC[8] = {'P', 'L', 'C', 'F', 'A', 'M', 'A', 'P'};
 constexpr std::uint32_t MAP_VERSION = 1;
 constexpr std::size_t MAP_HEADER = 8 + 4 + 8 + 8;
@@ -200,15 +173,15 @@ AssociationMap::serialize (std::vector<std::uint8_t>& out) const
 {
   out.reserve (out.size () + MAP_HEADER + MAP_ENTRY * ids_.size ());
   out.insert (out.end (), MAP_MAGIC, MAP_MAGIC + 8);
-  putBytes (out, MAP_VERSION, 4);
-  putBytes (out, next_id_, 8);
-  putBytes (out, ids_.size (), 8);
+  detail::putLE<std::uint32_t> (out, MAP_VERSION);
+  detail::putLE<std::uint64_t> (out, next_id_);
+  detail::putLE<std::uint64_t> (out, ids_.size ());
   for (std::size_t m = 0; m < ids_.size (); ++m)
   {
-    putBytes (out, ids_[m], 8);
-    putBytes (out, observations_[m], 4);
+    detail::putLE<std::uint64_t> (out, ids_[m]);
+    detail::putLE<std::uint32_t> (out, observations_[m]);
     for (int k = 0; k < 3; ++k)
-      putBytes (out, doubleBits (positions_[m][k]), 8);
+      detail::putLE<double> (out, positions_[m][k]);
   }
 }
 
@@ -227,11 +200,11 @@ AssociationMap::deserialize (const std::vector<std::uint8_t>& in, std::size_t of
   const std::uint8_t* p = in.data () + offset;
   if (std::memcmp (p, MAP_MAGIC, 8) != 0)
     return fail ("not a feature map (bad magic)");
-  const std::uint32_t version = static_cast<std::uint32_t> (getBytes (p + 8, 4));
+  const std::uint32_t version = detail::loadLE<std::uint32_t> (p + 8);
   if (version != MAP_VERSION)
     return fail ("unsupported feature map version " + std::to_string (version));
-  const std::uint64_t next_id = getBytes (p + 12, 8);
-  const std::uint64_t count = getBytes (p + 20, 8);
+  const std::uint64_t next_id = detail::loadLE<std::uint64_t> (p + 12);
+  const std::uint64_t count = detail::loadLE<std::uint64_t> (p + 20);
   if (count > (in.size () - offset - MAP_HEADER) / MAP_ENTRY)
     return fail ("feature map truncated (" + std::to_string (count) + " features announced)");
   std::vector<std::uint64_t> ids (count);
@@ -240,10 +213,10 @@ AssociationMap::deserialize (const std::vector<std::uint8_t>& in, std::size_t of
   p += MAP_HEADER;
   for (std::uint64_t m = 0; m < count; ++m, p += MAP_ENTRY)
   {
-    ids[m] = getBytes (p, 8);
-    observations[m] = static_cast<std::uint32_t> (getBytes (p + 8, 4));
+    ids[m] = detail::loadLE<std::uint64_t> (p);
+    observations[m] = detail::loadLE<std::uint32_t> (p + 8);
     for (int k = 0; k < 3; ++k)
-      positions[m][k] = bitsDouble (getBytes (p + 12 + 8 * k, 8));
+      positions[m][k] = detail::loadLE<double> (p + 12 + 8 * k);
     if (ids[m] == INVALID_FEATURE_ID || observations[m] == 0 || !positions[m].allFinite ())
       return fail ("feature map entry " + std::to_string (m) + " is invalid");
   }

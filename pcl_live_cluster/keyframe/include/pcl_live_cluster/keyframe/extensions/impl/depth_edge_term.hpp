@@ -12,6 +12,7 @@
 
 #include <pcl_live_cluster/keyframe/extensions/depth_edge_term.h>
 
+#include <pcl/common/angles.h>
 #include <pcl/common/centroid.h>
 #include <pcl/common/eigen.h>
 #include <pcl/common/point_tests.h>
@@ -506,11 +507,10 @@ DepthEdgeTerm<PointT>::apply (const PointCloud& cloud, const pcl::Indices& featu
     }
   }
   const float fold_tolerance = fold_tolerance_, noise_fold = fold_noise_factor_ * stats_.noise_coefficient;
-  constexpr float degrees = static_cast<float> (M_PI) / 180.0f;
-  const float sin_concavity = std::sin (concavity_angle_ * degrees);
-  const float sin_bridge = std::sin (occluder_bridge_angle_ * degrees);
-  const float cos_bridge = std::cos (occluder_bridge_angle_ * degrees);
-  const float cos_convex = std::cos (convex_bridge_angle_ * degrees);
+  const float sin_concavity = std::sin (pcl::deg2rad (concavity_angle_));
+  const float sin_bridge = std::sin (pcl::deg2rad (occluder_bridge_angle_));
+  const float cos_bridge = std::cos (pcl::deg2rad (occluder_bridge_angle_));
+  const float cos_convex = std::cos (pcl::deg2rad (convex_bridge_angle_));
   for (Eigen::Index i = 0; i < n; ++i)
     for (Eigen::Index j = i + 1; j < n; ++j)
     {
