@@ -39,6 +39,27 @@ find_path(PLC_OPENBLAS_INCLUDE_DIR cblas.h
 
 set(PLC_WARNINGS -Wall -Wextra -Wpedantic)
 
+# Optional: pcl_live_cluster_mcl_mpi, MCL across MPI ranks on CombBLAS (Debian
+# libcombblas-dev, libopenmpi-dev, openmpi-bin). Everything else builds
+# without them; the option defaults to ON where both are found.
+find_package(MPI QUIET COMPONENTS CXX)
+find_package(CombBLAS QUIET)
+if(MPI_CXX_FOUND AND CombBLAS_FOUND)
+  set(PLC_MPI_DEFAULT ON)
+else()
+  set(PLC_MPI_DEFAULT OFF)
+endif()
+option(PLC_WITH_MPI "Build pcl_live_cluster_mcl_mpi (needs CombBLAS and MPI)" ${PLC_MPI_DEFAULT})
+if(PLC_WITH_MPI AND NOT (MPI_CXX_FOUND AND CombBLAS_FOUND))
+  message(FATAL_ERROR "PLC_WITH_MPI=ON needs CombBLAS and MPI (Debian: libcombblas-dev libopenmpi-dev openmpi-bin)")
+endif()
+if(PLC_WITH_MPI)
+  find_program(PLC_MPIEXEC NAMES mpirun mpiexec HINTS ${MPIEXEC_EXECUTABLE})
+  message(STATUS "pcl_live_cluster_mcl_mpi: CombBLAS ${CombBLAS_VERSION}, MPI ${MPI_CXX_VERSION}, launcher ${PLC_MPIEXEC}")
+else()
+  message(STATUS "pcl_live_cluster_mcl_mpi: not built (CombBLAS / MPI not found or PLC_WITH_MPI=OFF)")
+endif()
+
 # ---------------------------------------------------------------- libraries
 # The graph stage (MCL and mcl's file formats) is a library of its own that
 # needs only Eigen and pcl_common: pcl_live_cluster_mcl then starts as fast as

@@ -1,6 +1,8 @@
 # Every NAME.cpp here becomes the program pcl_live_cluster_NAME, linked to the
 # library (and to the extra PCL components listed for it below).
 file(GLOB PLC_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+# mcl_mpi.cpp is the optional MPI program, below.
+list(REMOVE_ITEM PLC_APP_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/mcl_mpi.cpp)
 foreach(src ${PLC_APP_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(pcl_live_cluster_${name} ${src})
@@ -13,3 +15,12 @@ foreach(src ${PLC_APP_SOURCES})
   target_compile_options(pcl_live_cluster_${name} PRIVATE ${PLC_WARNINGS})
   install(TARGETS pcl_live_cluster_${name} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endforeach()
+
+# MCL across MPI ranks on CombBLAS (optional, PLC_WITH_MPI): the graph stage,
+# CombBLAS and MPI only (no VTK / OpenCV).
+if(PLC_WITH_MPI)
+  add_executable(pcl_live_cluster_mcl_mpi ${CMAKE_CURRENT_SOURCE_DIR}/mcl_mpi.cpp)
+  target_link_libraries(pcl_live_cluster_mcl_mpi PRIVATE pcl_live_cluster_graph CombBLAS::CombBLAS MPI::MPI_CXX)
+  target_compile_options(pcl_live_cluster_mcl_mpi PRIVATE ${PLC_WARNINGS})
+  install(TARGETS pcl_live_cluster_mcl_mpi RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
