@@ -602,7 +602,12 @@ struct Stats
   int iterations = 0;
   double spgemm_seconds = 0.0, exchange_seconds = 0.0, column_seconds = 0.0;
   long long recomputed = 0, expanded = 0;
+  Index phases = 1;  // the most column phases of one iteration
 };
+
+/** Product entries per rank and column phase (about 24 bytes each, held a
+  * few times over while CombBLAS merges and the owners receive them). */
+constexpr double kPhaseEntries = 4e6;
 
 class DistributedMcl
 {
@@ -639,12 +644,14 @@ public:
 private:
   /** M (column owners) -> CombBLAS 2D blocks. */
   DistMatrix
-  toGrid (const LocalColumns& m)
+  toGrid (const LocalColumns& m, Index phases = 1, Index phase = 0)
   {
     std::vector<std::vector<Triple>> out (g_size);
     for (Index c = 0; c < m.cols (); ++c)
     {
       const Index j = m.first + c;
+      if (j % phases != phase)
+        continue;
       const int cb = blocks2d_.owner (j);
       const Index lj = j - blocks2d_.start (cb);
       for (Index q = m.ptr[c]; q < m.ptr[c + 1]; ++q)
@@ -683,102 +690,144 @@ private:
   double
   iterate (LocalColumns& m, double inflation, Stats& stats)
   {
-    // Expansion on the grid: M * M, operands two separate copies of M.
+    // Phases: CombBLAS materialises the whole unpruned product of its
+    // operands, so the columns are expanded in groups (column j in phase
+    // j mod phases) small enough for kPhaseEntries product entries per rank,
+    // each group pruned before the next is multiplied (as HipMCL does). The
+    // columns are independent: the result does not depend on the grouping.
     double t0 = MPI_Wtime ();
-    std::vector<Triple> product;
+    const Index ncols = m.cols ();
+    std::vector<Index> lengths (ncols);
+    for (Index c = 0; c < ncols; ++c)
+      lengths[c] = m.ptr[c + 1] - m.ptr[c];
+    std::vector<Index> all_lengths (n_);
     {
-      DistMatrix a = toGrid (m);
-      DistMatrix b (a);
+      std::vector<int> counts (g_size), displ (g_size);
+      for (int r = 0; r < g_size; ++r)
+      {
+        counts[r] = static_cast<int> (cols1d_.size (r));
+        displ[r] = static_cast<int> (cols1d_.start (r));
+      }
+      MPI_Allgatherv (lengths.data (), static_cast<int> (ncols), MPI_INT64_T, all_lengths.data (), counts.data (),
+                      displ.data (), MPI_INT64_T, MPI_COMM_WORLD);
+    }
+    double flops = 0.0, max_flops = 0.0;  // an upper bound of this rank's product entries
+    for (Index q = 0; q < m.ptr[ncols]; ++q)
+      flops += static_cast<double> (all_lengths[m.rows[q]]);
+    MPI_Allreduce (&flops, &max_flops, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+    const Index phases = std::max<Index> (1, std::min<Index> (n_, static_cast<Index> (std::ceil (max_flops / kPhaseEntries))));
+    stats.phases = std::max (stats.phases, phases);
+
+    std::vector<std::vector<int>> next_rows (ncols);
+    std::vector<std::vector<float>> next_vals (ncols);
+    double max_chaos = 0.0;
+    DistMatrix a = toGrid (m);
+    stats.exchange_seconds += MPI_Wtime () - t0;
+    for (Index phase = 0; phase < phases; ++phase)
+    {
+      // Expansion on the grid: M * M(:, phase columns), two separate
+      // matrices (the operands of Mult_AnXBn_Synch must not alias).
+      t0 = MPI_Wtime ();
+      std::vector<Triple> product;
+      {
+        DistMatrix b = toGrid (m, phases, phase);
+        stats.exchange_seconds += MPI_Wtime () - t0;
+        t0 = MPI_Wtime ();
+        const int my_rb = g_rank / side_, my_cb = g_rank % side_;
+        const Index row0 = blocks2d_.start (my_rb), col0 = blocks2d_.start (my_cb);
+        std::vector<std::vector<Triple>> out (g_size);
+        {
+          DistMatrix c = combblas::Mult_AnXBn_Synch<combblas::PlusTimesSRing<double, double>, double,
+                                                    combblas::SpDCCols<Index, double>> (a, b, false, true);
+          stats.spgemm_seconds += MPI_Wtime () - t0;
+          t0 = MPI_Wtime ();
+          // Back to the column owners.
+          auto& s = c.seq ();
+          for (auto col = s.begcol (); col != s.endcol (); ++col)
+          {
+            const Index j = col0 + col.colid ();
+            auto& dest = out[cols1d_.owner (j)];
+            for (auto nz = s.begnz (col); nz != s.endnz (col); ++nz)
+              dest.push_back ({row0 + nz.rowid (), j, nz.value ()});
+          }
+        }
+        product = exchange (out);
+      }
+
+      // Bucket the product by local column, rows ascending.
+      std::vector<Index> cptr (ncols + 1, 0);
+      for (const Triple& t : product)
+        ++cptr[t.col - m.first + 1];
+      for (Index c = 0; c < ncols; ++c)
+        cptr[c + 1] += cptr[c];
+      std::vector<int> crows (product.size ());
+      std::vector<double> cvals (product.size ());
+      {
+        std::vector<Index> fill (cptr.begin (), cptr.end () - 1);
+        for (const Triple& t : product)
+        {
+          const Index q = fill[t.col - m.first]++;
+          crows[q] = static_cast<int> (t.row);
+          cvals[q] = t.val;
+        }
+        std::vector<Triple> ().swap (product);
+        std::vector<std::pair<int, double>> tmp;
+        for (Index c = 0; c < ncols; ++c)
+        {
+          const Index b = cptr[c], e = cptr[c + 1];
+          bool sorted = true;
+          for (Index q = b + 1; q < e && sorted; ++q)
+            sorted = crows[q - 1] < crows[q];
+          if (sorted)
+            continue;
+          tmp.clear ();
+          for (Index q = b; q < e; ++q)
+            tmp.emplace_back (crows[q], cvals[q]);
+          std::sort (tmp.begin (), tmp.end ());
+          for (Index q = b; q < e; ++q)
+          {
+            crows[q] = tmp[q - b].first;
+            cvals[q] = tmp[q - b].second;
+          }
+        }
+      }
       stats.exchange_seconds += MPI_Wtime () - t0;
       t0 = MPI_Wtime ();
-      const int my_rb = g_rank / side_, my_cb = g_rank % side_;
-      const Index row0 = blocks2d_.start (my_rb), col0 = blocks2d_.start (my_cb);
-      std::vector<std::vector<Triple>> out (g_size);
-      {
-        DistMatrix c = combblas::Mult_AnXBn_Synch<combblas::PlusTimesSRing<double, double>, double,
-                                                  combblas::SpDCCols<Index, double>> (a, b, true, true);
-        stats.spgemm_seconds += MPI_Wtime () - t0;
-        t0 = MPI_Wtime ();
-        // Back to the column owners.
-        auto& s = c.seq ();
-        for (auto col = s.begcol (); col != s.endcol (); ++col)
-        {
-          const Index j = col0 + col.colid ();
-          auto& dest = out[cols1d_.owner (j)];
-          for (auto nz = s.begnz (col); nz != s.endnz (col); ++nz)
-            dest.push_back ({row0 + nz.rowid (), j, nz.value ()});
-        }
-      }
-      product = exchange (out);
-    }
+      stats.expanded += static_cast<long long> (crows.size ());
 
-    // Bucket the product by local column, rows ascending.
-    const Index ncols = m.cols ();
-    std::vector<Index> cptr (ncols + 1, 0);
-    for (const Triple& t : product)
-      ++cptr[t.col - m.first + 1];
-    for (Index c = 0; c < ncols; ++c)
-      cptr[c + 1] += cptr[c];
-    std::vector<int> crows (product.size ());
-    std::vector<double> cvals (product.size ());
-    {
-      std::vector<Index> fill (cptr.begin (), cptr.end () - 1);
-      for (const Triple& t : product)
-      {
-        const Index q = fill[t.col - m.first]++;
-        crows[q] = static_cast<int> (t.row);
-        cvals[q] = t.val;
-      }
-      std::vector<Triple> ().swap (product);
-      std::vector<std::pair<int, double>> tmp;
+      // Entries whose float rounding may depend on the summation order are
+      // recomputed in ascending k, as the in-process MCL sums them.
+      recomputeNearBoundaries (m, cptr, crows, cvals, stats);
+
+      // Whole columns, in-process rules.
+      std::vector<int> idx;
+      std::vector<double> x;
       for (Index c = 0; c < ncols; ++c)
       {
-        const Index b = cptr[c], e = cptr[c + 1];
-        bool sorted = true;
-        for (Index q = b + 1; q < e && sorted; ++q)
-          sorted = crows[q - 1] < crows[q];
-        if (sorted)
+        if ((m.first + c) % phases != phase)
           continue;
-        tmp.clear ();
-        for (Index q = b; q < e; ++q)
-          tmp.emplace_back (crows[q], cvals[q]);
-        std::sort (tmp.begin (), tmp.end ());
-        for (Index q = b; q < e; ++q)
-        {
-          crows[q] = tmp[q - b].first;
-          cvals[q] = tmp[q - b].second;
-        }
+        idx.assign (crows.begin () + cptr[c], crows.begin () + cptr[c + 1]);
+        x.resize (idx.size ());
+        for (Index q = cptr[c]; q < cptr[c + 1]; ++q)
+          x[q - cptr[c]] = static_cast<double> (static_cast<float> (cvals[q]));
+        max_chaos = std::max (max_chaos, processColumn (p_, static_cast<int> (m.first + c), idx, x, inflation, ws_,
+                                                        next_rows[c], next_vals[c]));
       }
+      stats.column_seconds += MPI_Wtime () - t0;
     }
-    stats.exchange_seconds += MPI_Wtime () - t0;
-    t0 = MPI_Wtime ();
-    stats.expanded += static_cast<long long> (crows.size ());
 
-    // Entries whose float rounding may depend on the summation order are
-    // recomputed in ascending k, as the in-process MCL sums them.
-    recomputeNearBoundaries (m, cptr, crows, cvals, stats);
-
-    // Whole columns, in-process rules.
     LocalColumns next;
     next.first = m.first;
     next.ptr.assign (1, 0);
-    next.rows.reserve (crows.size ());
-    next.vals.reserve (crows.size ());
-    std::vector<int> idx;
-    std::vector<double> x;
-    double max_chaos = 0.0;
     for (Index c = 0; c < ncols; ++c)
     {
-      idx.assign (crows.begin () + cptr[c], crows.begin () + cptr[c + 1]);
-      x.resize (idx.size ());
-      for (Index q = cptr[c]; q < cptr[c + 1]; ++q)
-        x[q - cptr[c]] = static_cast<double> (static_cast<float> (cvals[q]));
-      max_chaos = std::max (max_chaos, processColumn (p_, static_cast<int> (m.first + c), idx, x, inflation, ws_,
-                                                      next.rows, next.vals));
+      next.rows.insert (next.rows.end (), next_rows[c].begin (), next_rows[c].end ());
+      next.vals.insert (next.vals.end (), next_vals[c].begin (), next_vals[c].end ());
       next.ptr.push_back (static_cast<Index> (next.rows.size ()));
+      std::vector<int> ().swap (next_rows[c]);
+      std::vector<float> ().swap (next_vals[c]);
     }
     std::swap (m, next);
-    stats.column_seconds += MPI_Wtime () - t0;
     return max_chaos;
   }
 
@@ -1065,11 +1114,11 @@ run (int argc, char** argv)
     if (!quiet)
       print_info (stderr,
                   "[%s] %zu clusters, %d iterations (inflation %g) in %.1f ms (iterations %.1f: SpGEMM %.1f, "
-                  "exchange %.1f, columns %.1f; %lld of %lld expanded entries re-summed in order; "
-                  "interpretation %.1f)\n",
+                  "exchange %.1f, columns %.1f; up to %lld column phases; %lld of %lld expanded entries "
+                  "re-summed in order; interpretation %.1f)\n",
                   kName, clusters.size (), stats.iterations, params.inflation, 1e3 * (t_write - t_iter),
                   1e3 * (t_gather - t_iter), 1e3 * stats.spgemm_seconds, 1e3 * stats.exchange_seconds,
-                  1e3 * stats.column_seconds, stats.recomputed, stats.expanded, 1e3 * (t_write - t_gather));
+                  1e3 * stats.column_seconds, static_cast<long long> (stats.phases), stats.recomputed, stats.expanded, 1e3 * (t_write - t_gather));
     ok = pcl::live_cluster::writeClusterFile (output, clusters, graph.labels, error);
     if (ok && !quiet)
       print_info (stderr, "[%s] wrote %s; total %.1f ms; max RSS per rank %.1f .. %.1f MiB\n", kName,

@@ -47,6 +47,11 @@ set(PLC_TIER_FILTER_app "${plc_app}-${plc_realdata}:${plc_slow}")
 set(PLC_TIER_FILTER_unit "*-${plc_realdata}:${plc_slow}:${plc_app}")
 
 file(GLOB PLC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+# The MPI program's test (MclMpiApp.*, tier app) exists only where the
+# program is built (PLC_WITH_MPI); it starts it with the launcher found.
+if(NOT PLC_WITH_MPI)
+  list(REMOVE_ITEM PLC_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_mcl_mpi.cpp)
+endif()
 foreach(src ${PLC_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
@@ -60,6 +65,9 @@ foreach(src ${PLC_TEST_SOURCES})
       DISCOVERY_TIMEOUT 60)
   endforeach()
 endforeach()
+if(PLC_WITH_MPI)
+  target_compile_definitions(test_mcl_mpi PRIVATE PLC_MPIEXEC="${PLC_MPIEXEC}")
+endif()
 
 # The installed package works for a separate project: install into a temporary
 # prefix, then configure and build a tiny consumer against it.
