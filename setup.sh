@@ -9,7 +9,8 @@ cd "$(dirname "$0")"
 
 packages=(cmake g++ make pkg-config libpcl-dev libopencv-dev libgtest-dev libbenchmark-dev
           libopenblas-serial-dev zlib1g-dev mcl xvfb xauth pcl-tools time
-          clang libclang-rt-14-dev) # clang: the ASan/UBSan + libFuzzer tree of run_tests.sh
+          clang libclang-rt-14-dev # clang: the ASan/UBSan + libFuzzer tree of run_tests.sh
+          libcombblas-dev libopenmpi-dev openmpi-bin) # optional pcl_live_cluster_mcl_mpi: MCL on CombBLAS under MPI
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -67,6 +67,7 @@ foreach(src ${PLC_TEST_SOURCES})
 endforeach()
 if(PLC_WITH_MPI)
   target_compile_definitions(test_mcl_mpi PRIVATE PLC_MPIEXEC="${PLC_MPIEXEC}")
+  target_compile_definitions(test_docs PRIVATE PLC_HAVE_MCL_MPI=1)
 endif()
 
 # The installed package works for a separate project: install into a temporary

@@ -91,7 +91,11 @@ helpEntries (const std::string& help)
 }
 
 const char* const kApps[] = {"pcl_live_cluster_keyframe", "pcl_live_cluster_sequence", "pcl_live_cluster_mcl",
-                             "pcl_live_cluster_eval", "pcl_live_cluster_synthetic", "pcl_live_cluster_render"};
+                             "pcl_live_cluster_eval", "pcl_live_cluster_synthetic", "pcl_live_cluster_render",
+#ifdef PLC_HAVE_MCL_MPI  // optional: built with PLC_WITH_MPI
+                             "pcl_live_cluster_mcl_mpi",
+#endif
+};
 } // namespace
 
 TEST (Docs, HelpExitsZeroAndListsTheOptionsOfTheReadmeSection)
