@@ -195,10 +195,12 @@ ringGraph (int n, int k)
   * every rank count: exit 0 and the same bytes. */
 void
 expectSameAsInProcess (const fs::path& abc, const std::string& name, const std::vector<int>& ranks,
-                       const std::string& env = "")
+                       const std::string& env = "", const std::string& args = "")
 {
   const std::string ref = abc.string () + ".ref";
-  ASSERT_EQ (sh ("'" + app ("pcl_live_cluster_mcl") + "' '" + abc.string () + "' -o '" + ref + "' -q 2>/dev/null"), 0)
+  ASSERT_EQ (sh ("'" + app ("pcl_live_cluster_mcl") + "' '" + abc.string () + "' -o '" + ref + "' -q " + args +
+                 " 2>/dev/null"),
+             0)
     << name;
   const std::string expected = plc_test::readFile (ref);
   ASSERT_FALSE (expected.empty ()) << name;
@@ -207,7 +209,8 @@ expectSameAsInProcess (const fs::path& abc, const std::string& name, const std::
     const std::string out = abc.string () + ".mpi" + std::to_string (n);
     const std::string log = out + ".log";
     const std::string cmd = (env.empty () ? "" : "env " + env + " ") + mpirun (n, 120, env.empty () ? "" : env.substr (0, env.find ('='))) +
-                            "'" + app (kMpiApp) + "' '" + abc.string () + "' -o '" + out + "' > '" + log + "' 2>&1";
+                            "'" + app (kMpiApp) + "' '" + abc.string () + "' -o '" + out + "' " + args + " > '" + log +
+                            "' 2>&1";
     const int rc = sh (cmd);
     ASSERT_EQ (rc, 0) << name << " on " << n << " ranks (124: timed out)\n" << plc_test::readFile (log);
     EXPECT_EQ (plc_test::readFile (out), expected) << name << " on " << n << " ranks: the cluster file differs";
@@ -281,6 +284,21 @@ TEST (MclMpiApp, OrderedResummationPathGivesTheSameFile)
   const fs::path abc = dir / "cooc_n150.abc";
   writeEdges (abc, cooccurrenceGraph (150, 5, 15, 0.6, 2.0, 21));
   expectSameAsInProcess (abc, "cooc_n150 (all re-summed)", {4, 9}, "PLC_MCL_MPI_EXACT_ALL=1");
+}
+
+TEST (MclMpiApp, SamePartitionsWithOtherInflationAndPruningOptions)
+{
+  // Inflation other than 2 (the std::pow path) and smaller -P / -S / -R /
+  // -pct, so that pruning, selection and recovery all act on many columns.
+  REQUIRE_MPI_APP ();
+  const fs::path dir = plc_test::tempDir ("mcl_mpi_options");
+  const fs::path abc = dir / "cooc_n600.abc";
+  writeEdges (abc, cooccurrenceGraph (600, 5, 20, 0.6, 2.0, 31));
+  expectSameAsInProcess (abc, "cooc_n600 -I 1.5", {4}, "", "-I 1.5");
+  expectSameAsInProcess (abc, "cooc_n600 -I 3", {9}, "", "-I 3");
+  // (these give another partition than the defaults)
+  expectSameAsInProcess (abc, "cooc_n600 -P 50 -S 3 -R 3 -pct 50", {4}, "", "-P 50 -S 3 -R 3 -pct 50");
+  expectSameAsInProcess (abc, "cooc_n600 -P 100 -S 5 -R 8 -pct 95", {9}, "", "-P 100 -S 5 -R 8 -pct 95");
 }
 
 TEST (MclMpiApp, NonSquareRankCountIsRefusedInOneLine)
