@@ -11,7 +11,8 @@
 #   env MPIRUN="mpirun --allow-run-as-root --oversubscribe"  the launcher
 #
 # The graph comes from `pcl_live_cluster_bench_mcl --generate NODES 7 FILE`.
-# Wall time of the whole job from /usr/bin/time; peak resident memory: of the
+# Wall time and CPU time (user + system, all ranks: mpirun waits for them) of
+# the whole job from /usr/bin/time; peak resident memory: of the
 # process for the in-process MCL (/usr/bin/time), of every rank for the MPI
 # tool (getrusage, printed by the tool as "max RSS per rank MIN .. MAX MiB").
 set -euo pipefail
@@ -36,20 +37,22 @@ EDGES=$(wc -l < "$G")
 
 echo "Machine: $(nproc) cores, load average $(cut -d' ' -f1-3 /proc/loadavg); graph $NODES nodes, $EDGES edge lines"
 echo
-echo "| program | ranks | wall s | max RSS per rank MiB | iterations | clusters | same file |"
-echo "|:--------|------:|-------:|---------------------:|-----------:|---------:|:---------:|"
-"$TIME" -f "%e %M" -o "$WORK/inproc.time" "$APP" "$G" -o "$WORK/inproc.out" 2> "$WORK/inproc.log"
-read -r WALL RSS < <(tail -n 1 "$WORK/inproc.time")
+echo "| program | ranks | wall s | CPU s | max RSS per rank MiB | iterations | clusters | same file |"
+echo "|:--------|------:|-------:|------:|---------------------:|-----------:|---------:|:---------:|"
+"$TIME" -f "%e %U %S %M" -o "$WORK/inproc.time" "$APP" "$G" -o "$WORK/inproc.out" 2> "$WORK/inproc.log"
+read -r WALL USR SYS RSS < <(tail -n 1 "$WORK/inproc.time")
+CPU=$(awk -v u="$USR" -v s="$SYS" 'BEGIN { printf "%.1f", u + s }')
 IT=$(grep -o '[0-9]* iterations' "$WORK/inproc.log" | cut -d' ' -f1)
-echo "| pcl_live_cluster_mcl (in-process, 1 thread) | 1 | $WALL | $(awk -v k="$RSS" 'BEGIN { printf "%.0f", k / 1024 }') | $IT | $(wc -l < "$WORK/inproc.out") | - |"
+echo "| pcl_live_cluster_mcl (in-process, 1 thread) | 1 | $WALL | $CPU | $(awk -v k="$RSS" 'BEGIN { printf "%.0f", k / 1024 }') | $IT | $(wc -l < "$WORK/inproc.out") | - |"
 for N in $RANKS; do
-  "$TIME" -f "%e" -o "$WORK/mpi$N.time" $MPIRUN -np "$N" "$MPI_APP" "$G" -o "$WORK/mpi$N.out" 2> "$WORK/mpi$N.log"
-  WALL=$(tail -n 1 "$WORK/mpi$N.time")
+  "$TIME" -f "%e %U %S" -o "$WORK/mpi$N.time" $MPIRUN -np "$N" "$MPI_APP" "$G" -o "$WORK/mpi$N.out" 2> "$WORK/mpi$N.log"
+  read -r WALL USR SYS < <(tail -n 1 "$WORK/mpi$N.time")
+  CPU=$(awk -v u="$USR" -v s="$SYS" 'BEGIN { printf "%.1f", u + s }')
   RSS=$(grep -o 'max RSS per rank [0-9.]* \.\. [0-9.]*' "$WORK/mpi$N.log" | awk '{ printf "%.0f .. %.0f", $5, $7 }')
   IT=$(grep -o '[0-9]* iterations' "$WORK/mpi$N.log" | cut -d' ' -f1)
   SAME=no
   cmp -s "$WORK/inproc.out" "$WORK/mpi$N.out" && SAME=yes
-  echo "| pcl_live_cluster_mcl_mpi | $N | $WALL | $RSS | $IT | $(wc -l < "$WORK/mpi$N.out") | $SAME |"
+  echo "| pcl_live_cluster_mcl_mpi | $N | $WALL | $CPU | $RSS | $IT | $(wc -l < "$WORK/mpi$N.out") | $SAME |"
 done
 echo
 echo "Load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
