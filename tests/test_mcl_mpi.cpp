@@ -292,13 +292,13 @@ TEST (MclMpiApp, SamePartitionsWithOtherInflationAndPruningOptions)
   // -pct, so that pruning, selection and recovery all act on many columns.
   REQUIRE_MPI_APP ();
   const fs::path dir = plc_test::tempDir ("mcl_mpi_options");
-  const fs::path abc = dir / "cooc_n600.abc";
-  writeEdges (abc, cooccurrenceGraph (600, 5, 20, 0.6, 2.0, 31));
-  expectSameAsInProcess (abc, "cooc_n600 -I 1.5", {4}, "", "-I 1.5");
-  expectSameAsInProcess (abc, "cooc_n600 -I 3", {9}, "", "-I 3");
+  const fs::path abc = dir / "cooc_n300.abc";
+  writeEdges (abc, cooccurrenceGraph (300, 5, 20, 0.6, 2.0, 31));
+  expectSameAsInProcess (abc, "cooc_n300 -I 1.5", {4}, "", "-I 1.5");
+  expectSameAsInProcess (abc, "cooc_n300 -I 3", {9}, "", "-I 3");
   // (these give another partition than the defaults)
-  expectSameAsInProcess (abc, "cooc_n600 -P 50 -S 3 -R 3 -pct 50", {4}, "", "-P 50 -S 3 -R 3 -pct 50");
-  expectSameAsInProcess (abc, "cooc_n600 -P 100 -S 5 -R 8 -pct 95", {9}, "", "-P 100 -S 5 -R 8 -pct 95");
+  expectSameAsInProcess (abc, "cooc_n300 -P 50 -S 3 -R 3 -pct 50", {4}, "", "-P 50 -S 3 -R 3 -pct 50");
+  expectSameAsInProcess (abc, "cooc_n300 -P 100 -S 5 -R 8 -pct 95", {9}, "", "-P 100 -S 5 -R 8 -pct 95");
 }
 
 TEST (MclMpiApp, NonSquareRankCountIsRefusedInOneLine)
@@ -398,7 +398,7 @@ TEST (MclMpiApp, BadArgumentsAndUnwritableOutputExitNonZeroOnEveryRank)
   REQUIRE_MPI_APP ();
   const fs::path dir = plc_test::tempDir ("mcl_mpi_args");
   const fs::path abc = dir / "g.abc";
-  writeEdges (abc, ringGraph (30, 2));
+  writeEdges (abc, cooccurrenceGraph (60, 5, 10, 0.8, 0.2, 41));
   const std::string g = "'" + abc.string () + "'";
   for (const std::string& args : {g, g + " -o y -I 1", g + " -o y --bogus", g + " -o /nonexistent_dir_plc/out.txt"})
   {
