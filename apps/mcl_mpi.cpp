@@ -36,8 +36,8 @@
  * (chaos) and its kept mass (the recovery test): they are compared with a
  * threshold, and a different order changes them by ~1e-16 relative.
  */
-#include <pcl_live_cluster/abc_graph_io.h>
-#include <pcl_live_cluster/markov_clustering.h>
+#include <pcl_live_cluster/io/abc_graph_io.h>
+#include <pcl_live_cluster/sequence/markov_clustering.h>
 
 #include <pcl/console/print.h>
 

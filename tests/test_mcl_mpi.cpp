@@ -8,7 +8,7 @@
  */
 #include "test_support.h"
 
-#include <pcl_live_cluster/abc_graph_io.h>
+#include <pcl_live_cluster/io/abc_graph_io.h>
 
 #include <gtest/gtest.h>
 
