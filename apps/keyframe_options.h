@@ -25,7 +25,8 @@ enum class KeyframeMethod
   Paper,  ///< KeyframeClustering with the paper's defaults (section 2.1)
   Sparse, ///< KeyframeClustering::useSparseMode
   Dense,  ///< KeyframeClustering with setDenseMode (DepthEdgeTerm): organized keyframes only
-  Lccp    ///< LccpKeyframeSegmenter (supervoxels + LCCP): organized keyframes only
+  Lccp,   ///< LccpKeyframeSegmenter (supervoxels + LCCP): organized keyframes only
+  Masks   ///< MaskKeyframeSegmenter (per-frame instance masks): pcl_live_cluster_sequence only
 };
 
 inline const char*
@@ -36,6 +37,7 @@ keyframeMethodName (KeyframeMethod method)
   case KeyframeMethod::Sparse: return "sparse";
   case KeyframeMethod::Dense: return "dense";
   case KeyframeMethod::Lccp: return "lccp";
+  case KeyframeMethod::Masks: return "masks";
   case KeyframeMethod::Auto: return "auto";
   default: return "paper";
   }
@@ -48,20 +50,23 @@ needsOrganizedCloud (KeyframeMethod method)
   return method == KeyframeMethod::Dense || method == KeyframeMethod::Lccp;
 }
 
-/** Reads -method (default auto). \return false, after printing why, on an unknown name. */
+/** Reads -method (default auto); masks only when \a allow_masks (the
+  * programs that read per-frame masks). \return false, after printing why,
+  * on an unknown name. */
 inline bool
-parseKeyframeMethod (int argc, char** argv, KeyframeMethod& method)
+parseKeyframeMethod (int argc, char** argv, KeyframeMethod& method, bool allow_masks = false)
 {
   std::string name = "auto";
   pcl::console::parse_argument (argc, argv, "-method", name);
   for (const auto m : {KeyframeMethod::Auto, KeyframeMethod::Paper, KeyframeMethod::Sparse, KeyframeMethod::Dense,
-                       KeyframeMethod::Lccp})
-    if (name == keyframeMethodName (m))
+                       KeyframeMethod::Lccp, KeyframeMethod::Masks})
+    if (name == keyframeMethodName (m) && (m != KeyframeMethod::Masks || allow_masks))
     {
       method = m;
       return true;
     }
-  pcl::console::print_error ("-method must be auto, paper, sparse, dense or lccp, not %s\n", name.c_str ());
+  pcl::console::print_error ("-method must be auto, paper, sparse, dense%s or lccp, not %s\n",
+                             allow_masks ? ", masks" : "", name.c_str ());
   return false;
 }
 
@@ -108,14 +113,16 @@ keyframeOptionsHelp ()
   * default DepthEdgeTerm). -method auto becomes dense or sparse by
   * \a organized_keyframes (resolveKeyframeMethod). \a method (optional)
   * receives the method applied. \return false, after printing why, on an
-  * invalid value. */
+  * invalid value. \a allow_masks: -method masks is accepted (the caller
+  * sets the MaskKeyframeSegmenter). */
 template <typename PointT> bool
 applyKeyframeOptions (int argc, char** argv, pcl::live_cluster::KeyframeClustering<PointT>& kc,
-                      KeyframeMethod* method_out = nullptr, bool organized_keyframes = false)
+                      KeyframeMethod* method_out = nullptr, bool organized_keyframes = false,
+                      bool allow_masks = false)
 {
   using namespace pcl::console;
   KeyframeMethod method = KeyframeMethod::Auto;
-  if (!parseKeyframeMethod (argc, argv, method))
+  if (!parseKeyframeMethod (argc, argv, method, allow_masks))
     return false;
   method = resolveKeyframeMethod (method, organized_keyframes);
   if (method_out)

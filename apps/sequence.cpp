@@ -8,12 +8,13 @@
  * INPUT is a folder of keyframe PCDs (sparse PointXYZRGBL, label = feature id,
  * viewpoint = camera pose; optional <stem>.png + <stem>.intrinsics.txt), or a
  * posed RGB-D sequence (7-Scenes or TUM layout) that the front end turns into
- * keyframes. -method auto|paper|sparse|dense|lccp picks the keyframe stage
+ * keyframes. -method auto|paper|sparse|dense|lccp|masks picks the keyframe stage
  * (auto, the default: dense on organized keyframes, i.e. RGB-D sequences and
  * organized PCDs, sparse on sparse ones); dense and lccp run on the organized
  * RGB-D frame of each keyframe, built from its depth image and dropped after
- * the keyframe stage. A run whose map ends empty exits with status 3 and the
- * reason.
+ * the keyframe stage; masks takes each feature's cluster from a per-frame
+ * instance mask of a 2D segmenter (<frame>.mask.png beside each frame). A run
+ * whose map ends empty exits with status 3 and the reason.
  */
 #include "keyframe_options.h"
 
@@ -26,6 +27,7 @@
 #include <pcl_live_cluster/map_render.h>
 #include <pcl_live_cluster/keyframe_io.h>
 #include <pcl_live_cluster/live_clustering.h>
+#include <pcl_live_cluster/mask_keyframe_segmenter.h>
 #include <pcl_live_cluster/rgbd_sequence.h>
 
 #include <pcl/common/time.h>
@@ -70,6 +72,19 @@ printHelp (const char* name)
       "    -I F                 : MCL inflation (default 2)\n"
       "    -te N                : MCL expansion threads (default 1; the result does not depend on it)\n"
       "%s"
+      "    -method masks        : (this program) the keyframe stage from per-frame instance masks of a 2D\n"
+      "                           segmenter: a 16-bit PNG beside each frame (7-Scenes frame-XXXXXX.mask.png,\n"
+      "                           TUM rgb/T.mask.png, keyframe PCDs <stem>.mask.png; 0 = no instance, ids\n"
+      "                           arbitrary per frame); each feature takes its pixel's instance, instance 0\n"
+      "                           leaves it unclustered (-1 in keyframes/<stem>.csv); a keyframe whose mask\n"
+      "                           is missing, unreadable, not 16-bit or of another size is skipped (all its\n"
+      "                           features unclustered) with a warning naming the file; none usable: exit 3\n"
+      "    -mask_border R       : masks: a feature takes its pixel's instance only when the (2R+1)^2 window\n"
+      "                           around it agrees, so features on mask borders are left out (default 2;\n"
+      "                           0: the pixel alone)\n"
+      "    -mask_agreement F    : masks: share of that window that must have the instance (default 1)\n"
+      "    -mask_border_mode M  : masks: a feature the window refuses is a cluster of its own (own: seen with\n"
+      "                           the keyframe's features, joined with none) or skipped (skip) (default own)\n"
       "    -max_features N      : features per keyframe of an RGB-D sequence (default 300)\n"
       "    -keyframe_motion T,R : new RGB-D keyframe after T metres or R degrees (default 0.05,5)\n"
       "    -intrinsics fx,fy,cx,cy [-size WxH] : keyframe PCDs that are single views without their NaN\n"
@@ -99,6 +114,8 @@ public:
   virtual bool next (plc::Keyframe<PointT>& kf, std::string& stem, bool skip, std::string& error) = 0;
   virtual std::string describe () const = 0;
   virtual bool hasIds () const { return true; }
+  /** Where the instance mask of the last keyframe would be (-method masks). */
+  virtual std::string maskFile () const = 0;
 };
 
 /** What a keyframe source must produce for the keyframe stage. */
@@ -126,6 +143,7 @@ public:
   bool empty () const { return files_.empty (); }
   std::string describe () const override { return std::to_string (files_.size ()) + " keyframe PCDs"; }
   bool hasIds () const override { return has_ids_; }
+  std::string maskFile () const override { return mask_file_; }
 
   bool
   next (plc::Keyframe<PointT>& kf, std::string& stem, bool skip, std::string& error) override
@@ -134,6 +152,7 @@ public:
       return false;
     const fs::path file = files_[next_++];
     stem = file.stem ().string ();
+    mask_file_ = (dir_ / (stem + ".mask.png")).string ();
     kf = plc::Keyframe<PointT> ();
     if (skip)
       return true;
@@ -220,6 +239,7 @@ private:
   std::vector<fs::path> files_;
   std::size_t next_ = 0;
   bool has_ids_ = true;
+  std::string mask_file_;
 };
 
 class RgbdSource : public KeyframeSource
@@ -241,6 +261,9 @@ public:
   std::size_t framesWithoutDepth () const { return without_depth_; }
   /** The source frame name of the last keyframe. */
   const std::string& keyframeFrameName () const { return keyframe_frame_; }
+  /** Beside the last keyframe's colour image: 7-Scenes DIR/frame-XXXXXX.mask.png, TUM the colour
+    * image's path with .mask.png for its extension. */
+  std::string maskFile () const override { return mask_file_; }
   std::string describe () const override
   {
     return std::to_string (seq_->size ()) + " RGB-D frames (" +
@@ -274,6 +297,10 @@ public:
         continue;
       keyframe_stats_ = tracker_.lastStatistics ();
       keyframe_frame_ = frame.name;
+      if (const auto* tum = dynamic_cast<const plc::TumSequence*> (seq_.get ()))
+        mask_file_ = (fs::path (seq_->directory ()) / fs::path (tum->association (frame_ - 1).rgb).replace_extension (".mask.png")).string ();
+      else
+        mask_file_ = (fs::path (seq_->directory ()) / (frame.name + ".mask.png")).string ();
       stem = plc::keyframeStem (tkf.keyframe_index);
       kf = plc::Keyframe<PointT> ();
       kf.cloud = tkf.cloud;
@@ -318,7 +345,7 @@ private:
   std::size_t frame_ = 0;
   double organized_ms_ = 0.0;
   plc::FrameStatistics keyframe_stats_;
-  std::string keyframe_frame_, last_refusal_;
+  std::string keyframe_frame_, last_refusal_, mask_file_;
   std::size_t refused_ = 0, without_depth_ = 0;
 };
 
@@ -406,8 +433,34 @@ main (int argc, char** argv)
   const bool organized_keyframes = !has_pcds || reproject_K.valid () || firstPcdIsOrganized (input);
   plc::LiveClustering<PointT> live;
   plc_apps::KeyframeMethod method = plc_apps::KeyframeMethod::Auto;
-  if (!plc_apps::applyKeyframeOptions (argc, argv, live.keyframeClustering (), &method, organized_keyframes))
+  if (!plc_apps::applyKeyframeOptions (argc, argv, live.keyframeClustering (), &method, organized_keyframes, true))
     return -1;
+  // -method masks: the keyframe's clusters from its frame's instance mask.
+  std::shared_ptr<plc::MaskKeyframeSegmenter<PointT>> masks;
+  if (method == plc_apps::KeyframeMethod::Masks)
+  {
+    masks = std::make_shared<plc::MaskKeyframeSegmenter<PointT>> ();
+    int border = masks->getBorderRadius ();
+    float agreement = masks->getMinAgreement ();
+    parse_argument (argc, argv, "-mask_border", border);
+    parse_argument (argc, argv, "-mask_agreement", agreement);
+    if (border < 0 || border > 50 || !(agreement > 0.0f) || agreement > 1.0f)
+    {
+      print_error ("Invalid mask parameters: 0 <= -mask_border <= 50, 0 < -mask_agreement <= 1.\n");
+      return -1;
+    }
+    masks->setBorderRadius (border);
+    masks->setMinAgreement (agreement);
+    std::string border_mode = "own";
+    parse_argument (argc, argv, "-mask_border_mode", border_mode);
+    if (border_mode != "own" && border_mode != "skip")
+    {
+      print_error ("-mask_border_mode must be own or skip, not %s\n", border_mode.c_str ());
+      return -1;
+    }
+    masks->setBorderFeaturesOwnClusters (border_mode == "own");
+    live.setKeyframeSegmenter (masks);
+  }
   if (method == plc_apps::KeyframeMethod::Lccp)
   {
     auto lccp = std::make_shared<plc::LccpKeyframeSegmenter<PointT>> ();
@@ -585,6 +638,10 @@ main (int argc, char** argv)
   constexpr std::size_t kFewFeatures = 100;
   std::string last_shortfall;
   bool stopped_early = false; // -stop_after: an empty map may still fill on resume
+  // -method masks: keyframes with a usable mask, skipped ones (the last reason),
+  // and the features left unclustered (instance 0, off the mask, border rule).
+  std::size_t masks_used = 0, masks_skipped = 0, mask_features = 0, mask_unassigned = 0, mask_border = 0;
+  std::string last_mask_problem;
   for (;;)
   {
     plc::Keyframe<PointT> kf;
@@ -606,6 +663,44 @@ main (int argc, char** argv)
     }
     if (!source->hasIds ())
       live.setIdSource (plc::LiveClustering<PointT>::IdSource::Association);
+    bool mask_skipped = false;
+    if (masks)
+    {
+      // The mask must have the frame's size: the organized grid, else the image.
+      int width = -1, height = -1;
+      if (plc::isOrganizedKeyframeCloud (*kf.cloud))
+      {
+        width = static_cast<int> (kf.cloud->width);
+        height = static_cast<int> (kf.cloud->height);
+      }
+      else if (!kf.image.empty ())
+      {
+        width = kf.image.cols;
+        height = kf.image.rows;
+      }
+      else if (!kf.intrinsics.valid ())
+      {
+        print_error ("keyframe %s: -method masks needs each feature's pixel: an organized keyframe, or a sparse one "
+                     "with its image and intrinsics (<stem>.png + <stem>.intrinsics.txt)\n", stem.c_str ());
+        return -1;
+      }
+      cv::Mat mask;
+      std::string problem;
+      const std::string file = source->maskFile ();
+      if (!plc::readInstanceMask (file, width, height, mask, problem))
+      {
+        // A frame without a usable mask adds nothing: all its features unclustered.
+        print_warn ("[keyframe %zu] %s: %s; keyframe skipped (its features left unclustered)\n", index, stem.c_str (),
+                    problem.c_str ());
+        last_mask_problem = problem;
+        ++masks_skipped;
+        mask_skipped = true;
+        mask = cv::Mat::zeros (std::max (height, 1), std::max (width, 1), CV_16UC1);
+      }
+      else
+        ++masks_used;
+      masks->setMask (mask, file);
+    }
     plc::KeyframeReport report;
     if (!live.addKeyframe (kf, &report))
     {
@@ -613,6 +708,12 @@ main (int argc, char** argv)
       return -1;
     }
     keyframe_ms += report.timings.total_ms;
+    if (masks && !mask_skipped)
+    {
+      mask_features += report.features.size ();
+      mask_unassigned += masks->getUnassignedCount ();
+      mask_border += masks->getBorderSkippedCount ();
+    }
     if (rgbd_source)
     {
       organized_ms += rgbd_source->organizedMs ();
@@ -719,6 +820,13 @@ main (int argc, char** argv)
     return -1;
   }
 
+  if (masks && masks_used == 0 && added > 0 && !(stopped_early && !state.empty ()))
+  {
+    live.flush ();
+    print_error ("%s: -method masks: no keyframe has a usable instance mask (%zu keyframes skipped; last: %s)\n",
+                 input.c_str (), masks_skipped, last_mask_problem.c_str ());
+    return 3;
+  }
   pcl::StopWatch flush_watch;
   live.flush ();
   const double flush_ms = flush_watch.getTime ();
@@ -839,9 +947,22 @@ main (int argc, char** argv)
   print_info (" in the global stage, ");
   print_value ("%zu", clusters);
   print_info (" persistent clusters; waited %.1f ms for the last global run; total ", flush_ms);
+
   print_value ("%.1f", total.getTime ());
   print_info (" ms\nWrote ");
   print_value ("%s", map_path.c_str ());
   print_info (", %s, %s\n", (out / "keyframes").c_str (), (out / "timings.csv").c_str ());
+  if (masks)
+  {
+    // Skipped keyframes are counted here, each was named in a warning.
+    print_info ("Masks: ");
+    print_value ("%zu", masks_used);
+    print_info (" keyframes with a usable mask, ");
+    print_value ("%zu", masks_skipped);
+    print_info (" skipped (mask missing or bad%s%s); of the %zu features with a mask, %zu on no instance and %zu on "
+                "a mask border (-mask_border %d) left unclustered\n",
+                masks_skipped ? "; last: " : "", masks_skipped ? last_mask_problem.c_str () : "", mask_features,
+                mask_unassigned, mask_border, masks->getBorderRadius ());
+  }
   return 0;
 }

@@ -6,6 +6,7 @@
  */
 #include <pcl_live_cluster/frame_fixtures.h>
 #include <pcl_live_cluster/keyframe_io.h>
+#include <pcl_live_cluster/synthetic_masks.h>
 #include <pcl_live_cluster/synthetic_scene.h>
 
 #include <pcl/console/parse.h>
@@ -45,6 +46,12 @@ printHelp (const char* name)
               "    -frame I     : keyframe: which frame of the path (default N / 2)\n"
               "    -seed S      : texture seed (default 42; the geometry does not change)\n"
               "    -image F.png : keyframe: also write the colour image\n"
+              "    -masks SPEC  : sequence: also write frame-NNNNNN.mask.png (16-bit instance ids, 0 = none) from\n"
+              "                   the true ids, spoiled per frame as a 2D segmenter would: SPEC is clean or\n"
+              "                   STEP[+STEP...] of split:P (each instance split in two), merge:P (joined with\n"
+              "                   its neighbour), drop:P (all-zero mask), missing:P (no mask file), shuffle\n"
+              "                   (random ids every frame), border:N (borders eroded or dilated by up to N px),\n"
+              "                   seed:S; P are probabilities per instance (split, merge) or frame\n"
               "  rewrite in.pcd out.pcd : an organized frame (e.g. mOSD, the keyframe above) as other clouds PCL\n"
               "                     users have (the fixtures of the whole-frame tests):\n"
               "    -convention C: keep | identity | viewpoint-x180 (camera-frame points, VIEWPOINT 0 0 0 0 1 0 0)\n"
@@ -129,7 +136,8 @@ writeKeyframe (const plc::SyntheticScene& scene, plc::CameraPath path, int frame
 }
 
 bool
-writeSequence (const plc::SyntheticScene& scene, plc::CameraPath path, int frames, const std::string& dir)
+writeSequence (const plc::SyntheticScene& scene, plc::CameraPath path, int frames, const std::string& dir,
+               const plc::MaskSpoiling* masks)
 {
   TicToc tt;
   tt.tic ();
@@ -148,6 +156,17 @@ writeSequence (const plc::SyntheticScene& scene, plc::CameraPath path, int frame
   print_info (" frames in ");
   print_value ("%g", ms);
   print_info (" ms, %g ms per frame]\n", ms / frames);
+  if (masks)
+  {
+    plc::SyntheticMaskCounts counts;
+    if (!plc::writeSyntheticMasks (dir, *masks, &counts, &error))
+    {
+      print_error ("%s\n", error.c_str ());
+      return false;
+    }
+    print_info ("Wrote %zu instance masks (%s): %zu all zero, %zu frames without a mask file\n", counts.written,
+                masks->describe ().c_str (), counts.dropped, counts.missing);
+  }
   return true;
 }
 } // namespace
@@ -270,6 +289,23 @@ main (int argc, char** argv)
     return -1;
   }
   const plc::SyntheticScene scene (static_cast<std::uint32_t> (seed));
+  std::string mask_spec;
+  plc::MaskSpoiling spoiling;
+  parse_argument (argc, argv, "-masks", mask_spec);
+  if (!mask_spec.empty ())
+  {
+    std::string error;
+    if (mode != "sequence")
+    {
+      print_error ("-masks applies to sequence mode.\n");
+      return -1;
+    }
+    if (!plc::parseMaskSpoiling (mask_spec, spoiling, &error))
+    {
+      print_error ("-masks: %s\n", error.c_str ());
+      return -1;
+    }
+  }
 
   if (mode == "keyframe")
   {
@@ -307,7 +343,7 @@ main (int argc, char** argv)
   {
     // One rule for one path or all: the frames of path P go to OUTDIR/P.
     const std::string dir = (fs::path (target) / plc::cameraPathName (p)).string ();
-    if (!writeSequence (scene, p, frames, dir))
+    if (!writeSequence (scene, p, frames, dir, mask_spec.empty () ? nullptr : &spoiling))
       return -1;
   }
   if (paths.size () > 1)
