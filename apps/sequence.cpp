@@ -80,11 +80,9 @@ printHelp (const char* name)
       "                           is missing, unreadable, not 16-bit or of another size is skipped (all its\n"
       "                           features unclustered) with a warning naming the file; none usable: exit 3\n"
       "    -mask_border R       : masks: a feature takes its pixel's instance only when the (2R+1)^2 window\n"
-      "                           around it agrees, so features on mask borders are left out (default 2;\n"
-      "                           0: the pixel alone)\n"
+      "                           around it agrees, else it is unclustered (default 0: the pixel alone;\n"
+      "                           2 helps split or shifted masks, harms where neighbours get merged)\n"
       "    -mask_agreement F    : masks: share of that window that must have the instance (default 1)\n"
-      "    -mask_border_mode M  : masks: a feature the window refuses is a cluster of its own (own: seen with\n"
-      "                           the keyframe's features, joined with none) or skipped (skip) (default own)\n"
       "    -max_features N      : features per keyframe of an RGB-D sequence (default 300)\n"
       "    -keyframe_motion T,R : new RGB-D keyframe after T metres or R degrees (default 0.05,5)\n"
       "    -intrinsics fx,fy,cx,cy [-size WxH] : keyframe PCDs that are single views without their NaN\n"
@@ -451,14 +449,6 @@ main (int argc, char** argv)
     }
     masks->setBorderRadius (border);
     masks->setMinAgreement (agreement);
-    std::string border_mode = "own";
-    parse_argument (argc, argv, "-mask_border_mode", border_mode);
-    if (border_mode != "own" && border_mode != "skip")
-    {
-      print_error ("-mask_border_mode must be own or skip, not %s\n", border_mode.c_str ());
-      return -1;
-    }
-    masks->setBorderFeaturesOwnClusters (border_mode == "own");
     live.setKeyframeSegmenter (masks);
   }
   if (method == plc_apps::KeyframeMethod::Lccp)

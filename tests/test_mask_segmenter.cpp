@@ -157,21 +157,14 @@ TEST (MaskKeyframeSegmenter, BorderRuleLeavesFeaturesOnMaskBordersUnassigned)
   pcl::IndicesPtr features (new pcl::Indices{5 * 20 + 7, 5 * 20 + 3, 5 * 20 + 13});
   plc::MaskKeyframeSegmenter<PointT> seg;
   std::vector<pcl::PointIndices> clusters;
-  EXPECT_EQ (seg.getBorderRadius (), 2) << "the default, as the README's measurement chose";
+  EXPECT_EQ (seg.getBorderRadius (), 0) << "the default, as the README's measurement chose";
+  EXPECT_EQ (seg.getMinAgreement (), 1.0f);
   seg.setBorderRadius (1);
   seg.setMask (threeBandMask ());
   ASSERT_TRUE (seg.segmentKeyframe (kf, features, clusters));
   EXPECT_EQ (seg.getFeatureInstances (), (std::vector<std::uint16_t>{0, 7, 3}));
   EXPECT_EQ (seg.getBorderSkippedCount (), 1u);
-  // By default the refused feature is a cluster of its own (seen, joined with none) ...
-  EXPECT_TRUE (seg.getBorderFeaturesOwnClusters ());
-  EXPECT_EQ (asSets (clusters), (std::vector<std::set<pcl::index_t>>{{103}, {107}, {113}}));
-  // ... or skipped.
-  seg.setBorderFeaturesOwnClusters (false);
-  seg.setMask (threeBandMask ());
-  ASSERT_TRUE (seg.segmentKeyframe (kf, features, clusters));
   EXPECT_EQ (asSets (clusters), (std::vector<std::set<pcl::index_t>>{{103}, {113}}));
-  seg.setBorderFeaturesOwnClusters (true);
   seg.setBorderRadius (2);
   seg.setMask (threeBandMask ());
   ASSERT_TRUE (seg.segmentKeyframe (kf, features, clusters));
@@ -389,7 +382,7 @@ TEST (MaskSequenceApp, NoisyMasksFuseIntoPersistentObjectsThatBeatThePerFrameMas
 {
   // Masks made from the true ids, spoiled every frame: objects split in two,
   // masks dropped (all zero or missing), ids shuffled, borders moved by up to
-  // 2 px. Default parameters. (Measured: persistent 0.995, per frame 0.888.)
+  // 2 px. Default parameters. (Measured: persistent 0.977, per frame 0.856.)
   const auto s = runNoisyMasks ("mask_app_noisy", "split:0.3+drop:0.1+missing:0.1+shuffle+border:2", "");
   EXPECT_GT (s.ari, s.keyframe_ari) << "the persistent clusters must beat the per-frame masks";
   EXPECT_GE (s.ari, 0.9);
@@ -399,8 +392,8 @@ TEST (MaskSequenceApp, MergedNeighboursAreSeparatedWithAHigherInflation)
 {
   // The same with neighbours merged too (each instance joins its neighbour in
   // 10 % of the frames): MCL at the default inflation 2 keeps some merged
-  // pairs together (measured 0.844 against 0.849 per frame), at 4 it
-  // separates them (0.980), as the README's table shows.
+  // pairs together (measured 0.846 against 0.820 per frame), at 4 it
+  // separates them (0.979), as the README's table shows.
   const auto s =
       runNoisyMasks ("mask_app_merged", "split:0.3+merge:0.1+drop:0.1+missing:0.1+shuffle+border:2", "-I 4");
   EXPECT_GT (s.ari, s.keyframe_ari) << "the persistent clusters must beat the per-frame masks";

@@ -58,27 +58,26 @@ checkInstanceMask (const cv::Mat& mask, int width, int height, std::string& prob
   *    to the nearest pixel; the keyframe image, when given, must have the
   *    mask's size.
   *
-  * Features whose pixel has instance 0, lies outside the mask, or has no
-  * finite point are in no cluster: the keyframe stage skipped them (label -1 in LiveClustering's KeyframeReport and in the
+  * Features whose pixel has instance 0, lies outside the mask, has no finite
+  * point, or fails the border rule below are in no cluster: the keyframe
+  * stage skipped them (label -1 in LiveClustering's KeyframeReport and in the
   * sequence app's keyframes/<stem>.csv). A skipped feature gains neither an
   * observation nor a co-observation in the CooccurrenceAccumulator, so a frame
   * without instances leaves the graph as it was, and "no instance" is never
   * read as "one big instance".
   *
-  * Border rule (setBorderRadius, setMinAgreement,
-  * setBorderFeaturesOwnClusters): masks are least reliable on their borders,
-  * where a corner feature (a corner is where two surfaces meet in the image)
-  * is most likely to be. With radius r > 0, a feature takes its pixel's
-  * instance only when at least the fraction min_agreement of the (2r + 1)^2
-  * window around the pixel (the part inside the image) has that instance;
-  * otherwise it becomes a cluster of its own (default: it was seen with the
-  * keyframe's other features and is surely joined with none of them), or is
-  * skipped. Skipping is worse when neighbours are sometimes merged: the
-  * feature is then skipped in the frames that separate the two objects and
-  * counted in those that merge them, so its co-occurrence with the other
-  * object tends to 1. r = 0 takes the pixel's instance as it is. Defaults
-  * (r = 2, agreement 1: a 5 x 5 erosion, own clusters) are measured in the
-  * README ("Masks from a 2D segmenter").
+  * Border rule (setBorderRadius, setMinAgreement; off by default): masks are
+  * least reliable on their borders, where corner features are most likely to
+  * be. With radius r > 0, a feature takes its pixel's instance only when at
+  * least the fraction min_agreement of the (2r + 1)^2 window around the pixel
+  * (the part inside the image) has that instance; otherwise it is skipped.
+  * Measured on spoiled synthetic masks (README, "Masks from a 2D segmenter"):
+  * r = 2 raises the persistent clusters' ARI where masks are split or their
+  * borders shifted, but lowers it, sometimes far, where neighbours are
+  * sometimes merged: a feature near the border of two objects is then skipped
+  * in the frames that separate them and counted in those that merge them, so
+  * its co-occurrence with the other object tends to 1. Hence r = 0 (the
+  * pixel's instance as it is) by default.
   *
   * Clusters come out largest first (ties: smaller first index first), each
   * sorted; one cluster per instance present among the features.
@@ -116,7 +115,7 @@ public:
   /** \brief True when a mask is waiting for the next keyframe. */
   bool hasMask () const { return !mask_.empty (); }
 
-  /** \brief Sets the border rule's window radius, pixels (default 2; 0: the
+  /** \brief Sets the border rule's window radius, pixels (default 0: the
     * pixel's instance as it is). */
   void setBorderRadius (int pixels) { border_radius_ = pixels; }
   int getBorderRadius () const { return border_radius_; }
@@ -124,11 +123,6 @@ public:
     * in (0, 1] (default 1: erosion). */
   void setMinAgreement (float fraction) { min_agreement_ = fraction; }
   float getMinAgreement () const { return min_agreement_; }
-  /** \brief What becomes of a feature the border rule refuses: skipped
-    * (false), or a cluster of its own (true: observed with the keyframe's
-    * other features, co-occurring with none) (default true). */
-  void setBorderFeaturesOwnClusters (bool own) { border_own_clusters_ = own; }
-  bool getBorderFeaturesOwnClusters () const { return border_own_clusters_; }
 
   /** \brief KeyframeSegmenter: groups \a features by the instance at their
     * pixel in the mask of setMask, which is consumed.
@@ -146,8 +140,7 @@ public:
   const std::vector<std::uint16_t>& getFeatureInstances () const { return feature_instances_; }
   /** \brief Features of the last segmentKeyframe on instance 0 or outside the mask. */
   std::size_t getUnassignedCount () const { return unassigned_; }
-  /** \brief Features of the last segmentKeyframe refused by the border rule
-    * (own clusters or skipped). */
+  /** \brief Features of the last segmentKeyframe skipped by the border rule. */
   std::size_t getBorderSkippedCount () const { return border_skipped_; }
 
 protected:
@@ -156,9 +149,8 @@ protected:
 private:
   cv::Mat mask_;
   std::string mask_source_ = "the mask";
-  int border_radius_ = 2;
+  int border_radius_ = 0;
   float min_agreement_ = 1.0f;
-  bool border_own_clusters_ = true;
   double last_ms_ = 0.0;
   std::vector<std::uint16_t> feature_instances_;
   std::size_t unassigned_ = 0, border_skipped_ = 0;

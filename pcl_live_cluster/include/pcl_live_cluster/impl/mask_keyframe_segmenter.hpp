@@ -135,13 +135,6 @@ MaskKeyframeSegmenter<PointT>::segmentKeyframe (const Keyframe<PointT>& keyframe
           static_cast<double> (min_agreement_) * static_cast<double> (window) * (1.0 - 1e-6))
       {
         ++border_skipped_;
-        if (border_own_clusters_)
-        {
-          // Seen, but with no instance it surely shares.
-          clusters.emplace_back ();
-          clusters.back ().indices.push_back (idx);
-          clusters.back ().header = cloud.header;
-        }
         continue;
       }
     }
