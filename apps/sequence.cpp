@@ -296,7 +296,9 @@ public:
       keyframe_stats_ = tracker_.lastStatistics ();
       keyframe_frame_ = frame.name;
       if (const auto* tum = dynamic_cast<const plc::TumSequence*> (seq_.get ()))
-        mask_file_ = (fs::path (seq_->directory ()) / fs::path (tum->association (frame_ - 1).rgb).replace_extension (".mask.png")).string ();
+        mask_file_ = (fs::path (seq_->directory ()) /
+                      fs::path (tum->association (frame_ - 1).rgb).replace_extension (".mask.png"))
+                         .string ();
       else
         mask_file_ = (fs::path (seq_->directory ()) / (frame.name + ".mask.png")).string ();
       stem = plc::keyframeStem (tkf.keyframe_index);
@@ -937,7 +939,6 @@ main (int argc, char** argv)
   print_info (" in the global stage, ");
   print_value ("%zu", clusters);
   print_info (" persistent clusters; waited %.1f ms for the last global run; total ", flush_ms);
-
   print_value ("%.1f", total.getTime ());
   print_info (" ms\nWrote ");
   print_value ("%s", map_path.c_str ());
