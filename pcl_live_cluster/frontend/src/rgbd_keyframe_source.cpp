@@ -3,6 +3,8 @@
  */
 #include <pcl_live_cluster/frontend/rgbd_keyframe_source.h>
 
+#include <filesystem>
+
 #include <pcl/common/time.h>
 #include <pcl/console/print.h>
 
@@ -52,6 +54,13 @@ RgbdKeyframeSource::next (Keyframe<PointT>& kf, std::string& stem, std::string& 
       continue;
     keyframe_stats_ = tracker_.lastStatistics ();
     keyframe_frame_ = frame.name;
+    // A 2D segmenter's instance mask is expected beside the colour image.
+    if (const auto* tum = dynamic_cast<const TumSequence*> (seq_.get ()))
+      keyframe_mask_ = (std::filesystem::path (seq_->directory ()) /
+                        std::filesystem::path (tum->association (frame_ - 1).rgb).replace_extension (".mask.png"))
+                           .string ();
+    else
+      keyframe_mask_ = (std::filesystem::path (seq_->directory ()) / (frame.name + ".mask.png")).string ();
     stem = keyframeStem (tkf.keyframe_index);
     kf = Keyframe<PointT> ();
     kf.cloud = tkf.cloud;

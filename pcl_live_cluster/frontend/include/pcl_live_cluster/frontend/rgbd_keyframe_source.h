@@ -77,6 +77,11 @@ public:
   /** \brief The source frame name of the last keyframe. */
   const std::string&
   keyframeFrameName () const { return keyframe_frame_; }
+  /** \brief Where the last keyframe's instance mask of a 2D segmenter would be
+    * (MaskKeyframeSegmenter): 7-Scenes DIR/frame-XXXXXX.mask.png, TUM the
+    * colour image's path with .mask.png for its extension. */
+  const std::string&
+  keyframeMaskFile () const { return keyframe_mask_; }
 
 private:
   std::unique_ptr<RgbdSequence> seq_;
@@ -87,7 +92,7 @@ private:
   std::size_t frame_ = 0;
   double organized_ms_ = 0.0;
   FrameStatistics keyframe_stats_;
-  std::string keyframe_frame_, last_refusal_;
+  std::string keyframe_frame_, last_refusal_, keyframe_mask_;
   std::size_t refused_ = 0, without_depth_ = 0;
 };
 } // namespace live_cluster
