@@ -66,6 +66,10 @@ printHelp (const char* name)
       "    -state FILE          : resume from FILE if it exists, checkpoint to it after every keyframe\n"
       "    -schedule S          : ordered (default: every keyframe's graph clustered in order, reproducible)\n"
       "                           or latest (live: MCL on the newest graph, skipping states under load)\n"
+      "    -global G            : auto (default: incremental with -schedule latest, full with ordered),\n"
+      "                           full (MCL on the whole graph every run) or incremental (only the\n"
+      "                           region the new keyframes changed, the whole graph every -refresh N)\n"
+      "    -refresh N           : keyframes between from-scratch runs of the incremental update (default 20)\n"
       "    -min_obs N           : keyframes a feature must be seen in for the global stage (default 2)\n"
       "    -I F                 : MCL inflation (default 2)\n"
       "    -te N                : MCL expansion threads (default 1; the result does not depend on it)\n"
@@ -375,6 +379,20 @@ main (int argc, char** argv)
   parse_argument (argc, argv, "-stop_after", stop_after);
   parse_argument (argc, argv, "-I", inflation);
   parse_argument (argc, argv, "-te", threads);
+  std::string global_update = "auto";
+  int refresh = 20;
+  parse_argument (argc, argv, "-global", global_update);
+  parse_argument (argc, argv, "-refresh", refresh);
+  if (global_update != "auto" && global_update != "full" && global_update != "incremental")
+  {
+    print_error ("-global must be auto, full or incremental, not %s\n", global_update.c_str ());
+    return -1;
+  }
+  if (refresh < 0)
+  {
+    print_error ("-refresh must be >= 0, not %d\n", refresh);
+    return -1;
+  }
   if (threads < 1 || threads > 64)
   {
     print_error ("-te must be in [1, 64].\n");
@@ -425,6 +443,11 @@ main (int argc, char** argv)
   live.setMarkovParameters (mcl);
   live.setSchedule (schedule == "latest" ? plc::LiveClustering<PointT>::Schedule::Latest
                                          : plc::LiveClustering<PointT>::Schedule::EveryKeyframe);
+  using GlobalUpdate = typename plc::LiveClustering<PointT>::GlobalUpdate;
+  live.setGlobalUpdate (global_update == "full"          ? GlobalUpdate::Full
+                        : global_update == "incremental" ? GlobalUpdate::Incremental
+                                                         : GlobalUpdate::Automatic);
+  live.setFullRefreshInterval (static_cast<std::size_t> (refresh));
 
   // The input.
   std::unique_ptr<KeyframeSource> source;

@@ -36,7 +36,8 @@ set(PLC_SLOW_TESTS
   MarkovClusteringReference.SelectionAndRecovery MarkovClusteringReference.CooccurrenceLikeGraphs
   MarkovClusteringReference.ThreadCountDoesNotMatter SequenceAppMethods.*
   SequenceEvaluation.GeneratedSceneEndToEnd SyntheticScene.EveryObjectIsVisible*
-  SyntheticScene.BackProjectedDepth* KeyframeApp.BigUnorganizedCloudIsSubsampledAndClustered)
+  SyntheticScene.BackProjectedDepth* KeyframeApp.BigUnorganizedCloudIsSubsampledAndClustered
+  IncrementalMarkovClustering.AStreamStaysCloseToFromScratchMclAtEveryCheckpoint)
 set(PLC_APP_TESTS *App*.* *.*App* CrashSafety.* InputBounds.*)
 list(JOIN PLC_REALDATA_TESTS ":" plc_realdata)
 list(JOIN PLC_SLOW_TESTS ":" plc_slow)

@@ -9,6 +9,7 @@
 #include <pcl_live_cluster/cluster_id_tracker.h>
 #include <pcl_live_cluster/cooccurrence_accumulator.h>
 #include <pcl_live_cluster/feature_association.h>
+#include <pcl_live_cluster/incremental_markov_clustering.h>
 #include <pcl_live_cluster/keyframe.h>
 #include <pcl_live_cluster/keyframe_clustering.h>
 #include <pcl_live_cluster/keyframe_segmenter.h>
@@ -22,6 +23,7 @@
 #include <mutex>
 #include <thread>
 #include <unordered_map>
+#include <unordered_set>
 
 namespace pcl
 {
@@ -45,6 +47,11 @@ struct SequenceClusteringResult
   double mcl_ms = 0.0;
   /** MCL iterations. */
   int iterations = 0;
+  /** Nodes MCL ran on: the whole graph, or the region an incremental update
+    * re-clustered (IncrementalMarkovClustering). */
+  std::size_t region_nodes = 0;
+  /** True when the whole graph was clustered from scratch for this result. */
+  bool full = true;
   /** Share of the features labelled in both this and the previous result
     * whose cluster id did not change (ClusterIdTracker::lastStability). */
   double stability = 1.0;
@@ -130,6 +137,19 @@ public:
     /** Always by 3D proximity with the map (FeatureAssociation). */
     Association
   };
+  /** \brief How a global run clusters the graph. */
+  enum class GlobalUpdate
+  {
+    /** Incremental with Latest, Full with EveryKeyframe (default). */
+    Automatic,
+    /** MCL on the whole graph every run (the paper's section 2.2). */
+    Full,
+    /** Only the region the new keyframes changed (IncrementalMarkovClustering),
+      * with the whole graph clustered from scratch every
+      * setFullRefreshInterval keyframes: on a thread of its own under Latest,
+      * so that no run waits for it, in the run itself under EveryKeyframe. */
+    Incremental
+  };
   using ResultPtr = std::shared_ptr<const SequenceClusteringResult>;
   using ResultCallback = std::function<void (const SequenceClusteringResult&)>;
 
@@ -164,6 +184,20 @@ public:
   {
     std::lock_guard<std::mutex> lock (mutex_);
     return schedule_;
+  }
+  /** \brief How global runs cluster the graph (default Automatic). Set it
+    * before addKeyframe. */
+  void setGlobalUpdate (GlobalUpdate update)
+  {
+    std::lock_guard<std::mutex> lock (mutex_);
+    global_update_ = update;
+  }
+  /** \brief Keyframes between two from-scratch runs of the incremental
+    * update (default 20; 0: never after the first). */
+  void setFullRefreshInterval (std::size_t keyframes)
+  {
+    std::lock_guard<std::mutex> lock (mutex_);
+    refresh_interval_ = keyframes;
   }
   /** \brief Id source for keyframes without ids (default Automatic). */
   void setIdSource (IdSource source) { id_source_ = source; }
@@ -203,12 +237,15 @@ public:
 private:
   struct Snapshot
   {
-    CooccurrenceGraph graph;
+    std::shared_ptr<const CooccurrenceGraph> graph;
     std::size_t keyframes = 0;
     double graph_ms = 0.0;
+    std::unordered_set<std::uint64_t> changed; // features of the keyframes since the last snapshot
   };
 
   void worker ();
+  void refresher ();
+  bool incremental () const; // with mutex_ held
   bool pending () const; // with mutex_ held
   std::vector<std::uint64_t> featureIds (const Keyframe<PointT>& keyframe, const pcl::Indices& features);
   Snapshot takeSnapshot (); // with mutex_ held
@@ -225,6 +262,18 @@ private:
   CooccurrenceAccumulator accumulator_;
   std::unordered_map<std::uint64_t, MapFeature> map_;
   std::deque<Snapshot> queue_;
+  std::unordered_set<std::uint64_t> changed_; // features of keyframes not yet in a snapshot
+  GlobalUpdate global_update_ = GlobalUpdate::Automatic;
+  std::size_t refresh_interval_ = 20;
+  // The background from-scratch run of the incremental update (Latest).
+  std::condition_variable refresh_cv_;
+  std::shared_ptr<const CooccurrenceGraph> refresh_graph_; // to cluster, or null
+  std::size_t refresh_keyframes_ = 0;                      // keyframes of refresh_graph_
+  bool refresh_running_ = false;
+  bool refresh_ready_ = false;
+  bool refresh_outstanding_ = false;   // handed to the refresher, not adopted yet (worker, or loadState after flush)
+  std::size_t state_generation_ = 0;   // loadState increments it: older refreshes are dropped
+  std::vector<std::vector<std::uint64_t>> refresh_clusters_;
   std::size_t keyframes_added_ = 0;
   std::size_t keyframes_done_ = 0; // included in the latest published result
   bool running_ = false;           // a global run in flight
@@ -235,8 +284,12 @@ private:
 
   // Touched by the worker only (and by save/load after flush).
   ClusterIdTracker tracker_;
+  IncrementalMarkovClustering incremental_;
+  std::size_t last_full_keyframes_ = 0;                 // keyframes of the last from-scratch partition
+  std::unordered_set<std::uint64_t> changed_since_refresh_; // since the graph the refresh runs on
 
   std::thread thread_;
+  std::thread refresh_thread_;
 };
 } // namespace live_cluster
 } // namespace pcl

@@ -30,6 +30,7 @@ LiveClustering<PointT>::LiveClustering ()
 {
   result_ = std::make_shared<SequenceClusteringResult> ();
   thread_ = std::thread ([this] { worker (); });
+  refresh_thread_ = std::thread ([this] { refresher (); });
 }
 
 template <typename PointT>
@@ -40,7 +41,9 @@ LiveClustering<PointT>::~LiveClustering ()
     stop_ = true;
   }
   work_cv_.notify_all ();
+  refresh_cv_.notify_all ();
   thread_.join ();
+  refresh_thread_.join ();
 }
 
 template <typename PointT> void
@@ -182,6 +185,9 @@ LiveClustering<PointT>::addKeyframe (const Keyframe<PointT>& keyframe, KeyframeR
       m.g = p.g;
       m.b = p.b;
     }
+    for (std::size_t k = 0; k < features->size (); ++k)
+      if (labels[k] >= 0 && ids[k] != INVALID_FEATURE_ID)
+        changed_.insert (ids[k]);
     index = keyframes_added_++;
     if (schedule_ == Schedule::EveryKeyframe)
       queue_.push_back (takeSnapshot ());
@@ -206,9 +212,10 @@ LiveClustering<PointT>::takeSnapshot ()
 {
   Snapshot s;
   pcl::StopWatch sw;
-  s.graph = accumulator_.graph ();
+  s.graph = std::make_shared<const CooccurrenceGraph> (accumulator_.graph ());
   s.keyframes = keyframes_added_;
   s.graph_ms = sw.getTime ();
+  s.changed.swap (changed_);
   return s;
 }
 
@@ -220,6 +227,50 @@ LiveClustering<PointT>::pending () const
   return keyframes_added_ > keyframes_done_;
 }
 
+template <typename PointT> bool
+LiveClustering<PointT>::incremental () const
+{
+  if (global_update_ == GlobalUpdate::Automatic)
+    return schedule_ == Schedule::Latest;
+  return global_update_ == GlobalUpdate::Incremental;
+}
+
+template <typename PointT> void
+LiveClustering<PointT>::refresher ()
+{
+  for (;;)
+  {
+    std::shared_ptr<const CooccurrenceGraph> graph;
+    IncrementalMarkovParameters params;
+    std::size_t generation = 0;
+    {
+      std::unique_lock<std::mutex> lock (mutex_);
+      refresh_cv_.wait (lock, [this] { return stop_ || refresh_graph_; });
+      if (stop_)
+        return;
+      graph = std::move (refresh_graph_);
+      refresh_graph_.reset ();
+      params.mcl = mcl_params_;
+      generation = state_generation_;
+    }
+    IncrementalMarkovClustering full;
+    full.setParameters (params);
+    const bool ok = full.clusterAll (*graph);
+    std::lock_guard<std::mutex> lock (mutex_);
+    if (generation != state_generation_)
+      ; // a state was loaded meanwhile: this partition is of another map
+    else if (ok)
+    {
+      refresh_clusters_ = full.clusters ();
+      refresh_ready_ = true;
+    }
+    else
+      PCL_ERROR ("[pcl::live_cluster::LiveClustering::refresher] MCL refused the graph of %zu keyframes: %s\n",
+                 refresh_keyframes_, full.getLastError ().c_str ());
+    refresh_running_ = false;
+  }
+}
+
 template <typename PointT> void
 LiveClustering<PointT>::worker ()
 {
@@ -229,6 +280,12 @@ LiveClustering<PointT>::worker ()
     MarkovClusteringParameters params;
     ResultCallback callback;
     ResultPtr previous;
+    bool use_incremental = false;
+    bool background_refresh = false;
+    std::size_t refresh_interval = 0;
+    bool adopt = false;
+    std::size_t adopted_keyframes = 0;
+    std::vector<std::vector<std::uint64_t>> adopted;
     {
       std::unique_lock<std::mutex> lock (mutex_);
       work_cv_.wait (lock, [this] { return stop_ || pending (); });
@@ -245,29 +302,76 @@ LiveClustering<PointT>::worker ()
       params = mcl_params_;
       callback = callback_;
       previous = result_;
+      use_incremental = incremental ();
+      background_refresh = schedule_ == Schedule::Latest;
+      refresh_interval = refresh_interval_;
+      if (refresh_outstanding_ && refresh_ready_)
+      {
+        adopted.swap (refresh_clusters_);
+        adopted_keyframes = refresh_keyframes_;
+        refresh_ready_ = false;
+        refresh_outstanding_ = false;
+        adopt = true;
+      }
+      else if (refresh_outstanding_ && !refresh_running_ && !refresh_graph_)
+        refresh_outstanding_ = false; // the refresh failed: a later one is tried
     }
 
     auto result = std::make_shared<SequenceClusteringResult> ();
+    const CooccurrenceGraph& graph = *snap.graph;
     result->keyframes = snap.keyframes;
-    result->features = snap.graph.ids.size ();
-    result->edges = static_cast<std::size_t> (snap.graph.probabilities.nonZeros ()) / 2;
+    result->features = graph.ids.size ();
+    result->edges = static_cast<std::size_t> (graph.probabilities.nonZeros ()) / 2;
     result->graph_ms = snap.graph_ms;
-    MarkovClustering mcl;
-    mcl.setParameters (params);
-    std::vector<std::vector<int>> clusters;
+    IncrementalMarkovParameters inc_params = incremental_.getParameters ();
+    inc_params.mcl = params;
+    incremental_.setParameters (inc_params);
+    IncrementalMarkovReport report;
     pcl::StopWatch sw;
-    result->ok = mcl.cluster (snap.graph.probabilities, clusters);
+    if (!use_incremental)
+      result->ok = incremental_.clusterAll (graph, &report);
+    else
+    {
+      // Changes since the graph of an outstanding refresh are applied again
+      // on top of its partition once it is adopted.
+      if (refresh_outstanding_ || adopt)
+        changed_since_refresh_.insert (snap.changed.begin (), snap.changed.end ());
+      const std::unordered_set<std::uint64_t>* changed = &snap.changed;
+      if (adopt)
+      {
+        incremental_.adopt (std::move (adopted));
+        last_full_keyframes_ = adopted_keyframes;
+        changed = &changed_since_refresh_;
+      }
+      const bool due = refresh_interval > 0 && snap.keyframes >= last_full_keyframes_ + refresh_interval;
+      if (due && !background_refresh)
+        result->ok = incremental_.clusterAll (graph, &report);
+      else
+        result->ok = incremental_.update (graph, *changed, &report);
+      if (adopt)
+        changed_since_refresh_.clear ();
+      if (result->ok && report.full)
+        last_full_keyframes_ = snap.keyframes;
+      else if (result->ok && due && background_refresh && !refresh_outstanding_)
+      {
+        std::lock_guard<std::mutex> lock (mutex_);
+        refresh_graph_ = snap.graph;
+        refresh_keyframes_ = snap.keyframes;
+        refresh_running_ = true;
+        refresh_outstanding_ = true;
+        changed_since_refresh_.clear ();
+        refresh_cv_.notify_one ();
+      }
+    }
     result->mcl_ms = sw.getTime ();
-    result->iterations = mcl.getIterations ();
+    result->iterations = report.iterations;
+    result->region_nodes = report.region_nodes;
+    result->full = report.full;
     if (result->ok)
     {
-      std::vector<std::vector<std::uint64_t>> by_id (clusters.size ());
-      for (std::size_t c = 0; c < clusters.size (); ++c)
-        for (const int node : clusters[c])
-          by_id[c].push_back (snap.graph.ids[static_cast<std::size_t> (node)]);
-      tracker_.update (by_id);
+      tracker_.update (incremental_.clusters ());
       result->labels = tracker_.labels ();
-      result->clusters = clusters.size ();
+      result->clusters = incremental_.clusters ().size ();
       result->stability = tracker_.lastStability ();
     }
     else
@@ -431,6 +535,16 @@ LiveClustering<PointT>::loadState (const std::string& path, std::string* error)
   association_.map () = association.map ();
   keyframes_added_ = keyframes_done_ = static_cast<std::size_t> (keyframes);
   queue_.clear ();
+  changed_.clear ();
+  // The partition of the incremental update is not saved: the first run after
+  // a restore clusters the whole graph.
+  incremental_.clear ();
+  last_full_keyframes_ = keyframes_added_;
+  ++state_generation_;
+  refresh_graph_.reset ();
+  refresh_ready_ = false;
+  refresh_outstanding_ = false;
+  changed_since_refresh_.clear ();
   auto result = std::make_shared<SequenceClusteringResult> ();
   result->labels = tracker_.labels ();
   result->keyframes = keyframes_added_;
