@@ -42,9 +42,11 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=${ci_dir}/
 export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=${ci_dir}/tsan.supp"
 
 # Options shared by both trees: no benchmarks, no package test (it installs
-# and links an uninstrumented consumer), the sanitizer on every target.
+# and links an uninstrumented consumer), no MPI tool (OpenMPI's own runtime
+# is not instrumented and leaks at exit; the tool runs in the Release tree),
+# the sanitizer on every target.
 common=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DPCL_LIVE_CLUSTER_BUILD_BENCH=OFF
-        -DPCL_LIVE_CLUSTER_PACKAGE_TEST=OFF)
+        -DPCL_LIVE_CLUSTER_PACKAGE_TEST=OFF -DPLC_WITH_MPI=OFF)
 
 if [[ " $phases " == *" asan "* ]]; then
   san="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
