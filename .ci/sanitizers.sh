@@ -8,7 +8,7 @@
 #         -seed=PLC_FUZZ_SEED (default 1): the same commit gives the same
 #         result (the open-ended search, fuzz/run_fuzzers.sh, is not run in
 #         CI). Sharing the tree builds the library once for both.
-#   tsan: ThreadSanitizer over the two multithreaded suites (live pipeline,
+#   tsan: ThreadSanitizer over the multithreaded suites (live pipeline, incremental global stage,
 #         MCL) and the apps they spawn, build/tsan; nothing else is built.
 # Both run the unit and app tiers of tests/CMakeLists.txt (TSan also the slow
 # one); the realdata and slow tiers' accuracy runs stay in the Release tree.
@@ -88,6 +88,7 @@ if [[ " $phases " == *" tsan "* ]]; then
     -DCMAKE_SHARED_LINKER_FLAGS=-fsanitize=thread
   # The two suites spawn these apps (std::system), so they are built too.
   phase "tsan build" cmake --build build/tsan -j2 --target test_live_clustering test_markov_clustering \
+    test_incremental_markov_clustering \
     pcl_live_cluster_sequence pcl_live_cluster_mcl
   # Every tier of the two suites but realdata (the kitchen run: the same
   # threads as the synthetic sequences, on 20 times the frames). Tests of the
