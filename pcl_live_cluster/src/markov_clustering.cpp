@@ -15,11 +15,13 @@
 #include <cstdlib>
 #include <cstring>
 #include <limits>
+#include <new>
 #include <numeric>
 #include <sstream>
 #include <thread>
 #include <tuple>
 #include <utility>
+#include <vector>
 
 namespace pcl
 {
@@ -35,173 +37,301 @@ secondsSince (Clock::time_point start)
   return std::chrono::duration<double> (Clock::now () - start).count ();
 }
 
-/** Column-major sparse matrix of the MCL iterands. Scalar is float because
-  * mcl keeps its matrices in single precision (the template parameter only
-  * serves experiments with other precisions).
+/** Growable array of trivially copyable values. Unlike std::vector it does
+  * not zero-fill what it grows by (resize would cost one more pass over the
+  * output of every iteration), and it grows with realloc, which moves large
+  * blocks by remapping their pages instead of copying them.
   */
-template <typename Scalar>
-using Matrix = Eigen::SparseMatrix<Scalar, Eigen::ColMajor, int>;
-
-/** Output of one block of consecutive columns, filled by one thread. */
-template <typename Scalar>
-struct BlockOutput
+template <typename T>
+class PodArray
 {
-  std::vector<int> counts;   // entries per column of the block
-  std::vector<int> rows;     // row indices, column after column
-  std::vector<Scalar> values;
-  double max_chaos = 0.0;
+public:
+  PodArray () = default;
+  PodArray (const PodArray&) = delete;
+  PodArray&
+  operator= (const PodArray&) = delete;
+  PodArray (PodArray&& o) noexcept { swap (o); }
+  PodArray&
+  operator= (PodArray&& o) noexcept
+  {
+    swap (o);
+    return *this;
+  }
+  ~PodArray () { std::free (data_); }
+
+  void
+  swap (PodArray& o) noexcept
+  {
+    std::swap (data_, o.data_);
+    std::swap (size_, o.size_);
+    std::swap (cap_, o.cap_);
+  }
+  T* data () { return data_; }
+  const T* data () const { return data_; }
+  std::size_t size () const { return size_; }
+  T& operator[] (std::size_t i) { return data_[i]; }
+  const T& operator[] (std::size_t i) const { return data_[i]; }
+  void clear () { size_ = 0; }
+
+  void
+  reserve (std::size_t cap)
+  {
+    if (cap <= cap_)
+      return;
+    void* p = std::realloc (data_, cap * sizeof (T));
+    if (!p)
+      throw std::bad_alloc ();
+    data_ = static_cast<T*> (p);
+    cap_ = cap;
+  }
+  /** Sets the size to \a k; new values are uninitialised. */
+  void
+  resize (std::size_t k)
+  {
+    reserve (k);
+    size_ = k;
+  }
+  /** Appends \a k uninitialised values and returns the first. */
+  T*
+  grow (std::size_t k)
+  {
+    if (size_ + k > cap_)
+      reserve (std::max (size_ + k, cap_ + cap_ / 2));
+    T* p = data_ + size_;
+    size_ += k;
+    return p;
+  }
+  void push_back (T v) { *grow (1) = v; }
+  /** Frees the memory. */
+  void
+  release ()
+  {
+    std::free (data_);
+    data_ = nullptr;
+    size_ = cap_ = 0;
+  }
+
+private:
+  T* data_ = nullptr;
+  std::size_t size_ = 0, cap_ = 0;
 };
 
-/** Per-thread scratch space for one column. */
+/** Row indices readable past the last entry of a matrix (the expansion
+  * prefetches that far ahead).
+  */
+constexpr std::size_t kPad = 16;
+
+/** Compressed-column sparse matrix of the MCL iterands. Scalar is float
+  * because mcl keeps its matrices in single precision (the template
+  * parameter only serves experiments with other precisions).
+  *
+  * During the iterations the matrix is kept in "position space": node j is
+  * column position[j] and row position[j], where position is the locality
+  * order (localityOrder), so that the columns an expansion reads and the
+  * accumulator entries it writes lie close together in memory. Within a
+  * column the entries stay in ascending order of the ORIGINAL node numbers:
+  * the expansion sums its terms in that order, as mcl does, so the result
+  * does not depend on the renumbering.
+  */
 template <typename Scalar>
-struct Workspace
+struct Csc
 {
-  explicit Workspace (int n) : acc (n, 0.0), touched (n, 0) {}
-  std::vector<double> acc;       // dense accumulator of the expanded column
-  std::vector<int> touched;      // accumulator positions in use (acc != 0)
-  std::vector<int> idx;          // original rows of the expanded column
-  std::vector<double> x;         // its values (rounded to Scalar)
-  std::vector<int> kept;         // positions in idx / x surviving pruning
-  std::vector<int> dropped;      // positions removed by pruning or selection
-  std::vector<std::tuple<double, int, int>> order;
+  int n = 0;
+  PodArray<std::size_t> outer;  // n + 1 column starts
+  PodArray<int> rows;           // kPad readable values past the end
+  PodArray<Scalar> vals;
+
+  std::size_t
+  nnz () const
+  {
+    return outer[n];
+  }
+  void
+  swap (Csc& o) noexcept
+  {
+    std::swap (n, o.n);
+    outer.swap (o.outer);
+    rows.swap (o.rows);
+    vals.swap (o.vals);
+  }
+  /** Makes the kPad values after the last row index valid row indices. */
+  void
+  pad ()
+  {
+    const std::size_t nz = rows.size ();
+    rows.reserve (nz + kPad);
+    std::fill (rows.data () + nz, rows.data () + nz + kPad, 0);
+  }
 };
 
 template <typename Scalar>
 class Engine
 {
 public:
-  Engine (const MarkovClusteringParameters& p) : p_ (p) {}
-
-  /** Sets the accumulator position of every node (a permutation). */
-  void
-  setOrder (const std::vector<int>& position)
-  {
-    perm_ = position;
-    inv_.assign (position.size (), 0);
-    for (std::size_t i = 0; i < position.size (); ++i)
-      inv_[position[i]] = static_cast<int> (i);
-  }
-
-  /** Accumulator positions of the row indices of \a m. */
-  void
-  positions (const Matrix<Scalar>& m, std::vector<int>& ipos) const
-  {
-    const std::size_t nnz = static_cast<std::size_t> (m.nonZeros ());
-    ipos.assign (nnz + kPrefetch, 0);
-    const int* inner = m.innerIndexPtr ();
-    for (std::size_t q = 0; q < nnz; ++q)
-      ipos[q] = perm_[inner[q]];
-  }
-
-  static constexpr int kPrefetch = 16;
+  /** \a node_of: the original node at each position (the inverse of the
+    * locality order).
+    */
+  Engine (const MarkovClusteringParameters& p, std::vector<int> node_of) : p_ (p), node_of_ (std::move (node_of)) {}
 
   /** One MCL iteration: next = inflate (prune (M * M)), column-wise. */
   double
-  iterate (const Matrix<Scalar>& m, const std::vector<int>& ipos, Matrix<Scalar>& next, double inflation)
+  iterate (const Csc<Scalar>& m, Csc<Scalar>& next, double inflation)
   {
-    const int n = static_cast<int> (m.cols ());
+    const int n = m.n;
     const int block = 128;
     const int num_blocks = (n + block - 1) / block;
-    if (static_cast<int> (blocks_.size ()) < num_blocks)
-      blocks_.resize (num_blocks);
     const int threads = std::max (1, std::min (p_.num_threads, num_blocks));
     while (static_cast<int> (work_.size ()) < threads)
       work_.emplace_back (n);
+    next.n = n;
+    next.outer.resize (static_cast<std::size_t> (n) + 1);
+    next.outer[0] = 0;
+    next.rows.clear ();
+    next.vals.clear ();
+    double max_chaos = 0.0;
 
+    if (threads == 1)
+    {
+      // One thread: straight into the next matrix.
+      Workspace& ws = work_[0];
+      for (int c = 0; c < n; ++c)
+      {
+        max_chaos = std::max (max_chaos, processColumn (m, c, inflation, ws, next.rows, next.vals));
+        next.outer[c + 1] = next.rows.size ();
+      }
+      next.pad ();
+      return max_chaos;
+    }
+
+    if (static_cast<int> (blocks_.size ()) < num_blocks)
+      blocks_.resize (num_blocks);
     std::atomic<int> next_block (0);
     auto worker = [&] (int t) {
-      Workspace<Scalar>& ws = work_[t];
+      Workspace& ws = work_[t];
       for (int b = next_block++; b < num_blocks; b = next_block++)
       {
-        BlockOutput<Scalar>& out = blocks_[b];
+        Block& out = blocks_[b];
         out.counts.clear ();
         out.rows.clear ();
-        out.values.clear ();
+        out.vals.clear ();
         out.max_chaos = 0.0;
         const int end = std::min (n, (b + 1) * block);
-        for (int j = b * block; j < end; ++j)
-          processColumn (m, ipos.data (), j, inflation, ws, out);
+        for (int c = b * block; c < end; ++c)
+        {
+          const std::size_t before = out.rows.size ();
+          out.max_chaos = std::max (out.max_chaos, processColumn (m, c, inflation, ws, out.rows, out.vals));
+          out.counts.push_back (static_cast<int> (out.rows.size () - before));
+        }
       }
     };
-    if (threads == 1)
-      worker (0);
-    else
-    {
-      std::vector<std::thread> pool;
-      for (int t = 0; t < threads; ++t)
-        pool.emplace_back (worker, t);
-      for (auto& th : pool)
-        th.join ();
-    }
+    std::vector<std::thread> pool;
+    for (int t = 0; t < threads; ++t)
+      pool.emplace_back (worker, t);
+    for (auto& th : pool)
+      th.join ();
 
     // Assemble the blocks in column order: the result is the same whichever
     // thread computed which block.
     std::size_t nnz = 0;
-    double max_chaos = 0.0;
     for (int b = 0; b < num_blocks; ++b)
     {
       nnz += blocks_[b].rows.size ();
       max_chaos = std::max (max_chaos, blocks_[b].max_chaos);
     }
-    next.resize (n, n);
-    next.resizeNonZeros (static_cast<Eigen::Index> (nnz));
-    int* outer = next.outerIndexPtr ();
-    int* inner = next.innerIndexPtr ();
-    Scalar* values = next.valuePtr ();
+    next.rows.resize (nnz);
+    next.vals.resize (nnz);
     std::size_t pos = 0;
     int col = 0;
-    outer[0] = 0;
     for (int b = 0; b < num_blocks; ++b)
     {
-      const BlockOutput<Scalar>& out = blocks_[b];
-      std::copy (out.rows.begin (), out.rows.end (), inner + pos);
-      std::copy (out.values.begin (), out.values.end (), values + pos);
-      for (int c : out.counts)
+      const Block& out = blocks_[b];
+      std::copy (out.rows.data (), out.rows.data () + out.rows.size (), next.rows.data () + pos);
+      std::copy (out.vals.data (), out.vals.data () + out.vals.size (), next.vals.data () + pos);
+      for (std::size_t u = 0; u < out.counts.size (); ++u)
       {
-        pos += c;
-        outer[++col] = static_cast<int> (pos);
+        pos += static_cast<std::size_t> (out.counts[u]);
+        next.outer[++col] = pos;
       }
     }
+    next.pad ();
     return max_chaos;
   }
 
 private:
-  void
-  processColumn (const Matrix<Scalar>& m, const int* ipos, int j, double inflation, Workspace<Scalar>& ws,
-                 BlockOutput<Scalar>& out) const
+  /** Per-thread scratch space for one column; T <= n entries each. */
+  struct Workspace
   {
-    const int* outer = m.outerIndexPtr ();
-    const int* inner = m.innerIndexPtr ();
-    const Scalar* val = m.valuePtr ();
-    // touched has room for all n rows; filled through a raw pointer because
-    // the push_back calls were not inlined in these hot loops.
+    explicit Workspace (int n)
+      : acc (n, 0.0), touched (n), x (n), kept (n), dropped (n), keys (n)
+    {
+    }
+    std::vector<double> acc;      // dense accumulator of the expanded column, all 0 between columns
+    std::vector<int> touched;     // accumulator positions in use (acc != 0)
+    std::vector<double> x;        // their values, rounded to Scalar
+    std::vector<int> kept;        // indices into touched / x surviving pruning
+    std::vector<int> dropped;     // removed by pruning or selection
+    std::vector<std::uint64_t> keys;  // (original row, index) of the kept entries, for sorting
+    std::vector<std::tuple<double, int, int>> order;
+  };
+
+  /** Output of one block of consecutive columns, filled by one thread. */
+  struct Block
+  {
+    PodArray<int> counts;
+    PodArray<int> rows;
+    PodArray<Scalar> vals;
+    double max_chaos = 0.0;
+  };
+
+  /** Computes column c of the next matrix, appends it to rows_out /
+    * vals_out and returns its chaos.
+    */
+  double
+  processColumn (const Csc<Scalar>& m, int c, double inflation, Workspace& ws, PodArray<int>& rows_out,
+                 PodArray<Scalar>& vals_out) const
+  {
+    const std::size_t* outer = m.outer.data ();
+    const int* rows = m.rows.data ();
+    const Scalar* val = m.vals.data ();
+    const int n = m.n;
     int* touched = ws.touched.data ();
+    double* a = ws.acc.data ();
     std::size_t T = 0;
 
-    // Expansion: column j of M * M as the sum over k (ascending) of
-    // M(k,j) * M(:,k), accumulated in double precision and then stored in
-    // Scalar. The double sum makes the stored value (almost always)
-    // independent of the summation order, so symmetric graphs stay symmetric
-    // as they do in mcl; a float sum breaks such ties differently per column.
-    // The accumulator is addressed through ipos (a locality-friendly
-    // renumbering of the rows): the order of the terms is unchanged.
-    // acc is all zeros between columns; products of positive weights are
-    // positive, so a zero entry is an untouched one.
+    // Expansion: column c of M * M as the sum over k of M(k,c) * M(:,k), k
+    // in the stored order of column c (ascending original node numbers, as
+    // mcl sums), accumulated in double precision and then stored in Scalar.
+    // The double sum makes the stored value (almost always) independent of
+    // the summation order, so symmetric graphs stay symmetric as they do in
+    // mcl; a float sum breaks such ties differently per column. A product
+    // of two floats is exact in double. acc is all zeros between columns;
+    // products of positive weights are positive, so a zero entry is an
+    // untouched one.
+    const std::size_t c_begin = outer[c], c_end = outer[c + 1];
     std::size_t work = 0;
-    for (int p = outer[j]; p < outer[j + 1]; ++p)
-      work += static_cast<std::size_t> (outer[inner[p] + 1] - outer[inner[p]]);
-    double* a = ws.acc.data ();
-    const int n = static_cast<int> (ws.acc.size ());
+    for (std::size_t p = c_begin; p < c_end; ++p)
+      work += outer[rows[p] + 1] - outer[rows[p]];
     if (work >= static_cast<std::size_t> (n))
     {
       // Dense column: no bookkeeping in the inner loop, one scan at the end.
-      for (int p = outer[j]; p < outer[j + 1]; ++p)
+      for (std::size_t p = c_begin; p < c_end; ++p)
       {
-        const int k = inner[p];
+        const int k = rows[p];
         const double b = val[p];
-        const int end = outer[k + 1];
-        for (int q = outer[k]; q < end; ++q)
-          a[ipos[q]] += static_cast<double> (val[q]) * b;
+        std::size_t q = outer[k];
+        const std::size_t end = outer[k + 1];
+        for (; q + 4 <= end; q += 4)
+        {
+          const int i0 = rows[q], i1 = rows[q + 1], i2 = rows[q + 2], i3 = rows[q + 3];
+          const double p0 = static_cast<double> (val[q]) * b, p1 = static_cast<double> (val[q + 1]) * b;
+          const double p2 = static_cast<double> (val[q + 2]) * b, p3 = static_cast<double> (val[q + 3]) * b;
+          a[i0] += p0;
+          a[i1] += p1;
+          a[i2] += p2;
+          a[i3] += p3;
+        }
+        for (; q < end; ++q)
+          a[rows[q]] += static_cast<double> (val[q]) * b;
       }
       // Collect the non-zeros, skipping zero runs four entries at a time
       // (entries are >= 0, so a zero bit pattern is the only zero).
@@ -220,71 +350,78 @@ private:
         if (a[i] != 0.0)
           touched[T++] = i;
     }
+    else if (n < kPrefetchNodes)
+    {
+      // Sparse column, accumulator in cache: record first touches without a
+      // branch (whether an entry is new is unpredictable).
+      for (std::size_t p = c_begin; p < c_end; ++p)
+      {
+        const int k = rows[p];
+        const double b = val[p];
+        const std::size_t end = outer[k + 1];
+        for (std::size_t q = outer[k]; q < end; ++q)
+        {
+          const int i = rows[q];
+          const double old = a[i];
+          touched[T] = i;
+          T += old == 0.0;
+          a[i] = old + static_cast<double> (val[q]) * b;
+        }
+      }
+    }
     else
     {
-      for (int p = outer[j]; p < outer[j + 1]; ++p)
+      // Large graphs: the accumulator does not fit in cache and these
+      // scattered accesses dominate; fetch a few entries ahead (rows is
+      // padded, so reading past the last column is safe).
+      for (std::size_t p = c_begin; p < c_end; ++p)
       {
-        const int k = inner[p];
+        const int k = rows[p];
         const double b = val[p];
-        const int end = outer[k + 1];
-        for (int q = outer[k]; q < end; ++q)
+        const std::size_t end = outer[k + 1];
+        for (std::size_t q = outer[k]; q < end; ++q)
         {
-          // Large graphs: the accumulator does not fit in cache and these
-          // scattered accesses dominate; fetch a few entries ahead (ipos is
-          // padded, so reading past the column is safe).
-          __builtin_prefetch (a + ipos[q + kPrefetch], 1);
-          const int i = ipos[q];
-          if (a[i] == 0.0)
-            touched[T++] = i;
-          a[i] += static_cast<double> (val[q]) * b;
+          __builtin_prefetch (a + rows[q + kPad], 1);
+          const int i = rows[q];
+          const double old = a[i];
+          touched[T] = i;
+          T += old == 0.0;
+          a[i] = old + static_cast<double> (val[q]) * b;
         }
       }
     }
 
-    // Gather the expanded column (original row numbers, values rounded to
-    // Scalar) and clear the accumulator. Max and sum of squares are taken
-    // here, before any pruning: mcl's chaos is measured on them (see below).
-    std::vector<int>& idx = ws.idx;
-    std::vector<double>& x = ws.x;
-    idx.resize (T);
-    x.resize (T);
-    double exp_max = 0.0, exp_ssq = 0.0;
+    // Gather the expanded column (values rounded to Scalar), clear the
+    // accumulator and apply mcl's rigid pruning (cutoff 1/P, with a small
+    // tolerance). Max and sum of squares are taken before any pruning: mcl's
+    // chaos is measured on them (see below).
+    const double cutoff = 0.99999 / p_.prune_number;
+    double* x = ws.x.data ();
+    int* kept = ws.kept.data ();
+    int* dropped = ws.dropped.data ();
+    std::size_t nk = 0, nd = 0;
+    double exp_max = 0.0, exp_ssq = 0.0, mass = 0.0;
     for (std::size_t t = 0; t < T; ++t)
     {
       const int i = touched[t];
       const double v = static_cast<double> (static_cast<Scalar> (a[i]));
       a[i] = 0.0;
-      idx[t] = inv_[i];
       x[t] = v;
       exp_max = std::max (exp_max, v);
       exp_ssq += v * v;
+      const bool keep = v >= cutoff;
+      kept[nk] = static_cast<int> (t);
+      dropped[nd] = static_cast<int> (t);
+      nk += keep;
+      nd += !keep;
+      mass += keep ? v : 0.0;  // + 0.0 leaves the sum unchanged
     }
 
-    // Rigid pruning: mcl's cutoff 1/P, applied with a small tolerance.
-    const double cutoff = 0.99999 / p_.prune_number;
-    std::vector<int>& kept = ws.kept;
-    std::vector<int>& dropped = ws.dropped;
-    kept.resize (T);
-    dropped.resize (T);
-    std::size_t nk = 0, nd = 0;
-    double mass = 0.0;
-    for (std::size_t t = 0; t < T; ++t)
-    {
-      if (x[t] >= cutoff)
-      {
-        kept[nk++] = static_cast<int> (t);
-        mass += x[t];
-      }
-      else
-        dropped[nd++] = static_cast<int> (t);
-    }
-    kept.resize (nk);
-    dropped.resize (nd);
-
-    const int R = p_.recover_number;
-    const int S = p_.select_number;
+    const std::size_t R = static_cast<std::size_t> (p_.recover_number);
+    const std::size_t S = static_cast<std::size_t> (p_.select_number);
     const double pct = p_.recover_percentage;
-    auto& ord = ws.order;  // (value, original row, position)
+    const int* node_of = node_of_.data ();
+    auto& ord = ws.order;  // (value, original row, index)
     auto larger = [] (const std::tuple<double, int, int>& u, const std::tuple<double, int, int>& v) {
       return std::get<0> (u) > std::get<0> (v) ||
              (std::get<0> (u) == std::get<0> (v) && std::get<1> (u) < std::get<1> (v));
@@ -292,77 +429,76 @@ private:
     auto recover = [&] () {
       // Restore the largest discarded entries until R entries are held
       // (equal values: the smaller row first).
-      const std::size_t want = static_cast<std::size_t> (R) - kept.size ();
+      const std::size_t want = R - nk;
       ord.clear ();
-      for (int t : dropped)
-        ord.emplace_back (x[t], idx[t], t);
+      for (std::size_t u = 0; u < nd; ++u)
+        ord.emplace_back (x[dropped[u]], node_of[touched[dropped[u]]], dropped[u]);
       const std::size_t take = std::min (want, ord.size ());
       if (take < ord.size ())
         std::nth_element (ord.begin (), ord.begin () + take, ord.end (), larger);
       for (std::size_t r = 0; r < take; ++r)
-        kept.push_back (std::get<2> (ord[r]));
+        kept[nk++] = std::get<2> (ord[r]);
     };
 
-    if (static_cast<int> (kept.size ()) < R && mass < pct)
+    if (nk < R && mass < pct)
       recover ();
-    else if (static_cast<int> (kept.size ()) > S)
+    else if (nk > S)
     {
       // Selection: keep the S largest, plus entries tied with the S-th.
       ord.clear ();
-      for (int t : kept)
-        ord.emplace_back (x[t], idx[t], t);
+      for (std::size_t u = 0; u < nk; ++u)
+        ord.emplace_back (x[kept[u]], node_of[touched[kept[u]]], kept[u]);
       std::nth_element (ord.begin (), ord.begin () + (S - 1), ord.end (), larger);
       const double limit = std::get<0> (ord[S - 1]);
-      kept.clear ();
+      nk = 0;
       mass = 0.0;
       for (const auto& e : ord)
       {
         if (std::get<0> (e) >= limit)
         {
-          kept.push_back (std::get<2> (e));
+          kept[nk++] = std::get<2> (e);
           mass += std::get<0> (e);
         }
         else
-          dropped.push_back (std::get<2> (e));
+          dropped[nd++] = std::get<2> (e);
       }
-      if (static_cast<int> (kept.size ()) < R && mass < pct)
+      if (nk < R && mass < pct)
         recover ();
     }
 
     // Output in ascending original row order: the next expansion sums its
     // terms in that order, as mcl does.
-    std::sort (kept.begin (), kept.end (), [&idx] (int u, int v) { return idx[u] < idx[v]; });
-    const std::size_t first = out.rows.size ();
-    if (kept.empty ())
+    std::uint64_t* keys = ws.keys.data ();
+    for (std::size_t u = 0; u < nk; ++u)
+      keys[u] = (static_cast<std::uint64_t> (node_of[touched[kept[u]]]) << 32) | static_cast<std::uint32_t> (kept[u]);
+    std::sort (keys, keys + nk);
+    const std::size_t cnt = nk ? nk : 1;
+    int* r = rows_out.grow (cnt);
+    Scalar* v = vals_out.grow (cnt);
+    if (nk == 0)
     {
       // A column that lost everything becomes a loop of weight 1.
-      out.rows.push_back (j);
-      out.values.push_back (Scalar (1));
+      r[0] = c;
+      v[0] = Scalar (1);
     }
     else
     {
       double sum = 0.0;
-      for (int t : kept)
-        sum += x[t];
-      out.rows.resize (first + kept.size ());
-      out.values.resize (first + kept.size ());
-      int* r = out.rows.data () + first;
-      Scalar* w = out.values.data () + first;
-      for (std::size_t u = 0; u < kept.size (); ++u)
+      for (std::size_t u = 0; u < nk; ++u)
+        sum += x[static_cast<std::uint32_t> (keys[u])];
+      for (std::size_t u = 0; u < nk; ++u)
       {
-        r[u] = idx[kept[u]];
-        w[u] = static_cast<Scalar> (x[kept[u]] / sum);
+        const std::uint32_t t = static_cast<std::uint32_t> (keys[u]);
+        r[u] = touched[t];
+        v[u] = static_cast<Scalar> (x[t] / sum);
       }
     }
-    Scalar* v = out.values.data () + first;
-    const std::size_t cnt = out.values.size () - first;
 
     // Chaos: (max - sum of squares) of the expanded column, times the number
     // of entries kept; 0 exactly when the column is homogeneous. Measuring
     // before pruning (not on the rescaled column) is what makes mcl run one
     // more iteration when pruning has just removed the last tiny entries.
     const double chaos = (exp_max - exp_ssq) * static_cast<double> (cnt);
-    out.max_chaos = std::max (out.max_chaos, chaos);
 
     // Inflation: entry-wise power, then rescaling.
     double isum = 0.0;
@@ -385,14 +521,18 @@ private:
     if (isum > 0.0)
       for (std::size_t t = 0; t < cnt; ++t)
         v[t] = static_cast<Scalar> (v[t] / isum);
-    out.counts.push_back (static_cast<int> (cnt));
+    return chaos;
   }
 
+  /** Above this many nodes the accumulator outgrows the caches and the
+    * sparse expansion prefetches.
+    */
+  static constexpr int kPrefetchNodes = 1 << 16;
+
   MarkovClusteringParameters p_;
-  std::vector<int> perm_;  // node -> accumulator position
-  std::vector<int> inv_;   // accumulator position -> node
-  std::vector<BlockOutput<Scalar>> blocks_;
-  std::vector<Workspace<Scalar>> work_;
+  std::vector<int> node_of_;  // position -> original node
+  std::vector<Block> blocks_;
+  std::vector<Workspace> work_;
 };
 
 /** Union-find over attractors. */
@@ -406,6 +546,10 @@ findRoot (std::vector<int>& parent, int x)
   }
   return x;
 }
+
+/** Eigen view of the limit matrix, in original node numbers. */
+template <typename Scalar>
+using Matrix = Eigen::SparseMatrix<Scalar, Eigen::ColMajor, int>;
 
 /** Reads clusters off the limit matrix (mcl's interpretation, overlap "cut"). */
 template <typename Scalar>
@@ -534,16 +678,17 @@ interpret (const Matrix<Scalar>& m)
   * neighbouring positions (a greedy maximum-weight traversal, like Prim's
   * algorithm, following only edges of at least a quarter of a node's
   * strongest one), so that the rows an expanded column touches share cache
-  * lines. Only memory locality depends on it, never a result.
+  * lines and the columns it reads lie together. Only memory locality
+  * depends on it, never a result.
   */
 template <typename Scalar>
 std::vector<int>
-localityOrder (const Matrix<Scalar>& m)
+localityOrder (const Csc<Scalar>& m)
 {
-  const int n = static_cast<int> (m.cols ());
-  const int* outer = m.outerIndexPtr ();
-  const int* inner = m.innerIndexPtr ();
-  const Scalar* val = m.valuePtr ();
+  const int n = m.n;
+  const std::size_t* outer = m.outer.data ();
+  const int* inner = m.rows.data ();
+  const Scalar* val = m.vals.data ();
   std::vector<int> position (n, -1);
   int next = 0;
   std::vector<std::pair<Scalar, int>> heap;  // max-heap on (weight, -node)
@@ -564,10 +709,10 @@ localityOrder (const Matrix<Scalar>& m)
         continue;
       position[v] = next++;
       Scalar strongest (0);
-      for (int p = outer[v]; p < outer[v + 1]; ++p)
+      for (std::size_t p = outer[v]; p < outer[v + 1]; ++p)
         if (inner[p] != v)
           strongest = std::max (strongest, val[p]);
-      for (int p = outer[v]; p < outer[v + 1]; ++p)
+      for (std::size_t p = outer[v]; p < outer[v + 1]; ++p)
       {
         const int u = inner[p];
         if (u != v && position[u] < 0 && val[p] * 4 >= strongest)
@@ -581,117 +726,113 @@ localityOrder (const Matrix<Scalar>& m)
   return position;
 }
 
-template <typename Scalar>
-int
-runMcl (const Matrix<Scalar>& start, const MarkovClusteringParameters& params,
-        std::vector<std::vector<int>>& clusters, double& final_chaos, double& iter_seconds,
-        double& interpret_seconds)
-{
-  Engine<Scalar> engine (params);
-  engine.setOrder (localityOrder (start));
-  Matrix<Scalar> a = start, b;
-  std::vector<int> ipos;
-  double inflation = params.inflation;
-  int it = 0;
-  final_chaos = 0.0;
-  const auto t0 = Clock::now ();
-  while (it < params.max_iterations)
-  {
-    ++it;
-    // mcl 22-282 raises the inflation after each iteration past the 40th:
-    // iteration 41 uses I x 1.001, iteration 42 I x 1.001^2, ...
-    if (params.inflation_bump_start > 0 && it > params.inflation_bump_start)
-      inflation *= params.inflation_bump_factor;
-    engine.positions (a, ipos);
-    final_chaos = engine.iterate (a, ipos, b, inflation);
-    a.swap (b);
-    if (final_chaos < params.chaos_threshold)
-      break;
-  }
-  iter_seconds = secondsSince (t0);
-  const auto t1 = Clock::now ();
-  clusters = interpret (a);
-  interpret_seconds = secondsSince (t1);
-  return it;
-}
-
-/** Mirrored, loop-adjusted, column-normalised start matrix. */
+/** Mirrored, loop-adjusted, column-normalised start matrix, in original
+  * node numbers.
+  */
 template <typename Scalar>
 void
-buildStart (const Eigen::SparseMatrix<double>& adjacency, Matrix<Scalar>& start)
+buildStart (const Eigen::SparseMatrix<double>& adjacency, Csc<Scalar>& start)
 {
   const int n = static_cast<int> (adjacency.rows ());
   using Entry = std::pair<int, Scalar>;
-  // Both directions of every off-diagonal positive edge, bucketed by column
-  // (counting sort: one pass to count, one to fill).
-  std::vector<std::size_t> offset (n + 1, 0);
+  using Iterator = Eigen::SparseMatrix<double>::InnerIterator;
+  // The transposed off-diagonal positive entries, bucketed by row with a
+  // counting sort: iterating the columns in order leaves each bucket sorted.
+  std::vector<std::size_t> toff (static_cast<std::size_t> (n) + 1, 0);
   for (int k = 0; k < adjacency.outerSize (); ++k)
-    for (Eigen::SparseMatrix<double>::InnerIterator it (adjacency, k); it; ++it)
+    for (Iterator it (adjacency, k); it; ++it)
       if (it.row () != it.col () && static_cast<Scalar> (it.value ()) > Scalar (0))
-      {
-        ++offset[it.col () + 1];
-        ++offset[it.row () + 1];
-      }
+        ++toff[it.row () + 1];
   for (int j = 0; j < n; ++j)
-    offset[j + 1] += offset[j];
-  std::vector<Entry> entries (offset[n]);
+    toff[j + 1] += toff[j];
+  const std::size_t count = toff[n];
+  PodArray<int> trow;
+  PodArray<Scalar> tval;
+  trow.resize (count);
+  tval.resize (count);
   {
-    std::vector<std::size_t> fill (offset.begin (), offset.end () - 1);
+    std::vector<std::size_t> fill (toff.begin (), toff.end () - 1);
     for (int k = 0; k < adjacency.outerSize (); ++k)
-      for (Eigen::SparseMatrix<double>::InnerIterator it (adjacency, k); it; ++it)
+      for (Iterator it (adjacency, k); it; ++it)
       {
-        const int r = static_cast<int> (it.row ()), c = static_cast<int> (it.col ());
+        const int r = static_cast<int> (it.row ());
         const Scalar w = static_cast<Scalar> (it.value ());
-        if (r == c || !(w > Scalar (0)))
+        if (r == k || !(w > Scalar (0)))
           continue;
-        entries[fill[c]++] = {r, w};
-        entries[fill[r]++] = {c, w};
+        const std::size_t at = fill[r]++;
+        trow[at] = k;
+        tval[at] = w;
       }
   }
-  // Sort each column by row; duplicates (and the mirrored copy) keep the
-  // largest weight.
-  std::vector<std::size_t> length (n, 0);
-  std::size_t nnz = 0;
-  for (int j = 0; j < n; ++j)
-  {
-    Entry* b = entries.data () + offset[j];
-    Entry* e = entries.data () + offset[j + 1];
-    std::sort (b, e, [] (const Entry& x, const Entry& y) {
-      return x.first < y.first || (x.first == y.first && x.second > y.second);
-    });
-    e = std::unique (b, e, [] (const Entry& x, const Entry& y) { return x.first == y.first; });
-    length[j] = static_cast<std::size_t> (e - b);
-    nnz += length[j] + 1;
-  }
-  start.resize (n, n);
-  start.resizeNonZeros (static_cast<Eigen::Index> (nnz));
-  int* outer = start.outerIndexPtr ();
-  int* inner = start.innerIndexPtr ();
-  Scalar* values = start.valuePtr ();
+
+  start.n = n;
+  start.outer.resize (static_cast<std::size_t> (n) + 1);
+  start.rows.resize (2 * count + n);  // at most; the tail stays untouched
+  start.vals.resize (2 * count + n);
+  int* inner = start.rows.data ();
+  Scalar* values = start.vals.data ();
+  std::vector<Entry> own, merged;
   std::size_t pos = 0;
-  outer[0] = 0;
+  start.outer[0] = 0;
   for (int j = 0; j < n; ++j)
   {
-    const Entry* col = entries.data () + offset[j];
-    const std::size_t len = length[j];
+    // Column j of the adjacency (sorted by Eigen; sorted here if not).
+    own.clear ();
+    bool sorted = true;
+    for (Iterator it (adjacency, j); it; ++it)
+    {
+      const int r = static_cast<int> (it.row ());
+      const Scalar w = static_cast<Scalar> (it.value ());
+      if (r == j || !(w > Scalar (0)))
+        continue;
+      if (!own.empty () && own.back ().first >= r)
+        sorted = false;
+      own.emplace_back (r, w);
+    }
+    if (!sorted)
+      std::sort (own.begin (), own.end ());
+    // Merged with the transposed entries; duplicates (and the mirrored copy)
+    // keep the largest weight.
+    merged.clear ();
+    auto put = [&merged] (int r, Scalar w) {
+      if (!merged.empty () && merged.back ().first == r)
+        merged.back ().second = std::max (merged.back ().second, w);
+      else
+        merged.emplace_back (r, w);
+    };
+    std::size_t a = 0, b = toff[j];
+    const std::size_t b_end = toff[j + 1];
+    while (a < own.size () || b < b_end)
+    {
+      if (b == b_end || (a < own.size () && own[a].first <= trow[b]))
+      {
+        put (own[a].first, own[a].second);
+        ++a;
+      }
+      else
+      {
+        put (trow[b], tval[b]);
+        ++b;
+      }
+    }
     // The loop: the largest weight of the column, 1 for a node without edges.
     Scalar loop (0);
-    for (std::size_t t = 0; t < len; ++t)
-      loop = std::max (loop, col[t].second);
-    if (len == 0)
+    for (const Entry& e : merged)
+      loop = std::max (loop, e.second);
+    if (merged.empty ())
       loop = Scalar (1);
     const std::size_t begin = pos;
     bool placed = false;
-    for (std::size_t t = 0; t < len; ++t)
+    for (const Entry& e : merged)
     {
-      if (!placed && col[t].first > j)
+      if (!placed && e.first > j)
       {
         inner[pos] = j;
         values[pos++] = loop;
         placed = true;
       }
-      inner[pos] = col[t].first;
-      values[pos++] = col[t].second;
+      inner[pos] = e.first;
+      values[pos++] = e.second;
     }
     if (!placed)
     {
@@ -703,8 +844,86 @@ buildStart (const Eigen::SparseMatrix<double>& adjacency, Matrix<Scalar>& start)
       sum += values[t];
     for (std::size_t t = begin; t < pos; ++t)
       values[t] = static_cast<Scalar> (values[t] / sum);
+    start.outer[j + 1] = pos;
+  }
+  start.rows.resize (pos);
+  start.vals.resize (pos);
+}
+
+template <typename Scalar>
+int
+runMcl (Csc<Scalar>& start, const MarkovClusteringParameters& params, std::vector<std::vector<int>>& clusters,
+        double& final_chaos, double& iter_seconds, double& interpret_seconds)
+{
+  // Renumber rows and columns into the locality order (see Csc).
+  const int n = start.n;
+  const std::vector<int> position = localityOrder (start);
+  std::vector<int> node_of (n);
+  for (int j = 0; j < n; ++j)
+    node_of[position[j]] = j;
+  Csc<Scalar> a, b;
+  a.n = n;
+  a.outer.resize (static_cast<std::size_t> (n) + 1);
+  a.rows.resize (start.nnz ());
+  a.vals.resize (start.nnz ());
+  a.outer[0] = 0;
+  std::size_t fill = 0;
+  for (int c = 0; c < n; ++c)
+  {
+    const int j = node_of[c];
+    for (std::size_t p = start.outer[j]; p < start.outer[j + 1]; ++p, ++fill)
+    {
+      a.rows[fill] = position[start.rows[p]];
+      a.vals[fill] = start.vals[p];
+    }
+    a.outer[c + 1] = fill;
+  }
+  a.pad ();
+  start.outer.release ();
+  start.rows.release ();
+  start.vals.release ();
+
+  Engine<Scalar> engine (params, node_of);
+  double inflation = params.inflation;
+  int it = 0;
+  final_chaos = 0.0;
+  const auto t0 = Clock::now ();
+  while (it < params.max_iterations)
+  {
+    ++it;
+    // mcl 22-282 raises the inflation after each iteration past the 40th:
+    // iteration 41 uses I x 1.001, iteration 42 I x 1.001^2, ...
+    if (params.inflation_bump_start > 0 && it > params.inflation_bump_start)
+      inflation *= params.inflation_bump_factor;
+    final_chaos = engine.iterate (a, b, inflation);
+    a.swap (b);
+    if (final_chaos < params.chaos_threshold)
+      break;
+  }
+  iter_seconds = secondsSince (t0);
+  const auto t1 = Clock::now ();
+  // Back to the original node numbers (the entries of each column are in
+  // ascending original order already).
+  Matrix<Scalar> limit (n, n);
+  limit.resizeNonZeros (static_cast<Eigen::Index> (a.nnz ()));
+  int* outer = limit.outerIndexPtr ();
+  int* inner = limit.innerIndexPtr ();
+  Scalar* values = limit.valuePtr ();
+  outer[0] = 0;
+  std::size_t pos = 0;
+  for (int j = 0; j < n; ++j)
+  {
+    const int c = position[j];
+    for (std::size_t p = a.outer[c]; p < a.outer[c + 1]; ++p, ++pos)
+    {
+      inner[pos] = node_of[a.rows[p]];
+      values[pos] = a.vals[p];
+    }
     outer[j + 1] = static_cast<int> (pos);
   }
+  clusters = interpret (limit);
+  interpret_seconds = secondsSince (t1);
+  return it;
 }
 } // namespace
 
@@ -777,7 +996,7 @@ MarkovClustering::cluster (const Eigen::SparseMatrix<double>& adjacency,
   // Single precision storage with double accumulation: checked against mcl
   // on the test corpus, the other candidates (float accumulation, double
   // storage) break the symmetry of uniform graphs differently from mcl.
-  Matrix<float> start;
+  Csc<float> start;
   buildStart (adjacency, start);
   setup_seconds_ = secondsSince (t0);
   iterations_ = runMcl (start, p, clusters, final_chaos_, iteration_seconds_, interpret_seconds_);
