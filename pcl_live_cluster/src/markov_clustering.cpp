@@ -140,6 +140,12 @@ struct Csc
   PodArray<std::size_t> outer;  // n + 1 column starts
   PodArray<int> rows;           // kPad readable values past the end
   PodArray<Scalar> vals;
+  // The same columns as blocks of four consecutive positions (block b holds
+  // rows 4b .. 4b+3, absent ones as zeros), for the columns where that
+  // wastes at most half of the lanes; the others have no blocks.
+  PodArray<std::size_t> bouter;  // n + 1
+  PodArray<int> bid;
+  PodArray<Scalar> bval;  // 4 per block
 
   std::size_t
   nnz () const
@@ -153,6 +159,47 @@ struct Csc
     outer.swap (o.outer);
     rows.swap (o.rows);
     vals.swap (o.vals);
+    bouter.swap (o.bouter);
+    bid.swap (o.bid);
+    bval.swap (o.bval);
+  }
+  /** Builds the blocks; \a slot: (n + 3) / 4 values, all -1, left so. */
+  void
+  buildBlocks (std::vector<int>& slot)
+  {
+    bouter.resize (static_cast<std::size_t> (n) + 1);
+    bouter[0] = 0;
+    bid.clear ();
+    bval.clear ();
+    bid.reserve (1);  // never null: the expansion prefetches from them
+    bval.reserve (4);
+    for (int c = 0; c < n; ++c)
+    {
+      const std::size_t begin = outer[c], end = outer[c + 1], first = bid.size ();
+      if (end - begin >= 8)
+      {
+        for (std::size_t p = begin; p < end; ++p)
+        {
+          const int b = rows[p] >> 2;
+          if (slot[b] < 0)
+          {
+            slot[b] = static_cast<int> (bid.size () - first);
+            bid.push_back (b);
+            Scalar* v = bval.grow (4);
+            v[0] = v[1] = v[2] = v[3] = Scalar (0);
+          }
+          bval[4 * (first + static_cast<std::size_t> (slot[b])) + (rows[p] & 3)] = vals[p];
+        }
+        for (std::size_t u = first; u < bid.size (); ++u)
+          slot[bid[u]] = -1;
+        if (2 * (bid.size () - first) > end - begin)
+        {
+          bid.resize (first);  // too sparse: entries only
+          bval.resize (4 * first);
+        }
+      }
+      bouter[c + 1] = bid.size ();
+    }
   }
   /** Makes the kPad values after the last row index valid row indices. */
   void
@@ -164,6 +211,178 @@ struct Csc
   }
 };
 
+using Float4 = float __attribute__ ((vector_size (16)));
+using Double4 = double __attribute__ ((vector_size (32)));
+
+/** d[0..3] += v[0..3] * b, lane-wise in double precision (each product of
+  * two floats is exact, so this is the scalar arithmetic four at a time).
+  */
+__attribute__ ((always_inline)) inline void
+addBlock (double* d, const float* v, double b)
+{
+  Float4 x;
+  Double4 y;
+  std::memcpy (&x, v, sizeof (x));
+  std::memcpy (&y, d, sizeof (y));
+  const Double4 bb = {b, b, b, b};
+  y += __builtin_convertvector (x, Double4) * bb;
+  std::memcpy (d, &y, sizeof (y));
+}
+
+/** Expansion of one column into the accumulator \a a: for each entry
+  * (k, b) of the column in stored order, a += b * M(:,k), through M's blocks
+  * where it has them. With \a track, the blocks of \a a written for the
+  * first time are listed in \a tb (\a mark: one flag per block, set).
+  * Returns the number of blocks listed.
+  */
+__attribute__ ((always_inline)) inline std::size_t
+expandBody (const Csc<float>& m, std::size_t c_begin, std::size_t c_end, double* a, int* tb, unsigned char* mark,
+            bool track)
+{
+  const std::size_t* outer = m.outer.data ();
+  const int* rows = m.rows.data ();
+  const float* val = m.vals.data ();
+  const std::size_t* bouter = m.bouter.data ();
+  const int* bid = m.bid.data ();
+  const float* bval = m.bval.data ();
+  std::size_t TB = 0;
+  for (std::size_t p = c_begin; p < c_end; ++p)
+  {
+    const int k = rows[p];
+    const double b = val[p];
+    {
+      // The columns read next are scattered in memory: fetch them early.
+      const int ahead = rows[p + 2];
+      __builtin_prefetch (bid + bouter[ahead]);
+      __builtin_prefetch (bval + 4 * bouter[ahead]);
+      __builtin_prefetch (rows + outer[ahead]);
+      __builtin_prefetch (val + outer[ahead]);
+    }
+    const std::size_t b_begin = bouter[k], b_end = bouter[k + 1];
+    if (b_begin != b_end)
+    {
+      if (track)
+        for (std::size_t u = b_begin; u < b_end; ++u)
+        {
+          const int blk = bid[u];
+          tb[TB] = blk;
+          TB += mark[blk] == 0;
+          mark[blk] = 1;
+          addBlock (a + 4 * static_cast<std::size_t> (blk), bval + 4 * u, b);
+        }
+      else
+        for (std::size_t u = b_begin; u < b_end; ++u)
+          addBlock (a + 4 * static_cast<std::size_t> (bid[u]), bval + 4 * u, b);
+      continue;
+    }
+    const std::size_t end = outer[k + 1];
+    if (track)
+      for (std::size_t q = outer[k]; q < end; ++q)
+      {
+        const int i = rows[q];
+        tb[TB] = i >> 2;
+        TB += mark[i >> 2] == 0;
+        mark[i >> 2] = 1;
+        a[i] += static_cast<double> (val[q]) * b;
+      }
+    else
+      for (std::size_t q = outer[k]; q < end; ++q)
+        a[rows[q]] += static_cast<double> (val[q]) * b;
+  }
+  return TB;
+}
+
+using ExpandFn = std::size_t (*) (const Csc<float>&, std::size_t, std::size_t, double*, int*, unsigned char*, bool);
+
+/** One term of a grouped expansion: acc += b * M(:,k). */
+struct Term
+{
+  double* acc;
+  int k;
+  float b;
+};
+
+/** Applies the terms in order (dense accumulators, no bookkeeping). */
+__attribute__ ((always_inline)) inline void
+expandTermsBody (const Csc<float>& m, const Term* terms, std::size_t count)
+{
+  const std::size_t* outer = m.outer.data ();
+  const int* rows = m.rows.data ();
+  const float* val = m.vals.data ();
+  const std::size_t* bouter = m.bouter.data ();
+  const int* bid = m.bid.data ();
+  const float* bval = m.bval.data ();
+  for (std::size_t t = 0; t < count; ++t)
+  {
+    double* a = terms[t].acc;
+    const int k = terms[t].k;
+    const double b = terms[t].b;
+    const std::size_t b_begin = bouter[k], b_end = bouter[k + 1];
+    if (b_begin != b_end)
+    {
+      for (std::size_t u = b_begin; u < b_end; ++u)
+        addBlock (a + 4 * static_cast<std::size_t> (bid[u]), bval + 4 * u, b);
+      continue;
+    }
+    const std::size_t end = outer[k + 1];
+    for (std::size_t q = outer[k]; q < end; ++q)
+      a[rows[q]] += static_cast<double> (val[q]) * b;
+  }
+}
+
+using ExpandTermsFn = void (*) (const Csc<float>&, const Term*, std::size_t);
+
+void
+expandTermsGeneric (const Csc<float>& m, const Term* terms, std::size_t count)
+{
+  expandTermsBody (m, terms, count);
+}
+
+std::size_t
+expandGeneric (const Csc<float>& m, std::size_t c_begin, std::size_t c_end, double* a, int* tb, unsigned char* mark,
+               bool track)
+{
+  return expandBody (m, c_begin, c_end, a, tb, mark, track);
+}
+
+#if defined(__GNUC__) && defined(__x86_64__)
+/** The same compiled for AVX2 (four lanes per instruction), chosen at run
+  * time on processors that have it.
+  */
+__attribute__ ((target ("avx2"))) std::size_t
+expandAvx2 (const Csc<float>& m, std::size_t c_begin, std::size_t c_end, double* a, int* tb, unsigned char* mark,
+            bool track)
+{
+  return expandBody (m, c_begin, c_end, a, tb, mark, track);
+}
+
+__attribute__ ((target ("avx2"))) void
+expandTermsAvx2 (const Csc<float>& m, const Term* terms, std::size_t count)
+{
+  expandTermsBody (m, terms, count);
+}
+#endif
+
+ExpandTermsFn
+chooseExpandTerms ()
+{
+#if defined(__GNUC__) && defined(__x86_64__)
+  if (__builtin_cpu_supports ("avx2"))
+    return &expandTermsAvx2;
+#endif
+  return &expandTermsGeneric;
+}
+
+ExpandFn
+chooseExpand ()
+{
+#if defined(__GNUC__) && defined(__x86_64__)
+  if (__builtin_cpu_supports ("avx2"))
+    return &expandAvx2;
+#endif
+  return &expandGeneric;
+}
+
 template <typename Scalar>
 class Engine
 {
@@ -171,7 +390,18 @@ public:
   /** \a node_of: the original node at each position (the inverse of the
     * locality order).
     */
-  Engine (const MarkovClusteringParameters& p, std::vector<int> node_of) : p_ (p), node_of_ (std::move (node_of)) {}
+  Engine (const MarkovClusteringParameters& p, std::vector<int> node_of)
+    : p_ (p), node_of_ (std::move (node_of)), expand_ (chooseExpand ()), expand_terms_ (chooseExpandTerms ())
+  {
+  }
+
+  /** Builds the blocks of \a m (see Csc). */
+  void
+  buildBlocks (Csc<Scalar>& m)
+  {
+    slot_.assign ((m.n + 3) / 4, -1);
+    m.buildBlocks (slot_);
+  }
 
   /** One MCL iteration: next = inflate (prune (M * M)), column-wise. */
   double
@@ -183,6 +413,7 @@ public:
     const int threads = std::max (1, std::min (p_.num_threads, num_blocks));
     while (static_cast<int> (work_.size ()) < threads)
       work_.emplace_back (n);
+    findDuplicates (m);
     next.n = n;
     next.outer.resize (static_cast<std::size_t> (n) + 1);
     next.outer[0] = 0;
@@ -193,13 +424,9 @@ public:
     if (threads == 1)
     {
       // One thread: straight into the next matrix.
-      Workspace& ws = work_[0];
-      for (int c = 0; c < n; ++c)
-      {
-        max_chaos = std::max (max_chaos, processColumn (m, c, inflation, ws, next.rows, next.vals));
-        next.outer[c + 1] = next.rows.size ();
-      }
+      max_chaos = processRange (m, 0, n, inflation, work_[0], next.rows, next.vals, nullptr, next.outer.data ());
       next.pad ();
+      buildBlocks (next);
       return max_chaos;
     }
 
@@ -216,12 +443,7 @@ public:
         out.vals.clear ();
         out.max_chaos = 0.0;
         const int end = std::min (n, (b + 1) * block);
-        for (int c = b * block; c < end; ++c)
-        {
-          const std::size_t before = out.rows.size ();
-          out.max_chaos = std::max (out.max_chaos, processColumn (m, c, inflation, ws, out.rows, out.vals));
-          out.counts.push_back (static_cast<int> (out.rows.size () - before));
-        }
+        out.max_chaos = processRange (m, b * block, end, inflation, ws, out.rows, out.vals, &out.counts, nullptr);
       }
     };
     std::vector<std::thread> pool;
@@ -234,9 +456,11 @@ public:
     // thread computed which block.
     std::size_t nnz = 0;
     for (int b = 0; b < num_blocks; ++b)
-    {
-      nnz += blocks_[b].rows.size ();
       max_chaos = std::max (max_chaos, blocks_[b].max_chaos);
+    for (int c = 0; c < n; ++c)
+    {
+      const int r = rep_[c];
+      nnz += r == c || !emptied_[r] ? outputSize_[r] : 1;
     }
     next.rows.resize (nnz);
     next.vals.resize (nnz);
@@ -245,15 +469,26 @@ public:
     for (int b = 0; b < num_blocks; ++b)
     {
       const Block& out = blocks_[b];
-      std::copy (out.rows.data (), out.rows.data () + out.rows.size (), next.rows.data () + pos);
-      std::copy (out.vals.data (), out.vals.data () + out.vals.size (), next.vals.data () + pos);
+      std::size_t from = 0;  // in out.rows
       for (std::size_t u = 0; u < out.counts.size (); ++u)
       {
-        pos += static_cast<std::size_t> (out.counts[u]);
+        if (out.counts[u] < 0)
+          pos += copyDuplicate (col, next.outer.data (), next.rows.data (), next.vals.data (), pos);
+        else
+        {
+          const std::size_t len = static_cast<std::size_t> (out.counts[u]);
+          std::copy (out.rows.data () + from, out.rows.data () + from + len, next.rows.data () + pos);
+          std::copy (out.vals.data () + from, out.vals.data () + from + len, next.vals.data () + pos);
+          from += len;
+          pos += len;
+        }
         next.outer[++col] = pos;
       }
     }
+    next.rows.resize (pos);
+    next.vals.resize (pos);
     next.pad ();
+    buildBlocks (next);
     return max_chaos;
   }
 
@@ -262,16 +497,25 @@ private:
   struct Workspace
   {
     explicit Workspace (int n)
-      : acc (n, 0.0), touched (n), x (n), kept (n), dropped (n), keys (n)
+      : acc (4 * static_cast<std::size_t> ((n + 3) / 4), 0.0), touched (4 * static_cast<std::size_t> ((n + 3) / 4) + 4), x (n), kept (n), dropped (n), keys (n),
+        tb ((n + 3) / 4 + 1), mark ((n + 3) / 4, 0)
     {
     }
     std::vector<double> acc;      // dense accumulator of the expanded column, all 0 between columns
-    std::vector<int> touched;     // accumulator positions in use (acc != 0)
+    std::vector<int> touched;     // accumulator positions in use (acc != 0); written one past the last
     std::vector<double> x;        // their values, rounded to Scalar
     std::vector<int> kept;        // indices into touched / x surviving pruning
     std::vector<int> dropped;     // removed by pruning or selection
     std::vector<std::uint64_t> keys;  // (original row, index) of the kept entries, for sorting
     std::vector<std::tuple<double, int, int>> order;
+    bool emptied = false;              // the last column lost all its entries
+    std::vector<int> tb;               // accumulator blocks in use; written one past the last
+    std::vector<unsigned char> mark;   // 1 for the blocks listed in tb
+    // Grouped expansion of dense columns (see expandGroup).
+    std::vector<double> gacc;          // one accumulator per column of the group
+    std::vector<char> gdense;          // column of the group expanded there
+    std::vector<int> count;            // counting sort by original row
+    std::vector<Term> terms, sorted;
   };
 
   /** Output of one block of consecutive columns, filled by one thread. */
@@ -283,16 +527,209 @@ private:
     double max_chaos = 0.0;
   };
 
+  /** rep_[c]: the first column bitwise equal to column c of \a m (c itself
+    * if none). A column's result depends only on its entries and on m (a
+    * column that loses all its entries, which becomes its own loop, is the
+    * exception: such a column is never a representative), so equal columns
+    * have equal results and only the first is computed. Co-occurrence
+    * graphs have many: features always observed together.
+    */
+  void
+  findDuplicates (const Csc<Scalar>& m)
+  {
+    const int n = m.n;
+    rep_.resize (n);
+    outputSize_.resize (n);
+    emptied_.assign (n, 0);
+    hashes_.resize (n);
+    for (int c = 0; c < n; ++c)
+    {
+      std::uint64_t h = 1469598103934665603ull ^ (m.outer[c + 1] - m.outer[c]);
+      for (std::size_t p = m.outer[c]; p < m.outer[c + 1]; ++p)
+      {
+        std::uint32_t bits;
+        std::memcpy (&bits, &m.vals[p], sizeof (bits));
+        h = (h ^ static_cast<std::uint32_t> (m.rows[p])) * 1099511628211ull;
+        h = (h ^ bits) * 1099511628211ull;
+      }
+      hashes_[c] = {h, c};
+      rep_[c] = c;
+    }
+    std::sort (hashes_.begin (), hashes_.end ());
+    auto same = [&m] (int u, int v) {
+      const std::size_t len = m.outer[u + 1] - m.outer[u];
+      return len == m.outer[v + 1] - m.outer[v] &&
+             std::equal (m.rows.data () + m.outer[u], m.rows.data () + m.outer[u] + len, m.rows.data () + m.outer[v]) &&
+             std::memcmp (m.vals.data () + m.outer[u], m.vals.data () + m.outer[v], len * sizeof (Scalar)) == 0;
+    };
+    for (std::size_t u = 0; u < hashes_.size ();)
+    {
+      std::size_t e = u + 1;
+      while (e < hashes_.size () && hashes_[e].first == hashes_[u].first)
+        ++e;
+      // Within a run (ascending column), each column joins the first equal one.
+      for (std::size_t v = u + 1; v < e; ++v)
+        for (std::size_t w = u; w < v; ++w)
+        {
+          const int cw = hashes_[w].second;
+          if (rep_[cw] == cw && same (cw, hashes_[v].second))
+          {
+            rep_[hashes_[v].second] = cw;
+            break;
+          }
+        }
+      u = e;
+    }
+  }
+
+  /** Writes the result of duplicate column c at \a at (the result of
+    * rep_[c], in a matrix under construction with column starts \a outer);
+    * returns its length.
+    */
+  std::size_t
+  copyDuplicate (int c, const std::size_t* outer, int* rows, Scalar* vals, std::size_t at) const
+  {
+    const int r = rep_[c];
+    if (emptied_[r])
+    {
+      // Both lost all their entries: each becomes its own loop.
+      rows[at] = c;
+      vals[at] = Scalar (1);
+      return 1;
+    }
+    const std::size_t len = outer[r + 1] - outer[r];
+    std::copy (rows + outer[r], rows + outer[r + 1], rows + at);
+    std::copy (vals + outer[r], vals + outer[r + 1], vals + at);
+    return len;
+  }
+
+  /** Accumulator entries the expansion of column c writes (lanes of blocks
+    * included).
+    */
+  static std::size_t
+  columnWork (const Csc<Scalar>& m, int c)
+  {
+    std::size_t work = 0;
+    for (std::size_t p = m.outer[c]; p < m.outer[c + 1]; ++p)
+    {
+      const int k = m.rows[p];
+      const std::size_t nb = m.bouter[k + 1] - m.bouter[k];
+      work += nb ? 4 * nb : m.outer[k + 1] - m.outer[k];
+    }
+    return work;
+  }
+
+  /** Columns expanded together by expandGroup: as many dense accumulators
+    * as fit in about 256 KiB.
+    */
+  static int
+  groupSize (int n)
+  {
+    return std::max (1, std::min (32, static_cast<int> ((256 * 1024) / (8 * (static_cast<std::size_t> (n) + 4)))));
+  }
+
+  /** Expands the dense columns among c0 .. c1-1 together, each into its own
+    * accumulator of ws.gacc: their terms are applied in ascending original
+    * order of k (a counting sort, stable in column order), so each column
+    * still receives its terms in the order of its entries, while a column
+    * M(:,k) that several of them need is read from memory once for all.
+    */
+  void
+  expandGroup (const Csc<Scalar>& m, int c0, int c1, Workspace& ws) const
+  {
+    const int n = m.n;
+    const std::size_t n4 = 4 * static_cast<std::size_t> ((n + 3) / 4);
+    ws.gdense.assign (c1 - c0, 0);
+    ws.terms.clear ();
+    int dense = 0;
+    for (int c = c0; c < c1; ++c)
+    {
+      if (rep_[c] != c || columnWork (m, c) < static_cast<std::size_t> (n))
+        continue;
+      ws.gdense[c - c0] = 1;
+      ++dense;
+      double* acc = ws.gacc.data () + static_cast<std::size_t> (c - c0) * n4;
+      for (std::size_t p = m.outer[c]; p < m.outer[c + 1]; ++p)
+        ws.terms.push_back ({acc, m.rows[p], m.vals[p]});
+    }
+    if (dense == 0)
+      return;
+    if (dense == 1)
+    {
+      expand_terms_ (m, ws.terms.data (), ws.terms.size ());
+      return;
+    }
+    std::vector<int>& count = ws.count;
+    count.assign (static_cast<std::size_t> (n) + 1, 0);
+    for (const Term& t : ws.terms)
+      ++count[node_of_[t.k] + 1];
+    for (int i = 0; i < n; ++i)
+      count[i + 1] += count[i];
+    ws.sorted.resize (ws.terms.size ());
+    for (const Term& t : ws.terms)
+      ws.sorted[count[node_of_[t.k]]++] = t;
+    expand_terms_ (m, ws.sorted.data (), ws.sorted.size ());
+  }
+
+  /** Processes columns c0 .. c1-1, appending them to rows_out / vals_out;
+    * returns their largest chaos; \a counts, if given, gets their sizes.
+    */
+  double
+  processRange (const Csc<Scalar>& m, int c0, int c1, double inflation, Workspace& ws, PodArray<int>& rows_out,
+                PodArray<Scalar>& vals_out, PodArray<int>* counts, std::size_t* outer_out)
+  {
+    const int G = groupSize (m.n);
+    const std::size_t n4 = 4 * static_cast<std::size_t> ((m.n + 3) / 4);
+    if (G > 1 && ws.gacc.size () < G * n4)
+      ws.gacc.assign (G * n4, 0.0);
+    double max_chaos = 0.0;
+    for (int g0 = c0; g0 < c1; g0 += G)
+    {
+      const int g1 = std::min (c1, g0 + G);
+      if (G > 1)
+        expandGroup (m, g0, g1, ws);
+      for (int c = g0; c < g1; ++c)
+      {
+        const int r = rep_[c];
+        if (r != c)
+        {
+          // Same column as r (an earlier one): same result, see findDuplicates.
+          if (counts)
+            counts->push_back (-1);  // filled in when the blocks are assembled
+          else
+          {
+            const std::size_t len = emptied_[r] ? 1 : outer_out[r + 1] - outer_out[r];
+            const std::size_t at = rows_out.size ();
+            rows_out.grow (len);
+            vals_out.grow (len);
+            copyDuplicate (c, outer_out, rows_out.data (), vals_out.data (), at);
+            outer_out[c + 1] = rows_out.size ();
+          }
+          continue;
+        }
+        double* pre = G > 1 && ws.gdense[c - g0] ? ws.gacc.data () + static_cast<std::size_t> (c - g0) * n4 : nullptr;
+        const std::size_t before = rows_out.size ();
+        max_chaos = std::max (max_chaos, processColumn (m, c, inflation, ws, rows_out, vals_out, pre));
+        outputSize_[c] = rows_out.size () - before;
+        emptied_[c] = ws.emptied;
+        if (counts)
+          counts->push_back (static_cast<int> (rows_out.size () - before));
+        if (outer_out)
+          outer_out[c + 1] = rows_out.size ();
+      }
+    }
+    return max_chaos;
+  }
+
   /** Computes column c of the next matrix, appends it to rows_out /
-    * vals_out and returns its chaos.
+    * vals_out and returns its chaos. \a pre: the column already expanded
+    * there (dense), or null.
     */
   double
   processColumn (const Csc<Scalar>& m, int c, double inflation, Workspace& ws, PodArray<int>& rows_out,
-                 PodArray<Scalar>& vals_out) const
+                 PodArray<Scalar>& vals_out, double* pre) const
   {
     const std::size_t* outer = m.outer.data ();
-    const int* rows = m.rows.data ();
-    const Scalar* val = m.vals.data ();
     const int n = m.n;
     int* touched = ws.touched.data ();
     double* a = ws.acc.data ();
@@ -308,85 +745,46 @@ private:
     // products of positive weights are positive, so a zero entry is an
     // untouched one.
     const std::size_t c_begin = outer[c], c_end = outer[c + 1];
-    std::size_t work = 0;
-    for (std::size_t p = c_begin; p < c_end; ++p)
-      work += outer[rows[p] + 1] - outer[rows[p]];
-    if (work >= static_cast<std::size_t> (n))
+    const int nblocks = (n + 3) / 4;
+    if (pre || columnWork (m, c) >= static_cast<std::size_t> (n))
     {
-      // Dense column: no bookkeeping in the inner loop, one scan at the end.
-      for (std::size_t p = c_begin; p < c_end; ++p)
-      {
-        const int k = rows[p];
-        const double b = val[p];
-        std::size_t q = outer[k];
-        const std::size_t end = outer[k + 1];
-        for (; q + 4 <= end; q += 4)
-        {
-          const int i0 = rows[q], i1 = rows[q + 1], i2 = rows[q + 2], i3 = rows[q + 3];
-          const double p0 = static_cast<double> (val[q]) * b, p1 = static_cast<double> (val[q + 1]) * b;
-          const double p2 = static_cast<double> (val[q + 2]) * b, p3 = static_cast<double> (val[q + 3]) * b;
-          a[i0] += p0;
-          a[i1] += p1;
-          a[i2] += p2;
-          a[i3] += p3;
-        }
-        for (; q < end; ++q)
-          a[rows[q]] += static_cast<double> (val[q]) * b;
-      }
-      // Collect the non-zeros, skipping zero runs four entries at a time
-      // (entries are >= 0, so a zero bit pattern is the only zero).
-      int i = 0;
-      for (; i + 4 <= n; i += 4)
+      // Dense column: no bookkeeping in the inner loop, one scan at the end
+      // (positions ascending), skipping zero blocks (entries are >= 0, so a
+      // zero bit pattern is the only zero).
+      if (pre)
+        a = pre;
+      else
+        expand_ (m, c_begin, c_end, a, nullptr, nullptr, false);
+      for (int blk = 0; blk < nblocks; ++blk)
       {
         std::uint64_t w[4];
-        std::memcpy (w, a + i, sizeof (w));
+        std::memcpy (w, a + 4 * blk, sizeof (w));
         if ((w[0] | w[1] | w[2] | w[3]) == 0)
           continue;
         for (int t = 0; t < 4; ++t)
-          if (w[t] != 0)
-            touched[T++] = i + t;
-      }
-      for (; i < n; ++i)
-        if (a[i] != 0.0)
-          touched[T++] = i;
-    }
-    else if (n < kPrefetchNodes)
-    {
-      // Sparse column, accumulator in cache: record first touches without a
-      // branch (whether an entry is new is unpredictable).
-      for (std::size_t p = c_begin; p < c_end; ++p)
-      {
-        const int k = rows[p];
-        const double b = val[p];
-        const std::size_t end = outer[k + 1];
-        for (std::size_t q = outer[k]; q < end; ++q)
         {
-          const int i = rows[q];
-          const double old = a[i];
-          touched[T] = i;
-          T += old == 0.0;
-          a[i] = old + static_cast<double> (val[q]) * b;
+          touched[T] = 4 * blk + t;
+          T += w[t] != 0;
         }
       }
     }
     else
     {
-      // Large graphs: the accumulator does not fit in cache and these
-      // scattered accesses dominate; fetch a few entries ahead (rows is
-      // padded, so reading past the last column is safe).
-      for (std::size_t p = c_begin; p < c_end; ++p)
+      // Sparse column: the blocks written are listed as they are first
+      // touched; their non-zero entries, block after block, are the column.
+      int* tb = ws.tb.data ();
+      unsigned char* mark = ws.mark.data ();
+      const std::size_t TB = expand_ (m, c_begin, c_end, a, tb, mark, true);
+      for (std::size_t u = 0; u < TB; ++u)
       {
-        const int k = rows[p];
-        const double b = val[p];
-        const std::size_t end = outer[k + 1];
-        for (std::size_t q = outer[k]; q < end; ++q)
+        const int blk = tb[u];
+        mark[blk] = 0;
+        std::uint64_t w[4];
+        std::memcpy (w, a + 4 * blk, sizeof (w));
+        for (int t = 0; t < 4; ++t)
         {
-          __builtin_prefetch (a + rows[q + kPad], 1);
-          const int i = rows[q];
-          const double old = a[i];
-          touched[T] = i;
-          T += old == 0.0;
-          a[i] = old + static_cast<double> (val[q]) * b;
+          touched[T] = 4 * blk + t;
+          T += w[t] != 0;
         }
       }
     }
@@ -475,6 +873,7 @@ private:
     const std::size_t cnt = nk ? nk : 1;
     int* r = rows_out.grow (cnt);
     Scalar* v = vals_out.grow (cnt);
+    ws.emptied = nk == 0;
     if (nk == 0)
     {
       // A column that lost everything becomes a loop of weight 1.
@@ -524,13 +923,15 @@ private:
     return chaos;
   }
 
-  /** Above this many nodes the accumulator outgrows the caches and the
-    * sparse expansion prefetches.
-    */
-  static constexpr int kPrefetchNodes = 1 << 16;
-
   MarkovClusteringParameters p_;
   std::vector<int> node_of_;  // position -> original node
+  ExpandFn expand_;
+  ExpandTermsFn expand_terms_;
+  std::vector<int> rep_;                     // see findDuplicates
+  std::vector<std::size_t> outputSize_;      // entries of each computed column
+  std::vector<char> emptied_;                // computed column that lost all its entries
+  std::vector<std::pair<std::uint64_t, int>> hashes_;
+  std::vector<int> slot_;
   std::vector<Block> blocks_;
   std::vector<Workspace> work_;
 };
@@ -884,6 +1285,7 @@ runMcl (Csc<Scalar>& start, const MarkovClusteringParameters& params, std::vecto
   start.vals.release ();
 
   Engine<Scalar> engine (params, node_of);
+  engine.buildBlocks (a);
   double inflation = params.inflation;
   int it = 0;
   final_chaos = 0.0;
