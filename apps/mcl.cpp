@@ -11,6 +11,10 @@
 #include <pcl/console/print.h>
 #include <pcl/console/time.h>
 
+#if defined(__GLIBC__) || defined(__linux__)
+#include <malloc.h>
+#endif
+
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -173,6 +177,14 @@ run (int argc, char** argv)
 int
 main (int argc, char** argv)
 {
+#if defined(M_MMAP_THRESHOLD) && defined(M_TRIM_THRESHOLD)
+  // Keep freed memory for reuse instead of returning it to the kernel: the
+  // reader's and the set-up's arrays are freed before the iterations
+  // allocate theirs, and a fresh page costs a fault (on virtual machines
+  // several microseconds each, thousands of them per run).
+  mallopt (M_MMAP_THRESHOLD, 32 << 20);
+  mallopt (M_TRIM_THRESHOLD, 1 << 30);
+#endif
   try
   {
     return run (argc, argv);
