@@ -221,6 +221,8 @@ main (int argc, char** argv)
       check = std::atoi (argv[++i]);
     else if (!std::strcmp (argv[i], "--neighbour"))
       g_params.neighbour_fraction = std::atof (argv[++i]);
+    else if (!std::strcmp (argv[i], "--association"))
+      g_params.cluster_association = std::atof (argv[++i]);
     else if (!std::strcmp (argv[i], "--max_region"))
       g_params.max_region_fraction = std::atof (argv[++i]);
     else if (!std::strcmp (argv[i], "--seed"))

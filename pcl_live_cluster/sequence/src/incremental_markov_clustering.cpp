@@ -7,6 +7,7 @@
 #include <pcl/console/print.h>
 
 #include <algorithm>
+#include <cmath>
 
 namespace pcl
 {
@@ -136,6 +137,47 @@ IncrementalMarkovClustering::update (const CooccurrenceGraph& graph, const std::
   node_of.reserve (n);
   for (std::size_t node = 0; node < n; ++node)
     node_of[graph.ids[node]] = node;
+  // Clusters strongly associated with a region cluster join the region too:
+  // the changed edges may let MCL's flow merge them.
+  if (params_.cluster_association > 0.0)
+  {
+    std::vector<int> cluster_of_node (n, -1);
+    for (std::size_t node = 0; node < n; ++node)
+    {
+      const auto it = cluster_of_.find (graph.ids[node]);
+      if (it != cluster_of_.end ())
+        cluster_of_node[node] = static_cast<int> (it->second);
+    }
+    std::vector<double> within (clusters_.size (), 0.0);
+    std::unordered_map<std::uint64_t, double> between; // (region cluster, other cluster) -> w
+    for (std::size_t node = 0; node < n; ++node)
+    {
+      const int c = cluster_of_node[node];
+      if (c < 0)
+        continue;
+      for (Eigen::SparseMatrix<double>::InnerIterator it (P, static_cast<Eigen::Index> (node)); it; ++it)
+      {
+        const std::size_t other = static_cast<std::size_t> (it.row ());
+        const int d = cluster_of_node[other];
+        if (d < 0 || other == node)
+          continue;
+        if (d == c)
+          within[static_cast<std::size_t> (c)] += 0.5 * it.value ();
+        else if (cluster_taken[static_cast<std::size_t> (c)] && !cluster_taken[static_cast<std::size_t> (d)])
+          between[(static_cast<std::uint64_t> (c) << 32) | static_cast<std::uint32_t> (d)] += it.value ();
+      }
+    }
+    std::vector<std::size_t> join;
+    for (const auto& e : between)
+    {
+      const std::size_t c = static_cast<std::size_t> (e.first >> 32), d = static_cast<std::size_t> (e.first & 0xffffffffu);
+      const double norm = std::sqrt (within[c] * within[d]);
+      if (norm > 0.0 && e.second >= params_.cluster_association * norm)
+        join.push_back (d);
+    }
+    for (const auto d : join)
+      cluster_taken[d] = 1;
+  }
   for (std::size_t c = 0; c < clusters_.size (); ++c)
     if (cluster_taken[c])
       for (const auto id : clusters_[c])

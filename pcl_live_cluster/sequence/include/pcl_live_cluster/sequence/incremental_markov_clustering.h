@@ -28,6 +28,11 @@ struct IncrementalMarkovParameters
     * when p(i, j) is at least this fraction of i's largest p (default 0.5:
     * the edges MCL's flow follows; weaker ones are cut by inflation). */
   double neighbour_fraction = 0.5;
+  /** A cluster outside the region joins it when its normalised association
+    * with a region cluster, w(C, D) / sqrt(W(C) W(D)) (w: sum of p between,
+    * W: within), is at least this (default 0.1): a region cluster MCL may
+    * now merge with it. */
+  double cluster_association = 0.1;
   /** When the region would hold more than this share of the graph, the
     * whole graph is clustered instead (default 0.5). */
   double max_region_fraction = 0.5;
