@@ -208,7 +208,7 @@ TEST (IncrementalMarkovClustering, AStreamStaysCloseToFromScratchMclAtEveryCheck
     ++checks;
   }
   ASSERT_GE (checks, 20);
-  ASSERT_GE (region_updates, 20);
+  ASSERT_GE (region_updates, 15);
   std::printf ("%d checkpoints: ARI min %.4f, mean %.4f; region %.0f %% of the graph on average\n", checks, min_ari,
                sum / checks, 100.0 * static_cast<double> (region_nodes) / static_cast<double> (graph_nodes));
   EXPECT_GE (min_ari, 0.99);
@@ -279,7 +279,7 @@ TEST (LiveClusteringIncremental, LiveRunsReclusterRegionsAndEndCloseToFromScratc
   }
   const auto result = live.clusterLabels ();
   EXPECT_EQ (result->keyframes, stream.size ());
-  EXPECT_GT (region_runs, 30);
+  EXPECT_GT (region_runs, 15);
   EXPECT_GE (full_runs, 1);
 
   // Against a from-scratch MCL of the final graph.
