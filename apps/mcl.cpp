@@ -4,6 +4,8 @@
  * pcl::live_cluster::MarkovClustering (sequence clustering of Angeli &
  * Davison, BMVC 2010, section 2.2).
  */
+#include "mcl_options.h"
+
 #include <pcl_live_cluster/io/abc_graph_io.h>
 #include <pcl_live_cluster/sequence/markov_clustering.h>
 
@@ -49,31 +51,6 @@ printHelp (const char* prog)
               prog);
 }
 
-bool
-parseDouble (const std::string& s, double& v)
-{
-  if (s.empty ())
-    return false;
-  char* end = nullptr;
-  errno = 0;
-  v = std::strtod (s.c_str (), &end);
-  return errno == 0 && end && *end == '\0' && std::isfinite (v);
-}
-
-bool
-toInt (const std::string& s, int& v)
-{
-  if (s.empty ())
-    return false;
-  char* end = nullptr;
-  errno = 0;
-  const long x = std::strtol (s.c_str (), &end, 10);
-  if (errno != 0 || !end || *end != '\0' || x < -2147483647L || x > 2147483647L)
-    return false;
-  v = static_cast<int> (x);
-  return true;
-}
-
 int
 fail (const std::string& message)
 {
@@ -90,52 +67,14 @@ run (int argc, char** argv)
     return argc < 2 ? 1 : 0;
   }
 
-  // Options that take a value; anything else starting with '-' is a switch.
-  const std::vector<std::string> valued = {"-o", "-I", "-te", "-P", "-S", "-R", "-pct", "-V", "-v"};
-  const std::vector<std::string> switches = {"--abc", "-q"};
-  std::string input;
-  for (int i = 1; i < argc; ++i)
-  {
-    const std::string a = argv[i];
-    if (std::find (valued.begin (), valued.end (), a) != valued.end ())
-    {
-      if (i + 1 >= argc)
-        return fail ("option " + a + " needs a value");
-      ++i;
-    }
-    else if (std::find (switches.begin (), switches.end (), a) != switches.end ())
-      continue;
-    else if (a.size () > 1 && a[0] == '-')
-      return fail ("unknown option '" + a + "' (see --help)");
-    else if (input.empty ())
-      input = a;
-    else
-      return fail ("more than one input file given ('" + input + "', '" + a + "')");
-  }
-  if (input.empty ())
-    return fail ("no input graph file given (see --help)");
-
-  std::string output;
-  if (parse_argument (argc, argv, "-o", output) < 0 || output.empty ())
-    return fail ("no output file given: use -o FILE");
-
-  pcl::live_cluster::MarkovClusteringParameters params;
-  std::string s;
-  if (parse_argument (argc, argv, "-I", s) >= 0 && (!parseDouble (s, params.inflation) || params.inflation <= 1.0))
-    return fail ("-I expects a number > 1, got '" + s + "'");
-  if (parse_argument (argc, argv, "-te", s) >= 0 && (!toInt (s, params.num_threads) || params.num_threads < 1))
-    return fail ("-te expects a thread count >= 1, got '" + s + "'");
-  if (parse_argument (argc, argv, "-P", s) >= 0 && (!toInt (s, params.prune_number) || params.prune_number < 1))
-    return fail ("-P expects an integer >= 1, got '" + s + "'");
-  if (parse_argument (argc, argv, "-S", s) >= 0 && (!toInt (s, params.select_number) || params.select_number < 1))
-    return fail ("-S expects an integer >= 1, got '" + s + "'");
-  if (parse_argument (argc, argv, "-R", s) >= 0 && (!toInt (s, params.recover_number) || params.recover_number < 0))
-    return fail ("-R expects an integer >= 0, got '" + s + "'");
-  double pct = 90.0;
-  if (parse_argument (argc, argv, "-pct", s) >= 0 && (!parseDouble (s, pct) || pct < 0.0 || pct > 100.0))
-    return fail ("-pct expects a percentage in [0, 100], got '" + s + "'");
-  params.recover_percentage = pct / 100.0;
-  const bool quiet = find_switch (argc, argv, "-q");
+  plc_apps::MclCommandLine cl;
+  std::string bad;
+  if (!plc_apps::parseMclCommandLine (argc, argv, cl, bad))
+    return fail (bad);
+  const std::string& input = cl.input;
+  const std::string& output = cl.output;
+  const pcl::live_cluster::MarkovClusteringParameters& params = cl.params;
+  const bool quiet = cl.quiet;
 
   TicToc total, step;
   total.tic ();

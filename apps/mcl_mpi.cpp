@@ -36,6 +36,8 @@
  * (chaos) and its kept mass (the recovery test): they are compared with a
  * threshold, and a different order changes them by ~1e-16 relative.
  */
+#include "mcl_options.h"
+
 #include <pcl_live_cluster/io/abc_graph_io.h>
 #include <pcl_live_cluster/sequence/markov_clustering.h>
 
@@ -94,31 +96,6 @@ printHelp (const char* prog)
               "  -V X, -v X       accepted for compatibility with mcl (its verbosity; ignored)\n"
               "  -q               no progress output\n",
               prog);
-}
-
-bool
-parseDouble (const std::string& s, double& v)
-{
-  if (s.empty ())
-    return false;
-  char* end = nullptr;
-  errno = 0;
-  v = std::strtod (s.c_str (), &end);
-  return errno == 0 && end && *end == '\0' && std::isfinite (v);
-}
-
-bool
-toInt (const std::string& s, int& v)
-{
-  if (s.empty ())
-    return false;
-  char* end = nullptr;
-  errno = 0;
-  const long x = std::strtol (s.c_str (), &end, 10);
-  if (errno != 0 || !end || *end != '\0' || x < -2147483647L || x > 2147483647L)
-    return false;
-  v = static_cast<int> (x);
-  return true;
 }
 
 /** Prints the error on rank 0 only; every rank returns 1. */
@@ -910,63 +887,18 @@ private:
 int
 run (int argc, char** argv)
 {
-  // Options that take a value; anything else starting with '-' is a switch.
-  const std::vector<std::string> valued = {"-o", "-I", "-te", "-P", "-S", "-R", "-pct", "-V", "-v"};
-  const std::vector<std::string> switches = {"--abc", "-q"};
-  std::string input, output;
-  std::vector<std::pair<std::string, std::string>> values;
-  for (int i = 1; i < argc; ++i)
-  {
-    const std::string a = argv[i];
-    if (std::find (valued.begin (), valued.end (), a) != valued.end ())
-    {
-      if (i + 1 >= argc)
-        return fail ("option " + a + " needs a value");
-      values.emplace_back (a, argv[++i]);
-    }
-    else if (std::find (switches.begin (), switches.end (), a) != switches.end ())
-      continue;
-    else if (a.size () > 1 && a[0] == '-')
-      return fail ("unknown option '" + a + "' (see --help)");
-    else if (input.empty ())
-      input = a;
-    else
-      return fail ("more than one input file given ('" + input + "', '" + a + "')");
-  }
-  auto value = [&values] (const std::string& name, std::string& v) {
-    bool found = false;
-    for (const auto& [n, x] : values)
-      if (n == name)
-      {
-        v = x;
-        found = true;
-      }
-    return found;
-  };
-  if (input.empty ())
-    return fail ("no input graph file given (see --help)");
-  if (!value ("-o", output) || output.empty ())
-    return fail ("no output file given: use -o FILE");
-
-  MarkovClusteringParameters params;
-  std::string s;
-  if (value ("-I", s) && (!parseDouble (s, params.inflation) || params.inflation <= 1.0))
-    return fail ("-I expects a number > 1, got '" + s + "'");
-  int threads = 1;
-  if (value ("-te", s) && (!toInt (s, threads) || threads < 1))
-    return fail ("-te expects a thread count >= 1, got '" + s + "'");
-  if (value ("-P", s) && (!toInt (s, params.prune_number) || params.prune_number < 1))
-    return fail ("-P expects an integer >= 1, got '" + s + "'");
-  if (value ("-S", s) && (!toInt (s, params.select_number) || params.select_number < 1))
-    return fail ("-S expects an integer >= 1, got '" + s + "'");
-  if (value ("-R", s) && (!toInt (s, params.recover_number) || params.recover_number < 0))
-    return fail ("-R expects an integer >= 0, got '" + s + "'");
-  double pct = 90.0;
-  if (value ("-pct", s) && (!parseDouble (s, pct) || pct < 0.0 || pct > 100.0))
-    return fail ("-pct expects a percentage in [0, 100], got '" + s + "'");
-  params.recover_percentage = pct / 100.0;
-  const bool quiet = std::find_if (argv + 1, argv + argc, [] (const char* a) { return std::strcmp (a, "-q") == 0; }) !=
-                     argv + argc;
+  plc_apps::MclCommandLine cl;
+  std::string bad;
+  if (!plc_apps::parseMclCommandLine (argc, argv, cl, bad))
+    return fail (bad);
+  const std::string& input = cl.input;
+  const std::string& output = cl.output;
+  MarkovClusteringParameters params = cl.params;
+  // -te: OpenMP threads of CombBLAS on each rank; the column work is serial.
+  const int threads = params.num_threads;
+  params.num_threads = 1;
+  (void) threads; // without OpenMP
+  const bool quiet = cl.quiet;
 #ifdef _OPENMP
   omp_set_num_threads (threads);
 #endif

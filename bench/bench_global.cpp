@@ -65,26 +65,6 @@ readRun (const std::string& dir)
   return run;
 }
 
-double
-ari (const std::vector<std::vector<std::uint64_t>>& a, const std::vector<std::vector<std::uint64_t>>& b,
-     const std::vector<std::uint64_t>& ids)
-{
-  std::unordered_map<std::uint64_t, std::int64_t> la, lb;
-  for (std::size_t c = 0; c < a.size (); ++c)
-    for (const auto id : a[c])
-      la[id] = static_cast<std::int64_t> (c);
-  for (std::size_t c = 0; c < b.size (); ++c)
-    for (const auto id : b[c])
-      lb[id] = static_cast<std::int64_t> (c);
-  std::vector<std::int64_t> x, y;
-  for (const auto id : ids)
-  {
-    x.push_back (la.count (id) ? la[id] : -1);
-    y.push_back (lb.count (id) ? lb[id] : -1);
-  }
-  return adjustedRandIndex (x, y);
-}
-
 IncrementalMarkovParameters g_params;
 
 int
@@ -127,9 +107,9 @@ runStream (const std::vector<StreamKeyframe>& stream, int refresh, int check)
       full_ms = frep.ms;
       sum_full += frep.ms;
       ++full_runs;
-      a = ari (inc.clusters (), full.clusters (), g.ids);
+      a = adjustedRandIndex (inc.clusters (), full.clusters (), g.ids);
       if (!previous_full.empty ())
-        min_consecutive = std::min (min_consecutive, ari (previous_full, full.clusters (), previous_ids));
+        min_consecutive = std::min (min_consecutive, adjustedRandIndex (previous_full, full.clusters (), previous_ids));
       previous_full = full.clusters ();
       previous_ids = g.ids;
       min_ari = std::min (min_ari, a);

@@ -62,24 +62,17 @@ asSet (const std::vector<std::vector<std::uint64_t>>& clusters)
   return {clusters.begin (), clusters.end ()};
 }
 
-double
-ari (const std::vector<std::vector<std::uint64_t>>& a, const std::vector<std::vector<std::uint64_t>>& b,
-     const std::vector<std::uint64_t>& ids)
+/** The clusters (feature ids) of a result's labels. */
+std::vector<std::vector<std::uint64_t>>
+clustersOf (const std::unordered_map<std::uint64_t, std::uint32_t>& labels)
 {
-  std::unordered_map<std::uint64_t, std::int64_t> la, lb;
-  for (std::size_t c = 0; c < a.size (); ++c)
-    for (const auto id : a[c])
-      la[id] = static_cast<std::int64_t> (c);
-  for (std::size_t c = 0; c < b.size (); ++c)
-    for (const auto id : b[c])
-      lb[id] = static_cast<std::int64_t> (c);
-  std::vector<std::int64_t> x, y;
-  for (const auto id : ids)
-  {
-    x.push_back (la.count (id) ? la[id] : -1);
-    y.push_back (lb.count (id) ? lb[id] : -1);
-  }
-  return adjustedRandIndex (x, y);
+  std::unordered_map<std::uint32_t, std::vector<std::uint64_t>> by_label;
+  for (const auto& e : labels)
+    by_label[e.second].push_back (e.first);
+  std::vector<std::vector<std::uint64_t>> clusters;
+  for (auto& e : by_label)
+    clusters.push_back (std::move (e.second));
+  return clusters;
 }
 
 /** A smaller stream than the benchmark's, for the suites. */
@@ -202,7 +195,7 @@ TEST (IncrementalMarkovClustering, AStreamStaysCloseToFromScratchMclAtEveryCheck
       graph_nodes += rep.graph_nodes;
     }
     ASSERT_TRUE (scratch.clusterAll (g));
-    const double a = ari (inc.clusters (), scratch.clusters (), g.ids);
+    const double a = adjustedRandIndex (inc.clusters (), scratch.clusters (), g.ids);
     min_ari = std::min (min_ari, a);
     sum += a;
     ++checks;
@@ -286,14 +279,9 @@ TEST (LiveClusteringIncremental, LiveRunsReclusterRegionsAndEndCloseToFromScratc
   const auto g = live.graph ();
   IncrementalMarkovClustering scratch;
   ASSERT_TRUE (scratch.clusterAll (g));
-  std::unordered_map<std::uint32_t, std::vector<std::uint64_t>> by_label;
-  for (const auto& e : result->labels)
-    by_label[e.second].push_back (e.first);
-  std::vector<std::vector<std::uint64_t>> live_clusters;
-  for (auto& e : by_label)
-    live_clusters.push_back (std::move (e.second));
+  const auto live_clusters = clustersOf (result->labels);
   EXPECT_EQ (result->labels.size (), g.ids.size ());
-  EXPECT_GE (ari (live_clusters, scratch.clusters (), g.ids), 0.99);
+  EXPECT_GE (adjustedRandIndex (live_clusters, scratch.clusters (), g.ids), 0.99);
 }
 
 TEST (LiveClusteringIncremental, FullUpdateGivesTheFromScratchPartition)
@@ -311,11 +299,6 @@ TEST (LiveClusteringIncremental, FullUpdateGivesTheFromScratchPartition)
   const auto g = live.graph ();
   IncrementalMarkovClustering scratch;
   ASSERT_TRUE (scratch.clusterAll (g));
-  std::unordered_map<std::uint32_t, std::vector<std::uint64_t>> by_label;
-  for (const auto& e : result->labels)
-    by_label[e.second].push_back (e.first);
-  std::vector<std::vector<std::uint64_t>> live_clusters;
-  for (auto& e : by_label)
-    live_clusters.push_back (std::move (e.second));
-  EXPECT_DOUBLE_EQ (ari (live_clusters, scratch.clusters (), g.ids), 1.0);
+  const auto live_clusters = clustersOf (result->labels);
+  EXPECT_DOUBLE_EQ (adjustedRandIndex (live_clusters, scratch.clusters (), g.ids), 1.0);
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <map>
 #include <stdexcept>
+#include <unordered_map>
 #include <utility>
 
 namespace pcl
@@ -84,5 +85,27 @@ normalizedMutualInformation (const std::vector<std::int64_t>& a, const std::vect
   const double den = 0.5 * (ha + hb);
   return den > 0.0 ? std::max (0.0, mi / den) : 0.0;
 }
+double
+adjustedRandIndex (const std::vector<std::vector<std::uint64_t>>& a, const std::vector<std::vector<std::uint64_t>>& b,
+                   const std::vector<std::uint64_t>& ids)
+{
+  auto labelsOf = [&ids] (const std::vector<std::vector<std::uint64_t>>& clusters)
+  {
+    std::unordered_map<std::uint64_t, std::int64_t> cluster_of;
+    for (std::size_t c = 0; c < clusters.size (); ++c)
+      for (const auto id : clusters[c])
+        cluster_of[id] = static_cast<std::int64_t> (c);
+    std::vector<std::int64_t> labels;
+    labels.reserve (ids.size ());
+    for (const auto id : ids)
+    {
+      const auto it = cluster_of.find (id);
+      labels.push_back (it == cluster_of.end () ? -1 : it->second);
+    }
+    return labels;
+  };
+  return adjustedRandIndex (labelsOf (a), labelsOf (b));
+}
+
 } // namespace live_cluster
 } // namespace pcl

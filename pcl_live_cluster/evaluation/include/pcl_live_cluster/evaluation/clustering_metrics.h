@@ -23,5 +23,12 @@ adjustedRandIndex (const std::vector<std::int64_t>& a, const std::vector<std::in
 double
 normalizedMutualInformation (const std::vector<std::int64_t>& a, const std::vector<std::int64_t>& b);
 
+/** \brief adjustedRandIndex of two partitions given as clusters of ids,
+  * over \a ids (an id in no cluster of a partition counts as a cluster of its
+  * own label -1 there), e.g. an incremental and a from-scratch MCL result. */
+double
+adjustedRandIndex (const std::vector<std::vector<std::uint64_t>>& a, const std::vector<std::vector<std::uint64_t>>& b,
+                   const std::vector<std::uint64_t>& ids);
+
 } // namespace live_cluster
 } // namespace pcl
