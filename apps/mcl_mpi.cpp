@@ -36,15 +36,13 @@
  * (chaos) and its kept mass (the recovery test): they are compared with a
  * threshold, and a different order changes them by ~1e-16 relative.
  */
-#include "mcl_options.h"
-
-#include <pcl_live_cluster/io/abc_graph_io.h>
-#include <pcl_live_cluster/sequence/markov_clustering.h>
-
 #include <pcl/console/print.h>
 
+#include "mcl_options.h"
 #include <CombBLAS/CombBLAS.h>
 #include <mpi.h>
+#include <pcl_live_cluster/io/abc_graph_io.h>
+#include <pcl_live_cluster/sequence/markov_clustering.h>
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -68,8 +66,7 @@
 using namespace pcl::console;
 using pcl::live_cluster::MarkovClusteringParameters;
 
-namespace
-{
+namespace {
 const char* const kName = "pcl_live_cluster_mcl_mpi";
 int g_rank = 0;
 int g_size = 1;
@@ -80,22 +77,28 @@ using DistMatrix = combblas::SpParMat<Index, double, combblas::SpDCCols<Index, d
 void
 printHelp (const char* prog)
 {
-  print_info (stderr,
-              "Markov clustering (MCL, van Dongen 2000) of a graph in abc format on MPI ranks,\n"
-              "the expansion a CombBLAS distributed sparse product. Same formats and partition\n"
-              "as pcl_live_cluster_mcl (and `mcl FILE --abc -I 2 -o OUT`, mcl 22-282).\n\n"
-              "Usage: mpirun -np N %s graph.abc -o clusters.txt [options]\n"
-              "  N                a square: 1, 4, 9, 16, ... (CombBLAS's process grid)\n"
-              "  graph.abc        lines 'label label weight', weights finite and >= 0 (read on rank 0)\n"
-              "  -o FILE          output: one cluster per line, labels tab-separated,\n"
-              "                   largest cluster first (required; written by rank 0)\n"
-              "  -I X             inflation (default 2.0)\n"
-              "  -te N            OpenMP threads per rank inside CombBLAS (default 1)\n"
-              "  -P N, -S N, -R N, -pct N   pruning / selection / recovery, as mcl (10000, 1100, 1400, 90)\n"
-              "  --abc            accepted for compatibility with mcl (always on)\n"
-              "  -V X, -v X       accepted for compatibility with mcl (its verbosity; ignored)\n"
-              "  -q               no progress output\n",
-              prog);
+  print_info (
+      stderr,
+      "Markov clustering (MCL, van Dongen 2000) of a graph in abc format on MPI "
+      "ranks,\n"
+      "the expansion a CombBLAS distributed sparse product. Same formats and "
+      "partition\n"
+      "as pcl_live_cluster_mcl (and `mcl FILE --abc -I 2 -o OUT`, mcl 22-282).\n\n"
+      "Usage: mpirun -np N %s graph.abc -o clusters.txt [options]\n"
+      "  N                a square: 1, 4, 9, 16, ... (CombBLAS's process grid)\n"
+      "  graph.abc        lines 'label label weight', weights finite and >= 0 (read on "
+      "rank 0)\n"
+      "  -o FILE          output: one cluster per line, labels tab-separated,\n"
+      "                   largest cluster first (required; written by rank 0)\n"
+      "  -I X             inflation (default 2.0)\n"
+      "  -te N            OpenMP threads per rank inside CombBLAS (default 1)\n"
+      "  -P N, -S N, -R N, -pct N   pruning / selection / recovery, as mcl (10000, "
+      "1100, 1400, 90)\n"
+      "  --abc            accepted for compatibility with mcl (always on)\n"
+      "  -V X, -v X       accepted for compatibility with mcl (its verbosity; "
+      "ignored)\n"
+      "  -q               no progress output\n",
+      prog);
 }
 
 /** Prints the error on rank 0 only; every rank returns 1. */
@@ -103,7 +106,7 @@ int
 fail (const std::string& message)
 {
   if (g_rank == 0)
-    print_error (stderr, "[%s] error: %s\n", kName, message.c_str ());
+    print_error (stderr, "[%s] error: %s\n", kName, message.c_str());
   return 1;
 }
 
@@ -118,19 +121,19 @@ allOk (bool ok_here)
 
 // ------------------------------------------------------------ layouts
 /** Blocks of a range of n split into parts the way CombBLAS splits rows and
-  * columns over its grid (SpParMat::Owner): n / parts each, the last part
-  * takes the remainder (all of it when n < parts). */
-struct Blocks
-{
+ * columns over its grid (SpParMat::Owner): n / parts each, the last part
+ * takes the remainder (all of it when n < parts). */
+struct Blocks {
   Index n = 0;
   int parts = 1;
   Index per = 0;
-  Blocks () = default;
+  Blocks() = default;
   Blocks (Index n_, int parts_) : n (n_), parts (parts_), per (n_ / parts_) {}
   int
   owner (Index g) const
   {
-    return per != 0 ? static_cast<int> (std::min<Index> (g / per, parts - 1)) : parts - 1;
+    return per != 0 ? static_cast<int> (std::min<Index> (g / per, parts - 1))
+                    : parts - 1;
   }
   Index
   start (int b) const
@@ -145,17 +148,16 @@ struct Blocks
 };
 
 /** The columns this rank owns, whole (the iterand M, as the in-process MCL
-  * holds it: rows ascending, single precision). */
-struct LocalColumns
-{
-  Index first = 0;            // global index of the first column
-  std::vector<Index> ptr{0};  // column c: entries ptr[c] .. ptr[c + 1]
+ * holds it: rows ascending, single precision). */
+struct LocalColumns {
+  Index first = 0;           // global index of the first column
+  std::vector<Index> ptr{0}; // column c: entries ptr[c] .. ptr[c + 1]
   std::vector<int> rows;
   std::vector<float> vals;
   Index
   cols () const
   {
-    return static_cast<Index> (ptr.size ()) - 1;
+    return static_cast<Index> (ptr.size()) - 1;
   }
 };
 
@@ -173,77 +175,84 @@ byteType ()
 }
 
 /** All-to-all of records: out[r] goes to rank r; returns what arrived,
-  * concatenated in source rank order. */
+ * concatenated in source rank order. */
 template <typename T>
 std::vector<T>
 exchange (std::vector<std::vector<T>>& out)
 {
-  std::vector<int> send_counts (g_size), recv_counts (g_size), sdispl (g_size + 1, 0), rdispl (g_size + 1, 0);
-  for (int r = 0; r < g_size; ++r)
-  {
-    if (out[r].size () > static_cast<std::size_t> (std::numeric_limits<int>::max ()))
-      throw std::runtime_error ("more than 2^31 records for one rank in one exchange: use more ranks");
-    send_counts[r] = static_cast<int> (out[r].size ());
+  std::vector<int> send_counts (g_size), recv_counts (g_size), sdispl (g_size + 1, 0),
+      rdispl (g_size + 1, 0);
+  for (int r = 0; r < g_size; ++r) {
+    if (out[r].size() > static_cast<std::size_t> (std::numeric_limits<int>::max()))
+      throw std::runtime_error (
+          "more than 2^31 records for one rank in one exchange: use more ranks");
+    send_counts[r] = static_cast<int> (out[r].size());
   }
-  MPI_Alltoall (send_counts.data (), 1, MPI_INT, recv_counts.data (), 1, MPI_INT, MPI_COMM_WORLD);
+  MPI_Alltoall (
+      send_counts.data(), 1, MPI_INT, recv_counts.data(), 1, MPI_INT, MPI_COMM_WORLD);
   std::size_t total_send = 0, total_recv = 0;
-  for (int r = 0; r < g_size; ++r)
-  {
+  for (int r = 0; r < g_size; ++r) {
     total_send += send_counts[r];
     total_recv += recv_counts[r];
   }
-  if (total_send > static_cast<std::size_t> (std::numeric_limits<int>::max ()) ||
-      total_recv > static_cast<std::size_t> (std::numeric_limits<int>::max ()))
-    throw std::runtime_error ("more than 2^31 records on one rank in one exchange: use more ranks");
+  if (total_send > static_cast<std::size_t> (std::numeric_limits<int>::max()) ||
+      total_recv > static_cast<std::size_t> (std::numeric_limits<int>::max()))
+    throw std::runtime_error (
+        "more than 2^31 records on one rank in one exchange: use more ranks");
   std::vector<T> send;
   send.reserve (total_send);
-  for (int r = 0; r < g_size; ++r)
-  {
+  for (int r = 0; r < g_size; ++r) {
     sdispl[r + 1] = sdispl[r] + send_counts[r];
     rdispl[r + 1] = rdispl[r] + recv_counts[r];
-    send.insert (send.end (), out[r].begin (), out[r].end ());
-    std::vector<T> ().swap (out[r]);
+    send.insert (send.end(), out[r].begin(), out[r].end());
+    std::vector<T>().swap (out[r]);
   }
   std::vector<T> recv (total_recv);
-  MPI_Alltoallv (send.data (), send_counts.data (), sdispl.data (), byteType<T> (), recv.data (), recv_counts.data (),
-                 rdispl.data (), byteType<T> (), MPI_COMM_WORLD);
+  MPI_Alltoallv (send.data(),
+                 send_counts.data(),
+                 sdispl.data(),
+                 byteType<T>(),
+                 recv.data(),
+                 recv_counts.data(),
+                 rdispl.data(),
+                 byteType<T>(),
+                 MPI_COMM_WORLD);
   return recv;
 }
 
-struct Triple
-{
+struct Triple {
   Index row, col;
   double val;
 };
 
 // ------------------------------------------------------------ start matrix
 /** Mirrored, loop-adjusted, column-normalised start matrix: the same as
-  * buildStart in markov_clustering.cpp (float storage, double sums). */
+ * buildStart in markov_clustering.cpp (float storage, double sums). */
 void
-buildStart (const Eigen::SparseMatrix<double>& adjacency, std::vector<Index>& outer, std::vector<int>& inner,
+buildStart (const Eigen::SparseMatrix<double>& adjacency,
+            std::vector<Index>& outer,
+            std::vector<int>& inner,
             std::vector<float>& values)
 {
   using Scalar = float;
-  const int n = static_cast<int> (adjacency.rows ());
+  const int n = static_cast<int> (adjacency.rows());
   using Entry = std::pair<int, Scalar>;
   std::vector<std::size_t> offset (n + 1, 0);
-  for (int k = 0; k < adjacency.outerSize (); ++k)
+  for (int k = 0; k < adjacency.outerSize(); ++k)
     for (Eigen::SparseMatrix<double>::InnerIterator it (adjacency, k); it; ++it)
-      if (it.row () != it.col () && static_cast<Scalar> (it.value ()) > Scalar (0))
-      {
-        ++offset[it.col () + 1];
-        ++offset[it.row () + 1];
+      if (it.row() != it.col() && static_cast<Scalar> (it.value()) > Scalar (0)) {
+        ++offset[it.col() + 1];
+        ++offset[it.row() + 1];
       }
   for (int j = 0; j < n; ++j)
     offset[j + 1] += offset[j];
   std::vector<Entry> entries (offset[n]);
   {
-    std::vector<std::size_t> fill (offset.begin (), offset.end () - 1);
-    for (int k = 0; k < adjacency.outerSize (); ++k)
-      for (Eigen::SparseMatrix<double>::InnerIterator it (adjacency, k); it; ++it)
-      {
-        const int r = static_cast<int> (it.row ()), c = static_cast<int> (it.col ());
-        const Scalar w = static_cast<Scalar> (it.value ());
+    std::vector<std::size_t> fill (offset.begin(), offset.end() - 1);
+    for (int k = 0; k < adjacency.outerSize(); ++k)
+      for (Eigen::SparseMatrix<double>::InnerIterator it (adjacency, k); it; ++it) {
+        const int r = static_cast<int> (it.row()), c = static_cast<int> (it.col());
+        const Scalar w = static_cast<Scalar> (it.value());
         if (r == c || !(w > Scalar (0)))
           continue;
         entries[fill[c]++] = {r, w};
@@ -252,14 +261,14 @@ buildStart (const Eigen::SparseMatrix<double>& adjacency, std::vector<Index>& ou
   }
   std::vector<std::size_t> length (n, 0);
   std::size_t nnz = 0;
-  for (int j = 0; j < n; ++j)
-  {
-    Entry* b = entries.data () + offset[j];
-    Entry* e = entries.data () + offset[j + 1];
+  for (int j = 0; j < n; ++j) {
+    Entry* b = entries.data() + offset[j];
+    Entry* e = entries.data() + offset[j + 1];
     std::sort (b, e, [] (const Entry& x, const Entry& y) {
       return x.first < y.first || (x.first == y.first && x.second > y.second);
     });
-    e = std::unique (b, e, [] (const Entry& x, const Entry& y) { return x.first == y.first; });
+    e = std::unique (
+        b, e, [] (const Entry& x, const Entry& y) { return x.first == y.first; });
     length[j] = static_cast<std::size_t> (e - b);
     nnz += length[j] + 1;
   }
@@ -267,9 +276,8 @@ buildStart (const Eigen::SparseMatrix<double>& adjacency, std::vector<Index>& ou
   inner.resize (nnz);
   values.resize (nnz);
   std::size_t pos = 0;
-  for (int j = 0; j < n; ++j)
-  {
-    const Entry* col = entries.data () + offset[j];
+  for (int j = 0; j < n; ++j) {
+    const Entry* col = entries.data() + offset[j];
     const std::size_t len = length[j];
     Scalar loop (0);
     for (std::size_t t = 0; t < len; ++t)
@@ -278,10 +286,8 @@ buildStart (const Eigen::SparseMatrix<double>& adjacency, std::vector<Index>& ou
       loop = Scalar (1);
     const std::size_t begin = pos;
     bool placed = false;
-    for (std::size_t t = 0; t < len; ++t)
-    {
-      if (!placed && col[t].first > j)
-      {
+    for (std::size_t t = 0; t < len; ++t) {
+      if (!placed && col[t].first > j) {
         inner[pos] = j;
         values[pos++] = loop;
         placed = true;
@@ -289,8 +295,7 @@ buildStart (const Eigen::SparseMatrix<double>& adjacency, std::vector<Index>& ou
       inner[pos] = col[t].first;
       values[pos++] = col[t].second;
     }
-    if (!placed)
-    {
+    if (!placed) {
       inner[pos] = j;
       values[pos++] = loop;
     }
@@ -305,24 +310,28 @@ buildStart (const Eigen::SparseMatrix<double>& adjacency, std::vector<Index>& ou
 
 // ------------------------------------------------------------ one column
 /** Scratch space of processColumn. */
-struct Workspace
-{
+struct Workspace {
   std::vector<int> kept, dropped;
   std::vector<std::tuple<double, int, int>> order;
 };
 
 /** Pruning, recovery / selection, rescaling, chaos and inflation of one
-  * expanded column (idx: rows, x: values already rounded to float), appended
-  * to out; the rules of Engine::processColumn in markov_clustering.cpp. */
+ * expanded column (idx: rows, x: values already rounded to float), appended
+ * to out; the rules of Engine::processColumn in markov_clustering.cpp. */
 double
-processColumn (const MarkovClusteringParameters& p, int j, const std::vector<int>& idx, const std::vector<double>& x,
-               double inflation, Workspace& ws, std::vector<int>& out_rows, std::vector<float>& out_vals)
+processColumn (const MarkovClusteringParameters& p,
+               int j,
+               const std::vector<int>& idx,
+               const std::vector<double>& x,
+               double inflation,
+               Workspace& ws,
+               std::vector<int>& out_rows,
+               std::vector<float>& out_vals)
 {
   using Scalar = float;
-  const std::size_t T = idx.size ();
+  const std::size_t T = idx.size();
   double exp_max = 0.0, exp_ssq = 0.0;
-  for (std::size_t t = 0; t < T; ++t)
-  {
+  for (std::size_t t = 0; t < T; ++t) {
     exp_max = std::max (exp_max, x[t]);
     exp_ssq += x[t] * x[t];
   }
@@ -330,13 +339,11 @@ processColumn (const MarkovClusteringParameters& p, int j, const std::vector<int
   const double cutoff = 0.99999 / p.prune_number;
   std::vector<int>& kept = ws.kept;
   std::vector<int>& dropped = ws.dropped;
-  kept.clear ();
-  dropped.clear ();
+  kept.clear();
+  dropped.clear();
   double mass = 0.0;
-  for (std::size_t t = 0; t < T; ++t)
-  {
-    if (x[t] >= cutoff)
-    {
+  for (std::size_t t = 0; t < T; ++t) {
+    if (x[t] >= cutoff) {
       kept.push_back (static_cast<int> (t));
       mass += x[t];
     }
@@ -348,82 +355,75 @@ processColumn (const MarkovClusteringParameters& p, int j, const std::vector<int
   const int S = p.select_number;
   const double pct = p.recover_percentage;
   auto& ord = ws.order;
-  auto larger = [] (const std::tuple<double, int, int>& u, const std::tuple<double, int, int>& v) {
+  auto larger = [] (const std::tuple<double, int, int>& u,
+                    const std::tuple<double, int, int>& v) {
     return std::get<0> (u) > std::get<0> (v) ||
            (std::get<0> (u) == std::get<0> (v) && std::get<1> (u) < std::get<1> (v));
   };
   auto recover = [&] () {
-    const std::size_t want = static_cast<std::size_t> (R) - kept.size ();
-    ord.clear ();
+    const std::size_t want = static_cast<std::size_t> (R) - kept.size();
+    ord.clear();
     for (int t : dropped)
       ord.emplace_back (x[t], idx[t], t);
-    const std::size_t take = std::min (want, ord.size ());
-    if (take < ord.size ())
-      std::nth_element (ord.begin (), ord.begin () + take, ord.end (), larger);
+    const std::size_t take = std::min (want, ord.size());
+    if (take < ord.size())
+      std::nth_element (ord.begin(), ord.begin() + take, ord.end(), larger);
     for (std::size_t r = 0; r < take; ++r)
       kept.push_back (std::get<2> (ord[r]));
   };
 
-  if (static_cast<int> (kept.size ()) < R && mass < pct)
-    recover ();
-  else if (static_cast<int> (kept.size ()) > S)
-  {
-    ord.clear ();
+  if (static_cast<int> (kept.size()) < R && mass < pct)
+    recover();
+  else if (static_cast<int> (kept.size()) > S) {
+    ord.clear();
     for (int t : kept)
       ord.emplace_back (x[t], idx[t], t);
-    std::nth_element (ord.begin (), ord.begin () + (S - 1), ord.end (), larger);
+    std::nth_element (ord.begin(), ord.begin() + (S - 1), ord.end(), larger);
     const double limit = std::get<0> (ord[S - 1]);
-    kept.clear ();
+    kept.clear();
     mass = 0.0;
-    for (const auto& e : ord)
-    {
-      if (std::get<0> (e) >= limit)
-      {
+    for (const auto& e : ord) {
+      if (std::get<0> (e) >= limit) {
         kept.push_back (std::get<2> (e));
         mass += std::get<0> (e);
       }
       else
         dropped.push_back (std::get<2> (e));
     }
-    if (static_cast<int> (kept.size ()) < R && mass < pct)
-      recover ();
+    if (static_cast<int> (kept.size()) < R && mass < pct)
+      recover();
   }
 
-  std::sort (kept.begin (), kept.end (), [&idx] (int u, int v) { return idx[u] < idx[v]; });
-  const std::size_t first = out_rows.size ();
-  if (kept.empty ())
-  {
+  std::sort (
+      kept.begin(), kept.end(), [&idx] (int u, int v) { return idx[u] < idx[v]; });
+  const std::size_t first = out_rows.size();
+  if (kept.empty()) {
     out_rows.push_back (j);
     out_vals.push_back (Scalar (1));
   }
-  else
-  {
+  else {
     double sum = 0.0;
     for (int t : kept)
       sum += x[t];
-    for (int t : kept)
-    {
+    for (int t : kept) {
       out_rows.push_back (idx[t]);
       out_vals.push_back (static_cast<Scalar> (x[t] / sum));
     }
   }
-  Scalar* v = out_vals.data () + first;
-  const std::size_t cnt = out_vals.size () - first;
+  Scalar* v = out_vals.data() + first;
+  const std::size_t cnt = out_vals.size() - first;
   const double chaos = (exp_max - exp_ssq) * static_cast<double> (cnt);
 
   double isum = 0.0;
-  if (inflation == 2.0)
-  {
-    for (std::size_t t = 0; t < cnt; ++t)
-    {
+  if (inflation == 2.0) {
+    for (std::size_t t = 0; t < cnt; ++t) {
       const double y = v[t];
       v[t] = static_cast<Scalar> (y * y);
       isum += v[t];
     }
   }
   else
-    for (std::size_t t = 0; t < cnt; ++t)
-    {
+    for (std::size_t t = 0; t < cnt; ++t) {
       v[t] = static_cast<Scalar> (std::pow (static_cast<double> (v[t]), inflation));
       isum += v[t];
     }
@@ -434,14 +434,14 @@ processColumn (const MarkovClusteringParameters& p, int j, const std::vector<int
 }
 
 /** True when float(d) might differ from the float rounding of the same sum
-  * taken in another order: d lies within \a bound of a rounding boundary
-  * (the midpoint between two neighbouring floats). */
+ * taken in another order: d lies within \a bound of a rounding boundary
+ * (the midpoint between two neighbouring floats). */
 bool
 nearFloatBoundary (double d, double bound)
 {
   const float f = static_cast<float> (d);
   const double fd = f;
-  const double up = std::nextafter (f, std::numeric_limits<float>::infinity ());
+  const double up = std::nextafter (f, std::numeric_limits<float>::infinity());
   const double down = std::nextafter (f, 0.0f);
   return (0.5 * (fd + up) - d) <= bound || (d - 0.5 * (fd + down)) <= bound;
 }
@@ -450,8 +450,7 @@ nearFloatBoundary (double d, double bound)
 int
 findRoot (std::vector<int>& parent, int x)
 {
-  while (parent[x] != x)
-  {
+  while (parent[x] != x) {
     parent[x] = parent[parent[x]];
     x = parent[x];
   }
@@ -459,9 +458,12 @@ findRoot (std::vector<int>& parent, int x)
 }
 
 /** Reads clusters off the limit matrix: interpret () of
-  * markov_clustering.cpp (mcl's interpretation, overlap "cut"). */
+ * markov_clustering.cpp (mcl's interpretation, overlap "cut"). */
 std::vector<std::vector<int>>
-interpret (int n, const std::vector<Index>& outer, const std::vector<int>& inner, const std::vector<float>& val)
+interpret (int n,
+           const std::vector<Index>& outer,
+           const std::vector<int>& inner,
+           const std::vector<float>& val)
 {
   using Scalar = float;
   std::vector<int> dag_outer (n + 1, 0);
@@ -469,50 +471,43 @@ interpret (int n, const std::vector<Index>& outer, const std::vector<int>& inner
   std::vector<char> attractor (n, 0);
   std::vector<int> col_rows;
   std::vector<Scalar> col_vals;
-  for (int j = 0; j < n; ++j)
-  {
+  for (int j = 0; j < n; ++j) {
     Scalar self (0), mx (0);
-    for (Index p = outer[j]; p < outer[j + 1]; ++p)
-    {
+    for (Index p = outer[j]; p < outer[j + 1]; ++p) {
       if (inner[p] == j)
         self = val[p];
       mx = std::max (mx, val[p]);
     }
     const double s = self, M = mx;
     const double thr = s < M ? 0.999 * s + 0.001 * M : s / 1.01;
-    col_rows.clear ();
-    col_vals.clear ();
+    col_rows.clear();
+    col_vals.clear();
     double sum = 0.0;
     for (Index p = outer[j]; p < outer[j + 1]; ++p)
-      if (static_cast<double> (val[p]) >= thr)
-      {
+      if (static_cast<double> (val[p]) >= thr) {
         col_rows.push_back (inner[p]);
         col_vals.push_back (val[p]);
         sum += val[p];
       }
-    const double floor_value = 1.0 / (static_cast<double> (col_rows.size ()) + 1.0);
-    for (std::size_t t = 0; t < col_rows.size (); ++t)
-    {
+    const double floor_value = 1.0 / (static_cast<double> (col_rows.size()) + 1.0);
+    for (std::size_t t = 0; t < col_rows.size(); ++t) {
       if (sum > 0.0 && col_vals[t] / sum < floor_value)
         continue;
       dag_rows.push_back (col_rows[t]);
       if (col_rows[t] == j)
         attractor[j] = 1;
     }
-    dag_outer[j + 1] = static_cast<int> (dag_rows.size ());
+    dag_outer[j + 1] = static_cast<int> (dag_rows.size());
   }
 
   std::vector<int> parent (n);
-  std::iota (parent.begin (), parent.end (), 0);
-  for (int j = 0; j < n; ++j)
-  {
+  std::iota (parent.begin(), parent.end(), 0);
+  for (int j = 0; j < n; ++j) {
     if (!attractor[j])
       continue;
-    for (int p = dag_outer[j]; p < dag_outer[j + 1]; ++p)
-    {
+    for (int p = dag_outer[j]; p < dag_outer[j + 1]; ++p) {
       const int i = dag_rows[p];
-      if (attractor[i])
-      {
+      if (attractor[i]) {
         const int a = findRoot (parent, i), b = findRoot (parent, j);
         if (a != b)
           parent[std::max (a, b)] = std::min (a, b);
@@ -521,43 +516,36 @@ interpret (int n, const std::vector<Index>& outer, const std::vector<int>& inner
   }
   std::vector<int> cluster_of (n, -1);
   std::vector<std::vector<int>> clusters;
-  for (int j = 0; j < n; ++j)
-  {
+  for (int j = 0; j < n; ++j) {
     if (!attractor[j])
       continue;
     const int r = findRoot (parent, j);
-    if (cluster_of[r] < 0)
-    {
-      cluster_of[r] = static_cast<int> (clusters.size ());
-      clusters.emplace_back ();
+    if (cluster_of[r] < 0) {
+      cluster_of[r] = static_cast<int> (clusters.size());
+      clusters.emplace_back();
     }
     cluster_of[j] = cluster_of[r];
   }
 
   std::vector<int> stack;
   std::vector<int> visited_stamp (n, -1);
-  for (int j = 0; j < n; ++j)
-  {
-    if (attractor[j])
-    {
+  for (int j = 0; j < n; ++j) {
+    if (attractor[j]) {
       clusters[cluster_of[j]].push_back (j);
       continue;
     }
     int best = -1;
     stack.assign (1, j);
     visited_stamp[j] = j;
-    while (!stack.empty ())
-    {
-      const int x = stack.back ();
-      stack.pop_back ();
-      for (int p = dag_outer[x]; p < dag_outer[x + 1]; ++p)
-      {
+    while (!stack.empty()) {
+      const int x = stack.back();
+      stack.pop_back();
+      for (int p = dag_outer[x]; p < dag_outer[x + 1]; ++p) {
         const int i = dag_rows[p];
         if (visited_stamp[i] == j)
           continue;
         visited_stamp[i] = j;
-        if (attractor[i])
-        {
+        if (attractor[i]) {
           if (best < 0 || cluster_of[i] < best)
             best = cluster_of[i];
         }
@@ -574,36 +562,36 @@ interpret (int n, const std::vector<Index>& outer, const std::vector<int>& inner
 }
 
 // ------------------------------------------------------------ the distributed MCL
-struct Stats
-{
+struct Stats {
   int iterations = 0;
   double spgemm_seconds = 0.0, exchange_seconds = 0.0, column_seconds = 0.0;
   long long recomputed = 0, expanded = 0;
-  Index phases = 1;  // the most column phases of one iteration
+  Index phases = 1; // the most column phases of one iteration
 };
 
 /** Product entries per rank and column phase (about 24 bytes each, held a
-  * few times over while CombBLAS merges and the owners receive them). */
+ * few times over while CombBLAS merges and the owners receive them). */
 constexpr double kPhaseEntries = 4e6;
 
-class DistributedMcl
-{
+class DistributedMcl {
 public:
-  DistributedMcl (const MarkovClusteringParameters& p, Index n, std::shared_ptr<combblas::CommGrid> grid, int side)
-    : p_ (p), n_ (n), grid_ (grid), side_ (side), cols1d_ (n, g_size), blocks2d_ (n, side)
+  DistributedMcl (const MarkovClusteringParameters& p,
+                  Index n,
+                  std::shared_ptr<combblas::CommGrid> grid,
+                  int side)
+  : p_ (p), n_ (n), grid_ (grid), side_ (side), cols1d_ (n, g_size), blocks2d_ (n, side)
   {
     exact_all_ = std::getenv ("PLC_MCL_MPI_EXACT_ALL") != nullptr;
   }
 
   /** Runs the iterations on \a m (this rank's columns) until the largest chaos
-    * falls below the threshold or the iteration limit. */
+   * falls below the threshold or the iteration limit. */
   void
   run (LocalColumns& m, Stats& stats)
   {
     double inflation = p_.inflation;
     int it = 0;
-    while (it < p_.max_iterations)
-    {
+    while (it < p_.max_iterations) {
       ++it;
       if (p_.inflation_bump_start > 0 && it > p_.inflation_bump_start)
         inflation *= p_.inflation_bump_factor;
@@ -615,7 +603,8 @@ public:
     }
     stats.iterations = it;
     long long expanded = stats.expanded;
-    MPI_Allreduce (&expanded, &stats.expanded, 1, MPI_LONG_LONG, MPI_SUM, MPI_COMM_WORLD);
+    MPI_Allreduce (
+        &expanded, &stats.expanded, 1, MPI_LONG_LONG, MPI_SUM, MPI_COMM_WORLD);
   }
 
 private:
@@ -624,32 +613,37 @@ private:
   toGrid (const LocalColumns& m, Index phases = 1, Index phase = 0)
   {
     std::vector<std::vector<Triple>> out (g_size);
-    for (Index c = 0; c < m.cols (); ++c)
-    {
+    for (Index c = 0; c < m.cols(); ++c) {
       const Index j = m.first + c;
       if (j % phases != phase)
         continue;
       const int cb = blocks2d_.owner (j);
       const Index lj = j - blocks2d_.start (cb);
-      for (Index q = m.ptr[c]; q < m.ptr[c + 1]; ++q)
-      {
+      for (Index q = m.ptr[c]; q < m.ptr[c + 1]; ++q) {
         const int rb = blocks2d_.owner (m.rows[q]);
-        out[rb * side_ + cb].push_back ({m.rows[q] - blocks2d_.start (rb), lj, static_cast<double> (m.vals[q])});
+        out[rb * side_ + cb].push_back (
+            {m.rows[q] - blocks2d_.start (rb), lj, static_cast<double> (m.vals[q])});
       }
     }
     std::vector<Triple> in = exchange (out);
     // Sources own ascending column ranges and send columns in order, so the
     // arrival order is already by column, then row; sort only if it is not.
-    auto by_col = [] (const Triple& a, const Triple& b) { return a.col < b.col || (a.col == b.col && a.row < b.row); };
-    if (!std::is_sorted (in.begin (), in.end (), by_col))
-      std::sort (in.begin (), in.end (), by_col);
-    std::vector<std::tuple<Index, Index, double>> tuples (in.size ());
-    for (std::size_t t = 0; t < in.size (); ++t)
+    auto by_col = [] (const Triple& a, const Triple& b) {
+      return a.col < b.col || (a.col == b.col && a.row < b.row);
+    };
+    if (!std::is_sorted (in.begin(), in.end(), by_col))
+      std::sort (in.begin(), in.end(), by_col);
+    std::vector<std::tuple<Index, Index, double>> tuples (in.size());
+    for (std::size_t t = 0; t < in.size(); ++t)
       tuples[t] = std::make_tuple (in[t].row, in[t].col, in[t].val);
-    std::vector<Triple> ().swap (in);
+    std::vector<Triple>().swap (in);
     const int my_rb = g_rank / side_, my_cb = g_rank % side_;
-    auto* seq = new combblas::SpDCCols<Index, double> (blocks2d_.size (my_rb), blocks2d_.size (my_cb),
-                                                       static_cast<Index> (tuples.size ()), tuples.data (), false);
+    auto* seq =
+        new combblas::SpDCCols<Index, double> (blocks2d_.size (my_rb),
+                                               blocks2d_.size (my_cb),
+                                               static_cast<Index> (tuples.size()),
+                                               tuples.data(),
+                                               false);
     return DistMatrix (seq, grid_);
   }
 
@@ -658,10 +652,10 @@ private:
   lookup (const LocalColumns& m, Index i, Index k) const
   {
     const Index c = k - m.first;
-    const int* b = m.rows.data () + m.ptr[c];
-    const int* e = m.rows.data () + m.ptr[c + 1];
+    const int* b = m.rows.data() + m.ptr[c];
+    const int* e = m.rows.data() + m.ptr[c + 1];
     const int* at = std::lower_bound (b, e, static_cast<int> (i));
-    return (at != e && *at == i) ? m.vals[at - m.rows.data ()] : 0.0f;
+    return (at != e && *at == i) ? m.vals[at - m.rows.data()] : 0.0f;
   }
 
   double
@@ -672,60 +666,70 @@ private:
     // j mod phases) small enough for kPhaseEntries product entries per rank,
     // each group pruned before the next is multiplied (as HipMCL does). The
     // columns are independent: the result does not depend on the grouping.
-    double t0 = MPI_Wtime ();
-    const Index ncols = m.cols ();
+    double t0 = MPI_Wtime();
+    const Index ncols = m.cols();
     std::vector<Index> lengths (ncols);
     for (Index c = 0; c < ncols; ++c)
       lengths[c] = m.ptr[c + 1] - m.ptr[c];
     std::vector<Index> all_lengths (n_);
     {
       std::vector<int> counts (g_size), displ (g_size);
-      for (int r = 0; r < g_size; ++r)
-      {
+      for (int r = 0; r < g_size; ++r) {
         counts[r] = static_cast<int> (cols1d_.size (r));
         displ[r] = static_cast<int> (cols1d_.start (r));
       }
-      MPI_Allgatherv (lengths.data (), static_cast<int> (ncols), MPI_INT64_T, all_lengths.data (), counts.data (),
-                      displ.data (), MPI_INT64_T, MPI_COMM_WORLD);
+      MPI_Allgatherv (lengths.data(),
+                      static_cast<int> (ncols),
+                      MPI_INT64_T,
+                      all_lengths.data(),
+                      counts.data(),
+                      displ.data(),
+                      MPI_INT64_T,
+                      MPI_COMM_WORLD);
     }
-    double flops = 0.0, max_flops = 0.0;  // an upper bound of this rank's product entries
+    double flops = 0.0,
+           max_flops = 0.0; // an upper bound of this rank's product entries
     for (Index q = 0; q < m.ptr[ncols]; ++q)
       flops += static_cast<double> (all_lengths[m.rows[q]]);
     MPI_Allreduce (&flops, &max_flops, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
-    const Index phases = std::max<Index> (1, std::min<Index> (n_, static_cast<Index> (std::ceil (max_flops / kPhaseEntries))));
+    const Index phases = std::max<Index> (
+        1,
+        std::min<Index> (n_,
+                         static_cast<Index> (std::ceil (max_flops / kPhaseEntries))));
     stats.phases = std::max (stats.phases, phases);
 
     std::vector<std::vector<int>> next_rows (ncols);
     std::vector<std::vector<float>> next_vals (ncols);
     double max_chaos = 0.0;
     DistMatrix a = toGrid (m);
-    stats.exchange_seconds += MPI_Wtime () - t0;
-    for (Index phase = 0; phase < phases; ++phase)
-    {
+    stats.exchange_seconds += MPI_Wtime() - t0;
+    for (Index phase = 0; phase < phases; ++phase) {
       // Expansion on the grid: M * M(:, phase columns), two separate
       // matrices (the operands of Mult_AnXBn_Synch must not alias).
-      t0 = MPI_Wtime ();
+      t0 = MPI_Wtime();
       std::vector<Triple> product;
       {
         DistMatrix b = toGrid (m, phases, phase);
-        stats.exchange_seconds += MPI_Wtime () - t0;
-        t0 = MPI_Wtime ();
+        stats.exchange_seconds += MPI_Wtime() - t0;
+        t0 = MPI_Wtime();
         const int my_rb = g_rank / side_, my_cb = g_rank % side_;
         const Index row0 = blocks2d_.start (my_rb), col0 = blocks2d_.start (my_cb);
         std::vector<std::vector<Triple>> out (g_size);
         {
-          DistMatrix c = combblas::Mult_AnXBn_Synch<combblas::PlusTimesSRing<double, double>, double,
-                                                    combblas::SpDCCols<Index, double>> (a, b, false, true);
-          stats.spgemm_seconds += MPI_Wtime () - t0;
-          t0 = MPI_Wtime ();
+          DistMatrix c =
+              combblas::Mult_AnXBn_Synch<combblas::PlusTimesSRing<double, double>,
+                                         double,
+                                         combblas::SpDCCols<Index, double>> (
+                  a, b, false, true);
+          stats.spgemm_seconds += MPI_Wtime() - t0;
+          t0 = MPI_Wtime();
           // Back to the column owners.
-          auto& s = c.seq ();
-          for (auto col = s.begcol (); col != s.endcol (); ++col)
-          {
-            const Index j = col0 + col.colid ();
+          auto& s = c.seq();
+          for (auto col = s.begcol(); col != s.endcol(); ++col) {
+            const Index j = col0 + col.colid();
             auto& dest = out[cols1d_.owner (j)];
             for (auto nz = s.begnz (col); nz != s.endnz (col); ++nz)
-              dest.push_back ({row0 + nz.rowid (), j, nz.value ()});
+              dest.push_back ({row0 + nz.rowid(), j, nz.value()});
           }
         }
         product = exchange (out);
@@ -737,40 +741,37 @@ private:
         ++cptr[t.col - m.first + 1];
       for (Index c = 0; c < ncols; ++c)
         cptr[c + 1] += cptr[c];
-      std::vector<int> crows (product.size ());
-      std::vector<double> cvals (product.size ());
+      std::vector<int> crows (product.size());
+      std::vector<double> cvals (product.size());
       {
-        std::vector<Index> fill (cptr.begin (), cptr.end () - 1);
-        for (const Triple& t : product)
-        {
+        std::vector<Index> fill (cptr.begin(), cptr.end() - 1);
+        for (const Triple& t : product) {
           const Index q = fill[t.col - m.first]++;
           crows[q] = static_cast<int> (t.row);
           cvals[q] = t.val;
         }
-        std::vector<Triple> ().swap (product);
+        std::vector<Triple>().swap (product);
         std::vector<std::pair<int, double>> tmp;
-        for (Index c = 0; c < ncols; ++c)
-        {
+        for (Index c = 0; c < ncols; ++c) {
           const Index b = cptr[c], e = cptr[c + 1];
           bool sorted = true;
           for (Index q = b + 1; q < e && sorted; ++q)
             sorted = crows[q - 1] < crows[q];
           if (sorted)
             continue;
-          tmp.clear ();
+          tmp.clear();
           for (Index q = b; q < e; ++q)
             tmp.emplace_back (crows[q], cvals[q]);
-          std::sort (tmp.begin (), tmp.end ());
-          for (Index q = b; q < e; ++q)
-          {
+          std::sort (tmp.begin(), tmp.end());
+          for (Index q = b; q < e; ++q) {
             crows[q] = tmp[q - b].first;
             cvals[q] = tmp[q - b].second;
           }
         }
       }
-      stats.exchange_seconds += MPI_Wtime () - t0;
-      t0 = MPI_Wtime ();
-      stats.expanded += static_cast<long long> (crows.size ());
+      stats.exchange_seconds += MPI_Wtime() - t0;
+      t0 = MPI_Wtime();
+      stats.expanded += static_cast<long long> (crows.size());
 
       // Entries whose float rounding may depend on the summation order are
       // recomputed in ascending k, as the in-process MCL sums them.
@@ -779,62 +780,68 @@ private:
       // Whole columns, in-process rules.
       std::vector<int> idx;
       std::vector<double> x;
-      for (Index c = 0; c < ncols; ++c)
-      {
+      for (Index c = 0; c < ncols; ++c) {
         if ((m.first + c) % phases != phase)
           continue;
-        idx.assign (crows.begin () + cptr[c], crows.begin () + cptr[c + 1]);
-        x.resize (idx.size ());
+        idx.assign (crows.begin() + cptr[c], crows.begin() + cptr[c + 1]);
+        x.resize (idx.size());
         for (Index q = cptr[c]; q < cptr[c + 1]; ++q)
           x[q - cptr[c]] = static_cast<double> (static_cast<float> (cvals[q]));
-        max_chaos = std::max (max_chaos, processColumn (p_, static_cast<int> (m.first + c), idx, x, inflation, ws_,
-                                                        next_rows[c], next_vals[c]));
+        max_chaos = std::max (max_chaos,
+                              processColumn (p_,
+                                             static_cast<int> (m.first + c),
+                                             idx,
+                                             x,
+                                             inflation,
+                                             ws_,
+                                             next_rows[c],
+                                             next_vals[c]));
       }
-      stats.column_seconds += MPI_Wtime () - t0;
+      stats.column_seconds += MPI_Wtime() - t0;
     }
 
     LocalColumns next;
     next.first = m.first;
     next.ptr.assign (1, 0);
-    for (Index c = 0; c < ncols; ++c)
-    {
-      next.rows.insert (next.rows.end (), next_rows[c].begin (), next_rows[c].end ());
-      next.vals.insert (next.vals.end (), next_vals[c].begin (), next_vals[c].end ());
-      next.ptr.push_back (static_cast<Index> (next.rows.size ()));
-      std::vector<int> ().swap (next_rows[c]);
-      std::vector<float> ().swap (next_vals[c]);
+    for (Index c = 0; c < ncols; ++c) {
+      next.rows.insert (next.rows.end(), next_rows[c].begin(), next_rows[c].end());
+      next.vals.insert (next.vals.end(), next_vals[c].begin(), next_vals[c].end());
+      next.ptr.push_back (static_cast<Index> (next.rows.size()));
+      std::vector<int>().swap (next_rows[c]);
+      std::vector<float>().swap (next_vals[c]);
     }
     std::swap (m, next);
     return max_chaos;
   }
 
   void
-  recomputeNearBoundaries (const LocalColumns& m, const std::vector<Index>& cptr, const std::vector<int>& crows,
-                           std::vector<double>& cvals, Stats& stats)
+  recomputeNearBoundaries (const LocalColumns& m,
+                           const std::vector<Index>& cptr,
+                           const std::vector<int>& crows,
+                           std::vector<double>& cvals,
+                           Stats& stats)
   {
-    struct Request
-    {
+    struct Request {
       Index row, col;
     };
     std::vector<std::vector<Request>> requests (g_size);
-    std::vector<Index> risky;  // positions in crows / cvals
-    const Index ncols = m.cols ();
-    for (Index c = 0; c < ncols; ++c)
-    {
+    std::vector<Index> risky; // positions in crows / cvals
+    const Index ncols = m.cols();
+    for (Index c = 0; c < ncols; ++c) {
       const Index terms = m.ptr[c + 1] - m.ptr[c];
-      for (Index q = cptr[c]; q < cptr[c + 1]; ++q)
-      {
+      for (Index q = cptr[c]; q < cptr[c + 1]; ++q) {
         const double d = cvals[q];
         // Any two summation orders of T positive terms differ by at most
         // 2 (T - 1) 2^-53 of the sum; twice that as the margin.
-        if (!exact_all_ && !nearFloatBoundary (d, d * static_cast<double> (terms) * 0x1p-51))
+        if (!exact_all_ &&
+            !nearFloatBoundary (d, d * static_cast<double> (terms) * 0x1p-51))
           continue;
         risky.push_back (q);
         for (Index t = m.ptr[c]; t < m.ptr[c + 1]; ++t)
           requests[cols1d_.owner (m.rows[t])].push_back ({crows[q], m.rows[t]});
       }
     }
-    long long n_risky = static_cast<long long> (risky.size ()), any = 0;
+    long long n_risky = static_cast<long long> (risky.size()), any = 0;
     MPI_Allreduce (&n_risky, &any, 1, MPI_LONG_LONG, MPI_SUM, MPI_COMM_WORLD);
     stats.recomputed += any;
     if (any == 0)
@@ -845,8 +852,9 @@ private:
     // Replies, in the order the requests arrived (source rank order).
     std::vector<int> recv_counts (g_size), send_counts (g_size);
     for (int r = 0; r < g_size; ++r)
-      send_counts[r] = static_cast<int> (sent[r].size ());
-    MPI_Alltoall (send_counts.data (), 1, MPI_INT, recv_counts.data (), 1, MPI_INT, MPI_COMM_WORLD);
+      send_counts[r] = static_cast<int> (sent[r].size());
+    MPI_Alltoall (
+        send_counts.data(), 1, MPI_INT, recv_counts.data(), 1, MPI_INT, MPI_COMM_WORLD);
     std::vector<std::vector<float>> replies (g_size);
     {
       std::size_t at = 0;
@@ -858,15 +866,13 @@ private:
     // answers: per source rank (the owners asked), in the order asked.
     std::vector<std::size_t> base (g_size + 1, 0);
     for (int r = 0; r < g_size; ++r)
-      base[r + 1] = base[r] + sent[r].size ();
-    std::vector<std::size_t> next (base.begin (), base.end () - 1);
-    for (Index q : risky)
-    {
+      base[r + 1] = base[r] + sent[r].size();
+    std::vector<std::size_t> next (base.begin(), base.end() - 1);
+    for (Index q : risky) {
       // Column of q.
-      const Index c = std::upper_bound (cptr.begin (), cptr.end (), q) - cptr.begin () - 1;
+      const Index c = std::upper_bound (cptr.begin(), cptr.end(), q) - cptr.begin() - 1;
       double a = 0.0;
-      for (Index t = m.ptr[c]; t < m.ptr[c + 1]; ++t)
-      {
+      for (Index t = m.ptr[c]; t < m.ptr[c + 1]; ++t) {
         const float mik = answers[next[cols1d_.owner (m.rows[t])]++];
         a += static_cast<double> (mik) * static_cast<double> (m.vals[t]);
       }
@@ -897,7 +903,7 @@ run (int argc, char** argv)
   // -te: OpenMP threads of CombBLAS on each rank; the column work is serial.
   const int threads = params.num_threads;
   params.num_threads = 1;
-  (void) threads; // without OpenMP
+  (void)threads; // without OpenMP
   const bool quiet = cl.quiet;
 #ifdef _OPENMP
   omp_set_num_threads (threads);
@@ -906,9 +912,11 @@ run (int argc, char** argv)
   // CombBLAS multiplies on a square grid only (it aborts otherwise).
   int side = static_cast<int> (std::lround (std::sqrt (static_cast<double> (g_size))));
   if (side * side != g_size)
-    return fail ("CombBLAS needs a square process grid: run on 1, 4, 9, 16, ... ranks, not " + std::to_string (g_size));
+    return fail (
+        "CombBLAS needs a square process grid: run on 1, 4, 9, 16, ... ranks, not " +
+        std::to_string (g_size));
 
-  const double t_start = MPI_Wtime ();
+  const double t_start = MPI_Wtime();
   // Rank 0 reads and checks the graph; the others learn whether it worked.
   pcl::live_cluster::AbcGraph graph;
   std::vector<Index> outer;
@@ -918,30 +926,35 @@ run (int argc, char** argv)
   {
     std::string error;
     bool ok = true;
-    if (g_rank == 0)
-    {
+    if (g_rank == 0) {
       ok = pcl::live_cluster::readAbcGraph (input, graph, error);
-      if (ok && graph.adjacency.rows () >= std::numeric_limits<int>::max () / 2)
-      {
+      if (ok && graph.adjacency.rows() >= std::numeric_limits<int>::max() / 2) {
         ok = false;
         error = input + ": too many nodes";
       }
-      if (ok)
-      {
-        n = graph.adjacency.rows ();
+      if (ok) {
+        n = graph.adjacency.rows();
         buildStart (graph.adjacency, outer, inner, values0);
-        graph.adjacency = Eigen::SparseMatrix<double> ();
+        graph.adjacency = Eigen::SparseMatrix<double>();
       }
     }
     if (!allOk (ok))
       return fail (error);
   }
   MPI_Bcast (&n, 1, MPI_INT64_T, 0, MPI_COMM_WORLD);
-  const double t_read = MPI_Wtime ();
+  const double t_read = MPI_Wtime();
   if (g_rank == 0 && !quiet)
-    print_info (stderr, "[%s] read %s: %lld nodes, %zu edge lines; %d ranks (%dx%d grid) in %.1f ms\n", kName,
-                input.c_str (), static_cast<long long> (n), graph.num_edge_lines, g_size, side, side,
-                1e3 * (t_read - t_start));
+    print_info (
+        stderr,
+        "[%s] read %s: %lld nodes, %zu edge lines; %d ranks (%dx%d grid) in %.1f ms\n",
+        kName,
+        input.c_str(),
+        static_cast<long long> (n),
+        graph.num_edge_lines,
+        g_size,
+        side,
+        side,
+        1e3 * (t_read - t_start));
 
   // Scatter whole columns to their owners.
   const Blocks cols1d (n, g_size);
@@ -949,20 +962,20 @@ run (int argc, char** argv)
   m.first = cols1d.start (g_rank);
   const Index my_cols = cols1d.size (g_rank);
   {
-    std::vector<int> col_counts (g_size), col_displ (g_size), nz_counts (g_size), nz_displ (g_size);
+    std::vector<int> col_counts (g_size), col_displ (g_size), nz_counts (g_size),
+        nz_displ (g_size);
     std::vector<Index> lengths;
     bool fits = true;
-    if (g_rank == 0)
-    {
+    if (g_rank == 0) {
       lengths.resize (n);
       for (Index j = 0; j < n; ++j)
         lengths[j] = outer[j + 1] - outer[j];
-      for (int r = 0; r < g_size; ++r)
-      {
+      for (int r = 0; r < g_size; ++r) {
         col_counts[r] = static_cast<int> (cols1d.size (r));
         col_displ[r] = static_cast<int> (cols1d.start (r));
-        const Index nz = outer[cols1d.start (r) + cols1d.size (r)] - outer[cols1d.start (r)];
-        fits = fits && outer[n] < std::numeric_limits<int>::max ();
+        const Index nz =
+            outer[cols1d.start (r) + cols1d.size (r)] - outer[cols1d.start (r)];
+        fits = fits && outer[n] < std::numeric_limits<int>::max();
         nz_counts[r] = static_cast<int> (nz);
         nz_displ[r] = static_cast<int> (outer[cols1d.start (r)]);
       }
@@ -970,31 +983,52 @@ run (int argc, char** argv)
     if (!allOk (fits))
       return fail (input + ": more than 2^31 matrix entries: too large for this tool");
     std::vector<Index> my_lengths (my_cols);
-    MPI_Scatterv (lengths.data (), col_counts.data (), col_displ.data (), MPI_INT64_T, my_lengths.data (),
-                  static_cast<int> (my_cols), MPI_INT64_T, 0, MPI_COMM_WORLD);
+    MPI_Scatterv (lengths.data(),
+                  col_counts.data(),
+                  col_displ.data(),
+                  MPI_INT64_T,
+                  my_lengths.data(),
+                  static_cast<int> (my_cols),
+                  MPI_INT64_T,
+                  0,
+                  MPI_COMM_WORLD);
     m.ptr.assign (my_cols + 1, 0);
     for (Index c = 0; c < my_cols; ++c)
       m.ptr[c + 1] = m.ptr[c] + my_lengths[c];
     m.rows.resize (m.ptr[my_cols]);
     m.vals.resize (m.ptr[my_cols]);
-    MPI_Scatterv (inner.data (), nz_counts.data (), nz_displ.data (), MPI_INT, m.rows.data (),
-                  static_cast<int> (m.rows.size ()), MPI_INT, 0, MPI_COMM_WORLD);
-    MPI_Scatterv (values0.data (), nz_counts.data (), nz_displ.data (), MPI_FLOAT, m.vals.data (),
-                  static_cast<int> (m.vals.size ()), MPI_FLOAT, 0, MPI_COMM_WORLD);
-    std::vector<Index> ().swap (outer);
-    std::vector<int> ().swap (inner);
-    std::vector<float> ().swap (values0);
+    MPI_Scatterv (inner.data(),
+                  nz_counts.data(),
+                  nz_displ.data(),
+                  MPI_INT,
+                  m.rows.data(),
+                  static_cast<int> (m.rows.size()),
+                  MPI_INT,
+                  0,
+                  MPI_COMM_WORLD);
+    MPI_Scatterv (values0.data(),
+                  nz_counts.data(),
+                  nz_displ.data(),
+                  MPI_FLOAT,
+                  m.vals.data(),
+                  static_cast<int> (m.vals.size()),
+                  MPI_FLOAT,
+                  0,
+                  MPI_COMM_WORLD);
+    std::vector<Index>().swap (outer);
+    std::vector<int>().swap (inner);
+    std::vector<float>().swap (values0);
   }
 
   // Iterate.
-  const double t_iter = MPI_Wtime ();
+  const double t_iter = MPI_Wtime();
   Stats stats;
   {
     auto grid = std::make_shared<combblas::CommGrid> (MPI_COMM_WORLD, side, side);
     DistributedMcl mcl (params, n, grid, side);
     mcl.run (m, stats);
   }
-  const double t_gather = MPI_Wtime ();
+  const double t_gather = MPI_Wtime();
 
   // Gather the limit matrix on rank 0 and read the clusters off it.
   std::vector<std::vector<int>> clusters;
@@ -1002,27 +1036,47 @@ run (int argc, char** argv)
     std::vector<Index> lengths (my_cols);
     for (Index c = 0; c < my_cols; ++c)
       lengths[c] = m.ptr[c + 1] - m.ptr[c];
-    int my_nz = static_cast<int> (m.rows.size ());
-    std::vector<int> col_counts (g_size), col_displ (g_size), nz_counts (g_size), nz_displ (g_size + 1, 0);
-    for (int r = 0; r < g_size; ++r)
-    {
+    int my_nz = static_cast<int> (m.rows.size());
+    std::vector<int> col_counts (g_size), col_displ (g_size), nz_counts (g_size),
+        nz_displ (g_size + 1, 0);
+    for (int r = 0; r < g_size; ++r) {
       col_counts[r] = static_cast<int> (cols1d.size (r));
       col_displ[r] = static_cast<int> (cols1d.start (r));
     }
-    MPI_Gather (&my_nz, 1, MPI_INT, nz_counts.data (), 1, MPI_INT, 0, MPI_COMM_WORLD);
+    MPI_Gather (&my_nz, 1, MPI_INT, nz_counts.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
     for (int r = 0; r < g_size; ++r)
       nz_displ[r + 1] = nz_displ[r] + nz_counts[r];
     std::vector<Index> all_lengths (g_rank == 0 ? n : 0);
     std::vector<int> rows (g_rank == 0 ? nz_displ[g_size] : 0);
-    std::vector<float> vals (rows.size ());
-    MPI_Gatherv (lengths.data (), static_cast<int> (my_cols), MPI_INT64_T, all_lengths.data (), col_counts.data (),
-                 col_displ.data (), MPI_INT64_T, 0, MPI_COMM_WORLD);
-    MPI_Gatherv (m.rows.data (), my_nz, MPI_INT, rows.data (), nz_counts.data (), nz_displ.data (), MPI_INT, 0,
+    std::vector<float> vals (rows.size());
+    MPI_Gatherv (lengths.data(),
+                 static_cast<int> (my_cols),
+                 MPI_INT64_T,
+                 all_lengths.data(),
+                 col_counts.data(),
+                 col_displ.data(),
+                 MPI_INT64_T,
+                 0,
                  MPI_COMM_WORLD);
-    MPI_Gatherv (m.vals.data (), my_nz, MPI_FLOAT, vals.data (), nz_counts.data (), nz_displ.data (), MPI_FLOAT, 0,
+    MPI_Gatherv (m.rows.data(),
+                 my_nz,
+                 MPI_INT,
+                 rows.data(),
+                 nz_counts.data(),
+                 nz_displ.data(),
+                 MPI_INT,
+                 0,
                  MPI_COMM_WORLD);
-    if (g_rank == 0)
-    {
+    MPI_Gatherv (m.vals.data(),
+                 my_nz,
+                 MPI_FLOAT,
+                 vals.data(),
+                 nz_counts.data(),
+                 nz_displ.data(),
+                 MPI_FLOAT,
+                 0,
+                 MPI_COMM_WORLD);
+    if (g_rank == 0) {
       std::vector<Index> all_outer (n + 1, 0);
       for (Index j = 0; j < n; ++j)
         all_outer[j + 1] = all_outer[j] + all_lengths[j];
@@ -1030,31 +1084,47 @@ run (int argc, char** argv)
       pcl::live_cluster::sortClusters (clusters);
     }
   }
-  const double t_write = MPI_Wtime ();
+  const double t_write = MPI_Wtime();
 
   // Peak memory of every rank.
   struct rusage usage;
   getrusage (RUSAGE_SELF, &usage);
-  long my_rss = usage.ru_maxrss, min_rss = 0, max_rss = 0;  // KiB
+  long my_rss = usage.ru_maxrss, min_rss = 0, max_rss = 0; // KiB
   MPI_Reduce (&my_rss, &min_rss, 1, MPI_LONG, MPI_MIN, 0, MPI_COMM_WORLD);
   MPI_Reduce (&my_rss, &max_rss, 1, MPI_LONG, MPI_MAX, 0, MPI_COMM_WORLD);
 
   bool ok = true;
   std::string error;
-  if (g_rank == 0)
-  {
+  if (g_rank == 0) {
     if (!quiet)
       print_info (stderr,
-                  "[%s] %zu clusters, %d iterations (inflation %g) in %.1f ms (iterations %.1f: SpGEMM %.1f, "
-                  "exchange %.1f, columns %.1f; up to %lld column phases; %lld of %lld expanded entries "
+                  "[%s] %zu clusters, %d iterations (inflation %g) in %.1f ms "
+                  "(iterations %.1f: SpGEMM %.1f, "
+                  "exchange %.1f, columns %.1f; up to %lld column phases; %lld of %lld "
+                  "expanded entries "
                   "re-summed in order; interpretation %.1f)\n",
-                  kName, clusters.size (), stats.iterations, params.inflation, 1e3 * (t_write - t_iter),
-                  1e3 * (t_gather - t_iter), 1e3 * stats.spgemm_seconds, 1e3 * stats.exchange_seconds,
-                  1e3 * stats.column_seconds, static_cast<long long> (stats.phases), stats.recomputed, stats.expanded, 1e3 * (t_write - t_gather));
+                  kName,
+                  clusters.size(),
+                  stats.iterations,
+                  params.inflation,
+                  1e3 * (t_write - t_iter),
+                  1e3 * (t_gather - t_iter),
+                  1e3 * stats.spgemm_seconds,
+                  1e3 * stats.exchange_seconds,
+                  1e3 * stats.column_seconds,
+                  static_cast<long long> (stats.phases),
+                  stats.recomputed,
+                  stats.expanded,
+                  1e3 * (t_write - t_gather));
     ok = pcl::live_cluster::writeClusterFile (output, clusters, graph.labels, error);
     if (ok && !quiet)
-      print_info (stderr, "[%s] wrote %s; total %.1f ms; max RSS per rank %.1f .. %.1f MiB\n", kName,
-                  output.c_str (), 1e3 * (MPI_Wtime () - t_start), min_rss / 1024.0, max_rss / 1024.0);
+      print_info (stderr,
+                  "[%s] wrote %s; total %.1f ms; max RSS per rank %.1f .. %.1f MiB\n",
+                  kName,
+                  output.c_str(),
+                  1e3 * (MPI_Wtime() - t_start),
+                  min_rss / 1024.0,
+                  max_rss / 1024.0);
   }
   if (!allOk (ok))
     return fail (error);
@@ -1078,10 +1148,10 @@ main (int argc, char** argv)
   // Help needs no MPI (and prints once under mpirun).
   bool help = argc < 2;
   for (int i = 1; i < argc; ++i)
-    help = help || std::strcmp (argv[i], "-h") == 0 || std::strcmp (argv[i], "--help") == 0;
-  if (help)
-  {
-    if (launcherRank () == 0)
+    help = help || std::strcmp (argv[i], "-h") == 0 ||
+           std::strcmp (argv[i], "--help") == 0;
+  if (help) {
+    if (launcherRank() == 0)
       printHelp (argv[0]);
     return argc < 2 ? 1 : 0;
   }
@@ -1090,22 +1160,19 @@ main (int argc, char** argv)
   MPI_Comm_rank (MPI_COMM_WORLD, &g_rank);
   MPI_Comm_size (MPI_COMM_WORLD, &g_size);
   int rc = 1;
-  try
-  {
+  try {
     rc = run (argc, argv);
   }
-  catch (const std::bad_alloc&)
-  {
+  catch (const std::bad_alloc&) {
     // One rank failing alone must not leave the others waiting in a
     // collective: abort the whole job.
     print_error (stderr, "[%s] error: out of memory on rank %d\n", kName, g_rank);
     MPI_Abort (MPI_COMM_WORLD, 1);
   }
-  catch (const std::exception& e)
-  {
-    print_error (stderr, "[%s] error on rank %d: %s\n", kName, g_rank, e.what ());
+  catch (const std::exception& e) {
+    print_error (stderr, "[%s] error on rank %d: %s\n", kName, g_rank, e.what());
     MPI_Abort (MPI_COMM_WORLD, 1);
   }
-  MPI_Finalize ();
+  MPI_Finalize();
   return rc;
 }

@@ -15,11 +15,9 @@
 #include <string>
 #include <vector>
 
-namespace plc_apps
-{
+namespace plc_apps {
 /** \brief What an mcl command line asks for. */
-struct MclCommandLine
-{
+struct MclCommandLine {
   std::string input, output;
   /** -I, -P, -S, -R, -pct; -te goes to num_threads. */
   pcl::live_cluster::MarkovClusteringParameters params;
@@ -29,22 +27,22 @@ struct MclCommandLine
 inline bool
 parseMclDouble (const std::string& s, double& v)
 {
-  if (s.empty ())
+  if (s.empty())
     return false;
   char* end = nullptr;
   errno = 0;
-  v = std::strtod (s.c_str (), &end);
+  v = std::strtod (s.c_str(), &end);
   return errno == 0 && end && *end == '\0' && std::isfinite (v);
 }
 
 inline bool
 parseMclInt (const std::string& s, int& v)
 {
-  if (s.empty ())
+  if (s.empty())
     return false;
   char* end = nullptr;
   errno = 0;
-  const long x = std::strtol (s.c_str (), &end, 10);
+  const long x = std::strtol (s.c_str(), &end, 10);
   if (errno != 0 || !end || *end != '\0' || x < -2147483647L || x > 2147483647L)
     return false;
   v = static_cast<int> (x);
@@ -52,59 +50,51 @@ parseMclInt (const std::string& s, int& v)
 }
 
 /** \brief Parses argv[1..argc-1] into \a cl.
-  * \return false with \a error (one line, no program name) on an unknown
-  * option, a missing value, a value out of range, no input or no -o. */
+ * \return false with \a error (one line, no program name) on an unknown
+ * option, a missing value, a value out of range, no input or no -o. */
 inline bool
 parseMclCommandLine (int argc, char** argv, MclCommandLine& cl, std::string& error)
 {
   // Options that take a value; the first occurrence of each counts.
-  const std::vector<std::string> valued = {"-o", "-I", "-te", "-P", "-S", "-R", "-pct", "-V", "-v"};
+  const std::vector<std::string> valued = {
+      "-o", "-I", "-te", "-P", "-S", "-R", "-pct", "-V", "-v"};
   const std::vector<std::string> switches = {"--abc", "-q"};
   std::vector<std::pair<std::string, std::string>> values;
-  for (int i = 1; i < argc; ++i)
-  {
+  for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (std::find (valued.begin (), valued.end (), a) != valued.end ())
-    {
-      if (i + 1 >= argc)
-      {
+    if (std::find (valued.begin(), valued.end(), a) != valued.end()) {
+      if (i + 1 >= argc) {
         error = "option " + a + " needs a value";
         return false;
       }
       values.emplace_back (a, argv[++i]);
     }
-    else if (std::find (switches.begin (), switches.end (), a) != switches.end ())
+    else if (std::find (switches.begin(), switches.end(), a) != switches.end())
       cl.quiet = cl.quiet || a == "-q";
-    else if (a.size () > 1 && a[0] == '-')
-    {
+    else if (a.size() > 1 && a[0] == '-') {
       error = "unknown option '" + a + "' (see --help)";
       return false;
     }
-    else if (cl.input.empty ())
+    else if (cl.input.empty())
       cl.input = a;
-    else
-    {
+    else {
       error = "more than one input file given ('" + cl.input + "', '" + a + "')";
       return false;
     }
   }
-  auto value = [&values] (const std::string& name, std::string& v)
-  {
+  auto value = [&values] (const std::string& name, std::string& v) {
     for (const auto& [n, x] : values)
-      if (n == name)
-      {
+      if (n == name) {
         v = x;
         return true;
       }
     return false;
   };
-  if (cl.input.empty ())
-  {
+  if (cl.input.empty()) {
     error = "no input graph file given (see --help)";
     return false;
   }
-  if (!value ("-o", cl.output) || cl.output.empty ())
-  {
+  if (!value ("-o", cl.output) || cl.output.empty()) {
     error = "no output file given: use -o FILE";
     return false;
   }
@@ -116,15 +106,16 @@ parseMclCommandLine (int argc, char** argv, MclCommandLine& cl, std::string& err
     error = "-te expects a thread count >= 1, got '" + s + "'";
   else if (value ("-P", s) && (!parseMclInt (s, p.prune_number) || p.prune_number < 1))
     error = "-P expects an integer >= 1, got '" + s + "'";
-  else if (value ("-S", s) && (!parseMclInt (s, p.select_number) || p.select_number < 1))
+  else if (value ("-S", s) &&
+           (!parseMclInt (s, p.select_number) || p.select_number < 1))
     error = "-S expects an integer >= 1, got '" + s + "'";
-  else if (value ("-R", s) && (!parseMclInt (s, p.recover_number) || p.recover_number < 0))
+  else if (value ("-R", s) &&
+           (!parseMclInt (s, p.recover_number) || p.recover_number < 0))
     error = "-R expects an integer >= 0, got '" + s + "'";
-  if (!error.empty ())
+  if (!error.empty())
     return false;
   double pct = 90.0;
-  if (value ("-pct", s) && (!parseMclDouble (s, pct) || pct < 0.0 || pct > 100.0))
-  {
+  if (value ("-pct", s) && (!parseMclDouble (s, pct) || pct < 0.0 || pct > 100.0)) {
     error = "-pct expects a percentage in [0, 100], got '" + s + "'";
     return false;
   }

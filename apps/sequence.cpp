@@ -16,28 +16,27 @@
  * instance mask of a 2D segmenter (<frame>.mask.png beside each frame). A run
  * whose map ends empty exits with status 3 and the reason.
  */
-#include "keyframe_options.h"
-
-#include <pcl_live_cluster/frontend/depth_degradation.h>
-#include <pcl_live_cluster/frontend/feature_detection.h>
-#include <pcl_live_cluster/frontend/feature_tracker.h>
-#include <pcl_live_cluster/frontend/organized_projection.h>
-#include <pcl_live_cluster/frontend/rgbd_keyframe_source.h>
-#include <pcl_live_cluster/visualization/headless_display.h>
-#include <pcl_live_cluster/visualization/keyframe_overlay.h>
-#include <pcl_live_cluster/visualization/map_render.h>
-#include <pcl_live_cluster/io/keyframe_io.h>
-#include <pcl_live_cluster/sequence/live_clustering.h>
-#include <pcl_live_cluster/frontend/rgbd_sequence.h>
-#include <pcl_live_cluster/frontend/mask_keyframe_segmenter.h>
-
+#include <pcl/common/io.h>
 #include <pcl/common/time.h>
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
-#include <pcl/common/io.h>
 #include <pcl/io/pcd_io.h>
 
 #include <opencv2/imgcodecs.hpp>
+
+#include "keyframe_options.h"
+#include <pcl_live_cluster/frontend/depth_degradation.h>
+#include <pcl_live_cluster/frontend/feature_detection.h>
+#include <pcl_live_cluster/frontend/feature_tracker.h>
+#include <pcl_live_cluster/frontend/mask_keyframe_segmenter.h>
+#include <pcl_live_cluster/frontend/organized_projection.h>
+#include <pcl_live_cluster/frontend/rgbd_keyframe_source.h>
+#include <pcl_live_cluster/frontend/rgbd_sequence.h>
+#include <pcl_live_cluster/io/keyframe_io.h>
+#include <pcl_live_cluster/sequence/live_clustering.h>
+#include <pcl_live_cluster/visualization/headless_display.h>
+#include <pcl_live_cluster/visualization/keyframe_overlay.h>
+#include <pcl_live_cluster/visualization/map_render.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -50,180 +49,263 @@ namespace plc = pcl::live_cluster;
 namespace fs = std::filesystem;
 using PointT = pcl::PointXYZRGBL;
 
-namespace
-{
+namespace {
 void
 printHelp (const char* name)
 {
   print_error ("Syntax is: %s INPUT -o OUTDIR [options]\n", name);
   print_info (
-      "  INPUT: a folder of keyframe PCDs in name order (PointXYZRGBL, label = feature id, viewpoint =\n"
-      "         camera pose; optional <stem>.png with <stem>.intrinsics.txt or intrinsics.txt), or a posed\n"
+      "  INPUT: a folder of keyframe PCDs in name order (PointXYZRGBL, label = feature "
+      "id, viewpoint =\n"
+      "         camera pose; optional <stem>.png with <stem>.intrinsics.txt or "
+      "intrinsics.txt), or a posed\n"
       "         RGB-D sequence folder (7-Scenes or TUM RGB-D layout)\n"
-      "  OUTDIR: gets map.pcd (one point per feature in the global stage, label = persistent cluster id),\n"
-      "          map_features.csv (feature_id,x,y,z,cluster), keyframes/<stem>.csv (feature_id,cluster per\n"
-      "          keyframe; -1 = skipped), timings.csv and, for RGB-D input, frontend.csv (per keyframe:\n"
-      "          depth coverage, tracks lost per reason, corners refused for want of depth or on depth\n"
-      "          edges). A run that puts no feature in the global stage exits with status 3 and the reason\n"
+      "  OUTDIR: gets map.pcd (one point per feature in the global stage, label = "
+      "persistent cluster id),\n"
+      "          map_features.csv (feature_id,x,y,z,cluster), keyframes/<stem>.csv "
+      "(feature_id,cluster per\n"
+      "          keyframe; -1 = skipped), timings.csv and, for RGB-D input, "
+      "frontend.csv (per keyframe:\n"
+      "          depth coverage, tracks lost per reason, corners refused for want of "
+      "depth or on depth\n"
+      "          edges). A run that puts no feature in the global stage exits with "
+      "status 3 and the reason\n"
       "  options:\n"
-      "    -state FILE          : resume from FILE if it exists, checkpoint to it after every keyframe\n"
-      "    -schedule S          : ordered (default: every keyframe's graph clustered in order, reproducible)\n"
-      "                           or latest (live: MCL on the newest graph, skipping states under load)\n"
-      "    -global G            : auto (default: incremental with -schedule latest, full with ordered),\n"
-      "                           full (MCL on the whole graph every run) or incremental (only the\n"
-      "                           region the new keyframes changed, the whole graph every -refresh N)\n"
-      "    -refresh N           : keyframes between from-scratch runs of the incremental update (default 20)\n"
-      "    -min_obs N           : keyframes a feature must be seen in for the global stage (default 2)\n"
+      "    -state FILE          : resume from FILE if it exists, checkpoint to it "
+      "after every keyframe\n"
+      "    -schedule S          : ordered (default: every keyframe's graph clustered "
+      "in order, reproducible)\n"
+      "                           or latest (live: MCL on the newest graph, skipping "
+      "states under load)\n"
+      "    -global G            : auto (default: incremental with -schedule latest, "
+      "full with ordered),\n"
+      "                           full (MCL on the whole graph every run) or "
+      "incremental (only the\n"
+      "                           region the new keyframes changed, the whole graph "
+      "every -refresh N)\n"
+      "    -refresh N           : keyframes between from-scratch runs of the "
+      "incremental update (default 20)\n"
+      "    -min_obs N           : keyframes a feature must be seen in for the global "
+      "stage (default 2)\n"
       "    -I F                 : MCL inflation (default 2)\n"
-      "    -te N                : MCL expansion threads (default 1; the result does not depend on it)\n"
+      "    -te N                : MCL expansion threads (default 1; the result does "
+      "not depend on it)\n"
       "%s"
-      "    -method masks        : (this program) the keyframe stage from per-frame instance masks of a 2D\n"
-      "                           segmenter: a 16-bit PNG beside each frame (7-Scenes frame-XXXXXX.mask.png,\n"
-      "                           TUM rgb/T.mask.png, keyframe PCDs <stem>.mask.png; 0 = no instance, ids\n"
-      "                           arbitrary per frame); each feature takes its pixel's instance, instance 0\n"
-      "                           leaves it unclustered (-1 in keyframes/<stem>.csv); a keyframe whose mask\n"
-      "                           is missing, unreadable, not 16-bit or of another size is skipped (all its\n"
-      "                           features unclustered) with a warning naming the file; none usable: exit 3\n"
-      "    -mask_border R       : masks: a feature takes its pixel's instance only when the (2R+1)^2 window\n"
-      "                           around it agrees, else it is unclustered (default 0: the pixel alone;\n"
-      "                           2 helps split or shifted masks, harms where neighbours get merged)\n"
-      "    -mask_agreement F    : masks: share of that window that must have the instance (default 1)\n"
-      "    -max_features N      : features per keyframe of an RGB-D sequence (default 300)\n"
-      "    -keyframe_motion T,R : new RGB-D keyframe after T metres or R degrees (default 0.05,5)\n"
-      "    -intrinsics fx,fy,cx,cy [-size WxH] : keyframe PCDs that are single views without their NaN\n"
-      "                           points are re-projected into the organized grid of these intrinsics\n"
-      "                           (default 640x480); organized PCDs get features detected on their image\n"
-      "    -write_keyframes DIR : also write the RGB-D keyframes as PCD + PNG (re-readable as INPUT)\n"
-      "    -degrade SPEC        : RGB-D input: degrade each depth image as real sensors do, for testing;\n"
-      "                           SPEC is STEP[+STEP...] of grid:N (every Nth row and column without\n"
-      "                           depth), dropout:P, blobs:P (holes on P of the depth-edge pixels),\n"
-      "                           noise:C (sigma C z^2, m), quantise:Q (m), shift:DX,DY (pixels)\n"
-      "    -export_abc FILE     : write the final co-occurrence graph in mcl's --abc format\n"
-      "    -stop_after N        : stop after N keyframes of this run (with -state: resume later)\n"
-      "    -render              : also write OUTDIR/render/: map.png (VTK, under a private Xvfb without\n"
-      "                           DISPLAY), timings.png, and per keyframe with an image overlay-<stem>.png\n"
-      "                           and stages-<stem>.png (medoid-shift modes beside merged clusters)\n"
+      "    -method masks        : (this program) the keyframe stage from per-frame "
+      "instance masks of a 2D\n"
+      "                           segmenter: a 16-bit PNG beside each frame (7-Scenes "
+      "frame-XXXXXX.mask.png,\n"
+      "                           TUM rgb/T.mask.png, keyframe PCDs <stem>.mask.png; 0 "
+      "= no instance, ids\n"
+      "                           arbitrary per frame); each feature takes its pixel's "
+      "instance, instance 0\n"
+      "                           leaves it unclustered (-1 in keyframes/<stem>.csv); "
+      "a keyframe whose mask\n"
+      "                           is missing, unreadable, not 16-bit or of another "
+      "size is skipped (all its\n"
+      "                           features unclustered) with a warning naming the "
+      "file; none usable: exit 3\n"
+      "    -mask_border R       : masks: a feature takes its pixel's instance only "
+      "when the (2R+1)^2 window\n"
+      "                           around it agrees, else it is unclustered (default 0: "
+      "the pixel alone;\n"
+      "                           2 helps split or shifted masks, harms where "
+      "neighbours get merged)\n"
+      "    -mask_agreement F    : masks: share of that window that must have the "
+      "instance (default 1)\n"
+      "    -max_features N      : features per keyframe of an RGB-D sequence (default "
+      "300)\n"
+      "    -keyframe_motion T,R : new RGB-D keyframe after T metres or R degrees "
+      "(default 0.05,5)\n"
+      "    -intrinsics fx,fy,cx,cy [-size WxH] : keyframe PCDs that are single views "
+      "without their NaN\n"
+      "                           points are re-projected into the organized grid of "
+      "these intrinsics\n"
+      "                           (default 640x480); organized PCDs get features "
+      "detected on their image\n"
+      "    -write_keyframes DIR : also write the RGB-D keyframes as PCD + PNG "
+      "(re-readable as INPUT)\n"
+      "    -degrade SPEC        : RGB-D input: degrade each depth image as real "
+      "sensors do, for testing;\n"
+      "                           SPEC is STEP[+STEP...] of grid:N (every Nth row and "
+      "column without\n"
+      "                           depth), dropout:P, blobs:P (holes on P of the "
+      "depth-edge pixels),\n"
+      "                           noise:C (sigma C z^2, m), quantise:Q (m), "
+      "shift:DX,DY (pixels)\n"
+      "    -export_abc FILE     : write the final co-occurrence graph in mcl's --abc "
+      "format\n"
+      "    -stop_after N        : stop after N keyframes of this run (with -state: "
+      "resume later)\n"
+      "    -render              : also write OUTDIR/render/: map.png (VTK, under a "
+      "private Xvfb without\n"
+      "                           DISPLAY), timings.png, and per keyframe with an "
+      "image overlay-<stem>.png\n"
+      "                           and stages-<stem>.png (medoid-shift modes beside "
+      "merged clusters)\n"
       "    -render_every N      : overlays for every Nth keyframe only (default 1)\n",
-      plc_apps::keyframeOptionsHelp ());
+      plc_apps::keyframeOptionsHelp());
 }
 
 /** Yields keyframes from a folder of PCDs or from an RGB-D sequence. */
-class KeyframeSource
-{
+class KeyframeSource {
 public:
-  virtual ~KeyframeSource () = default;
+  virtual ~KeyframeSource() = default;
   /** Next keyframe; false at the end; \a error set on failure. \a skip: the
-    * caller will not use it (resuming), so skip what can be skipped. */
-  virtual bool next (plc::Keyframe<PointT>& kf, std::string& stem, bool skip, std::string& error) = 0;
-  virtual std::string describe () const = 0;
-  virtual bool hasIds () const { return true; }
+   * caller will not use it (resuming), so skip what can be skipped. */
+  virtual bool
+  next (plc::Keyframe<PointT>& kf,
+        std::string& stem,
+        bool skip,
+        std::string& error) = 0;
+  virtual std::string
+  describe () const = 0;
+  virtual bool
+  hasIds () const
+  {
+    return true;
+  }
   /** Where the instance mask of the last keyframe would be (-method masks). */
-  virtual std::string maskFile () const = 0;
+  virtual std::string
+  maskFile () const = 0;
 };
 
 /** What a keyframe source must produce for the keyframe stage. */
-struct SourceNeeds
-{
+struct SourceNeeds {
   /** The organized RGB-D frame as the keyframe cloud (dense, lccp). */
   bool organized = false;
   /** -method, for messages. */
   std::string method;
 };
 
-class PcdFolderSource : public KeyframeSource
-{
+class PcdFolderSource : public KeyframeSource {
 public:
-  PcdFolderSource (const fs::path& dir, const SourceNeeds& needs, const plc::PinholeIntrinsics& reproject_K,
-                   int reproject_width, int reproject_height, const plc::FeatureDetectionParameters& detection)
-    : dir_ (dir), needs_ (needs), reproject_K_ (reproject_K), reproject_width_ (reproject_width),
-      reproject_height_ (reproject_height), detection_ (detection)
+  PcdFolderSource (const fs::path& dir,
+                   const SourceNeeds& needs,
+                   const plc::PinholeIntrinsics& reproject_K,
+                   int reproject_width,
+                   int reproject_height,
+                   const plc::FeatureDetectionParameters& detection)
+  : dir_ (dir)
+  , needs_ (needs)
+  , reproject_K_ (reproject_K)
+  , reproject_width_ (reproject_width)
+  , reproject_height_ (reproject_height)
+  , detection_ (detection)
   {
     for (const auto& e : fs::directory_iterator (dir))
-      if (e.is_regular_file () && e.path ().extension () == ".pcd")
-        files_.push_back (e.path ());
-    std::sort (files_.begin (), files_.end ());
+      if (e.is_regular_file() && e.path().extension() == ".pcd")
+        files_.push_back (e.path());
+    std::sort (files_.begin(), files_.end());
   }
-  bool empty () const { return files_.empty (); }
-  std::string describe () const override { return std::to_string (files_.size ()) + " keyframe PCDs"; }
-  bool hasIds () const override { return has_ids_; }
-  std::string maskFile () const override { return mask_file_; }
+  bool
+  empty () const
+  {
+    return files_.empty();
+  }
+  std::string
+  describe () const override
+  {
+    return std::to_string (files_.size()) + " keyframe PCDs";
+  }
+  bool
+  hasIds () const override
+  {
+    return has_ids_;
+  }
+  std::string
+  maskFile () const override
+  {
+    return mask_file_;
+  }
 
   bool
-  next (plc::Keyframe<PointT>& kf, std::string& stem, bool skip, std::string& error) override
+  next (plc::Keyframe<PointT>& kf,
+        std::string& stem,
+        bool skip,
+        std::string& error) override
   {
-    if (next_ >= files_.size ())
+    if (next_ >= files_.size())
       return false;
     const fs::path file = files_[next_++];
-    stem = file.stem ().string ();
-    mask_file_ = (dir_ / (stem + ".mask.png")).string ();
-    kf = plc::Keyframe<PointT> ();
+    stem = file.stem().string();
+    mask_file_ = (dir_ / (stem + ".mask.png")).string();
+    kf = plc::Keyframe<PointT>();
     if (skip)
       return true;
     pcl::PointCloud<PointT>::Ptr cloud (new pcl::PointCloud<PointT>);
     plc::KeyframeFileInfo info;
-    if (!plc::loadKeyframePCD (file.string (), *cloud, info, error))
+    if (!plc::loadKeyframePCD (file.string(), *cloud, info, error))
       return false;
     for (const auto& w : info.warnings)
-      print_warn ("%s\n", w.c_str ());
-    if (reproject_K_.valid () && !plc::isOrganizedKeyframeCloud (*cloud))
-    {
+      print_warn ("%s\n", w.c_str());
+    if (reproject_K_.valid() && !plc::isOrganizedKeyframeCloud (*cloud)) {
       // One view stored without its NaN points: back into its camera's grid.
       std::string why;
-      if (plc::reprojectToOrganized (*cloud, reproject_K_, reproject_width_, reproject_height_, *cloud, &why) < 0)
-      {
-        error = file.string () + ": " + why;
+      if (plc::reprojectToOrganized (
+              *cloud, reproject_K_, reproject_width_, reproject_height_, *cloud, &why) <
+          0) {
+        error = file.string() + ": " + why;
         return false;
       }
     }
-    if (needs_.organized && !plc::isOrganizedKeyframeCloud (*cloud))
-    {
-      error = file.string () + ": not organized (" + std::to_string (cloud->width) + " x " +
-              std::to_string (cloud->height) + " points): -method " + needs_.method +
-              " needs the organized RGB-D frame of each keyframe; give the RGB-D sequence folder instead, or "
+    if (needs_.organized && !plc::isOrganizedKeyframeCloud (*cloud)) {
+      error = file.string() + ": not organized (" + std::to_string (cloud->width) +
+              " x " + std::to_string (cloud->height) + " points): -method " +
+              needs_.method +
+              " needs the organized RGB-D frame of each keyframe; give the RGB-D "
+              "sequence folder instead, or "
               "use -method paper or sparse";
       return false;
     }
-    if (plc::isOrganizedKeyframeCloud (*cloud))
-    {
+    if (plc::isOrganizedKeyframeCloud (*cloud)) {
       plc_apps::correctOrganizedViewpoint (*cloud, file);
       // A whole RGB-D frame: features detected on its image; its labels (if
       // any) are not feature ids, so ids come from association with the map.
-      kf.indices.reset (new pcl::Indices (plc::detectOrganizedFeatures (*cloud, detection_)));
-      if (kf.indices->empty ())
-        print_warn ("%s: no feature detected on the %ux%u frame (no corner where there is depth)\n", file.c_str (),
-                    cloud->width, cloud->height);
+      kf.indices.reset (
+          new pcl::Indices (plc::detectOrganizedFeatures (*cloud, detection_)));
+      if (kf.indices->empty())
+        print_warn ("%s: no feature detected on the %ux%u frame (no corner where there "
+                    "is depth)\n",
+                    file.c_str(),
+                    cloud->width,
+                    cloud->height);
       if (has_ids_)
-        print_info ("%s: organized frame: features detected on its image, ids from 3D association with the map\n",
-                    file.c_str ());
+        print_info ("%s: organized frame: features detected on its image, ids from 3D "
+                    "association with the map\n",
+                    file.c_str());
       has_ids_ = false;
     }
-    else if (!info.has_label)
-    {
+    else if (!info.has_label) {
       if (has_ids_)
-        print_warn ("%s: no label field: feature ids come from 3D association with the map\n", file.c_str ());
+        print_warn (
+            "%s: no label field: feature ids come from 3D association with the map\n",
+            file.c_str());
       has_ids_ = false;
     }
     kf.cloud = cloud;
     const fs::path png = dir_ / (stem + ".png");
-    if (fs::exists (png))
-    {
+    if (fs::exists (png)) {
       plc::PinholeIntrinsics K;
       std::string why;
-      const fs::path own = dir_ / (stem + ".intrinsics.txt"), shared = dir_ / "intrinsics.txt";
-      const bool have_k = (fs::exists (own) && plc::readIntrinsicsFile (own.string (), K, &why)) ||
-                          (fs::exists (shared) && plc::readIntrinsicsFile (shared.string (), K, &why));
-      cv::Mat image = cv::imread (png.string (), cv::IMREAD_COLOR);
-      if (image.empty ())
-        print_warn ("%s: unreadable image; using point colours\n", png.c_str ());
+      const fs::path own = dir_ / (stem + ".intrinsics.txt"),
+                     shared = dir_ / "intrinsics.txt";
+      const bool have_k =
+          (fs::exists (own) && plc::readIntrinsicsFile (own.string(), K, &why)) ||
+          (fs::exists (shared) && plc::readIntrinsicsFile (shared.string(), K, &why));
+      cv::Mat image = cv::imread (png.string(), cv::IMREAD_COLOR);
+      if (image.empty())
+        print_warn ("%s: unreadable image; using point colours\n", png.c_str());
       else if (!have_k)
-        print_warn ("%s: no %s.intrinsics.txt or intrinsics.txt%s; using point colours\n", png.c_str (),
-                    stem.c_str (), why.empty () ? "" : (" (" + why + ")").c_str ());
-      else
-      {
+        print_warn (
+            "%s: no %s.intrinsics.txt or intrinsics.txt%s; using point colours\n",
+            png.c_str(),
+            stem.c_str(),
+            why.empty() ? "" : (" (" + why + ")").c_str());
+      else {
         std::string problem;
-        if (!plc::checkKeyframeImage (*cloud, image, K, problem))
-        {
-          error = png.string () + " for " + file.string () + ": " + problem;
+        if (!plc::checkKeyframeImage (*cloud, image, K, problem)) {
+          error = png.string() + " for " + file.string() + ": " + problem;
           return false;
         }
         kf.image = image;
@@ -246,55 +328,73 @@ private:
 };
 
 /** The front end's RGB-D -> keyframe source (frontend component) as the
-  * app's keyframe source. */
-class RgbdSource : public KeyframeSource
-{
+ * app's keyframe source. */
+class RgbdSource : public KeyframeSource {
 public:
-  RgbdSource (std::unique_ptr<plc::RgbdSequence> seq, const plc::FeatureTrackerParameters& params,
-              const std::string& write_dir, const SourceNeeds& needs, const plc::DepthDegradation& degradation)
-    : source_ (std::move (seq), params, write_dir, needs.organized, degradation)
+  RgbdSource (std::unique_ptr<plc::RgbdSequence> seq,
+              const plc::FeatureTrackerParameters& params,
+              const std::string& write_dir,
+              const SourceNeeds& needs,
+              const plc::DepthDegradation& degradation)
+  : source_ (std::move (seq), params, write_dir, needs.organized, degradation)
   {}
-  std::string describe () const override { return source_.describe (); }
-  std::string maskFile () const override { return source_.keyframeMaskFile (); }
+  std::string
+  describe () const override
+  {
+    return source_.describe();
+  }
+  std::string
+  maskFile () const override
+  {
+    return source_.keyframeMaskFile();
+  }
   bool
-  next (plc::Keyframe<PointT>& kf, std::string& stem, bool /*skip: tracking must run anyway*/,
+  next (plc::Keyframe<PointT>& kf,
+        std::string& stem,
+        bool /*skip: tracking must run anyway*/,
         std::string& error) override
   {
     return source_.next (kf, stem, error);
   }
   /** Its counters: frames read and refused, timings of the last keyframe. */
-  const plc::RgbdKeyframeSource& frontEnd () const { return source_; }
+  const plc::RgbdKeyframeSource&
+  frontEnd () const
+  {
+    return source_;
+  }
 
 private:
   plc::RgbdKeyframeSource source_;
 };
 
 /** True when the first keyframe PCD of \a dir is an organized cloud (what
-  * -method auto needs to know before the keyframe stage is set up). */
+ * -method auto needs to know before the keyframe stage is set up). */
 bool
 firstPcdIsOrganized (const fs::path& dir)
 {
   std::vector<fs::path> files;
   for (const auto& e : fs::directory_iterator (dir))
-    if (e.is_regular_file () && e.path ().extension () == ".pcd")
-      files.push_back (e.path ());
-  if (files.empty ())
+    if (e.is_regular_file() && e.path().extension() == ".pcd")
+      files.push_back (e.path());
+  if (files.empty())
     return false;
-  std::sort (files.begin (), files.end ());
+  std::sort (files.begin(), files.end());
   pcl::PointCloud<PointT> cloud;
   plc::KeyframeFileInfo info;
   std::string error;
   // An unreadable file is reported when the source reads it.
-  return plc::loadKeyframePCD (files.front ().string (), cloud, info, error) && plc::isOrganizedKeyframeCloud (cloud);
+  return plc::loadKeyframePCD (files.front().string(), cloud, info, error) &&
+         plc::isOrganizedKeyframeCloud (cloud);
 }
 } // namespace
 
 int
 main (int argc, char** argv)
 {
-  print_info ("Live feature clustering over a sequence. For more information, use: %s -h\n", argv[0]);
-  if (argc < 2 || find_switch (argc, argv, "-h"))
-  {
+  print_info (
+      "Live feature clustering over a sequence. For more information, use: %s -h\n",
+      argv[0]);
+  if (argc < 2 || find_switch (argc, argv, "-h")) {
     printHelp (argv[0]);
     return argc < 2 ? -1 : 0;
   }
@@ -306,14 +406,12 @@ main (int argc, char** argv)
   parse_argument (argc, argv, "-write_keyframes", write_dir);
   parse_argument (argc, argv, "-export_abc", abc_path);
   parse_argument (argc, argv, "-keyframe_motion", motion);
-  if (out_text.empty ())
-  {
+  if (out_text.empty()) {
     print_error ("Need -o OUTDIR.\n");
     return -1;
   }
-  if (schedule != "ordered" && schedule != "latest")
-  {
-    print_error ("-schedule must be ordered or latest, not %s\n", schedule.c_str ());
+  if (schedule != "ordered" && schedule != "latest") {
+    print_error ("-schedule must be ordered or latest, not %s\n", schedule.c_str());
     return -1;
   }
   int min_obs = 2, stop_after = -1, threads = 1;
@@ -326,70 +424,68 @@ main (int argc, char** argv)
   int refresh = 20;
   parse_argument (argc, argv, "-global", global_update);
   parse_argument (argc, argv, "-refresh", refresh);
-  if (global_update != "auto" && global_update != "full" && global_update != "incremental")
-  {
-    print_error ("-global must be auto, full or incremental, not %s\n", global_update.c_str ());
+  if (global_update != "auto" && global_update != "full" &&
+      global_update != "incremental") {
+    print_error ("-global must be auto, full or incremental, not %s\n",
+                 global_update.c_str());
     return -1;
   }
-  if (refresh < 0)
-  {
+  if (refresh < 0) {
     print_error ("-refresh must be >= 0, not %d\n", refresh);
     return -1;
   }
-  if (threads < 1 || threads > 64)
-  {
+  if (threads < 1 || threads > 64) {
     print_error ("-te must be in [1, 64].\n");
     return -1;
   }
-  if (min_obs < 0 || !(inflation > 1.0) || inflation > 100.0)
-  {
+  if (min_obs < 0 || !(inflation > 1.0) || inflation > 100.0) {
     print_error ("Invalid -min_obs (>= 0) or -I (in (1, 100]).\n");
     return -1;
   }
 
-  if (!fs::is_directory (input))
-  {
-    print_error ("%s: not a folder\n", input.c_str ());
+  if (!fs::is_directory (input)) {
+    print_error ("%s: not a folder\n", input.c_str());
     return -1;
   }
   // -method auto: dense on organized keyframes (an RGB-D sequence, a folder of
   // organized PCDs), sparse on sparse keyframe PCDs.
   bool has_pcds = false;
   for (const auto& e : fs::directory_iterator (input))
-    has_pcds = has_pcds || (e.is_regular_file () && e.path ().extension () == ".pcd");
+    has_pcds = has_pcds || (e.is_regular_file() && e.path().extension() == ".pcd");
   // -intrinsics: keyframe PCDs that are single views without their NaN
   // points are re-projected into the organized grid of these intrinsics.
   plc_apps::ReprojectionOptions reprojection;
   if (!plc_apps::parseReprojectionOptions (argc, argv, reprojection))
     return -1;
   const plc::PinholeIntrinsics& reproject_K = reprojection.K;
-  const int reproject_width = reprojection.width, reproject_height = reprojection.height;
-  const bool organized_keyframes = !has_pcds || reproject_K.valid () || firstPcdIsOrganized (input);
+  const int reproject_width = reprojection.width,
+            reproject_height = reprojection.height;
+  const bool organized_keyframes =
+      !has_pcds || reproject_K.valid() || firstPcdIsOrganized (input);
   plc::LiveClustering<PointT> live;
   plc_apps::KeyframeMethod method = plc_apps::KeyframeMethod::Auto;
-  if (!plc_apps::applyKeyframeOptions (argc, argv, live.keyframeClustering (), &method, organized_keyframes, true))
+  if (!plc_apps::applyKeyframeOptions (
+          argc, argv, live.keyframeClustering(), &method, organized_keyframes, true))
     return -1;
   // -method masks: the keyframe's clusters from its frame's instance mask.
   std::shared_ptr<plc::MaskKeyframeSegmenter<PointT>> masks;
-  if (method == plc_apps::KeyframeMethod::Masks)
-  {
-    masks = std::make_shared<plc::MaskKeyframeSegmenter<PointT>> ();
-    int border = masks->getBorderRadius ();
-    float agreement = masks->getMinAgreement ();
+  if (method == plc_apps::KeyframeMethod::Masks) {
+    masks = std::make_shared<plc::MaskKeyframeSegmenter<PointT>>();
+    int border = masks->getBorderRadius();
+    float agreement = masks->getMinAgreement();
     parse_argument (argc, argv, "-mask_border", border);
     parse_argument (argc, argv, "-mask_agreement", agreement);
-    if (border < 0 || border > 50 || !(agreement > 0.0f) || agreement > 1.0f)
-    {
-      print_error ("Invalid mask parameters: 0 <= -mask_border <= 50, 0 < -mask_agreement <= 1.\n");
+    if (border < 0 || border > 50 || !(agreement > 0.0f) || agreement > 1.0f) {
+      print_error ("Invalid mask parameters: 0 <= -mask_border <= 50, 0 < "
+                   "-mask_agreement <= 1.\n");
       return -1;
     }
     masks->setBorderRadius (border);
     masks->setMinAgreement (agreement);
     live.setKeyframeSegmenter (masks);
   }
-  if (method == plc_apps::KeyframeMethod::Lccp)
-  {
-    auto lccp = std::make_shared<plc::LccpKeyframeSegmenter<PointT>> ();
+  if (method == plc_apps::KeyframeMethod::Lccp) {
+    auto lccp = std::make_shared<plc::LccpKeyframeSegmenter<PointT>>();
     if (!plc_apps::applyLccpOptions (argc, argv, *lccp))
       return -1;
     live.setKeyframeSegmenter (lccp);
@@ -402,8 +498,9 @@ main (int argc, char** argv)
   mcl.inflation = inflation;
   mcl.num_threads = threads;
   live.setMarkovParameters (mcl);
-  live.setSchedule (schedule == "latest" ? plc::LiveClustering<PointT>::Schedule::Latest
-                                         : plc::LiveClustering<PointT>::Schedule::EveryKeyframe);
+  live.setSchedule (schedule == "latest"
+                        ? plc::LiveClustering<PointT>::Schedule::Latest
+                        : plc::LiveClustering<PointT>::Schedule::EveryKeyframe);
   using GlobalUpdate = typename plc::LiveClustering<PointT>::GlobalUpdate;
   live.setGlobalUpdate (global_update == "full"          ? GlobalUpdate::Full
                         : global_update == "incremental" ? GlobalUpdate::Incremental
@@ -416,79 +513,77 @@ main (int argc, char** argv)
   {
     plc::FeatureDetectionParameters detection; // organized PCD frames
     parse_argument (argc, argv, "-max_features", detection.max_features);
-    detection.border = live.keyframeClustering ().getPatchSize () / 2;
-    auto pcds =
-        std::make_unique<PcdFolderSource> (input, needs, reproject_K, reproject_width, reproject_height, detection);
-    if (!pcds->empty ())
-    {
-      if (find_argument (argc, argv, "-degrade") >= 0)
-      {
-        print_error ("-degrade applies to RGB-D sequences; %s is a folder of keyframe PCDs\n", input.c_str ());
+    detection.border = live.keyframeClustering().getPatchSize() / 2;
+    auto pcds = std::make_unique<PcdFolderSource> (
+        input, needs, reproject_K, reproject_width, reproject_height, detection);
+    if (!pcds->empty()) {
+      if (find_argument (argc, argv, "-degrade") >= 0) {
+        print_error (
+            "-degrade applies to RGB-D sequences; %s is a folder of keyframe PCDs\n",
+            input.c_str());
         return -1;
       }
       source = std::move (pcds);
     }
-    else
-    {
+    else {
       std::string error;
-      auto seq = plc::RgbdSequence::open (input.string (), &error);
-      if (!seq)
-      {
-        print_error ("%s: neither keyframe PCDs nor an RGB-D sequence (%s)\n", input.c_str (), error.c_str ());
+      auto seq = plc::RgbdSequence::open (input.string(), &error);
+      if (!seq) {
+        print_error ("%s: neither keyframe PCDs nor an RGB-D sequence (%s)\n",
+                     input.c_str(),
+                     error.c_str());
         return -1;
       }
       plc::FeatureTrackerParameters params;
       parse_argument (argc, argv, "-max_features", params.max_features);
-      if (!motion.empty ())
-      {
+      if (!motion.empty()) {
         double t = 0.0, r = 0.0;
         char comma = 0;
         std::stringstream ss (motion);
-        if (!(ss >> t >> comma >> r) || comma != ',' || !(t >= 0.0) || !(r >= 0.0))
-        {
-          print_error ("-keyframe_motion needs T,R (metres, degrees), not %s\n", motion.c_str ());
+        if (!(ss >> t >> comma >> r) || comma != ',' || !(t >= 0.0) || !(r >= 0.0)) {
+          print_error ("-keyframe_motion needs T,R (metres, degrees), not %s\n",
+                       motion.c_str());
           return -1;
         }
         params.keyframe_translation = t;
         params.keyframe_rotation_deg = r;
       }
-      if (!write_dir.empty ())
+      if (!write_dir.empty())
         fs::create_directories (write_dir);
       plc::DepthDegradation degradation;
       std::string degrade;
       parse_argument (argc, argv, "-degrade", degrade);
-      if (!degrade.empty () && !plc::parseDepthDegradation (degrade, degradation, &error))
-      {
-        print_error ("-degrade: %s\n", error.c_str ());
+      if (!degrade.empty() &&
+          !plc::parseDepthDegradation (degrade, degradation, &error)) {
+        print_error ("-degrade: %s\n", error.c_str());
         return -1;
       }
-      if (!degradation.empty ())
-        print_info ("Depth degraded as %s (a sensor-realism test)\n", degradation.describe ().c_str ());
-      rgbd = std::make_unique<RgbdSource> (std::move (seq), params, write_dir, needs, degradation);
+      if (!degradation.empty())
+        print_info ("Depth degraded as %s (a sensor-realism test)\n",
+                    degradation.describe().c_str());
+      rgbd = std::make_unique<RgbdSource> (
+          std::move (seq), params, write_dir, needs, degradation);
     }
   }
 
-  const plc::RgbdKeyframeSource* rgbd_source = rgbd ? &rgbd->frontEnd () : nullptr;
+  const plc::RgbdKeyframeSource* rgbd_source = rgbd ? &rgbd->frontEnd() : nullptr;
   if (rgbd)
     source = std::move (rgbd);
 
   const bool render = find_switch (argc, argv, "-render");
   int render_every = 1;
   parse_argument (argc, argv, "-render_every", render_every);
-  if (render_every < 1)
-  {
+  if (render_every < 1) {
     print_error ("-render_every must be >= 1.\n");
     return -1;
   }
   // Secure a display before the run, so that a machine without one fails at
   // once with advice rather than after the whole sequence.
   plc::HeadlessDisplay display;
-  if (render)
-  {
+  if (render) {
     std::string why;
-    if (!display.ensure (&why))
-    {
-      print_error ("%s\n", why.c_str ());
+    if (!display.ensure (&why)) {
+      print_error ("%s\n", why.c_str());
       return 2;
     }
   }
@@ -498,33 +593,32 @@ main (int argc, char** argv)
   fs::create_directories (out / "keyframes", ec);
   if (render && !ec)
     fs::create_directories (out / "render", ec);
-  if (ec)
-  {
-    print_error ("%s: cannot create the output folder (%s)\n", out.c_str (), ec.message ().c_str ());
+  if (ec) {
+    print_error ("%s: cannot create the output folder (%s)\n",
+                 out.c_str(),
+                 ec.message().c_str());
     return -1;
   }
 
   // Resume.
   std::size_t resume = 0;
-  if (!state.empty () && fs::exists (state))
-  {
+  if (!state.empty() && fs::exists (state)) {
     std::string error;
-    if (!live.loadState (state, &error))
-    {
-      print_error ("%s\n", error.c_str ());
+    if (!live.loadState (state, &error)) {
+      print_error ("%s\n", error.c_str());
       return -1;
     }
-    resume = live.keyframesAdded ();
+    resume = live.keyframesAdded();
     print_info ("Resuming from ");
-    print_value ("%s", state.c_str ());
+    print_value ("%s", state.c_str());
     print_info (": %zu keyframes already done\n", resume);
   }
 
   std::mutex timings_mutex;
-  std::ofstream timings ((out / "timings.csv").string (), resume ? std::ios::app : std::ios::trunc);
-  if (!timings)
-  {
-    print_error ("%s: cannot write\n", (out / "timings.csv").c_str ());
+  std::ofstream timings ((out / "timings.csv").string(),
+                         resume ? std::ios::app : std::ios::trunc);
+  if (!timings) {
+    print_error ("%s: cannot write\n", (out / "timings.csv").c_str());
     return -1;
   }
   if (!resume)
@@ -532,36 +626,39 @@ main (int argc, char** argv)
   // Why a keyframe of an RGB-D sequence has the features it has: the front
   // end's counters at its frame (corner counts only where detection fell short).
   std::ofstream frontend;
-  if (rgbd_source)
-  {
-    frontend.open ((out / "frontend.csv").string (), resume ? std::ios::app : std::ios::trunc);
+  if (rgbd_source) {
+    frontend.open ((out / "frontend.csv").string(),
+                   resume ? std::ios::app : std::ios::trunc);
     if (!resume)
-      frontend << "keyframe,frame,features,depth_valid_pct,tracks_in,lost_flow,lost_border,lost_depth,"
-                  "lost_reprojection,lost_3d,detection_wanted,detected,corners,corners_no_depth,"
+      frontend << "keyframe,frame,features,depth_valid_pct,tracks_in,lost_flow,lost_"
+                  "border,lost_depth,"
+                  "lost_reprojection,lost_3d,detection_wanted,detected,corners,corners_"
+                  "no_depth,"
                   "corners_depth_step,corners_near_tracks\n";
   }
-  std::ofstream trajectory ((out / "trajectory.csv").string (), resume ? std::ios::app : std::ios::trunc);
+  std::ofstream trajectory ((out / "trajectory.csv").string(),
+                            resume ? std::ios::app : std::ios::trunc);
   if (!resume)
     trajectory << "keyframe,tx,ty,tz,qw,qx,qy,qz\n";
   trajectory.precision (9);
   // A resumed run continues the global rows' index where the stopped run left it.
   std::size_t global_runs = 0;
-  if (resume)
-  {
-    std::ifstream previous ((out / "timings.csv").string ());
+  if (resume) {
+    std::ifstream previous ((out / "timings.csv").string());
     for (std::string line; std::getline (previous, line);)
       global_runs += line.rfind ("global,", 0) == 0 ? 1 : 0;
   }
-  live.setResultCallback ([&] (const plc::SequenceClusteringResult& r)
-                          {
-                            std::lock_guard<std::mutex> lock (timings_mutex);
-                            timings << "global," << global_runs++ << "," << r.keyframes << "," << r.features << ","
-                                    << r.edges << "," << r.clusters << "," << r.mcl_ms << "," << r.graph_ms << ","
-                                    << r.stability << "\n";
-                          });
+  live.setResultCallback ([&] (const plc::SequenceClusteringResult& r) {
+    std::lock_guard<std::mutex> lock (timings_mutex);
+    timings << "global," << global_runs++ << "," << r.keyframes << "," << r.features
+            << "," << r.edges << "," << r.clusters << "," << r.mcl_ms << ","
+            << r.graph_ms << "," << r.stability << "\n";
+  });
 
-  print_info ("Input: %s, %s; keyframe stage: %s\n", input.c_str (), source->describe ().c_str (),
-              needs.method.c_str ());
+  print_info ("Input: %s, %s; keyframe stage: %s\n",
+              input.c_str(),
+              source->describe().c_str(),
+              needs.method.c_str());
   pcl::StopWatch total;
   std::size_t index = 0, added = 0, features_in_keyframes = 0;
   double keyframe_ms = 0.0, organized_ms = 0.0;
@@ -571,58 +668,56 @@ main (int argc, char** argv)
   bool stopped_early = false; // -stop_after: an empty map may still fill on resume
   // -method masks: keyframes with a usable mask, skipped ones (the last reason),
   // and the features left unclustered (instance 0, off the mask, border rule).
-  std::size_t masks_used = 0, masks_skipped = 0, mask_features = 0, mask_unassigned = 0, mask_border = 0;
+  std::size_t masks_used = 0, masks_skipped = 0, mask_features = 0, mask_unassigned = 0,
+              mask_border = 0;
   std::string last_mask_problem;
-  for (;;)
-  {
+  for (;;) {
     plc::Keyframe<PointT> kf;
     std::string stem, error;
     const bool skip = index < resume;
-    if (!source->next (kf, stem, skip, error))
-    {
-      if (!error.empty ())
-      {
-        print_error ("%s\n", error.c_str ());
+    if (!source->next (kf, stem, skip, error)) {
+      if (!error.empty()) {
+        print_error ("%s\n", error.c_str());
         return -1;
       }
       break;
     }
-    if (skip)
-    {
+    if (skip) {
       ++index;
       continue;
     }
-    if (!source->hasIds ())
+    if (!source->hasIds())
       live.setIdSource (plc::LiveClustering<PointT>::IdSource::Association);
     bool mask_skipped = false;
-    if (masks)
-    {
+    if (masks) {
       // The mask must have the frame's size: the organized grid, else the image.
       int width = -1, height = -1;
-      if (plc::isOrganizedKeyframeCloud (*kf.cloud))
-      {
+      if (plc::isOrganizedKeyframeCloud (*kf.cloud)) {
         width = static_cast<int> (kf.cloud->width);
         height = static_cast<int> (kf.cloud->height);
       }
-      else if (!kf.image.empty ())
-      {
+      else if (!kf.image.empty()) {
         width = kf.image.cols;
         height = kf.image.rows;
       }
-      else if (!kf.intrinsics.valid ())
-      {
-        print_error ("keyframe %s: -method masks needs each feature's pixel: an organized keyframe, or a sparse one "
-                     "with its image and intrinsics (<stem>.png + <stem>.intrinsics.txt)\n", stem.c_str ());
+      else if (!kf.intrinsics.valid()) {
+        print_error (
+            "keyframe %s: -method masks needs each feature's pixel: an organized "
+            "keyframe, or a sparse one "
+            "with its image and intrinsics (<stem>.png + <stem>.intrinsics.txt)\n",
+            stem.c_str());
         return -1;
       }
       cv::Mat mask;
       std::string problem;
-      const std::string file = source->maskFile ();
-      if (!plc::readInstanceMask (file, width, height, mask, problem))
-      {
+      const std::string file = source->maskFile();
+      if (!plc::readInstanceMask (file, width, height, mask, problem)) {
         // A frame without a usable mask adds nothing: all its features unclustered.
-        print_warn ("[keyframe %zu] %s: %s; keyframe skipped (its features left unclustered)\n", index, stem.c_str (),
-                    problem.c_str ());
+        print_warn (
+            "[keyframe %zu] %s: %s; keyframe skipped (its features left unclustered)\n",
+            index,
+            stem.c_str(),
+            problem.c_str());
         last_mask_problem = problem;
         ++masks_skipped;
         mask_skipped = true;
@@ -633,59 +728,61 @@ main (int argc, char** argv)
       masks->setMask (mask, file);
     }
     plc::KeyframeReport report;
-    if (!live.addKeyframe (kf, &report))
-    {
-      print_error ("keyframe %s: refused\n", stem.c_str ());
+    if (!live.addKeyframe (kf, &report)) {
+      print_error ("keyframe %s: refused\n", stem.c_str());
       return -1;
     }
     keyframe_ms += report.timings.total_ms;
-    if (masks && !mask_skipped)
-    {
-      mask_features += report.features.size ();
-      mask_unassigned += masks->getUnassignedCount ();
-      mask_border += masks->getBorderSkippedCount ();
+    if (masks && !mask_skipped) {
+      mask_features += report.features.size();
+      mask_unassigned += masks->getUnassignedCount();
+      mask_border += masks->getBorderSkippedCount();
     }
-    if (rgbd_source)
-    {
-      organized_ms += rgbd_source->organizedMs ();
-      const plc::FrameStatistics& fs_ = rgbd_source->keyframeStatistics ();
-      const std::size_t n = report.features.size ();
-      frontend << index << "," << rgbd_source->keyframeFrameName () << "," << n << ","
-               << std::lround (100.0 * fs_.depth_valid_fraction) << "," << fs_.tracks_in << "," << fs_.lost_flow
-               << "," << fs_.lost_border << "," << fs_.lost_depth << "," << fs_.lost_reprojection << ","
-               << fs_.lost_3d << "," << fs_.detection_wanted << "," << fs_.detected << "," << fs_.corners << ","
-               << fs_.corners_no_depth << "," << fs_.corners_depth_step << "," << fs_.corners_near_tracks << "\n"
+    if (rgbd_source) {
+      organized_ms += rgbd_source->organizedMs();
+      const plc::FrameStatistics& fs_ = rgbd_source->keyframeStatistics();
+      const std::size_t n = report.features.size();
+      frontend << index << "," << rgbd_source->keyframeFrameName() << "," << n << ","
+               << std::lround (100.0 * fs_.depth_valid_fraction) << "," << fs_.tracks_in
+               << "," << fs_.lost_flow << "," << fs_.lost_border << ","
+               << fs_.lost_depth << "," << fs_.lost_reprojection << "," << fs_.lost_3d
+               << "," << fs_.detection_wanted << "," << fs_.detected << ","
+               << fs_.corners << "," << fs_.corners_no_depth << ","
+               << fs_.corners_depth_step << "," << fs_.corners_near_tracks << "\n"
                << std::flush;
-      if (n < kFewFeatures)
-      {
-        const std::string why = fs_.shortfallReason ();
-        print_warn ("[keyframe %zu] %s: only %zu features%s%s\n", index, rgbd_source->keyframeFrameName ().c_str (), n,
-                    why.empty () ? "" : ": ", why.c_str ());
-        last_shortfall = rgbd_source->keyframeFrameName () + ": " + std::to_string (n) + " features" +
-                         (why.empty () ? "" : ": " + why);
+      if (n < kFewFeatures) {
+        const std::string why = fs_.shortfallReason();
+        print_warn ("[keyframe %zu] %s: only %zu features%s%s\n",
+                    index,
+                    rgbd_source->keyframeFrameName().c_str(),
+                    n,
+                    why.empty() ? "" : ": ",
+                    why.c_str());
+        last_shortfall = rgbd_source->keyframeFrameName() + ": " + std::to_string (n) +
+                         " features" + (why.empty() ? "" : ": " + why);
       }
     }
-    features_in_keyframes += report.features.size ();
+    features_in_keyframes += report.features.size();
     {
       const Eigen::Vector4f& c = kf.cloud->sensor_origin_;
       const Eigen::Quaternionf& q = kf.cloud->sensor_orientation_;
-      trajectory << index << "," << c[0] << "," << c[1] << "," << c[2] << "," << q.w () << "," << q.x () << ","
-                 << q.y () << "," << q.z () << "\n"
+      trajectory << index << "," << c[0] << "," << c[1] << "," << c[2] << "," << q.w()
+                 << "," << q.x() << "," << q.y() << "," << q.z() << "\n"
                  << std::flush;
     }
     {
-      std::ofstream csv ((out / "keyframes" / (stem + ".csv")).string ());
+      std::ofstream csv ((out / "keyframes" / (stem + ".csv")).string());
       csv << "feature_id,cluster\n";
-      for (std::size_t k = 0; k < report.ids.size (); ++k)
+      for (std::size_t k = 0; k < report.ids.size(); ++k)
         csv << report.ids[k] << "," << report.labels[k] << "\n";
     }
     {
       std::lock_guard<std::mutex> lock (timings_mutex);
-      timings << "keyframe," << index << ",1," << report.features.size () << ",," << report.clusters.size ()
-              << "," << report.timings.total_ms << ",,\n";
+      timings << "keyframe," << index << ",1," << report.features.size() << ",,"
+              << report.clusters.size() << "," << report.timings.total_ms << ",,\n";
     }
-    if (render && !kf.image.empty () && kf.intrinsics.valid () && index % static_cast<std::size_t> (render_every) == 0)
-    {
+    if (render && !kf.image.empty() && kf.intrinsics.valid() &&
+        index % static_cast<std::size_t> (render_every) == 0) {
       // Figure 1: the keyframe's features in their clusters, and the
       // medoid-shift modes beside the merged clusters.
       pcl::PointCloud<PointT> features;
@@ -693,88 +790,96 @@ main (int argc, char** argv)
       features.sensor_origin_ = kf.cloud->sensor_origin_;
       features.sensor_orientation_ = kf.cloud->sensor_orientation_;
       const auto pixels = plc::projectFeatures (features, kf.intrinsics);
-      std::vector<std::uint32_t> merged (report.labels.size (), plc::kUnlabelled);
-      for (std::size_t k = 0; k < report.labels.size (); ++k)
+      std::vector<std::uint32_t> merged (report.labels.size(), plc::kUnlabelled);
+      for (std::size_t k = 0; k < report.labels.size(); ++k)
         if (report.labels[k] >= 0)
           merged[k] = static_cast<std::uint32_t> (report.labels[k]);
       std::unordered_map<pcl::index_t, std::uint32_t> mode_of;
       // Without medoid-shift (lccp), the left panel shows the segments too.
-      const auto& modes = live.getKeyframeSegmenter () ? report.clusters
-                                                        : live.keyframeClustering ().getMedoidShiftClusters ();
-      for (std::size_t c = 0; c < modes.size (); ++c)
+      const auto& modes = live.getKeyframeSegmenter()
+                              ? report.clusters
+                              : live.keyframeClustering().getMedoidShiftClusters();
+      for (std::size_t c = 0; c < modes.size(); ++c)
         for (const auto i : modes[c].indices)
           mode_of[i] = static_cast<std::uint32_t> (c);
-      std::vector<std::uint32_t> mode_labels (report.features.size (), plc::kUnlabelled);
-      for (std::size_t k = 0; k < report.features.size (); ++k)
-      {
+      std::vector<std::uint32_t> mode_labels (report.features.size(), plc::kUnlabelled);
+      for (std::size_t k = 0; k < report.features.size(); ++k) {
         const auto it = mode_of.find (report.features[k]);
-        if (it != mode_of.end ())
+        if (it != mode_of.end())
           mode_labels[k] = it->second;
       }
-      const std::string overlay = (out / "render" / ("overlay-" + stem + ".png")).string ();
-      const std::string stages = (out / "render" / ("stages-" + stem + ".png")).string ();
-      if (!cv::imwrite (overlay, plc::drawClusteredFeatures (kf.image, pixels, merged)) ||
-          !cv::imwrite (stages, plc::drawClusteringStages (kf.image, pixels, mode_labels, merged)))
-      {
-        print_error ("%s: cannot write\n", overlay.c_str ());
+      const std::string overlay =
+          (out / "render" / ("overlay-" + stem + ".png")).string();
+      const std::string stages =
+          (out / "render" / ("stages-" + stem + ".png")).string();
+      if (!cv::imwrite (overlay,
+                        plc::drawClusteredFeatures (kf.image, pixels, merged)) ||
+          !cv::imwrite (
+              stages,
+              plc::drawClusteringStages (kf.image, pixels, mode_labels, merged))) {
+        print_error ("%s: cannot write\n", overlay.c_str());
         return -1;
       }
     }
-    const auto latest = live.clusterLabels ();
-    print_info ("[keyframe %zu] %s: ", index, stem.c_str ());
-    print_value ("%zu", report.features.size ());
+    const auto latest = live.clusterLabels();
+    print_info ("[keyframe %zu] %s: ", index, stem.c_str());
+    print_value ("%zu", report.features.size());
     print_info (" features, ");
-    print_value ("%zu", report.clusters.size ());
-    print_info (" clusters, %.1f ms | global (%zu keyframes): %zu features, %zu clusters\n",
-                report.timings.total_ms, latest->keyframes, latest->features, latest->clusters);
+    print_value ("%zu", report.clusters.size());
+    print_info (
+        " clusters, %.1f ms | global (%zu keyframes): %zu features, %zu clusters\n",
+        report.timings.total_ms,
+        latest->keyframes,
+        latest->features,
+        latest->clusters);
     ++index;
     ++added;
-    if (!state.empty ())
-    {
+    if (!state.empty()) {
       std::string why;
-      if (!live.saveState (state, &why))
-      {
-        print_error ("%s\n", why.c_str ());
+      if (!live.saveState (state, &why)) {
+        print_error ("%s\n", why.c_str());
         return -1;
       }
     }
-    if (stop_after >= 0 && added >= static_cast<std::size_t> (stop_after))
-    {
+    if (stop_after >= 0 && added >= static_cast<std::size_t> (stop_after)) {
       print_info ("Stopping after %zu keyframes (-stop_after)\n", added);
       stopped_early = true;
       break;
     }
   }
-  if (index < resume)
-  {
-    print_error ("%s: the state has %zu keyframes but the input only %zu\n", state.c_str (), resume, index);
+  if (index < resume) {
+    print_error ("%s: the state has %zu keyframes but the input only %zu\n",
+                 state.c_str(),
+                 resume,
+                 index);
     return -1;
   }
 
-  if (masks && masks_used == 0 && added > 0 && !(stopped_early && !state.empty ()))
-  {
-    live.flush ();
-    print_error ("%s: -method masks: no keyframe has a usable instance mask (%zu keyframes skipped; last: %s)\n",
-                 input.c_str (), masks_skipped, last_mask_problem.c_str ());
+  if (masks && masks_used == 0 && added > 0 && !(stopped_early && !state.empty())) {
+    live.flush();
+    print_error ("%s: -method masks: no keyframe has a usable instance mask (%zu "
+                 "keyframes skipped; last: %s)\n",
+                 input.c_str(),
+                 masks_skipped,
+                 last_mask_problem.c_str());
     return 3;
   }
   pcl::StopWatch flush_watch;
-  live.flush ();
-  const double flush_ms = flush_watch.getTime ();
-  const auto result = live.clusterLabels ();
-  const auto map = live.mapFeatures ();
+  live.flush();
+  const double flush_ms = flush_watch.getTime();
+  const auto result = live.clusterLabels();
+  const auto map = live.mapFeatures();
   std::vector<std::uint64_t> ids;
   for (const auto& e : result->labels)
     ids.push_back (e.first);
-  std::sort (ids.begin (), ids.end ());
+  std::sort (ids.begin(), ids.end());
   pcl::PointCloud<PointT> cloud;
-  for (const auto id : ids)
-  {
+  for (const auto id : ids) {
     const auto it = map.find (id);
-    if (it == map.end ())
+    if (it == map.end())
       continue;
     PointT p;
-    p.getVector3fMap () = it->second.position ().cast<float> ();
+    p.getVector3fMap() = it->second.position().cast<float>();
     p.r = it->second.r;
     p.g = it->second.g;
     p.b = it->second.b;
@@ -784,115 +889,129 @@ main (int argc, char** argv)
   }
   {
     // The same map with feature ids, for evaluation and for other tools.
-    std::ofstream csv ((out / "map_features.csv").string ());
+    std::ofstream csv ((out / "map_features.csv").string());
     csv << "feature_id,x,y,z,cluster\n";
     csv.precision (9);
-    for (const auto id : ids)
-    {
+    for (const auto id : ids) {
       const auto it = map.find (id);
-      if (it == map.end ())
+      if (it == map.end())
         continue;
-      const Eigen::Vector3d p = it->second.position ();
-      csv << id << "," << p.x () << "," << p.y () << "," << p.z () << "," << result->labels.at (id) << "\n";
+      const Eigen::Vector3d p = it->second.position();
+      csv << id << "," << p.x() << "," << p.y() << "," << p.z() << ","
+          << result->labels.at (id) << "\n";
     }
   }
-  const std::string map_path = (out / "map.pcd").string ();
-  if ((cloud.empty () ? pcl::io::savePCDFileASCII (map_path, cloud) : pcl::io::savePCDFileBinary (map_path, cloud)) < 0)
-  {
-    print_error ("%s: cannot write\n", map_path.c_str ());
+  const std::string map_path = (out / "map.pcd").string();
+  if ((cloud.empty() ? pcl::io::savePCDFileASCII (map_path, cloud)
+                     : pcl::io::savePCDFileBinary (map_path, cloud)) < 0) {
+    print_error ("%s: cannot write\n", map_path.c_str());
     return -1;
   }
-  if (!abc_path.empty ())
-  {
+  if (!abc_path.empty()) {
     std::ofstream abc (abc_path);
-    if (!abc || !plc::writeAbc (live.graph (), abc))
-    {
-      print_error ("%s: cannot write\n", abc_path.c_str ());
+    if (!abc || !plc::writeAbc (live.graph(), abc)) {
+      print_error ("%s: cannot write\n", abc_path.c_str());
       return -1;
     }
   }
-  if (render)
-  {
+  if (render) {
     pcl::StopWatch sw;
-    trajectory.flush ();
-    timings.flush ();
+    trajectory.flush();
+    timings.flush();
     std::vector<plc::KeyframePose> poses;
     std::string why;
-    if (!plc::readTrajectory (out.string (), poses, &why))
-      print_warn ("%s; rendering the map without the camera path\n", why.c_str ());
-    const std::string map_png = (out / "render" / "map.png").string ();
-    if (!plc::renderMap (cloud, poses, plc::MapRenderOptions (), map_png, &why) ||
-        !plc::writeTimingPlot ((out / "timings.csv").string (), (out / "render" / "timings.png").string (),
-                               cv::Size (1400, 560), &why))
-    {
-      print_error ("render: %s\n", why.c_str ());
+    if (!plc::readTrajectory (out.string(), poses, &why))
+      print_warn ("%s; rendering the map without the camera path\n", why.c_str());
+    const std::string map_png = (out / "render" / "map.png").string();
+    if (!plc::renderMap (cloud, poses, plc::MapRenderOptions(), map_png, &why) ||
+        !plc::writeTimingPlot ((out / "timings.csv").string(),
+                               (out / "render" / "timings.png").string(),
+                               cv::Size (1400, 560),
+                               &why)) {
+      print_error ("render: %s\n", why.c_str());
       return -1;
     }
     print_info ("Rendered ");
-    print_value ("%s", (out / "render").c_str ());
-    print_info (" (map, timing plot%s) in %.0f ms\n", added ? ", keyframe overlays" : "", sw.getTime ());
+    print_value ("%s", (out / "render").c_str());
+    print_info (" (map, timing plot%s) in %.0f ms\n",
+                added ? ", keyframe overlays" : "",
+                sw.getTime());
   }
   std::size_t clusters = 0;
   {
     std::vector<std::uint32_t> labels;
     for (const auto& e : result->labels)
       labels.push_back (e.second);
-    std::sort (labels.begin (), labels.end ());
-    clusters = static_cast<std::size_t> (std::unique (labels.begin (), labels.end ()) - labels.begin ());
+    std::sort (labels.begin(), labels.end());
+    clusters = static_cast<std::size_t> (std::unique (labels.begin(), labels.end()) -
+                                         labels.begin());
   }
   // -stop_after with -state: the map may still fill when the run resumes.
-  if (cloud.empty () && !(stopped_early && !state.empty ()))
-  {
+  if (cloud.empty() && !(stopped_early && !state.empty())) {
     // An empty map is a failure, not a result: say why and exit non-zero.
     std::string why;
-    if (index == 0 && rgbd_source && rgbd_source->framesRefused () == rgbd_source->framesRead ())
-      why = "every frame was refused by the front end (last: " + rgbd_source->lastRefusal () + ")";
+    if (index == 0 && rgbd_source &&
+        rgbd_source->framesRefused() == rgbd_source->framesRead())
+      why = "every frame was refused by the front end (last: " +
+            rgbd_source->lastRefusal() + ")";
     else if (index == 0)
       why = "the input gave no keyframe";
-    else if (added > 0 && features_in_keyframes == 0)
-    {
+    else if (added > 0 && features_in_keyframes == 0) {
       why = "no keyframe has a feature";
-      if (rgbd_source && rgbd_source->framesWithoutDepth () == rgbd_source->framesRead () - rgbd_source->framesRefused ())
-        why += ": no frame has valid depth (every depth pixel is 0 or outside the depth range)";
-      else if (!last_shortfall.empty ())
+      if (rgbd_source && rgbd_source->framesWithoutDepth() ==
+                             rgbd_source->framesRead() - rgbd_source->framesRefused())
+        why += ": no frame has valid depth (every depth pixel is 0 or outside the "
+               "depth range)";
+      else if (!last_shortfall.empty())
         why += " (" + last_shortfall + ")";
     }
     else
-      why = std::to_string (map.size ()) + " features seen, none in at least " + std::to_string (min_obs) +
+      why = std::to_string (map.size()) + " features seen, none in at least " +
+            std::to_string (min_obs) +
             " keyframes (-min_obs): " + std::to_string (index) + " keyframe(s) in all" +
-            (last_shortfall.empty () ? "" : "; " + last_shortfall);
-    print_error ("%s: no feature reached the global stage, no persistent cluster: %s. Wrote %s (empty)\n",
-                 input.c_str (), why.c_str (), map_path.c_str ());
+            (last_shortfall.empty() ? "" : "; " + last_shortfall);
+    print_error ("%s: no feature reached the global stage, no persistent cluster: %s. "
+                 "Wrote %s (empty)\n",
+                 input.c_str(),
+                 why.c_str(),
+                 map_path.c_str());
     return 3;
   }
   print_info ("Done: ");
   print_value ("%zu", added);
-  print_info (" keyframes this run (%.1f ms keyframe stage on average", added ? keyframe_ms / added : 0.0);
+  print_info (" keyframes this run (%.1f ms keyframe stage on average",
+              added ? keyframe_ms / added : 0.0);
   if (needs.organized)
-    print_info (", %s, + %.1f ms to build each organized frame", needs.method.c_str (),
+    print_info (", %s, + %.1f ms to build each organized frame",
+                needs.method.c_str(),
                 added ? organized_ms / added : 0.0);
   print_info ("), ");
-  print_value ("%zu", map.size ());
+  print_value ("%zu", map.size());
   print_info (" features seen, ");
-  print_value ("%zu", cloud.size ());
+  print_value ("%zu", cloud.size());
   print_info (" in the global stage, ");
   print_value ("%zu", clusters);
-  print_info (" persistent clusters; waited %.1f ms for the last global run; total ", flush_ms);
-  print_value ("%.1f", total.getTime ());
+  print_info (" persistent clusters; waited %.1f ms for the last global run; total ",
+              flush_ms);
+  print_value ("%.1f", total.getTime());
   print_info (" ms\nWrote ");
-  print_value ("%s", map_path.c_str ());
-  print_info (", %s, %s\n", (out / "keyframes").c_str (), (out / "timings.csv").c_str ());
-  if (masks)
-  {
+  print_value ("%s", map_path.c_str());
+  print_info (", %s, %s\n", (out / "keyframes").c_str(), (out / "timings.csv").c_str());
+  if (masks) {
     // Skipped keyframes are counted here, each was named in a warning.
     print_info ("Masks: ");
     print_value ("%zu", masks_used);
     print_info (" keyframes with a usable mask, ");
     print_value ("%zu", masks_skipped);
-    print_info (" skipped (mask missing or bad%s%s); of the %zu features with a mask, %zu on no instance and %zu on "
+    print_info (" skipped (mask missing or bad%s%s); of the %zu features with a mask, "
+                "%zu on no instance and %zu on "
                 "a mask border (-mask_border %d) left unclustered\n",
-                masks_skipped ? "; last: " : "", masks_skipped ? last_mask_problem.c_str () : "", mask_features,
-                mask_unassigned, mask_border, masks->getBorderRadius ());
+                masks_skipped ? "; last: " : "",
+                masks_skipped ? last_mask_problem.c_str() : "",
+                mask_features,
+                mask_unassigned,
+                mask_border,
+                masks->getBorderRadius());
   }
   return 0;
 }

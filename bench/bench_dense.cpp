@@ -7,16 +7,15 @@
 // or PLC_MOSD_DIR) when present, else one synthetic 640x480 tabletop frame;
 // the label says which. One iteration processes every frame once; the
 // counters give the mean per frame and per step.
-#include <pcl_live_cluster/keyframe/extensions/depth_edge_term.h>
-#include <pcl_live_cluster/frontend/feature_detection.h>
-#include <pcl_live_cluster/keyframe/keyframe_clustering.h>
-#include <pcl_live_cluster/io/keyframe_io.h>
-#include <pcl_live_cluster/keyframe/extensions/lccp_keyframe_segmenter.h>
-#include <pcl_live_cluster/evaluation/synthetic_scene.h>
-
 #include <pcl/common/time.h>
 
 #include <benchmark/benchmark.h>
+#include <pcl_live_cluster/evaluation/synthetic_scene.h>
+#include <pcl_live_cluster/frontend/feature_detection.h>
+#include <pcl_live_cluster/io/keyframe_io.h>
+#include <pcl_live_cluster/keyframe/extensions/depth_edge_term.h>
+#include <pcl_live_cluster/keyframe/extensions/lccp_keyframe_segmenter.h>
+#include <pcl_live_cluster/keyframe/keyframe_clustering.h>
 
 #include <algorithm>
 #include <cstdlib>
@@ -27,10 +26,8 @@ namespace plc = pcl::live_cluster;
 using PointT = pcl::PointXYZRGBL;
 using Cloud = pcl::PointCloud<PointT>;
 
-namespace
-{
-struct Frames
-{
+namespace {
+struct Frames {
   std::vector<Cloud::Ptr> clouds;
   std::string source;
 };
@@ -39,35 +36,35 @@ const Frames&
 frames ()
 {
   static Frames f;
-  if (!f.clouds.empty ())
+  if (!f.clouds.empty())
     return f;
   const char* env = std::getenv ("PLC_MOSD_DIR");
-  const std::filesystem::path dir =
-      env ? std::filesystem::path (env)
-          : std::filesystem::path (PLC_BENCH_SOURCE_DIR) / ".." / "shared" / "data" / "mosd-learn";
+  const std::filesystem::path dir = env ? std::filesystem::path (env)
+                                        : std::filesystem::path (PLC_BENCH_SOURCE_DIR) /
+                                              ".." / "shared" / "data" / "mosd-learn";
   std::vector<std::filesystem::path> files;
   if (std::filesystem::is_directory (dir))
     for (const auto& e : std::filesystem::directory_iterator (dir))
-      if (e.path ().extension () == ".pcd")
-        files.push_back (e.path ());
-  std::sort (files.begin (), files.end ());
-  for (const auto& file : files)
-  {
+      if (e.path().extension() == ".pcd")
+        files.push_back (e.path());
+  std::sort (files.begin(), files.end());
+  for (const auto& file : files) {
     Cloud::Ptr c (new Cloud);
     plc::KeyframeFileInfo info;
     std::string error;
-    if (plc::loadKeyframePCD (file.string (), *c, info, error) && c->height > 1)
+    if (plc::loadKeyframePCD (file.string(), *c, info, error) && c->height > 1)
       f.clouds.push_back (c);
   }
-  if (!f.clouds.empty ())
-  {
-    f.source = "mOSD " + std::to_string (f.clouds.size ()) + " scenes";
+  if (!f.clouds.empty()) {
+    f.source = "mOSD " + std::to_string (f.clouds.size()) + " scenes";
     return f;
   }
   // No real data: the first keyframe of the generated tabletop orbit.
   const plc::SyntheticScene scene;
   plc::SyntheticFrame frame;
-  scene.render (plc::makeCameraPath (plc::CameraPath::Orbit, 2).front (), plc::syntheticDefaultIntrinsics (), frame);
+  scene.render (plc::makeCameraPath (plc::CameraPath::Orbit, 2).front(),
+                plc::syntheticDefaultIntrinsics(),
+                frame);
   Cloud::Ptr c (new Cloud);
   plc::syntheticFrameToCloud (frame, *c);
   f.clouds.push_back (c);
@@ -78,7 +75,7 @@ frames ()
 void
 BM_DenseKeyframeStage (benchmark::State& state)
 {
-  const Frames& f = frames ();
+  const Frames& f = frames();
   plc::KeyframeClustering<PointT> kc;
   plc::DepthEdgeTerm<PointT> edges;
   plc::setDenseMode (kc, edges);
@@ -86,24 +83,25 @@ BM_DenseKeyframeStage (benchmark::State& state)
   double detect = 0, hist = 0, dist = 0, ms = 0, agg = 0;
   std::size_t clusters_found = 0;
   for (auto _ : state)
-    for (const auto& cloud : f.clouds)
-    {
+    for (const auto& cloud : f.clouds) {
       pcl::StopWatch sw;
-      pcl::IndicesPtr features (new pcl::Indices (plc::detectOrganizedFeatures (*cloud, detection)));
-      detect += sw.getTime ();
+      pcl::IndicesPtr features (
+          new pcl::Indices (plc::detectOrganizedFeatures (*cloud, detection)));
+      detect += sw.getTime();
       kc.setInputCloud (cloud);
       kc.setIndices (features);
       std::vector<pcl::PointIndices> clusters;
       kc.extract (clusters);
-      benchmark::DoNotOptimize (clusters.data ());
-      const auto& t = kc.getTimings ();
+      benchmark::DoNotOptimize (clusters.data());
+      const auto& t = kc.getTimings();
       hist += t.histograms_ms;
       dist += t.distances_ms;
       ms += t.medoid_shift_ms;
       agg += t.agglomeration_ms;
-      clusters_found += clusters.size ();
+      clusters_found += clusters.size();
     }
-  const double n = static_cast<double> (state.iterations ()) * static_cast<double> (f.clouds.size ());
+  const double n =
+      static_cast<double> (state.iterations()) * static_cast<double> (f.clouds.size());
   state.counters["frame_ms"] = (detect + hist + dist + ms + agg) / n;
   state.counters["detect_ms"] = detect / n;
   state.counters["hist_ms"] = hist / n;
@@ -117,23 +115,24 @@ BM_DenseKeyframeStage (benchmark::State& state)
 void
 BM_LccpKeyframeStage (benchmark::State& state)
 {
-  const Frames& f = frames ();
+  const Frames& f = frames();
   plc::LccpKeyframeSegmenter<PointT> lccp;
   plc::FeatureDetectionParameters detection;
   double total = 0;
   for (auto _ : state)
-    for (const auto& cloud : f.clouds)
-    {
+    for (const auto& cloud : f.clouds) {
       pcl::StopWatch sw;
-      pcl::IndicesPtr features (new pcl::Indices (plc::detectOrganizedFeatures (*cloud, detection)));
+      pcl::IndicesPtr features (
+          new pcl::Indices (plc::detectOrganizedFeatures (*cloud, detection)));
       lccp.setInputCloud (cloud);
       lccp.setIndices (features);
       std::vector<pcl::PointIndices> clusters;
       lccp.extract (clusters);
-      benchmark::DoNotOptimize (clusters.data ());
-      total += sw.getTime ();
+      benchmark::DoNotOptimize (clusters.data());
+      total += sw.getTime();
     }
-  state.counters["frame_ms"] = total / (static_cast<double> (state.iterations ()) * static_cast<double> (f.clouds.size ()));
+  state.counters["frame_ms"] = total / (static_cast<double> (state.iterations()) *
+                                        static_cast<double> (f.clouds.size()));
   state.SetLabel (f.source);
 }
 } // namespace
@@ -141,4 +140,4 @@ BM_LccpKeyframeStage (benchmark::State& state)
 BENCHMARK (BM_DenseKeyframeStage)->Unit (benchmark::kMillisecond)->MinTime (2.0);
 BENCHMARK (BM_LccpKeyframeStage)->Unit (benchmark::kMillisecond)->Iterations (1);
 
-BENCHMARK_MAIN ();
+BENCHMARK_MAIN();

@@ -12,14 +12,13 @@
  * Without those options it is a Google Benchmark program: BM_FullMcl and
  * BM_IncrementalUpdate on the last keyframe of a 400-keyframe stream.
  */
-#include <pcl_live_cluster/evaluation/clustering_metrics.h>
-#include <pcl_live_cluster/sequence/cooccurrence_accumulator.h>
-#include <pcl_live_cluster/sequence/incremental_markov_clustering.h>
-#include <pcl_live_cluster/evaluation/keyframe_stream.h>
+#include <pcl/common/time.h>
 
 #include <benchmark/benchmark.h>
-
-#include <pcl/common/time.h>
+#include <pcl_live_cluster/evaluation/clustering_metrics.h>
+#include <pcl_live_cluster/evaluation/keyframe_stream.h>
+#include <pcl_live_cluster/sequence/cooccurrence_accumulator.h>
+#include <pcl_live_cluster/sequence/incremental_markov_clustering.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -33,29 +32,25 @@
 namespace fs = std::filesystem;
 using namespace pcl::live_cluster;
 
-namespace
-{
+namespace {
 std::vector<StreamKeyframe>
 readRun (const std::string& dir)
 {
   std::vector<fs::path> files;
   for (const auto& e : fs::directory_iterator (fs::path (dir) / "keyframes"))
-    if (e.path ().extension () == ".csv")
-      files.push_back (e.path ());
-  std::sort (files.begin (), files.end ());
+    if (e.path().extension() == ".csv")
+      files.push_back (e.path());
+  std::sort (files.begin(), files.end());
   std::vector<StreamKeyframe> run;
-  for (const auto& f : files)
-  {
+  for (const auto& f : files) {
     std::ifstream in (f);
     std::string line;
     std::getline (in, line); // header
     StreamKeyframe kf;
-    while (std::getline (in, line))
-    {
+    while (std::getline (in, line)) {
       std::uint64_t id = 0;
       int cluster = -1;
-      if (std::sscanf (line.c_str (), "%lu,%d", &id, &cluster) == 2)
-      {
+      if (std::sscanf (line.c_str(), "%lu,%d", &id, &cluster) == 2) {
         kf.ids.push_back (id);
         kf.labels.push_back (cluster);
       }
@@ -80,62 +75,79 @@ runStream (const std::vector<StreamKeyframe>& stream, int refresh, int check)
   std::vector<std::vector<std::uint64_t>> previous_full;
   std::vector<std::uint64_t> previous_ids;
   double min_consecutive = 1.0;
-  for (std::size_t k = 0; k < stream.size (); ++k)
-  {
+  for (std::size_t k = 0; k < stream.size(); ++k) {
     acc.addKeyframe (stream[k].ids, stream[k].labels);
-    const CooccurrenceGraph g = acc.graph ();
-    std::unordered_set<std::uint64_t> changed (stream[k].ids.begin (), stream[k].ids.end ());
+    const CooccurrenceGraph g = acc.graph();
+    std::unordered_set<std::uint64_t> changed (stream[k].ids.begin(),
+                                               stream[k].ids.end());
     IncrementalMarkovReport rep;
-    const bool refresh_now = refresh > 0 && k > 0 && k % static_cast<std::size_t> (refresh) == 0;
-    const bool ok = refresh_now ? inc.clusterAll (g, &rep) : inc.update (g, changed, &rep);
-    if (!ok)
-    {
-      std::fprintf (stderr, "keyframe %zu: %s\n", k, inc.getLastError ().c_str ());
+    const bool refresh_now =
+        refresh > 0 && k > 0 && k % static_cast<std::size_t> (refresh) == 0;
+    const bool ok =
+        refresh_now ? inc.clusterAll (g, &rep) : inc.update (g, changed, &rep);
+    if (!ok) {
+      std::fprintf (stderr, "keyframe %zu: %s\n", k, inc.getLastError().c_str());
       return 1;
     }
-    if (!rep.full)
-    {
+    if (!rep.full) {
       sum_update += rep.ms;
       max_update = std::max (max_update, rep.ms);
       ++updates;
     }
     double full_ms = -1.0, a = -2.0;
-    if (check > 0 && (k % static_cast<std::size_t> (check) == 0 || k + 1 == stream.size ()))
-    {
+    if (check > 0 &&
+        (k % static_cast<std::size_t> (check) == 0 || k + 1 == stream.size())) {
       IncrementalMarkovReport frep;
       full.clusterAll (g, &frep);
       full_ms = frep.ms;
       sum_full += frep.ms;
       ++full_runs;
-      a = adjustedRandIndex (inc.clusters (), full.clusters (), g.ids);
-      if (!previous_full.empty ())
-        min_consecutive = std::min (min_consecutive, adjustedRandIndex (previous_full, full.clusters (), previous_ids));
-      previous_full = full.clusters ();
+      a = adjustedRandIndex (inc.clusters(), full.clusters(), g.ids);
+      if (!previous_full.empty())
+        min_consecutive =
+            std::min (min_consecutive,
+                      adjustedRandIndex (previous_full, full.clusters(), previous_ids));
+      previous_full = full.clusters();
       previous_ids = g.ids;
       min_ari = std::min (min_ari, a);
       ++checks;
     }
-    std::printf ("%zu,%zu,%zu,%s,%zu,%.1f,%.1f,%.4f\n", k, g.ids.size (),
-                 static_cast<std::size_t> (g.probabilities.nonZeros ()) / 2, rep.full ? "full" : "region",
-                 rep.region_nodes, rep.ms, full_ms, a);
+    std::printf ("%zu,%zu,%zu,%s,%zu,%.1f,%.1f,%.4f\n",
+                 k,
+                 g.ids.size(),
+                 static_cast<std::size_t> (g.probabilities.nonZeros()) / 2,
+                 rep.full ? "full" : "region",
+                 rep.region_nodes,
+                 rep.ms,
+                 full_ms,
+                 a);
   }
-  std::printf ("# %zu keyframes: region updates %d, mean %.1f ms, max %.1f ms; from-scratch MCL at %d checkpoints, "
-               "mean %.1f ms; min ARI (incremental vs from scratch) %.4f over %d checkpoints; min ARI of consecutive "
+  std::printf ("# %zu keyframes: region updates %d, mean %.1f ms, max %.1f ms; "
+               "from-scratch MCL at %d checkpoints, "
+               "mean %.1f ms; min ARI (incremental vs from scratch) %.4f over %d "
+               "checkpoints; min ARI of consecutive "
                "from-scratch runs on their common features %.4f\n",
-               stream.size (), updates, updates ? sum_update / updates : 0.0, max_update, full_runs,
-               full_runs ? sum_full / full_runs : 0.0, min_ari, checks, min_consecutive);
+               stream.size(),
+               updates,
+               updates ? sum_update / updates : 0.0,
+               max_update,
+               full_runs,
+               full_runs ? sum_full / full_runs : 0.0,
+               min_ari,
+               checks,
+               min_consecutive);
   return 0;
 }
 
 CooccurrenceAccumulator&
 streamAccumulator (std::vector<StreamKeyframe>& stream)
 {
-  static std::vector<StreamKeyframe> s = makeKeyframeStream (KeyframeStreamParameters ());
+  static std::vector<StreamKeyframe> s =
+      makeKeyframeStream (KeyframeStreamParameters());
   static CooccurrenceAccumulator acc (2);
   static bool built = false;
-  if (!built)
-  {
-    for (std::size_t k = 0; k + 1 < s.size (); ++k)
+  if (!built) {
+    for (std::size_t k = 0; k + 1 < s.size(); ++k)
       acc.addKeyframe (s[k].ids, s[k].labels);
     built = true;
   }
@@ -148,15 +160,14 @@ BM_FullMcl (benchmark::State& state)
 {
   std::vector<StreamKeyframe> s;
   CooccurrenceAccumulator acc = streamAccumulator (s);
-  acc.addKeyframe (s.back ().ids, s.back ().labels);
-  const CooccurrenceGraph g = acc.graph ();
-  for (auto _ : state)
-  {
+  acc.addKeyframe (s.back().ids, s.back().labels);
+  const CooccurrenceGraph g = acc.graph();
+  for (auto _ : state) {
     IncrementalMarkovClustering inc;
     inc.clusterAll (g);
-    benchmark::DoNotOptimize (inc.clusters ().size ());
+    benchmark::DoNotOptimize (inc.clusters().size());
   }
-  state.counters["features"] = static_cast<double> (g.ids.size ());
+  state.counters["features"] = static_cast<double> (g.ids.size());
 }
 BENCHMARK (BM_FullMcl)->Unit (benchmark::kMillisecond)->Iterations (3);
 
@@ -166,18 +177,18 @@ BM_IncrementalUpdate (benchmark::State& state)
   std::vector<StreamKeyframe> s;
   CooccurrenceAccumulator acc = streamAccumulator (s);
   IncrementalMarkovClustering base;
-  base.clusterAll (acc.graph ());
-  acc.addKeyframe (s.back ().ids, s.back ().labels);
-  const CooccurrenceGraph g = acc.graph ();
-  const std::unordered_set<std::uint64_t> changed (s.back ().ids.begin (), s.back ().ids.end ());
+  base.clusterAll (acc.graph());
+  acc.addKeyframe (s.back().ids, s.back().labels);
+  const CooccurrenceGraph g = acc.graph();
+  const std::unordered_set<std::uint64_t> changed (s.back().ids.begin(),
+                                                   s.back().ids.end());
   IncrementalMarkovReport rep;
-  for (auto _ : state)
-  {
+  for (auto _ : state) {
     IncrementalMarkovClustering inc = base;
     inc.update (g, changed, &rep);
-    benchmark::DoNotOptimize (inc.clusters ().size ());
+    benchmark::DoNotOptimize (inc.clusters().size());
   }
-  state.counters["features"] = static_cast<double> (g.ids.size ());
+  state.counters["features"] = static_cast<double> (g.ids.size());
   state.counters["region"] = static_cast<double> (rep.region_nodes);
 }
 BENCHMARK (BM_IncrementalUpdate)->Unit (benchmark::kMillisecond);
@@ -189,8 +200,7 @@ main (int argc, char** argv)
   std::string replay;
   int stream_keyframes = 0, refresh = 20, check = 10;
   unsigned int seed = 1;
-  for (int i = 1; i + 1 < argc; ++i)
-  {
+  for (int i = 1; i + 1 < argc; ++i) {
     if (!std::strcmp (argv[i], "--replay"))
       replay = argv[++i];
     else if (!std::strcmp (argv[i], "--stream"))
@@ -208,16 +218,15 @@ main (int argc, char** argv)
     else if (!std::strcmp (argv[i], "--seed"))
       seed = static_cast<unsigned int> (std::atoi (argv[++i]));
   }
-  if (!replay.empty ())
+  if (!replay.empty())
     return runStream (readRun (replay), refresh, check);
-  if (stream_keyframes > 0)
-  {
+  if (stream_keyframes > 0) {
     KeyframeStreamParameters p;
     p.keyframes = stream_keyframes;
     p.seed = seed;
     return runStream (makeKeyframeStream (p), refresh, check);
   }
   benchmark::Initialize (&argc, argv);
-  benchmark::RunSpecifiedBenchmarks ();
+  benchmark::RunSpecifiedBenchmarks();
   return 0;
 }

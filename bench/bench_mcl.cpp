@@ -6,14 +6,13 @@
  * groups that are co-observed but seldom clustered together.
  *
  *   pcl_live_cluster_bench_mcl [google benchmark options]
- *   pcl_live_cluster_bench_mcl --generate NODES SEED OUT.abc   (graph for compare_mcl.sh)
- *   pcl_live_cluster_bench_mcl --family FAMILY NODES DEGREE SEED OUT.abc
+ *   pcl_live_cluster_bench_mcl --generate NODES SEED OUT.abc   (graph for
+ * compare_mcl.sh) pcl_live_cluster_bench_mcl --family FAMILY NODES DEGREE SEED OUT.abc
  *       (graphs for compare_mcl_families.sh; FAMILY er, powerlaw or groups,
  *        DEGREE = edge lines per node)
  */
-#include <pcl_live_cluster/sequence/markov_clustering.h>
-
 #include <benchmark/benchmark.h>
+#include <pcl_live_cluster/sequence/markov_clustering.h>
 
 #include <algorithm>
 #include <cmath>
@@ -26,20 +25,18 @@
 #include <tuple>
 #include <vector>
 
-namespace
-{
-struct WeightedEdge
-{
+namespace {
+struct WeightedEdge {
   int a, b;
   float w;
 };
 
 /** Co-occurrence-like graph of \a n features: groups of 30-60 features with
-  * inner co-occurrence probabilities in [0.3, 1] (85 % of the pairs present)
-  * and 24 weak cross edges per feature to features of other groups, weights
-  * in (0.01, 0.03]. About 43 edges per node: ~86 000 edges at 2 000 nodes,
-  * ~864 000 at 20 000, ~8.6 million at 200 000.
-  */
+ * inner co-occurrence probabilities in [0.3, 1] (85 % of the pairs present)
+ * and 24 weak cross edges per feature to features of other groups, weights
+ * in (0.01, 0.03]. About 43 edges per node: ~86 000 edges at 2 000 nodes,
+ * ~864 000 at 20 000, ~8.6 million at 200 000.
+ */
 std::vector<WeightedEdge>
 makeCooccurrenceGraph (int n, unsigned seed)
 {
@@ -50,7 +47,7 @@ makeCooccurrenceGraph (int n, unsigned seed)
   for (int s = 0; s < n; s += group_size (rng))
     starts.push_back (s);
   starts.push_back (n);
-  const int groups = static_cast<int> (starts.size ()) - 1;
+  const int groups = static_cast<int> (starts.size()) - 1;
   std::vector<WeightedEdge> edges;
   edges.reserve (static_cast<std::size_t> (n) * 44);
   for (int g = 0; g < groups; ++g)
@@ -63,8 +60,7 @@ makeCooccurrenceGraph (int n, unsigned seed)
   std::uniform_int_distribution<int> any_group (0, groups - 1);
   for (int g = 0; g < groups; ++g)
     for (int i = starts[g]; i < starts[g + 1]; ++i)
-      for (int k = 0; k < 24; ++k)
-      {
+      for (int k = 0; k < 24; ++k) {
         const int h = any_group (rng);
         if (h == g)
           continue;
@@ -75,19 +71,18 @@ makeCooccurrenceGraph (int n, unsigned seed)
   std::vector<int> perm (n);
   for (int i = 0; i < n; ++i)
     perm[i] = i;
-  std::shuffle (perm.begin (), perm.end (), rng);
-  for (auto& e : edges)
-  {
+  std::shuffle (perm.begin(), perm.end(), rng);
+  for (auto& e : edges) {
     e.a = perm[e.a];
     e.b = perm[e.b];
   }
-  std::shuffle (edges.begin (), edges.end (), rng);
+  std::shuffle (edges.begin(), edges.end(), rng);
   return edges;
 }
 
 /** Erdos-Renyi-like graph: n * degree distinct random pairs, weights
-  * uniform in (0.05, 1].
-  */
+ * uniform in (0.05, 1].
+ */
 std::vector<WeightedEdge>
 makeRandomGraph (int n, double degree, unsigned seed)
 {
@@ -97,8 +92,7 @@ makeRandomGraph (int n, double degree, unsigned seed)
   const std::size_t m = static_cast<std::size_t> (n * degree);
   std::vector<WeightedEdge> edges;
   edges.reserve (m);
-  while (edges.size () < m)
-  {
+  while (edges.size() < m) {
     const int a = node (rng), b = node (rng);
     if (a != b)
       edges.push_back ({a, b, 0.05f + 0.95f * (1.0f - u (rng))});
@@ -107,18 +101,17 @@ makeRandomGraph (int n, double degree, unsigned seed)
 }
 
 /** Power-law degrees (Chung-Lu): node i has expected degree proportional
-  * to (i + i0)^(-1 / (gamma - 1)), gamma = 2.5, about 2 * degree on
-  * average (n * degree edge lines); weights uniform in (0.05, 1]. Node ids
-  * are shuffled so that hubs are not the first labels.
-  */
+ * to (i + i0)^(-1 / (gamma - 1)), gamma = 2.5, about 2 * degree on
+ * average (n * degree edge lines); weights uniform in (0.05, 1]. Node ids
+ * are shuffled so that hubs are not the first labels.
+ */
 std::vector<WeightedEdge>
 makePowerLawGraph (int n, double degree, unsigned seed)
 {
   std::mt19937_64 rng (seed);
   std::vector<double> cum (n);
   double total = 0.0;
-  for (int i = 0; i < n; ++i)
-  {
+  for (int i = 0; i < n; ++i) {
     total += std::pow (static_cast<double> (i) + 10.0, -1.0 / 1.5);
     cum[i] = total;
   }
@@ -127,16 +120,16 @@ makePowerLawGraph (int n, double degree, unsigned seed)
   std::vector<int> perm (n);
   for (int i = 0; i < n; ++i)
     perm[i] = i;
-  std::shuffle (perm.begin (), perm.end (), rng);
+  std::shuffle (perm.begin(), perm.end(), rng);
   auto draw = [&] () {
-    return perm[static_cast<int> (std::lower_bound (cum.begin (), cum.end (), pick (rng)) - cum.begin ())];
+    return perm[static_cast<int> (
+        std::lower_bound (cum.begin(), cum.end(), pick (rng)) - cum.begin())];
   };
   const std::size_t m = static_cast<std::size_t> (n * degree);
   std::vector<WeightedEdge> edges;
   edges.reserve (m);
-  while (edges.size () < m)
-  {
-    const int a = draw (), b = draw ();
+  while (edges.size() < m) {
+    const int a = draw(), b = draw();
     if (a != b)
       edges.push_back ({a, b, 0.05f + 0.95f * (1.0f - u (rng))});
   }
@@ -144,22 +137,23 @@ makePowerLawGraph (int n, double degree, unsigned seed)
 }
 
 /** Dense groups with weak cross edges, about \a degree edge lines per node:
-  * groups of degree to 2 degree features (at least 8 to 16), 85 % of their
-  * pairs present with weights in [0.3, 1], and the rest of the degree as
-  * cross edges to random other groups with weights in (0.01, 0.03].
-  */
+ * groups of degree to 2 degree features (at least 8 to 16), 85 % of their
+ * pairs present with weights in [0.3, 1], and the rest of the degree as
+ * cross edges to random other groups with weights in (0.01, 0.03].
+ */
 std::vector<WeightedEdge>
 makeGroupGraph (int n, double degree, unsigned seed)
 {
   std::mt19937 rng (seed);
-  const int lo = std::max (8, static_cast<int> (degree)), hi = std::max (16, static_cast<int> (2 * degree));
+  const int lo = std::max (8, static_cast<int> (degree)),
+            hi = std::max (16, static_cast<int> (2 * degree));
   std::uniform_int_distribution<int> group_size (lo, hi);
   std::uniform_real_distribution<float> u (0.0f, 1.0f);
   std::vector<int> starts;
   for (int s = 0; s < n; s += group_size (rng))
     starts.push_back (s);
   starts.push_back (n);
-  const int groups = static_cast<int> (starts.size ()) - 1;
+  const int groups = static_cast<int> (starts.size()) - 1;
   std::vector<WeightedEdge> edges;
   for (int g = 0; g < groups; ++g)
     for (int i = starts[g]; i < starts[g + 1]; ++i)
@@ -172,8 +166,7 @@ makeGroupGraph (int n, double degree, unsigned seed)
   for (int g = 0; g < groups; ++g)
     for (int i = starts[g]; i < starts[g + 1]; ++i)
       group_of[i] = g;
-  while (edges.size () < target && groups > 1)
-  {
+  while (edges.size() < target && groups > 1) {
     const int a = any_node (rng), b = any_node (rng);
     if (group_of[a] != group_of[b])
       edges.push_back ({a, b, 0.01f + 0.02f * u (rng) * u (rng)});
@@ -181,30 +174,29 @@ makeGroupGraph (int n, double degree, unsigned seed)
   std::vector<int> perm (n);
   for (int i = 0; i < n; ++i)
     perm[i] = i;
-  std::shuffle (perm.begin (), perm.end (), rng);
-  for (auto& e : edges)
-  {
+  std::shuffle (perm.begin(), perm.end(), rng);
+  for (auto& e : edges) {
     e.a = perm[e.a];
     e.b = perm[e.b];
   }
-  std::shuffle (edges.begin (), edges.end (), rng);
+  std::shuffle (edges.begin(), edges.end(), rng);
   return edges;
 }
 
 int
 generateFamily (int argc, char** argv)
 {
-  if (argc != 7)
-  {
-    std::fprintf (stderr, "usage: %s --family er|powerlaw|groups NODES DEGREE SEED OUT.abc\n", argv[0]);
+  if (argc != 7) {
+    std::fprintf (stderr,
+                  "usage: %s --family er|powerlaw|groups NODES DEGREE SEED OUT.abc\n",
+                  argv[0]);
     return 1;
   }
   const std::string family = argv[2];
   const int n = std::atoi (argv[3]);
   const double degree = std::atof (argv[4]);
   const unsigned seed = static_cast<unsigned> (std::strtoul (argv[5], nullptr, 10));
-  if (n < 2 || !(degree > 0.0) || degree > n / 4.0)
-  {
+  if (n < 2 || !(degree > 0.0) || degree > n / 4.0) {
     std::fprintf (stderr, "--family: NODES must be >= 2 and 0 < DEGREE <= NODES / 4\n");
     return 1;
   }
@@ -215,14 +207,14 @@ generateFamily (int argc, char** argv)
     edges = makePowerLawGraph (n, degree, seed);
   else if (family == "groups")
     edges = makeGroupGraph (n, degree, seed);
-  else
-  {
-    std::fprintf (stderr, "--family: unknown family '%s' (er, powerlaw, groups)\n", family.c_str ());
+  else {
+    std::fprintf (stderr,
+                  "--family: unknown family '%s' (er, powerlaw, groups)\n",
+                  family.c_str());
     return 1;
   }
   std::FILE* f = std::fopen (argv[6], "w");
-  if (!f)
-  {
+  if (!f) {
     std::fprintf (stderr, "--family: cannot write %s\n", argv[6]);
     return 1;
   }
@@ -235,11 +227,12 @@ Eigen::SparseMatrix<double>
 toMatrix (int n, const std::vector<WeightedEdge>& edges)
 {
   std::vector<Eigen::Triplet<double>> t;
-  t.reserve (edges.size ());
+  t.reserve (edges.size());
   for (const auto& e : edges)
     t.emplace_back (e.a, e.b, e.w);
   Eigen::SparseMatrix<double> m (n, n);
-  m.setFromTriplets (t.begin (), t.end (), [] (double x, double y) { return std::max (x, y); });
+  m.setFromTriplets (
+      t.begin(), t.end(), [] (double x, double y) { return std::max (x, y); });
   return m;
 }
 
@@ -255,36 +248,32 @@ BM_MarkovClustering (benchmark::State& state)
   p.num_threads = threads ? std::max (1, std::atoi (threads)) : 1;
   mcl.setParameters (p);
   std::vector<std::vector<int>> clusters;
-  for (auto _ : state)
-  {
+  for (auto _ : state) {
     if (!mcl.cluster (adjacency, clusters))
-      state.SkipWithError (mcl.getLastError ().c_str ());
-    benchmark::DoNotOptimize (clusters.data ());
+      state.SkipWithError (mcl.getLastError().c_str());
+    benchmark::DoNotOptimize (clusters.data());
   }
-  state.counters["edges"] = static_cast<double> (edges.size ());
-  state.counters["clusters"] = static_cast<double> (clusters.size ());
-  state.counters["iterations"] = mcl.getIterations ();
+  state.counters["edges"] = static_cast<double> (edges.size());
+  state.counters["clusters"] = static_cast<double> (clusters.size());
+  state.counters["iterations"] = mcl.getIterations();
   state.counters["threads"] = p.num_threads;
 }
 
 int
 generate (int argc, char** argv)
 {
-  if (argc != 5)
-  {
+  if (argc != 5) {
     std::fprintf (stderr, "usage: %s --generate NODES SEED OUT.abc\n", argv[0]);
     return 1;
   }
   const int n = std::atoi (argv[2]);
   const unsigned seed = static_cast<unsigned> (std::strtoul (argv[3], nullptr, 10));
-  if (n < 2)
-  {
+  if (n < 2) {
     std::fprintf (stderr, "--generate: NODES must be >= 2\n");
     return 1;
   }
   std::FILE* f = std::fopen (argv[4], "w");
-  if (!f)
-  {
+  if (!f) {
     std::fprintf (stderr, "--generate: cannot write %s\n", argv[4]);
     return 1;
   }
@@ -295,8 +284,14 @@ generate (int argc, char** argv)
 } // namespace
 
 // Argument: number of nodes. Threads: PLC_MCL_THREADS (default 1, as mcl).
-BENCHMARK (BM_MarkovClustering)->Arg (2000)->Arg (20000)->Unit (benchmark::kMillisecond);
-BENCHMARK (BM_MarkovClustering)->Arg (200000)->Unit (benchmark::kMillisecond)->Iterations (1);
+BENCHMARK (BM_MarkovClustering)
+    ->Arg (2000)
+    ->Arg (20000)
+    ->Unit (benchmark::kMillisecond);
+BENCHMARK (BM_MarkovClustering)
+    ->Arg (200000)
+    ->Unit (benchmark::kMillisecond)
+    ->Iterations (1);
 
 int
 main (int argc, char** argv)
@@ -308,7 +303,7 @@ main (int argc, char** argv)
   benchmark::Initialize (&argc, argv);
   if (benchmark::ReportUnrecognizedArguments (argc, argv))
     return 1;
-  benchmark::RunSpecifiedBenchmarks ();
-  benchmark::Shutdown ();
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
   return 0;
 }

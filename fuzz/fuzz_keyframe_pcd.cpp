@@ -1,7 +1,7 @@
 // libFuzzer target keyframe_pcd: see plc_fuzz::keyframePcd in fuzz_targets.h.
-#include "fuzz_targets.h"
-
 #include <pcl/console/print.h>
+
+#include "fuzz_targets.h"
 
 extern "C" int
 LLVMFuzzerInitialize (int*, char***)
@@ -14,6 +14,6 @@ extern "C" int
 LLVMFuzzerTestOneInput (const std::uint8_t* data, std::size_t size)
 {
   if (plc_fuzz::keyframePcd (data, size) < 0)
-    __builtin_trap (); // accepted, but the result is invalid
+    __builtin_trap(); // accepted, but the result is invalid
   return 0;
 }

@@ -7,11 +7,12 @@
 #pragma once
 
 #include <pcl_live_cluster/io/abc_graph_io.h>
-#include <pcl_live_cluster/sequence/cooccurrence_accumulator.h>
-#include <pcl_live_cluster/keyframe/keyframe_clustering.h>
 #include <pcl_live_cluster/io/keyframe_io.h>
+#include <pcl_live_cluster/keyframe/keyframe_clustering.h>
+#include <pcl_live_cluster/sequence/cooccurrence_accumulator.h>
 #include <pcl_live_cluster/sequence/live_clustering.h>
 #include <pcl_live_cluster/sequence/markov_clustering.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstddef>
@@ -20,28 +21,25 @@
 #include <string>
 #include <vector>
 
-#include <unistd.h>
-
-namespace plc_fuzz
-{
+namespace plc_fuzz {
 namespace plc = pcl::live_cluster;
 
 /** Writes the bytes to a per-process temporary file (the same path for every
-  * call with this suffix) and returns its path, "" on failure. The process id
-  * is zero-padded: a path of the same length in every run keeps the coverage
-  * of the string code that copies it, and so a fixed-seed run, reproducible. */
+ * call with this suffix) and returns its path, "" on failure. The process id
+ * is zero-padded: a path of the same length in every run keeps the coverage
+ * of the string code that copies it, and so a fixed-seed run, reproducible. */
 inline std::string
 writeTempFile (const std::uint8_t* data, std::size_t size, const char* suffix)
 {
   char pid[16];
-  std::snprintf (pid, sizeof (pid), "%010ld", static_cast<long> (::getpid ()));
+  std::snprintf (pid, sizeof (pid), "%010ld", static_cast<long> (::getpid()));
   const std::string path = std::string ("/tmp/plc_fuzz_") + pid + suffix;
-  std::FILE* f = std::fopen (path.c_str (), "wb");
+  std::FILE* f = std::fopen (path.c_str(), "wb");
   if (!f)
     return {};
   const bool ok = size == 0 || std::fwrite (data, 1, size, f) == size;
   std::fclose (f);
-  return ok ? path : std::string ();
+  return ok ? path : std::string();
 }
 
 /** loadKeyframePCD, then KeyframeClustering on at most the first 200 points. */
@@ -49,23 +47,23 @@ inline int
 keyframePcd (const std::uint8_t* data, std::size_t size)
 {
   const std::string path = writeTempFile (data, size, ".pcd");
-  if (path.empty ())
+  if (path.empty())
     return 0;
   pcl::PointCloud<pcl::PointXYZRGBL> cloud;
   plc::KeyframeFileInfo info;
   std::string error;
   const bool loaded = plc::loadKeyframePCD (path, cloud, info, error);
-  std::remove (path.c_str ());
+  std::remove (path.c_str());
   if (!loaded)
     return 0;
 
   constexpr std::size_t max_points = 200;
-  pcl::PointCloud<pcl::PointXYZRGBL>::Ptr input (new pcl::PointCloud<pcl::PointXYZRGBL>);
-  if (cloud.size () <= max_points)
+  pcl::PointCloud<pcl::PointXYZRGBL>::Ptr input (
+      new pcl::PointCloud<pcl::PointXYZRGBL>);
+  if (cloud.size() <= max_points)
     *input = cloud;
-  else
-  {
-    input->points.assign (cloud.points.begin (), cloud.points.begin () + max_points);
+  else {
+    input->points.assign (cloud.points.begin(), cloud.points.begin() + max_points);
     input->width = static_cast<std::uint32_t> (max_points);
     input->height = 1;
     input->is_dense = false;
@@ -78,13 +76,13 @@ keyframePcd (const std::uint8_t* data, std::size_t size)
   kc.extract (clusters);
   for (const auto& c : clusters)
     for (const auto i : c.indices)
-      if (i < 0 || static_cast<std::size_t> (i) >= input->size ())
+      if (i < 0 || static_cast<std::size_t> (i) >= input->size())
         return -1;
   return 1;
 }
 
 /** parseAbcGraph, then MarkovClustering (at most 200 iterations) on graphs
-  * of at most 200 nodes. */
+ * of at most 200 nodes. */
 inline int
 abcGraph (const std::uint8_t* data, std::size_t size)
 {
@@ -93,10 +91,10 @@ abcGraph (const std::uint8_t* data, std::size_t size)
   std::string error;
   if (!plc::parseAbcGraph (text, "fuzz", graph, error))
     return 0;
-  if (graph.labels.size () != static_cast<std::size_t> (graph.adjacency.rows ()) ||
-      graph.adjacency.rows () != graph.adjacency.cols ())
+  if (graph.labels.size() != static_cast<std::size_t> (graph.adjacency.rows()) ||
+      graph.adjacency.rows() != graph.adjacency.cols())
     return -1;
-  if (graph.labels.size () > 200)
+  if (graph.labels.size() > 200)
     return 1;
 
   plc::MarkovClustering mcl;
@@ -107,11 +105,11 @@ abcGraph (const std::uint8_t* data, std::size_t size)
   if (!mcl.cluster (graph.adjacency, clusters))
     return 1; // e.g. no convergence within 200 iterations
   // A valid result is a partition of the nodes.
-  std::vector<char> seen (graph.labels.size (), 0);
+  std::vector<char> seen (graph.labels.size(), 0);
   for (const auto& c : clusters)
-    for (const int i : c)
-    {
-      if (i < 0 || static_cast<std::size_t> (i) >= seen.size () || seen[static_cast<std::size_t> (i)])
+    for (const int i : c) {
+      if (i < 0 || static_cast<std::size_t> (i) >= seen.size() ||
+          seen[static_cast<std::size_t> (i)])
         return -1;
       seen[static_cast<std::size_t> (i)] = 1;
     }
@@ -126,8 +124,7 @@ inline std::uint32_t
 crc32 (const std::uint8_t* p, std::size_t n)
 {
   std::uint32_t crc = 0xFFFFFFFFu;
-  for (std::size_t i = 0; i < n; ++i)
-  {
+  for (std::size_t i = 0; i < n; ++i) {
     crc ^= p[i];
     for (int k = 0; k < 8; ++k)
       crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
@@ -136,56 +133,57 @@ crc32 (const std::uint8_t* p, std::size_t n)
 }
 
 /** CooccurrenceAccumulator::load and LiveClustering<PointXYZRGBL>::loadState,
-  * first on the bytes as they are, then (inputs of at least 24 bytes) on the
-  * bytes with the header's payload size set to size - 24 and a correct CRC-32
-  * appended, so that the fuzzer reaches the structure checks behind the CRC.
-  * A loaded state is valid when it survives a round trip: saved again and
-  * reloaded it is the same state (the accumulator) or loads again with the
-  * same keyframe count (the live pipeline). */
+ * first on the bytes as they are, then (inputs of at least 24 bytes) on the
+ * bytes with the header's payload size set to size - 24 and a correct CRC-32
+ * appended, so that the fuzzer reaches the structure checks behind the CRC.
+ * A loaded state is valid when it survives a round trip: saved again and
+ * reloaded it is the same state (the accumulator) or loads again with the
+ * same keyframe count (the live pipeline). */
 inline int
 checkpoint (const std::uint8_t* data, std::size_t size)
 {
   // LiveClustering owns a worker thread: one instance per process.
-  static auto* live = new plc::LiveClustering<pcl::PointXYZRGBL> ();
+  static auto* live = new plc::LiveClustering<pcl::PointXYZRGBL>();
   // 0 refused by both, 1 accepted and valid, -1 accepted but invalid.
-  auto once = [] (const std::uint8_t* bytes, std::size_t n)
-  {
+  auto once = [] (const std::uint8_t* bytes, std::size_t n) {
     const std::string path = writeTempFile (bytes, n, ".ckpt");
-    if (path.empty ())
+    if (path.empty())
       return 0;
     const std::string again = path + ".again";
     std::string error;
     int result = 0;
     plc::CooccurrenceAccumulator acc;
-    if (acc.load (path, &error))
-    {
+    if (acc.load (path, &error)) {
       plc::CooccurrenceAccumulator reloaded;
-      result = acc.save (again, &error) && reloaded.load (again, &error) && reloaded.sameState (acc) ? 1 : -1;
-      std::remove (again.c_str ());
+      result = acc.save (again, &error) && reloaded.load (again, &error) &&
+                       reloaded.sameState (acc)
+                   ? 1
+                   : -1;
+      std::remove (again.c_str());
     }
-    error.clear ();
-    if (live->loadState (path, &error))
-    {
-      const std::size_t keyframes = live->keyframesAdded ();
-      const bool round_trip = live->saveState (again, &error) && live->loadState (again, &error) &&
-                              live->keyframesAdded () == keyframes;
-      std::remove (again.c_str ());
+    error.clear();
+    if (live->loadState (path, &error)) {
+      const std::size_t keyframes = live->keyframesAdded();
+      const bool round_trip = live->saveState (again, &error) &&
+                              live->loadState (again, &error) &&
+                              live->keyframesAdded() == keyframes;
+      std::remove (again.c_str());
       result = round_trip && result >= 0 ? 1 : -1;
     }
-    std::remove (path.c_str ());
+    std::remove (path.c_str());
     return result;
   };
   int result = once (data, size);
-  if (size >= 24 && result >= 0)
-  {
+  if (size >= 24 && result >= 0) {
     std::vector<std::uint8_t> fixed (data, data + size);
     const std::uint64_t payload = size - 24;
     for (int k = 0; k < 8; ++k)
-      fixed[16 + static_cast<std::size_t> (k)] = static_cast<std::uint8_t> (payload >> (8 * k));
-    const std::uint32_t crc = crc32 (fixed.data (), fixed.size ());
+      fixed[16 + static_cast<std::size_t> (k)] =
+          static_cast<std::uint8_t> (payload >> (8 * k));
+    const std::uint32_t crc = crc32 (fixed.data(), fixed.size());
     for (int k = 0; k < 4; ++k)
       fixed.push_back (static_cast<std::uint8_t> (crc >> (8 * k)));
-    const int fixed_result = once (fixed.data (), fixed.size ());
+    const int fixed_result = once (fixed.data(), fixed.size());
     result = fixed_result < 0 ? -1 : std::max (result, fixed_result);
   }
   return result;

@@ -1,7 +1,7 @@
 // The CSV line reader shared by the evaluation, overlay and render code.
-#include <pcl_live_cluster/io/csv_line.h>
-
 #include <gtest/gtest.h>
+
+#include <pcl_live_cluster/io/csv_line.h>
 
 namespace plc = pcl::live_cluster;
 
@@ -13,7 +13,8 @@ TEST (CsvLine, SplitsKeepingEmptyCellsAndDroppingCarriageReturn)
   EXPECT_EQ (plc::splitCsvLine ("a,b\r"), (V{"a", "b"}));
   EXPECT_EQ (plc::splitCsvLine (",\r"), (V{"", ""}));
   EXPECT_EQ (plc::splitCsvLine (""), (V{""}));
-  EXPECT_EQ (plc::splitCsvLine ("x\ry,z"), (V{"x\ry", "z"})) << "only a final \\r is a line ending";
+  EXPECT_EQ (plc::splitCsvLine ("x\ry,z"), (V{"x\ry", "z"}))
+      << "only a final \\r is a line ending";
 }
 
 TEST (CsvLine, NumbersAreWholeAndFinite)

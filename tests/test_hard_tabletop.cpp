@@ -1,16 +1,15 @@
 // Tests of the hard synthetic tabletops (the validation set of the keyframe
 // stages beside mOSD) and of the mOSD categories read from a scene's labels.
-#include <pcl_live_cluster/frontend/depth_degradation.h>
-#include <pcl_live_cluster/io/keyframe_io.h>
-#include <pcl_live_cluster/keyframe/min_max_cut_agglomeration.h>
-#include <pcl_live_cluster/evaluation/mosd.h>
-#include <pcl_live_cluster/evaluation/synthetic_scene.h>
-
-#include "test_support.h"
-
 #include <pcl/common/point_tests.h>
 
 #include <gtest/gtest.h>
+
+#include "test_support.h"
+#include <pcl_live_cluster/evaluation/mosd.h>
+#include <pcl_live_cluster/evaluation/synthetic_scene.h>
+#include <pcl_live_cluster/frontend/depth_degradation.h>
+#include <pcl_live_cluster/io/keyframe_io.h>
+#include <pcl_live_cluster/keyframe/min_max_cut_agglomeration.h>
 
 #include <cmath>
 #include <cstring>
@@ -20,17 +19,15 @@
 
 namespace plc = pcl::live_cluster;
 
-namespace
-{
+namespace {
 using Cloud = pcl::PointCloud<pcl::PointXYZRGBL>;
 
 bool
 sameCloud (const Cloud& a, const Cloud& b)
 {
-  if (a.size () != b.size () || a.width != b.width)
+  if (a.size() != b.size() || a.width != b.width)
     return false;
-  for (std::size_t i = 0; i < a.size (); ++i)
-  {
+  for (std::size_t i = 0; i < a.size(); ++i) {
     const bool fa = pcl::isXYZFinite (a[i]), fb = pcl::isXYZFinite (b[i]);
     if (fa != fb || a[i].label != b[i].label || a[i].rgba != b[i].rgba ||
         (fa && (a[i].x != b[i].x || a[i].y != b[i].y || a[i].z != b[i].z)))
@@ -45,46 +42,44 @@ TEST (HardTabletop, EveryKindRendersAnOrganizedMosdSceneOfItsContent)
   plc::DepthDegradation degradation;
   ASSERT_TRUE (plc::parseDepthDegradation ("noise:0.0028+blobs:0.05", degradation));
   std::map<std::string, int> stacked, occluded, many;
-  for (const auto kind : plc::allHardTabletopKinds ())
-    for (std::uint32_t seed = 1; seed <= 2; ++seed)
-    {
-      const std::string name = plc::hardTabletopKindName (kind) + " " + std::to_string (seed);
+  for (const auto kind : plc::allHardTabletopKinds())
+    for (std::uint32_t seed = 1; seed <= 2; ++seed) {
+      const std::string name =
+          plc::hardTabletopKindName (kind) + " " + std::to_string (seed);
       Cloud cloud;
       ASSERT_TRUE (plc::renderHardTabletop (kind, seed, cloud, degradation)) << name;
       ASSERT_EQ (cloud.width, 640u);
       ASSERT_EQ (cloud.height, 480u);
-      // mOSD's conventions: camera at the origin, label 0 exactly where there is no point.
-      EXPECT_EQ (cloud.sensor_origin_.head<3> ().norm (), 0.0f);
+      // mOSD's conventions: camera at the origin, label 0 exactly where there is no
+      // point.
+      EXPECT_EQ (cloud.sensor_origin_.head<3>().norm(), 0.0f);
       std::size_t valid = 0, table = 0;
-      for (const auto& p : cloud)
-      {
+      for (const auto& p : cloud) {
         EXPECT_EQ (pcl::isXYZFinite (p), p.label != 0);
         valid += pcl::isXYZFinite (p);
         table += p.label == 1;
-        if (p.label > 1)
-        {
+        if (p.label > 1) {
           ASSERT_EQ (p.label % 10, 0u);
         }
       }
-      EXPECT_GT (valid, cloud.size () / 2) << name;
-      EXPECT_GT (table, cloud.size () / 10) << name;
+      EXPECT_GT (valid, cloud.size() / 2) << name;
+      EXPECT_GT (table, cloud.size() / 10) << name;
       // The objects the generator made.
       Eigen::Isometry3d pose;
       const auto scene = plc::makeHardTabletop (kind, seed, pose);
-      const int made = static_cast<int> (scene.objects ().size ()) - 1;
+      const int made = static_cast<int> (scene.objects().size()) - 1;
       EXPECT_GE (made, kind == plc::HardTabletopKind::Cluttered ? 12 : 5) << name;
       EXPECT_LE (made, 20) << name;
       const auto content = plc::mosdSceneContent (cloud);
-      std::cout << name << ": " << made << " objects made, " << content.objects << " seen, "
-                << plc::mosdContentCategory (content) << (content.stacked ? ", stacked" : "")
+      std::cout << name << ": " << made << " objects made, " << content.objects
+                << " seen, " << plc::mosdContentCategory (content)
+                << (content.stacked ? ", stacked" : "")
                 << (content.occluded ? ", occluded" : "") << "\n";
       EXPECT_GE (content.objects, 4) << name;
-      if (kind == plc::HardTabletopKind::Stacked)
-      {
+      if (kind == plc::HardTabletopKind::Stacked) {
         EXPECT_TRUE (content.stacked) << name;
       }
-      if (kind == plc::HardTabletopKind::Occluded)
-      {
+      if (kind == plc::HardTabletopKind::Occluded) {
         EXPECT_TRUE (content.occluded) << name;
       }
       // Deterministic: the same seed, the same scene.
@@ -94,8 +89,10 @@ TEST (HardTabletop, EveryKindRendersAnOrganizedMosdSceneOfItsContent)
     }
   // Other seeds, other scenes.
   Cloud a, b;
-  ASSERT_TRUE (plc::renderHardTabletop (plc::HardTabletopKind::Stacked, 1, a, plc::DepthDegradation ()));
-  ASSERT_TRUE (plc::renderHardTabletop (plc::HardTabletopKind::Stacked, 2, b, plc::DepthDegradation ()));
+  ASSERT_TRUE (plc::renderHardTabletop (
+      plc::HardTabletopKind::Stacked, 1, a, plc::DepthDegradation()));
+  ASSERT_TRUE (plc::renderHardTabletop (
+      plc::HardTabletopKind::Stacked, 2, b, plc::DepthDegradation()));
   EXPECT_FALSE (sameCloud (a, b));
 }
 
@@ -104,19 +101,19 @@ TEST (MosdSceneContent, ReadsTheLearnCategoriesOnMosdScenes)
   PLC_REQUIRE_SHARED_DATA (dir, "mosd-learn");
   // Per learn category, how many scenes the labels put where.
   std::map<std::string, std::map<std::string, int>> found;
-  for (int i = 0; i <= 44; ++i)
-  {
+  for (int i = 0; i <= 44; ++i) {
     Cloud cloud;
     plc::KeyframeFileInfo info;
     std::string error;
-    ASSERT_TRUE (plc::loadKeyframePCD (dir + "/learn" + std::to_string (i) + ".pcd", cloud, info, error)) << error;
+    ASSERT_TRUE (plc::loadKeyframePCD (
+        dir + "/learn" + std::to_string (i) + ".pcd", cloud, info, error))
+        << error;
     const auto content = plc::mosdSceneContent (cloud);
     EXPECT_GE (content.objects, 1) << i;
     EXPECT_LE (content.objects, 6) << i; // learn33 has five cans
     ++found[plc::mosdLearnCategory (i)][plc::mosdContentCategory (content)];
   }
-  for (const auto& [category, contents] : found)
-  {
+  for (const auto& [category, contents] : found) {
     std::cout << category << ":";
     for (const auto& [content, n] : contents)
       std::cout << " " << content << " " << n;
@@ -135,9 +132,9 @@ TEST (PointCostSelection, StopsBeforeTheFirstMergeCostlyPerPoint)
   // cluster, merge 5 costs more in total but joins a 2-point cluster.
   std::vector<plc::AgglomerationLevel> levels (7);
   const double residual[] = {0, 5, 10, 20, 140, 150, 600};
-  const int merged[] = {0, 10, 20, 30, 40, 42, 100}, smaller[] = {0, 5, 10, 10, 10, 2, 42};
-  for (int l = 0; l < 7; ++l)
-  {
+  const int merged[] = {0, 10, 20, 30, 40, 42, 100},
+            smaller[] = {0, 5, 10, 10, 10, 2, 42};
+  for (int l = 0; l < 7; ++l) {
     levels[l].num_clusters = 7 - l;
     levels[l].residual = residual[l];
     levels[l].merged_size = merged[l];

@@ -1,8 +1,7 @@
 // Tests of the single keyframe clustering stage (paper section 2.1).
 #include "test_support.h"
-
-#include <pcl_live_cluster/keyframe/appearance.h>
 #include <pcl_live_cluster/evaluation/clustering_metrics.h>
+#include <pcl_live_cluster/keyframe/appearance.h>
 #include <pcl_live_cluster/keyframe/feature_similarity.h>
 #include <pcl_live_cluster/keyframe/keyframe_clustering.h>
 #include <pcl_live_cluster/keyframe/medoid_shift.h>
@@ -18,8 +17,7 @@
 namespace plc = pcl::live_cluster;
 using Cloud = pcl::PointCloud<pcl::PointXYZRGB>;
 
-namespace
-{
+namespace {
 pcl::PointXYZRGB
 point (float x, float y, float z, std::uint8_t r, std::uint8_t g, std::uint8_t b)
 {
@@ -38,7 +36,7 @@ std::vector<std::int64_t>
 labelsOf (const std::vector<pcl::PointIndices>& clusters, std::size_t n)
 {
   std::vector<std::int64_t> l (n, -1);
-  for (std::size_t c = 0; c < clusters.size (); ++c)
+  for (std::size_t c = 0; c < clusters.size(); ++c)
     for (const auto i : clusters[c].indices)
       l[static_cast<std::size_t> (i)] = static_cast<std::int64_t> (c);
   return l;
@@ -55,8 +53,7 @@ cluster (const Cloud::Ptr& cloud)
 }
 
 // Three groups of 20 features; truth = group index.
-struct Groups
-{
+struct Groups {
   Cloud::Ptr cloud{new Cloud};
   std::vector<std::int64_t> truth;
 };
@@ -69,23 +66,21 @@ makeGroups (bool separate_colour, bool separate_space, unsigned seed)
   std::uniform_real_distribution<float> u (-1.0f, 1.0f);
   const std::uint8_t colours[3][3] = {{220, 30, 30}, {30, 200, 40}, {40, 40, 230}};
   for (int group = 0; group < 3; ++group)
-    for (int k = 0; k < 20; ++k)
-    {
+    for (int k = 0; k < 20; ++k) {
       float x, y;
-      if (separate_space)
-      {
+      if (separate_space) {
         x = -0.6f + 0.6f * group + 0.02f * u (rng);
         y = 0.02f * u (rng);
       }
-      else
-      {
+      else {
         // No geometric cue at all: every feature at the same point, so
         // dGeom has zero range and Eq. 2 leaves it out.
         x = 0.1f;
         y = 0.2f;
       }
       const int c = separate_colour ? group : 0;
-      g.cloud->push_back (point (x, y, 2.0f, colours[c][0], colours[c][1], colours[c][2]));
+      g.cloud->push_back (
+          point (x, y, 2.0f, colours[c][0], colours[c][1], colours[c][2]));
       g.truth.push_back (group);
     }
   return g;
@@ -103,7 +98,8 @@ TEST (ChiSquared, HandComputedValues)
   EXPECT_FLOAT_EQ (plc::chiSquaredDistance (a, c, 4), 1.0f); // disjoint support
   // 0.5 * [(0.2-0.6)^2/0.8 + (0.8-0.4)^2/1.2] = 0.5 * (0.2 + 0.13333)
   const float d[2] = {0.2f, 0.8f}, e[2] = {0.6f, 0.4f};
-  EXPECT_NEAR (plc::chiSquaredDistance (d, e, 2), 0.5 * (0.16 / 0.8 + 0.16 / 1.2), 1e-6);
+  EXPECT_NEAR (
+      plc::chiSquaredDistance (d, e, 2), 0.5 * (0.16 / 0.8 + 0.16 / 1.2), 1e-6);
 
   plc::HistogramMatrix h (3, 4);
   h << 0.5f, 0.5f, 0.0f, 0.0f, 0.5f, 0.0f, 0.5f, 0.0f, 0.0f, 0.0f, 0.25f, 0.75f;
@@ -116,19 +112,19 @@ TEST (ChiSquared, HandComputedValues)
 
 TEST (Histogram, PatchAndPointColour)
 {
-  plc::HistogramParameters params; // 15x15, 16 bins
+  plc::HistogramParameters params;                       // 15x15, 16 bins
   cv::Mat img (20, 20, CV_8UC3, cv::Scalar (0, 0, 255)); // pure red (BGR)
   std::vector<float> h (48, 0.0f);
-  EXPECT_EQ (plc::accumulateImagePatch (img, 10, 10, params, h.data ()), 225);
-  EXPECT_EQ (h[15], 225.0f);      // R = 255 -> bin 15
-  EXPECT_EQ (h[16 + 0], 225.0f);  // G = 0
-  EXPECT_EQ (h[32 + 0], 225.0f);  // B = 0
-  std::fill (h.begin (), h.end (), 0.0f);
+  EXPECT_EQ (plc::accumulateImagePatch (img, 10, 10, params, h.data()), 225);
+  EXPECT_EQ (h[15], 225.0f);     // R = 255 -> bin 15
+  EXPECT_EQ (h[16 + 0], 225.0f); // G = 0
+  EXPECT_EQ (h[32 + 0], 225.0f); // B = 0
+  std::fill (h.begin(), h.end(), 0.0f);
   // Corner: the patch is clipped to 8 x 8 pixels.
-  EXPECT_EQ (plc::accumulateImagePatch (img, 0, 0, params, h.data ()), 64);
-  std::fill (h.begin (), h.end (), 0.0f);
-  EXPECT_EQ (plc::accumulateImagePatch (img, -30, 5, params, h.data ()), 0);
-  plc::accumulateColour (128, 64, 255, params, h.data ());
+  EXPECT_EQ (plc::accumulateImagePatch (img, 0, 0, params, h.data()), 64);
+  std::fill (h.begin(), h.end(), 0.0f);
+  EXPECT_EQ (plc::accumulateImagePatch (img, -30, 5, params, h.data()), 0);
+  plc::accumulateColour (128, 64, 255, params, h.data());
   EXPECT_EQ (h[8], 1.0f);
   EXPECT_EQ (h[16 + 4], 1.0f);
   EXPECT_EQ (h[32 + 15], 1.0f);
@@ -140,9 +136,11 @@ TEST (RelativeDistance, Equation1HandComputed)
   // |xi - xj|^2 = 2, max(1, 1) = 1
   EXPECT_FLOAT_EQ (plc::relativeSquaredDistance ({1, 0, 0}, {0, 1, 0}, c), 2.0f);
   // |xi - xj|^2 = 25, max(9, 16) = 16
-  EXPECT_FLOAT_EQ (plc::relativeSquaredDistance ({3, 0, 0}, {0, 4, 0}, c), 25.0f / 16.0f);
+  EXPECT_FLOAT_EQ (plc::relativeSquaredDistance ({3, 0, 0}, {0, 4, 0}, c),
+                   25.0f / 16.0f);
   // Camera elsewhere: c = (0, 0, -1): |(0,0,1)-(0,0,3)|^2 = 4, max(4, 16) = 16
-  EXPECT_FLOAT_EQ (plc::relativeSquaredDistance ({0, 0, 1}, {0, 0, 3}, {0, 0, -1}), 0.25f);
+  EXPECT_FLOAT_EQ (plc::relativeSquaredDistance ({0, 0, 1}, {0, 0, 3}, {0, 0, -1}),
+                   0.25f);
   EXPECT_FLOAT_EQ (plc::relativeSquaredDistance (c, c, c), 0.0f);
   Eigen::Matrix3Xf pts (3, 3);
   pts << 3, 0, 0, 0, 4, 0, 0, 0, 0;
@@ -161,14 +159,16 @@ TEST (Similarity, SigmaIsFractionOfRangeAndDIsMinusLogS)
   const auto s = plc::computePairwiseSimilarity (d_rgb, d_geom2, p);
   EXPECT_NEAR (s.sigma_rgb, 0.4f * (0.6f - 0.2f), 1e-6);
   EXPECT_NEAR (s.sigma_geom, 0.4f * (0.5f - 0.2f), 1e-6);
-  const float expected = 0.04f / (s.sigma_rgb * s.sigma_rgb) + 10.0f * 0.04f / (s.sigma_geom * s.sigma_geom);
+  const float expected = 0.04f / (s.sigma_rgb * s.sigma_rgb) +
+                         10.0f * 0.04f / (s.sigma_geom * s.sigma_geom);
   EXPECT_NEAR (s.distance (0, 1), expected, 1e-4);
   EXPECT_NEAR (s.similarity (0, 1), std::exp (-expected), 1e-6);
   EXPECT_FLOAT_EQ (s.similarity (1, 1), 1.0f);
   // A cue with zero range is left out instead of dividing by zero.
-  const auto z = plc::computePairwiseSimilarity (Eigen::MatrixXf::Zero (3, 3), d_geom2, p);
+  const auto z =
+      plc::computePairwiseSimilarity (Eigen::MatrixXf::Zero (3, 3), d_geom2, p);
   EXPECT_EQ (z.sigma_rgb, 0.0f);
-  EXPECT_TRUE (z.distance.allFinite ());
+  EXPECT_TRUE (z.distance.allFinite());
   EXPECT_NEAR (z.distance (0, 1), 10.0f * 0.04f / (z.sigma_geom * z.sigma_geom), 1e-4);
 }
 
@@ -183,8 +183,7 @@ TEST (MedoidShift, HandWorkedMatrix)
   const float x[4] = {0, 1, 2, 10};
   Eigen::MatrixXf D (4, 4), S (4, 4);
   for (int i = 0; i < 4; ++i)
-    for (int j = 0; j < 4; ++j)
-    {
+    for (int j = 0; j < 4; ++j) {
       D (i, j) = (x[i] - x[j]) * (x[i] - x[j]);
       S (i, j) = std::exp (-D (i, j) / 10.0f);
     }
@@ -206,13 +205,15 @@ TEST (Agglomeration, MinMaxCutMergesMostLinkedPairAndAicIsEq3)
 {
   // Four singletons; 0-1 and 2-3 strongly similar, weak across.
   Eigen::MatrixXf S (4, 4);
-  S << 1, 0.9f, 0.01f, 0.02f, 0.9f, 1, 0.03f, 0.01f, 0.01f, 0.03f, 1, 0.8f, 0.02f, 0.01f, 0.8f, 1;
-  const Eigen::MatrixXf D = -S.array ().log ().matrix ();
+  S << 1, 0.9f, 0.01f, 0.02f, 0.9f, 1, 0.03f, 0.01f, 0.01f, 0.03f, 1, 0.8f, 0.02f,
+      0.01f, 0.8f, 1;
+  const Eigen::MatrixXf D = -S.array().log().matrix();
   const auto r = plc::agglomerateMinMaxCut (S, D, {0, 1, 2, 3}, 4, 1.0);
-  ASSERT_EQ (r.levels.size (), 4u);
+  ASSERT_EQ (r.levels.size(), 4u);
   EXPECT_EQ (r.merges[0], std::make_pair (0, 1));
   EXPECT_EQ (r.merges[1], std::make_pair (2, 3));
-  // Level 0: k = 4, residual 0.  Level 2: residual = -ln 0.9 - ln 0.8 (medoid ties -> smaller index).
+  // Level 0: k = 4, residual 0.  Level 2: residual = -ln 0.9 - ln 0.8 (medoid ties ->
+  // smaller index).
   EXPECT_DOUBLE_EQ (r.levels[0].aic, 2.0 * 4);
   EXPECT_NEAR (r.levels[2].residual, -std::log (0.9) - std::log (0.8), 1e-6);
   EXPECT_NEAR (r.levels[2].aic, 2.0 * 2 + 2.0 * r.levels[2].residual, 1e-6);
@@ -221,17 +222,19 @@ TEST (Agglomeration, MinMaxCutMergesMostLinkedPairAndAicIsEq3)
   EXPECT_EQ (r.labelsAtLevel (0), (std::vector<int>{0, 1, 2, 3}));
   EXPECT_EQ (r.labelsAtLevel (3), (std::vector<int>{0, 0, 0, 0}));
   // A large beta makes one cluster cheaper than two.
-  EXPECT_EQ (plc::agglomerateMinMaxCut (S, D, {0, 1, 2, 3}, 4, 1000.0).chosen_level, 3u);
+  EXPECT_EQ (plc::agglomerateMinMaxCut (S, D, {0, 1, 2, 3}, 4, 1000.0).chosen_level,
+             3u);
 }
 
 TEST (Agglomeration, AssociationIsNormalisedCutBetweenTheMergedClusters)
 {
   // Two pairs: 0-1 and 2-3 strongly similar, weak across.
   Eigen::MatrixXf S (4, 4);
-  S << 1, 0.9f, 0.01f, 0.02f, 0.9f, 1, 0.03f, 0.01f, 0.01f, 0.03f, 1, 0.8f, 0.02f, 0.01f, 0.8f, 1;
-  const Eigen::MatrixXf D = -S.array ().log ().matrix ();
+  S << 1, 0.9f, 0.01f, 0.02f, 0.9f, 1, 0.03f, 0.01f, 0.01f, 0.03f, 1, 0.8f, 0.02f,
+      0.01f, 0.8f, 1;
+  const Eigen::MatrixXf D = -S.array().log().matrix();
   const auto r = plc::agglomerateMinMaxCut (S, D, {0, 1, 2, 3}, 4, 1.0);
-  ASSERT_EQ (r.levels.size (), 4u);
+  ASSERT_EQ (r.levels.size(), 4u);
   EXPECT_EQ (r.levels[0].association, 0.0);
   // First merge 0-1: sc(0,1) / sqrt (sc(0,0) sc(1,1)) = 0.9 / 1; linkage 0.9 / (1 * 1).
   EXPECT_NEAR (r.levels[1].association, 0.9, 1e-6);
@@ -254,27 +257,28 @@ TEST (Agglomeration, AssociationStopIsScaleFreeAndIgnoresTheAicPenalty)
       if (i / 3 == j / 3)
         S (i, j) = i == j ? 1.0f : 0.8f;
   S (0, 3) = S (3, 0) = S (1, 4) = S (4, 1) = 0.5f;
-  const Eigen::MatrixXf D = -S.array ().log ().matrix ();
+  const Eigen::MatrixXf D = -S.array().log().matrix();
   const std::vector<int> singletons = {0, 1, 2, 3, 4, 5, 6, 7, 8};
   plc::LevelSelectionParameters selection;
   selection.method = plc::LevelSelection::Association;
   selection.min_association = 0.3;
   const auto r = plc::agglomerateMinMaxCut (S, D, singletons, n, selection);
-  ASSERT_EQ (r.levels.size (), 9u);
+  ASSERT_EQ (r.levels.size(), 9u);
   EXPECT_EQ (r.levels[r.chosen_level].num_clusters, 3);
-  EXPECT_DOUBLE_EQ (plc::adjustedRandIndex (std::vector<std::int64_t> (r.labels.begin (), r.labels.end ()),
-                                            std::vector<std::int64_t>{0, 0, 0, 1, 1, 1, 2, 2, 2}),
+  EXPECT_DOUBLE_EQ (plc::adjustedRandIndex (
+                        std::vector<std::int64_t> (r.labels.begin(), r.labels.end()),
+                        std::vector<std::int64_t>{0, 0, 0, 1, 1, 1, 2, 2, 2}),
                     1.0);
   // Every merge up to the chosen level has enough association, and the
   // hierarchy still goes on to one cluster.
   for (std::size_t l = 1; l <= r.chosen_level; ++l)
     EXPECT_GE (r.levels[l].association, 0.3);
   EXPECT_LT (r.levels[r.chosen_level + 1].association, 0.3);
-  EXPECT_EQ (r.levels.back ().num_clusters, 1);
+  EXPECT_EQ (r.levels.back().num_clusters, 1);
   EXPECT_EQ (plc::selectLevel (r.levels, selection), r.chosen_level);
   // Scaling S leaves the choice unchanged (the AIC's would move), and so does beta.
   const Eigen::MatrixXf S2 = 0.5f * S;
-  const Eigen::MatrixXf D2 = -S2.array ().log ().matrix ();
+  const Eigen::MatrixXf D2 = -S2.array().log().matrix();
   selection.beta = 1000.0;
   const auto r2 = plc::agglomerateMinMaxCut (S2, D2, singletons, n, selection);
   EXPECT_EQ (r2.chosen_level, r.chosen_level);
@@ -302,9 +306,10 @@ TEST (Agglomeration, AssociationMergesFirstThePairsAboveTheThreshold)
   for (int i = 0; i < 3; ++i)
     S (i, 6) = S (6, i) = 0.15f;
   S (6, 6) = 1.0f;
-  const Eigen::MatrixXf D = -S.array ().log ().matrix ();
+  const Eigen::MatrixXf D = -S.array().log().matrix();
   const std::vector<int> initial = {0, 0, 0, 1, 1, 1, 2};
-  EXPECT_EQ (plc::agglomerateMinMaxCut (S, D, initial, 3, 5.0).merges[0], std::make_pair (0, 2));
+  EXPECT_EQ (plc::agglomerateMinMaxCut (S, D, initial, 3, 5.0).merges[0],
+             std::make_pair (0, 2));
   plc::LevelSelectionParameters selection;
   selection.method = plc::LevelSelection::Association;
   selection.min_association = 0.25;
@@ -314,7 +319,7 @@ TEST (Agglomeration, AssociationMergesFirstThePairsAboveTheThreshold)
   // {0..5} with the singleton: 0.45 / sqrt (22.2) = 0.096: stop at two clusters.
   EXPECT_EQ (r.chosen_level, 1u);
   EXPECT_EQ (r.labels, (std::vector<int>{0, 0, 0, 0, 0, 0, 1}));
-  EXPECT_EQ (r.levels.back ().num_clusters, 1);
+  EXPECT_EQ (r.levels.back().num_clusters, 1);
   // Small clusters (under 0.2 of the points: the singleton) merge whatever
   // their association: MinMaxCut order, then {0, 1, 2, 6} with {3, 4, 5}
   // (association 2.7 / sqrt (10.3 * 8.4) = 0.29).
@@ -328,8 +333,9 @@ TEST (KeyframeClustering, AicFindsColourOnlyGroups)
 {
   const Groups g = makeGroups (true, false, 1);
   const auto clusters = cluster (g.cloud);
-  EXPECT_EQ (clusters.size (), 3u);
-  EXPECT_DOUBLE_EQ (plc::adjustedRandIndex (labelsOf (clusters, g.truth.size ()), g.truth), 1.0);
+  EXPECT_EQ (clusters.size(), 3u);
+  EXPECT_DOUBLE_EQ (
+      plc::adjustedRandIndex (labelsOf (clusters, g.truth.size()), g.truth), 1.0);
 }
 
 TEST (KeyframeClustering, AicFindsColourGroupsScatteredInSpaceWithAlphaZero)
@@ -339,8 +345,7 @@ TEST (KeyframeClustering, AicFindsColourGroupsScatteredInSpaceWithAlphaZero)
   Groups g = makeGroups (true, false, 12);
   std::mt19937 rng (12);
   std::uniform_real_distribution<float> u (-0.5f, 0.5f);
-  for (auto& p : *g.cloud)
-  {
+  for (auto& p : *g.cloud) {
     p.x = u (rng);
     p.y = u (rng);
   }
@@ -349,24 +354,27 @@ TEST (KeyframeClustering, AicFindsColourGroupsScatteredInSpaceWithAlphaZero)
   kc.setAlpha (0.0f);
   std::vector<pcl::PointIndices> clusters;
   kc.extract (clusters);
-  EXPECT_EQ (clusters.size (), 3u);
-  EXPECT_DOUBLE_EQ (plc::adjustedRandIndex (labelsOf (clusters, g.truth.size ()), g.truth), 1.0);
+  EXPECT_EQ (clusters.size(), 3u);
+  EXPECT_DOUBLE_EQ (
+      plc::adjustedRandIndex (labelsOf (clusters, g.truth.size()), g.truth), 1.0);
 }
 
 TEST (KeyframeClustering, AicFindsGeometryOnlyGroups)
 {
   const Groups g = makeGroups (false, true, 2);
   const auto clusters = cluster (g.cloud);
-  EXPECT_EQ (clusters.size (), 3u);
-  EXPECT_DOUBLE_EQ (plc::adjustedRandIndex (labelsOf (clusters, g.truth.size ()), g.truth), 1.0);
+  EXPECT_EQ (clusters.size(), 3u);
+  EXPECT_DOUBLE_EQ (
+      plc::adjustedRandIndex (labelsOf (clusters, g.truth.size()), g.truth), 1.0);
 }
 
 TEST (KeyframeClustering, AicFindsColourAndGeometryGroups)
 {
   const Groups g = makeGroups (true, true, 3);
   const auto clusters = cluster (g.cloud);
-  EXPECT_EQ (clusters.size (), 3u);
-  EXPECT_DOUBLE_EQ (plc::adjustedRandIndex (labelsOf (clusters, g.truth.size ()), g.truth), 1.0);
+  EXPECT_EQ (clusters.size(), 3u);
+  EXPECT_DOUBLE_EQ (
+      plc::adjustedRandIndex (labelsOf (clusters, g.truth.size()), g.truth), 1.0);
 }
 
 TEST (KeyframeClustering, NearGapSplitsFarGapDoesNot)
@@ -376,15 +384,17 @@ TEST (KeyframeClustering, NearGapSplitsFarGapDoesNot)
   Cloud::Ptr cloud (new Cloud);
   std::mt19937 rng (4);
   std::uniform_real_distribution<float> u (-0.01f, 0.01f);
-  const float centres[4][2] = {{-0.15f, 1.0f}, {0.15f, 1.0f}, {-0.15f, 5.0f}, {0.15f, 5.0f}};
+  const float centres[4][2] = {
+      {-0.15f, 1.0f}, {0.15f, 1.0f}, {-0.15f, 5.0f}, {0.15f, 5.0f}};
   for (const auto& c : centres)
     for (int k = 0; k < 15; ++k)
       cloud->push_back (point (c[0] + u (rng), u (rng), c[1] + u (rng), 120, 120, 120));
-  const auto l = labelsOf (cluster (cloud), cloud->size ());
+  const auto l = labelsOf (cluster (cloud), cloud->size());
   auto blob = [&] (int b) { return l[static_cast<std::size_t> (15 * b)]; };
   for (int b = 0; b < 4; ++b)
     for (int k = 0; k < 15; ++k)
-      EXPECT_EQ (l[static_cast<std::size_t> (15 * b + k)], blob (b)) << "blob " << b << " was cut";
+      EXPECT_EQ (l[static_cast<std::size_t> (15 * b + k)], blob (b))
+          << "blob " << b << " was cut";
   EXPECT_NE (blob (0), blob (1)) << "the near gap must split";
   EXPECT_EQ (blob (2), blob (3)) << "the far gap must not split";
   EXPECT_NE (blob (0), blob (2));
@@ -397,18 +407,22 @@ TEST (KeyframeClustering, DeterministicAndPermutationInvariant)
   std::uniform_real_distribution<float> u (-1.0f, 1.0f);
   std::uniform_int_distribution<int> c (0, 255);
   for (int i = 0; i < 250; ++i)
-    cloud->push_back (point (u (rng), u (rng), 2.0f + u (rng), static_cast<std::uint8_t> (c (rng)),
-                             static_cast<std::uint8_t> (c (rng)), static_cast<std::uint8_t> (c (rng))));
+    cloud->push_back (point (u (rng),
+                             u (rng),
+                             2.0f + u (rng),
+                             static_cast<std::uint8_t> (c (rng)),
+                             static_cast<std::uint8_t> (c (rng)),
+                             static_cast<std::uint8_t> (c (rng))));
   const auto a = cluster (cloud);
   const auto b = cluster (cloud);
-  ASSERT_EQ (a.size (), b.size ());
-  for (std::size_t i = 0; i < a.size (); ++i)
+  ASSERT_EQ (a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i)
     EXPECT_EQ (a[i].indices, b[i].indices);
-  ASSERT_GT (a.size (), 1u);
+  ASSERT_GT (a.size(), 1u);
 
-  std::vector<int> perm (cloud->size ());
-  std::iota (perm.begin (), perm.end (), 0);
-  std::shuffle (perm.begin (), perm.end (), rng);
+  std::vector<int> perm (cloud->size());
+  std::iota (perm.begin(), perm.end(), 0);
+  std::shuffle (perm.begin(), perm.end(), rng);
   Cloud::Ptr shuffled (new Cloud);
   for (int p : perm)
     shuffled->push_back ((*cloud)[static_cast<std::size_t> (p)]);
@@ -416,17 +430,16 @@ TEST (KeyframeClustering, DeterministicAndPermutationInvariant)
   // Map the shuffled clusters back to original indices: the same set of clusters.
   std::vector<std::vector<int>> sa, ss;
   for (const auto& c1 : a)
-    sa.emplace_back (c1.indices.begin (), c1.indices.end ());
-  for (const auto& c2 : s)
-  {
+    sa.emplace_back (c1.indices.begin(), c1.indices.end());
+  for (const auto& c2 : s) {
     std::vector<int> m;
     for (const auto i : c2.indices)
       m.push_back (perm[static_cast<std::size_t> (i)]);
-    std::sort (m.begin (), m.end ());
+    std::sort (m.begin(), m.end());
     ss.push_back (m);
   }
-  std::sort (sa.begin (), sa.end ());
-  std::sort (ss.begin (), ss.end ());
+  std::sort (sa.begin(), sa.end());
+  std::sort (ss.begin(), ss.end());
   EXPECT_EQ (sa, ss);
 }
 
@@ -439,23 +452,22 @@ TEST (KeyframeClustering, ClustersSortedLargestFirstAndCoverEveryFeature)
   std::vector<pcl::PointIndices> clusters;
   kc.extract (clusters);
   std::size_t total = 0;
-  for (std::size_t i = 0; i < clusters.size (); ++i)
-  {
-    total += clusters[i].indices.size ();
-    if (i > 0)
-    {
-      EXPECT_GE (clusters[i - 1].indices.size (), clusters[i].indices.size ());
+  for (std::size_t i = 0; i < clusters.size(); ++i) {
+    total += clusters[i].indices.size();
+    if (i > 0) {
+      EXPECT_GE (clusters[i - 1].indices.size(), clusters[i].indices.size());
     }
-    EXPECT_TRUE (std::is_sorted (clusters[i].indices.begin (), clusters[i].indices.end ()));
+    EXPECT_TRUE (
+        std::is_sorted (clusters[i].indices.begin(), clusters[i].indices.end()));
   }
-  EXPECT_EQ (total, g.cloud->size ());
-  EXPECT_GE (kc.getMedoidShiftClusters ().size (), clusters.size ());
+  EXPECT_EQ (total, g.cloud->size());
+  EXPECT_GE (kc.getMedoidShiftClusters().size(), clusters.size());
   // The AIC curve: one level per merge, the chosen one minimal.
-  const auto& agg = kc.getAgglomeration ();
-  EXPECT_EQ (agg.levels.size (), kc.getMedoidShiftClusters ().size ());
+  const auto& agg = kc.getAgglomeration();
+  EXPECT_EQ (agg.levels.size(), kc.getMedoidShiftClusters().size());
   for (const auto& l : agg.levels)
     EXPECT_GE (l.aic, agg.levels[agg.chosen_level].aic);
-  EXPECT_EQ (kc.getClustersAtLevel (agg.chosen_level).size (), clusters.size ());
+  EXPECT_EQ (kc.getClustersAtLevel (agg.chosen_level).size(), clusters.size());
 }
 
 TEST (KeyframeClustering, IndicesSelectFeatures)
@@ -469,7 +481,7 @@ TEST (KeyframeClustering, IndicesSelectFeatures)
   kc.setIndices (idx);
   std::vector<pcl::PointIndices> clusters;
   kc.extract (clusters);
-  EXPECT_EQ (clusters.size (), 3u);
+  EXPECT_EQ (clusters.size(), 3u);
   for (const auto& c : clusters)
     for (const auto i : c.indices)
       EXPECT_EQ (i % 2, 0);
@@ -482,12 +494,12 @@ TEST (KeyframeClusteringBadInput, NoInputGivesNoClusters)
   plc::KeyframeClustering<pcl::PointXYZRGB> kc;
   std::vector<pcl::PointIndices> clusters (3);
   kc.extract (clusters);
-  EXPECT_TRUE (clusters.empty ());
+  EXPECT_TRUE (clusters.empty());
 }
 
 TEST (KeyframeClusteringBadInput, EmptyCloudGivesNoClusters)
 {
-  EXPECT_TRUE (cluster (Cloud::Ptr (new Cloud)).empty ());
+  EXPECT_TRUE (cluster (Cloud::Ptr (new Cloud)).empty());
 }
 
 TEST (KeyframeClusteringBadInput, InvalidAssociationParametersGiveNoClusters)
@@ -499,14 +511,14 @@ TEST (KeyframeClusteringBadInput, InvalidAssociationParametersGiveNoClusters)
   kc.setMinAssociation (0.3);
   std::vector<pcl::PointIndices> clusters;
   kc.extract (clusters);
-  EXPECT_EQ (clusters.size (), 3u) << "three colour groups, all pairs across them weak";
+  EXPECT_EQ (clusters.size(), 3u) << "three colour groups, all pairs across them weak";
   kc.setSmallClusterFraction (1.5);
   kc.extract (clusters);
-  EXPECT_TRUE (clusters.empty ());
+  EXPECT_TRUE (clusters.empty());
   kc.setSmallClusterFraction (0.0);
-  kc.setMinAssociation (std::numeric_limits<double>::quiet_NaN ());
+  kc.setMinAssociation (std::numeric_limits<double>::quiet_NaN());
   kc.extract (clusters);
-  EXPECT_TRUE (clusters.empty ());
+  EXPECT_TRUE (clusters.empty());
 }
 
 TEST (KeyframeClusteringBadInput, OneFeatureIsOneCluster)
@@ -514,7 +526,7 @@ TEST (KeyframeClusteringBadInput, OneFeatureIsOneCluster)
   Cloud::Ptr cloud (new Cloud);
   cloud->push_back (point (0, 0, 1, 1, 2, 3));
   const auto c = cluster (cloud);
-  ASSERT_EQ (c.size (), 1u);
+  ASSERT_EQ (c.size(), 1u);
   EXPECT_EQ (c[0].indices, pcl::Indices{0});
 }
 
@@ -527,25 +539,25 @@ TEST (KeyframeClusteringBadInput, IdenticalFeaturesAreOneCluster)
   kc.setInputCloud (cloud);
   std::vector<pcl::PointIndices> clusters;
   kc.extract (clusters);
-  ASSERT_EQ (clusters.size (), 1u); // zero ranges: both cues left out, S = 1
-  EXPECT_EQ (clusters[0].indices.size (), 30u);
-  EXPECT_EQ (kc.getSimilarityScales ().sigma_rgb, 0.0f);
-  EXPECT_EQ (kc.getSimilarityScales ().sigma_geom, 0.0f);
+  ASSERT_EQ (clusters.size(), 1u); // zero ranges: both cues left out, S = 1
+  EXPECT_EQ (clusters[0].indices.size(), 30u);
+  EXPECT_EQ (kc.getSimilarityScales().sigma_rgb, 0.0f);
+  EXPECT_EQ (kc.getSimilarityScales().sigma_geom, 0.0f);
 }
 
 TEST (KeyframeClusteringBadInput, NonFiniteFeaturesAreSkippedAndCounted)
 {
   Groups g = makeGroups (true, true, 8);
-  const float nan = std::numeric_limits<float>::quiet_NaN ();
+  const float nan = std::numeric_limits<float>::quiet_NaN();
   g.cloud->push_back (point (nan, 0, 1, 0, 0, 0));
-  g.cloud->push_back (point (0, std::numeric_limits<float>::infinity (), 1, 0, 0, 0));
+  g.cloud->push_back (point (0, std::numeric_limits<float>::infinity(), 1, 0, 0, 0));
   plc::KeyframeClustering<pcl::PointXYZRGB> kc;
   kc.setInputCloud (g.cloud);
   std::vector<pcl::PointIndices> clusters;
   kc.extract (clusters);
-  EXPECT_EQ (kc.getSkippedIndices (), (pcl::Indices{60, 61}));
-  EXPECT_EQ (clusters.size (), 3u);
-  EXPECT_TRUE (kc.getSimilarityMatrix ().allFinite ());
+  EXPECT_EQ (kc.getSkippedIndices(), (pcl::Indices{60, 61}));
+  EXPECT_EQ (clusters.size(), 3u);
+  EXPECT_TRUE (kc.getSimilarityMatrix().allFinite());
   for (const auto& c : clusters)
     for (const auto i : c.indices)
       EXPECT_LT (i, 60);
@@ -560,7 +572,7 @@ TEST (KeyframeClusteringBadInput, IndexOutsideCloudGivesNoClusters)
   kc.setIndices (idx);
   std::vector<pcl::PointIndices> clusters;
   kc.extract (clusters);
-  EXPECT_TRUE (clusters.empty ());
+  EXPECT_TRUE (clusters.empty());
 }
 
 TEST (KeyframeClusteringBadInput, TooManyFeaturesFailFast)
@@ -571,25 +583,27 @@ TEST (KeyframeClusteringBadInput, TooManyFeaturesFailFast)
   kc.setInputCloud (cloud);
   std::vector<pcl::PointIndices> clusters;
   kc.extract (clusters); // would need 40 GB per matrix: refused at once
-  EXPECT_TRUE (clusters.empty ());
+  EXPECT_TRUE (clusters.empty());
 }
 
 TEST (KeyframeClusteringBadInput, PatchLeavingTheImageIsClippedOutsideFallsBack)
 {
-  // Camera at the origin looking down +Z, 100x100 image; left half red, right half blue.
+  // Camera at the origin looking down +Z, 100x100 image; left half red, right half
+  // blue.
   cv::Mat img (100, 100, CV_8UC3, cv::Scalar (0, 0, 255));
   img.colRange (50, 100).setTo (cv::Scalar (255, 0, 0));
   const plc::PinholeIntrinsics K{100.0, 100.0, 50.0, 50.0};
   Cloud::Ptr cloud (new Cloud);
   // Features whose patch leaves the image on the left edge (red) and right edge (blue),
   // all with the same (grey) point colour, at the same depth.
-  for (int k = 0; k < 10; ++k)
-  {
+  for (int k = 0; k < 10; ++k) {
     const float v = (10.0f + 8.0f * k - 50.0f) / 100.0f;
     cloud->push_back (point ((1.0f - 50.0f) / 100.0f, v, 1.0f, 128, 128, 128)); // u = 1
-    cloud->push_back (point ((98.0f - 50.0f) / 100.0f, v, 1.0f, 128, 128, 128)); // u = 98
+    cloud->push_back (
+        point ((98.0f - 50.0f) / 100.0f, v, 1.0f, 128, 128, 128)); // u = 98
   }
-  cloud->push_back (point (5.0f, 0.0f, 1.0f, 128, 128, 128)); // projects to u = 550: outside
+  cloud->push_back (
+      point (5.0f, 0.0f, 1.0f, 128, 128, 128)); // projects to u = 550: outside
   cloud->push_back (point (0.0f, 0.0f, -1.0f, 128, 128, 128)); // behind the camera
   plc::KeyframeClustering<pcl::PointXYZRGB> kc;
   kc.setInputCloud (cloud);
@@ -597,11 +611,10 @@ TEST (KeyframeClusteringBadInput, PatchLeavingTheImageIsClippedOutsideFallsBack)
   kc.setAlpha (0.0f); // appearance only
   std::vector<pcl::PointIndices> clusters;
   kc.extract (clusters);
-  EXPECT_EQ (kc.getAppearanceSource (), plc::AppearanceSource::Image);
-  EXPECT_EQ (kc.getPatchFallbackCount (), 2u);
-  const auto l = labelsOf (clusters, cloud->size ());
-  for (int k = 1; k < 10; ++k)
-  {
+  EXPECT_EQ (kc.getAppearanceSource(), plc::AppearanceSource::Image);
+  EXPECT_EQ (kc.getPatchFallbackCount(), 2u);
+  const auto l = labelsOf (clusters, cloud->size());
+  for (int k = 1; k < 10; ++k) {
     EXPECT_EQ (l[static_cast<std::size_t> (2 * k)], l[0]);
     EXPECT_EQ (l[static_cast<std::size_t> (2 * k + 1)], l[1]);
   }
@@ -615,10 +628,10 @@ TEST (KeyframeModel, WithoutImageAppearanceIsThePointColour)
   kc.setInputCloud (g.cloud);
   std::vector<pcl::PointIndices> clusters;
   kc.extract (clusters);
-  EXPECT_EQ (kc.getAppearanceSource (), plc::AppearanceSource::PointColour);
+  EXPECT_EQ (kc.getAppearanceSource(), plc::AppearanceSource::PointColour);
   // Point colours in different bins of all three channels: chi-squared 1.
-  EXPECT_GT (kc.getDistanceMatrix ().maxCoeff (), 0.0f);
-  EXPECT_EQ (clusters.size (), 3u);
+  EXPECT_GT (kc.getDistanceMatrix().maxCoeff(), 0.0f);
+  EXPECT_EQ (clusters.size(), 3u);
 }
 
 TEST (KeyframeModel, OrganizedCloudPatchesComeFromTheGrid)
@@ -626,21 +639,25 @@ TEST (KeyframeModel, OrganizedCloudPatchesComeFromTheGrid)
   // A 40x20 organized cloud, flat at z = 1, grey points; the features sit in a
   // left half textured red and a right half textured green: only the patches
   // (read from the grid around each feature) tell the halves apart.
-  pcl::PointCloud<pcl::PointXYZRGB>::Ptr cloud (new pcl::PointCloud<pcl::PointXYZRGB> (40, 20));
+  pcl::PointCloud<pcl::PointXYZRGB>::Ptr cloud (
+      new pcl::PointCloud<pcl::PointXYZRGB> (40, 20));
   for (int v = 0; v < 20; ++v)
-    for (int u = 0; u < 40; ++u)
-    {
+    for (int u = 0; u < 40; ++u) {
       const bool left = u < 20;
       auto& p = (*cloud) (u, v);
-      p = point ((u - 20) * 0.001f, (v - 10) * 0.001f, 1.0f, left ? 255 : 0, left ? 0 : 255, 0);
+      p = point ((u - 20) * 0.001f,
+                 (v - 10) * 0.001f,
+                 1.0f,
+                 left ? 255 : 0,
+                 left ? 0 : 255,
+                 0);
     }
   pcl::IndicesPtr features (new pcl::Indices);
-  for (int v = 8; v <= 12; v += 2)
-  {
-    for (int u : {8, 10, 12, 28, 30, 32})
-    {
+  for (int v = 8; v <= 12; v += 2) {
+    for (int u : {8, 10, 12, 28, 30, 32}) {
       features->push_back (v * 40 + u);
-      (*cloud) (u, v).r = (*cloud) (u, v).g = (*cloud) (u, v).b = 128; // the feature's own colour is grey
+      (*cloud) (u, v).r = (*cloud) (u, v).g = (*cloud) (u, v).b =
+          128; // the feature's own colour is grey
     }
   }
   plc::KeyframeClustering<pcl::PointXYZRGB> kc;
@@ -649,11 +666,11 @@ TEST (KeyframeModel, OrganizedCloudPatchesComeFromTheGrid)
   kc.setAlpha (0.0f);
   std::vector<pcl::PointIndices> clusters;
   kc.extract (clusters);
-  EXPECT_EQ (kc.getAppearanceSource (), plc::AppearanceSource::OrganizedCloud);
-  ASSERT_EQ (clusters.size (), 2u);
+  EXPECT_EQ (kc.getAppearanceSource(), plc::AppearanceSource::OrganizedCloud);
+  ASSERT_EQ (clusters.size(), 2u);
   for (const auto& c : clusters)
     for (const auto i : c.indices)
-      EXPECT_EQ ((i % 40) < 20, (c.indices.front () % 40) < 20);
+      EXPECT_EQ ((i % 40) < 20, (c.indices.front() % 40) < 20);
 }
 
 TEST (KeyframeClustering, InstantiatedForAllColourPointTypes)
@@ -661,14 +678,13 @@ TEST (KeyframeClustering, InstantiatedForAllColourPointTypes)
   pcl::PointCloud<pcl::PointXYZRGBA>::Ptr a (new pcl::PointCloud<pcl::PointXYZRGBA>);
   pcl::PointCloud<pcl::PointXYZRGBL>::Ptr l (new pcl::PointCloud<pcl::PointXYZRGBL>);
   const Groups g = makeGroups (true, true, 11);
-  for (const auto& p : *g.cloud)
-  {
+  for (const auto& p : *g.cloud) {
     pcl::PointXYZRGBA pa;
-    pa.getVector3fMap () = p.getVector3fMap ();
+    pa.getVector3fMap() = p.getVector3fMap();
     pa.rgba = p.rgba;
     a->push_back (pa);
     pcl::PointXYZRGBL pl;
-    pl.getVector3fMap () = p.getVector3fMap ();
+    pl.getVector3fMap() = p.getVector3fMap();
     pl.rgba = p.rgba;
     l->push_back (pl);
   }
@@ -680,10 +696,9 @@ TEST (KeyframeClustering, InstantiatedForAllColourPointTypes)
   kl.setInputCloud (l);
   kl.extract (cl);
   const auto cg = cluster (g.cloud);
-  ASSERT_EQ (ca.size (), cg.size ());
-  ASSERT_EQ (cl.size (), cg.size ());
-  for (std::size_t i = 0; i < cg.size (); ++i)
-  {
+  ASSERT_EQ (ca.size(), cg.size());
+  ASSERT_EQ (cl.size(), cg.size());
+  for (std::size_t i = 0; i < cg.size(); ++i) {
     EXPECT_EQ (ca[i].indices, cg[i].indices);
     EXPECT_EQ (cl[i].indices, cg[i].indices);
   }

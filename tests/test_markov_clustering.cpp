@@ -3,29 +3,27 @@
  * against the reference program mcl (Debian mcl 22-282), the oracle of
  * docs/design.md section 4.
  */
-#include "test_support.h"
-
-#include <pcl_live_cluster/io/abc_graph_io.h>
-#include <pcl_live_cluster/sequence/markov_clustering.h>
-
 #include <gtest/gtest.h>
 
+#include "test_support.h"
+#include <pcl_live_cluster/io/abc_graph_io.h>
+#include <pcl_live_cluster/sequence/markov_clustering.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
-#include <tuple>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <random>
 #include <set>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 namespace fs = std::filesystem;
@@ -33,26 +31,25 @@ using pcl::live_cluster::AbcGraph;
 using pcl::live_cluster::MarkovClustering;
 using pcl::live_cluster::MarkovClusteringParameters;
 
-namespace
-{
+namespace {
 const char* const kMcl = "/usr/bin/mcl";
 
 using Edge = std::tuple<int, int, double>;
 using Partition = std::set<std::set<std::string>>;
 
-struct TestGraph
-{
+struct TestGraph {
   std::string name;
   int num_nodes = 0;
-  std::vector<Edge> edges;       // written in this order
-  std::vector<int> extra_nodes;  // nodes written only as "x x 1" self-loops
+  std::vector<Edge> edges;      // written in this order
+  std::vector<int> extra_nodes; // nodes written only as "x x 1" self-loops
 };
 
 fs::path
 tempDir ()
 {
   static const fs::path dir = [] {
-    fs::path d = fs::temp_directory_path () / ("plc_test_mcl_" + std::to_string (::getpid ()));
+    fs::path d =
+        fs::temp_directory_path() / ("plc_test_mcl_" + std::to_string (::getpid()));
     fs::create_directories (d);
     return d;
   }();
@@ -68,15 +65,15 @@ label (int i)
 std::string
 writeGraph (const TestGraph& g)
 {
-  const fs::path path = tempDir () / (g.name + ".abc");
-  std::FILE* f = std::fopen (path.c_str (), "w");
+  const fs::path path = tempDir() / (g.name + ".abc");
+  std::FILE* f = std::fopen (path.c_str(), "w");
   EXPECT_NE (f, nullptr);
   for (const auto& [a, b, w] : g.edges)
-    std::fprintf (f, "%s %s %.6g\n", label (a).c_str (), label (b).c_str (), w);
+    std::fprintf (f, "%s %s %.6g\n", label (a).c_str(), label (b).c_str(), w);
   for (int x : g.extra_nodes)
-    std::fprintf (f, "%s\t%s\t1\n", label (x).c_str (), label (x).c_str ());
+    std::fprintf (f, "%s\t%s\t1\n", label (x).c_str(), label (x).c_str());
   std::fclose (f);
-  return path.string ();
+  return path.string();
 }
 
 int
@@ -84,7 +81,8 @@ exitCode (int status)
 {
   if (status == -1)
     return -1;
-  return WIFEXITED (status) ? WEXITSTATUS (status) : 128 + (WIFSIGNALED (status) ? WTERMSIG (status) : 0);
+  return WIFEXITED (status) ? WEXITSTATUS (status)
+                            : 128 + (WIFSIGNALED (status) ? WTERMSIG (status) : 0);
 }
 
 bool
@@ -100,32 +98,32 @@ onCi ()
   return ci && std::string (ci) == "true";
 }
 
-#define REQUIRE_MCL()                                                                      \
-  do                                                                                       \
-  {                                                                                        \
-    if (!haveMcl ())                                                                       \
-    {                                                                                      \
-      if (onCi ())                                                                         \
-        FAIL () << kMcl << " (Debian package mcl) is required on CI";                      \
-      GTEST_SKIP () << kMcl << " not found: install the Debian package mcl (the oracle)"; \
-    }                                                                                      \
-  } while (0)
+#define REQUIRE_MCL()                                                                  \
+  do {                                                                                 \
+    if (!haveMcl()) {                                                                  \
+      if (onCi())                                                                      \
+        FAIL() << kMcl << " (Debian package mcl) is required on CI";                   \
+      GTEST_SKIP() << kMcl                                                             \
+                   << " not found: install the Debian package mcl (the oracle)";       \
+    }                                                                                  \
+  }                                                                                    \
+  while (0)
 
 Partition
 toPartition (const std::vector<std::vector<std::string>>& clusters)
 {
   Partition p;
   for (const auto& c : clusters)
-    p.insert (std::set<std::string> (c.begin (), c.end ()));
+    p.insert (std::set<std::string> (c.begin(), c.end()));
   return p;
 }
 
 Partition
-toPartition (const std::vector<std::vector<int>>& clusters, const std::vector<std::string>& labels)
+toPartition (const std::vector<std::vector<int>>& clusters,
+             const std::vector<std::string>& labels)
 {
   Partition p;
-  for (const auto& c : clusters)
-  {
+  for (const auto& c : clusters) {
     std::set<std::string> s;
     for (int i : c)
       s.insert (labels[i]);
@@ -139,8 +137,9 @@ bool
 runReference (const std::string& abc, Partition& partition, int& iterations)
 {
   const std::string out = abc + ".mcl.out", log = abc + ".mcl.log";
-  const std::string cmd = std::string (kMcl) + " '" + abc + "' --abc -I 2 -te 1 -o '" + out + "' > '" + log + "' 2>&1";
-  if (exitCode (std::system (cmd.c_str ())) != 0)
+  const std::string cmd = std::string (kMcl) + " '" + abc + "' --abc -I 2 -te 1 -o '" +
+                          out + "' > '" + log + "' 2>&1";
+  if (exitCode (std::system (cmd.c_str())) != 0)
     return false;
   std::vector<std::vector<std::string>> clusters;
   std::string error;
@@ -151,12 +150,12 @@ runReference (const std::string& abc, Partition& partition, int& iterations)
   std::ifstream in (log);
   std::string line;
   iterations = 0;
-  while (std::getline (in, line))
-  {
+  while (std::getline (in, line)) {
     std::istringstream ls (line);
     int it;
     std::string dots;
-    if (ls >> it >> dots && dots.find ('.') != std::string::npos && it == iterations + 1)
+    if (ls >> it >> dots && dots.find ('.') != std::string::npos &&
+        it == iterations + 1)
       iterations = it;
   }
   return true;
@@ -182,15 +181,15 @@ runLibrary (const std::string& abc, int threads, int* iterations = nullptr)
   p.num_threads = threads;
   mcl.setParameters (p);
   std::vector<std::vector<int>> clusters;
-  EXPECT_TRUE (mcl.cluster (g.adjacency, clusters)) << mcl.getLastError ();
+  EXPECT_TRUE (mcl.cluster (g.adjacency, clusters)) << mcl.getLastError();
   if (iterations)
-    *iterations = mcl.getIterations ();
+    *iterations = mcl.getIterations();
   // Every node exactly once.
-  std::vector<int> seen (g.labels.size (), 0);
+  std::vector<int> seen (g.labels.size(), 0);
   for (const auto& c : clusters)
     for (int i : c)
       ++seen[i];
-  EXPECT_TRUE (std::all_of (seen.begin (), seen.end (), [] (int s) { return s == 1; }));
+  EXPECT_TRUE (std::all_of (seen.begin(), seen.end(), [] (int s) { return s == 1; }));
   return toPartition (clusters, g.labels);
 }
 
@@ -206,8 +205,7 @@ randomGraph (const std::string& name, int n, double degree, unsigned seed)
   g.name = name;
   g.num_nodes = n;
   const long m = static_cast<long> (n * degree / 2);
-  for (long e = 0; e < m; ++e)
-  {
+  for (long e = 0; e < m; ++e) {
     const int a = node (rng), b = node (rng);
     if (a != b)
       g.edges.emplace_back (a, b, weight (rng));
@@ -216,11 +214,16 @@ randomGraph (const std::string& name, int n, double degree, unsigned seed)
 }
 
 /** Co-occurrence-like graph: groups of features with high probabilities
-  * inside and low-probability noise edges across, weights in (0, 1].
-  */
+ * inside and low-probability noise edges across, weights in (0, 1].
+ */
 TestGraph
-cooccurrenceGraph (const std::string& name, int n, int min_group, int max_group, double inner_p,
-                   double cross_per_node, unsigned seed)
+cooccurrenceGraph (const std::string& name,
+                   int n,
+                   int min_group,
+                   int max_group,
+                   double inner_p,
+                   double cross_per_node,
+                   unsigned seed)
 {
   std::mt19937 rng (seed);
   TestGraph g;
@@ -229,12 +232,11 @@ cooccurrenceGraph (const std::string& name, int n, int min_group, int max_group,
   std::vector<int> group (n);
   std::vector<std::pair<int, int>> groups;
   std::uniform_int_distribution<int> size (min_group, max_group);
-  for (int start = 0; start < n;)
-  {
+  for (int start = 0; start < n;) {
     const int s = std::min (n - start, size (rng));
     groups.emplace_back (start, start + s);
     for (int i = start; i < start + s; ++i)
-      group[i] = static_cast<int> (groups.size ()) - 1;
+      group[i] = static_cast<int> (groups.size()) - 1;
     start += s;
   }
   std::uniform_real_distribution<double> u (0.0, 1.0);
@@ -245,23 +247,22 @@ cooccurrenceGraph (const std::string& name, int n, int min_group, int max_group,
           g.edges.emplace_back (i, j, 0.5 + 0.5 * u (rng));
   std::uniform_int_distribution<int> node (0, n - 1);
   const long cross = static_cast<long> (n * cross_per_node);
-  for (long k = 0; k < cross; ++k)
-  {
+  for (long k = 0; k < cross; ++k) {
     const int a = node (rng), b = node (rng);
     if (group[a] != group[b])
       g.edges.emplace_back (a, b, 0.02 + 0.3 * u (rng) * u (rng));
   }
   // Features are not observed in group order: shuffle the lines.
-  std::shuffle (g.edges.begin (), g.edges.end (), rng);
+  std::shuffle (g.edges.begin(), g.edges.end(), rng);
   return g;
 }
 
 /** Hub graph: leaves in weighted triangles plus hubs joined to every leaf
-  * with weak random weights. A hub's expanded column holds more than S = 1100
-  * entries above the pruning cutoff (so selection, then recovery, run) or,
-  * with more leaves, many entries just below it (recovery after pruning);
-  * the leaves stay cheap.
-  */
+ * with weak random weights. A hub's expanded column holds more than S = 1100
+ * entries above the pruning cutoff (so selection, then recovery, run) or,
+ * with more leaves, many entries just below it (recovery after pruning);
+ * the leaves stay cheap.
+ */
 TestGraph
 hubGraph (const std::string& name, int leaves, int hubs, unsigned seed)
 {
@@ -270,8 +271,7 @@ hubGraph (const std::string& name, int leaves, int hubs, unsigned seed)
   TestGraph g;
   g.name = name;
   g.num_nodes = leaves + hubs;
-  for (int t = 0; t + 2 < leaves; t += 3)
-  {
+  for (int t = 0; t + 2 < leaves; t += 3) {
     g.edges.emplace_back (t, t + 1, strong (rng));
     g.edges.emplace_back (t + 1, t + 2, strong (rng));
     g.edges.emplace_back (t, t + 2, strong (rng));
@@ -279,7 +279,7 @@ hubGraph (const std::string& name, int leaves, int hubs, unsigned seed)
   for (int h = 0; h < hubs; ++h)
     for (int l = 0; l < leaves; ++l)
       g.edges.emplace_back (leaves + h, l, weak (rng));
-  std::shuffle (g.edges.begin (), g.edges.end (), rng);
+  std::shuffle (g.edges.begin(), g.edges.end(), rng);
   return g;
 }
 
@@ -297,7 +297,9 @@ ringGraph (const std::string& name, int n, int k)
 }
 
 void
-expectSameAsReference (const TestGraph& g, bool check_app = true, int* our_iterations = nullptr,
+expectSameAsReference (const TestGraph& g,
+                       bool check_app = true,
+                       int* our_iterations = nullptr,
                        int* ref_iterations = nullptr)
 {
   const std::string abc = writeGraph (g);
@@ -306,23 +308,24 @@ expectSameAsReference (const TestGraph& g, bool check_app = true, int* our_itera
   ASSERT_TRUE (runReference (abc, ref, ref_it)) << "mcl failed on " << abc;
   int it = 0;
   const Partition lib = runLibrary (abc, 1, &it);
-  EXPECT_EQ (lib.size (), ref.size ()) << g.name;
-  EXPECT_TRUE (lib == ref) << g.name << ": library partition differs from mcl (" << lib.size () << " vs "
-                           << ref.size () << " clusters)";
+  EXPECT_EQ (lib.size(), ref.size()) << g.name;
+  EXPECT_TRUE (lib == ref) << g.name << ": library partition differs from mcl ("
+                           << lib.size() << " vs " << ref.size() << " clusters)";
   EXPECT_EQ (it, ref_it) << g.name << ": iteration count";
   if (our_iterations)
     *our_iterations = it;
   if (ref_iterations)
     *ref_iterations = ref_it;
-  if (check_app)
-  {
+  if (check_app) {
     const std::string out = abc + ".app.out";
-    const std::string cmd = "'" + appPath () + "' '" + abc + "' -o '" + out + "' -I 2 -q";
-    ASSERT_EQ (exitCode (std::system (cmd.c_str ())), 0) << cmd;
+    const std::string cmd =
+        "'" + appPath() + "' '" + abc + "' -o '" + out + "' -I 2 -q";
+    ASSERT_EQ (exitCode (std::system (cmd.c_str())), 0) << cmd;
     std::vector<std::vector<std::string>> clusters;
     std::string error;
     ASSERT_TRUE (pcl::live_cluster::readClusterFile (out, clusters, error)) << error;
-    EXPECT_TRUE (toPartition (clusters) == ref) << g.name << ": app partition differs from mcl";
+    EXPECT_TRUE (toPartition (clusters) == ref)
+        << g.name << ": app partition differs from mcl";
   }
 }
 
@@ -333,7 +336,7 @@ fromEdges (int n, const std::vector<Edge>& edges)
   for (const auto& [a, b, w] : edges)
     t.emplace_back (a, b, w);
   Eigen::SparseMatrix<double> m (n, n);
-  m.setFromTriplets (t.begin (), t.end ());
+  m.setFromTriplets (t.begin(), t.end());
   return m;
 }
 } // namespace
@@ -341,14 +344,16 @@ fromEdges (int n, const std::vector<Edge>& edges)
 // ------------------------------------------------------------ hand-worked graphs
 TEST (MarkovClustering, TwoTrianglesJoinedByWeakEdge)
 {
-  const auto a = fromEdges (6, {{0, 1, 1}, {1, 2, 1}, {0, 2, 1}, {3, 4, 1}, {4, 5, 1}, {3, 5, 1}, {2, 3, 0.1}});
+  const auto a = fromEdges (
+      6,
+      {{0, 1, 1}, {1, 2, 1}, {0, 2, 1}, {3, 4, 1}, {4, 5, 1}, {3, 5, 1}, {2, 3, 0.1}});
   MarkovClustering mcl;
   std::vector<std::vector<int>> clusters;
   ASSERT_TRUE (mcl.cluster (a, clusters));
-  ASSERT_EQ (clusters.size (), 2u);
+  ASSERT_EQ (clusters.size(), 2u);
   EXPECT_EQ (clusters[0], (std::vector<int>{0, 1, 2}));
   EXPECT_EQ (clusters[1], (std::vector<int>{3, 4, 5}));
-  EXPECT_GT (mcl.getIterations (), 1);
+  EXPECT_GT (mcl.getIterations(), 1);
 }
 
 TEST (MarkovClustering, IsolatedNodesAreSingletons)
@@ -358,7 +363,7 @@ TEST (MarkovClustering, IsolatedNodesAreSingletons)
   MarkovClustering mcl;
   std::vector<std::vector<int>> clusters;
   ASSERT_TRUE (mcl.cluster (a, clusters));
-  ASSERT_EQ (clusters.size (), 4u);
+  ASSERT_EQ (clusters.size(), 4u);
   EXPECT_EQ (clusters[0], (std::vector<int>{0, 1, 2}));
   EXPECT_EQ (clusters[1], (std::vector<int>{3}));
   EXPECT_EQ (clusters[2], (std::vector<int>{4}));
@@ -370,7 +375,7 @@ TEST (MarkovClustering, EmptyGraph)
   MarkovClustering mcl;
   std::vector<std::vector<int>> clusters{{1}};
   ASSERT_TRUE (mcl.cluster (Eigen::SparseMatrix<double> (0, 0), clusters));
-  EXPECT_TRUE (clusters.empty ());
+  EXPECT_TRUE (clusters.empty());
 }
 
 TEST (MarkovClustering, SelfLoopsOnly)
@@ -385,16 +390,31 @@ TEST (MarkovClustering, SelfLoopsOnly)
 TEST (MarkovClustering, AsymmetricInputIsMirroredWithMax)
 {
   // Only one direction given, and a duplicate in the other with a smaller weight.
-  const auto one = fromEdges (6, {{0, 1, 1}, {1, 2, 1}, {2, 0, 1}, {3, 4, 1}, {4, 5, 1}, {5, 3, 1}, {3, 2, 0.1}});
-  const auto both = fromEdges (6, {{0, 1, 1}, {1, 0, 0.2}, {1, 2, 1}, {2, 1, 1}, {2, 0, 1}, {0, 2, 1},
-                                   {3, 4, 1}, {4, 3, 1}, {4, 5, 1}, {5, 4, 1}, {5, 3, 1}, {3, 5, 1}, {3, 2, 0.1}, {2, 3, 0.1}});
+  const auto one = fromEdges (
+      6,
+      {{0, 1, 1}, {1, 2, 1}, {2, 0, 1}, {3, 4, 1}, {4, 5, 1}, {5, 3, 1}, {3, 2, 0.1}});
+  const auto both = fromEdges (6,
+                               {{0, 1, 1},
+                                {1, 0, 0.2},
+                                {1, 2, 1},
+                                {2, 1, 1},
+                                {2, 0, 1},
+                                {0, 2, 1},
+                                {3, 4, 1},
+                                {4, 3, 1},
+                                {4, 5, 1},
+                                {5, 4, 1},
+                                {5, 3, 1},
+                                {3, 5, 1},
+                                {3, 2, 0.1},
+                                {2, 3, 0.1}});
   MarkovClustering mcl;
   std::vector<std::vector<int>> c1, c2;
   ASSERT_TRUE (mcl.cluster (one, c1));
-  const int it1 = mcl.getIterations ();
+  const int it1 = mcl.getIterations();
   ASSERT_TRUE (mcl.cluster (both, c2));
   EXPECT_EQ (c1, c2);
-  EXPECT_EQ (it1, mcl.getIterations ());
+  EXPECT_EQ (it1, mcl.getIterations());
 }
 
 TEST (MarkovClustering, InvalidInput)
@@ -402,46 +422,55 @@ TEST (MarkovClustering, InvalidInput)
   MarkovClustering mcl;
   std::vector<std::vector<int>> clusters;
   EXPECT_FALSE (mcl.cluster (Eigen::SparseMatrix<double> (3, 4), clusters));
-  EXPECT_NE (mcl.getLastError ().find ("square"), std::string::npos);
+  EXPECT_NE (mcl.getLastError().find ("square"), std::string::npos);
   EXPECT_FALSE (mcl.cluster (fromEdges (3, {{0, 1, -1.0}}), clusters));
-  EXPECT_NE (mcl.getLastError ().find ("non-negative"), std::string::npos);
+  EXPECT_NE (mcl.getLastError().find ("non-negative"), std::string::npos);
   EXPECT_FALSE (mcl.cluster (fromEdges (3, {{0, 1, std::nan ("")}}), clusters));
-  EXPECT_FALSE (mcl.cluster (fromEdges (3, {{0, 1, std::numeric_limits<double>::infinity ()}}), clusters));
+  EXPECT_FALSE (mcl.cluster (
+      fromEdges (3, {{0, 1, std::numeric_limits<double>::infinity()}}), clusters));
   MarkovClusteringParameters p;
   p.num_threads = 0;
   mcl.setParameters (p);
   EXPECT_FALSE (mcl.cluster (fromEdges (3, {{0, 1, 1.0}}), clusters));
-  EXPECT_TRUE (clusters.empty ());
+  EXPECT_TRUE (clusters.empty());
 }
 
 // ------------------------------------------------------------ equality with mcl
 TEST (MarkovClusteringReference, SmallHandGraphsWithLabels)
 {
-  REQUIRE_MCL ();
+  REQUIRE_MCL();
   // Zero-weight edges and self-loop-only nodes, as mcl treats them: nodes
   // without any positive edge end up as singletons.
   TestGraph g;
   g.name = "hand";
   g.num_nodes = 9;
-  g.edges = {{0, 1, 1}, {1, 2, 1}, {0, 2, 1}, {2, 3, 0.1}, {3, 4, 1}, {4, 5, 1}, {3, 5, 1}, {7, 8, 0}};
+  g.edges = {{0, 1, 1},
+             {1, 2, 1},
+             {0, 2, 1},
+             {2, 3, 0.1},
+             {3, 4, 1},
+             {4, 5, 1},
+             {3, 5, 1},
+             {7, 8, 0}};
   g.extra_nodes = {6};
   expectSameAsReference (g);
 }
 
 TEST (MarkovClusteringReference, RandomGraphs)
 {
-  REQUIRE_MCL ();
+  REQUIRE_MCL();
   unsigned seed = 1;
   for (int n : {20, 60, 200, 700, 2000})
-    for (double degree : {2.0, 4.0, 8.0, 16.0})
-    {
+    for (double degree : {2.0, 4.0, 8.0, 16.0}) {
       if (n == 2000 && degree > 4.0)
         continue;
-      for (int rep = 0; rep < (n <= 200 ? 4 : 1); ++rep, ++seed)
-      {
-        const TestGraph g =
-          randomGraph ("random_n" + std::to_string (n) + "_d" + std::to_string (int (degree)) + "_s" + std::to_string (seed),
-                       n, degree, seed);
+      for (int rep = 0; rep < (n <= 200 ? 4 : 1); ++rep, ++seed) {
+        const TestGraph g = randomGraph ("random_n" + std::to_string (n) + "_d" +
+                                             std::to_string (int (degree)) + "_s" +
+                                             std::to_string (seed),
+                                         n,
+                                         degree,
+                                         seed);
         expectSameAsReference (g, n == 200 && rep == 0);
       }
     }
@@ -449,7 +478,7 @@ TEST (MarkovClusteringReference, RandomGraphs)
 
 TEST (MarkovClusteringReference, SelectionAndRecovery)
 {
-  REQUIRE_MCL ();
+  REQUIRE_MCL();
   // Hub columns exceed S = 1100 and R = 1400 entries after expansion, so
   // selection (ties kept) and recovery run with mcl's default -S / -R.
   expectSameAsReference (hubGraph ("hub_1500", 1500, 1, 101), true);
@@ -462,15 +491,15 @@ TEST (MarkovClusteringReference, SelectionAndRecovery)
 
 TEST (MarkovClusteringReference, DisconnectedWithIsolatedNodes)
 {
-  REQUIRE_MCL ();
+  REQUIRE_MCL();
   TestGraph g;
   g.name = "disconnected";
   std::mt19937 rng (7);
   std::uniform_real_distribution<double> w (0.05, 1.0);
   int base = 0;
-  for (int comp = 0; comp < 12; ++comp)
-  {
-    const TestGraph part = randomGraph ("part", 10 + 7 * comp, 3.0 + comp % 4, 200 + comp);
+  for (int comp = 0; comp < 12; ++comp) {
+    const TestGraph part =
+        randomGraph ("part", 10 + 7 * comp, 3.0 + comp % 4, 200 + comp);
     for (const auto& [a, b, x] : part.edges)
       g.edges.emplace_back (base + a, base + b, x);
     base += part.num_nodes;
@@ -481,26 +510,31 @@ TEST (MarkovClusteringReference, DisconnectedWithIsolatedNodes)
   for (int k = 10; k < 15; ++k)
     g.extra_nodes.push_back (base + k);
   g.num_nodes = base + 15;
-  std::shuffle (g.edges.begin (), g.edges.end (), rng);
+  std::shuffle (g.edges.begin(), g.edges.end(), rng);
   expectSameAsReference (g);
 }
 
 TEST (MarkovClusteringReference, CooccurrenceLikeGraphs)
 {
-  REQUIRE_MCL ();
+  REQUIRE_MCL();
   unsigned seed = 300;
   for (int n : {100, 500, 2000})
-    for (double cross : {0.5, 3.0, 10.0})
-    {
-      const TestGraph g = cooccurrenceGraph ("cooc_n" + std::to_string (n) + "_c" + std::to_string (int (cross)), n, 5,
-                                             n >= 2000 ? 60 : 25, 0.6, cross, seed++);
+    for (double cross : {0.5, 3.0, 10.0}) {
+      const TestGraph g = cooccurrenceGraph ("cooc_n" + std::to_string (n) + "_c" +
+                                                 std::to_string (int (cross)),
+                                             n,
+                                             5,
+                                             n >= 2000 ? 60 : 25,
+                                             0.6,
+                                             cross,
+                                             seed++);
       expectSameAsReference (g, n == 500);
     }
 }
 
 TEST (MarkovClusteringReference, SlowConvergenceUsesInflationBump)
 {
-  REQUIRE_MCL ();
+  REQUIRE_MCL();
   // A uniform ring converges slowly: mcl needs more than 40 iterations, so the
   // late inflation increase (x1.001 per iteration from iteration 40) matters.
   int ours = 0, ref = 0;
@@ -511,15 +545,15 @@ TEST (MarkovClusteringReference, SlowConvergenceUsesInflationBump)
 
 TEST (MarkovClusteringReference, ThreadCountDoesNotMatter)
 {
-  for (const TestGraph& g : {cooccurrenceGraph ("threads_cooc", 3000, 20, 60, 0.8, 12.0, 77),
-                             hubGraph ("threads_hub", 2400, 2, 78)})
-  {
+  for (const TestGraph& g :
+       {cooccurrenceGraph ("threads_cooc", 3000, 20, 60, 0.8, 12.0, 77),
+        hubGraph ("threads_hub", 2400, 2, 78)}) {
     const std::string abc = writeGraph (g);
     int it1 = 0, it2 = 0, it4 = 0;
     const Partition p1 = runLibrary (abc, 1, &it1);
     const Partition p2 = runLibrary (abc, 2, &it2);
     const Partition p4 = runLibrary (abc, 4, &it4);
-    EXPECT_GT (p1.size (), 10u) << g.name;
+    EXPECT_GT (p1.size(), 10u) << g.name;
     EXPECT_TRUE (p1 == p2) << g.name;
     EXPECT_TRUE (p1 == p4) << g.name;
     EXPECT_EQ (it1, it2) << g.name;
@@ -532,27 +566,31 @@ TEST (AbcGraphIo, ReadsLabelsInOrderOfFirstAppearanceAndKeepsMaxDuplicate)
 {
   AbcGraph g;
   std::string error;
-  ASSERT_TRUE (pcl::live_cluster::parseAbcGraph ("b a 0.5\n\n a\tc 2\nb a 0.7\nc c 1\nd e 0\n", "mem", g, error)) << error;
+  ASSERT_TRUE (pcl::live_cluster::parseAbcGraph (
+      "b a 0.5\n\n a\tc 2\nb a 0.7\nc c 1\nd e 0\n", "mem", g, error))
+      << error;
   EXPECT_EQ (g.labels, (std::vector<std::string>{"b", "a", "c", "d", "e"}));
   EXPECT_EQ (g.num_edge_lines, 5u);
   EXPECT_DOUBLE_EQ (g.adjacency.coeff (0, 1), 0.7);
   EXPECT_DOUBLE_EQ (g.adjacency.coeff (1, 2), 2.0);
   EXPECT_DOUBLE_EQ (g.adjacency.coeff (2, 2), 1.0);
-  EXPECT_EQ (g.adjacency.nonZeros (), 3);
+  EXPECT_EQ (g.adjacency.nonZeros(), 3);
 }
 
 TEST (AbcGraphIo, ClusterFileRoundTrip)
 {
   const std::vector<std::string> labels{"x", "y", "z", "w"};
   const std::vector<std::vector<int>> clusters{{1, 2}, {0}, {3}};
-  const std::string path = (tempDir () / "roundtrip.txt").string ();
+  const std::string path = (tempDir() / "roundtrip.txt").string();
   std::string error;
-  ASSERT_TRUE (pcl::live_cluster::writeClusterFile (path, clusters, labels, error)) << error;
+  ASSERT_TRUE (pcl::live_cluster::writeClusterFile (path, clusters, labels, error))
+      << error;
   EXPECT_EQ (plc_test::readFile (path), "y\tz\nx\nw\n");
   std::vector<std::vector<int>> back;
   ASSERT_TRUE (pcl::live_cluster::readClusterFile (path, labels, back, error)) << error;
   EXPECT_EQ (back, clusters);
-  EXPECT_FALSE (pcl::live_cluster::readClusterFile (path, std::vector<std::string>{"x", "y"}, back, error));
+  EXPECT_FALSE (pcl::live_cluster::readClusterFile (
+      path, std::vector<std::string>{"x", "y"}, back, error));
   EXPECT_NE (error.find ("unknown label"), std::string::npos);
 }
 
@@ -560,47 +598,44 @@ TEST (AbcGraphIo, WriteThenReadGraph)
 {
   const auto a = fromEdges (4, {{0, 1, 0.25}, {2, 1, 0.5}, {1, 2, 0.75}, {3, 3, 1.0}});
   const std::vector<std::string> labels{"p", "q", "r", "s"};
-  const std::string path = (tempDir () / "written.abc").string ();
+  const std::string path = (tempDir() / "written.abc").string();
   std::string error;
   ASSERT_TRUE (pcl::live_cluster::writeAbcGraph (path, labels, a, error)) << error;
   AbcGraph g;
   ASSERT_TRUE (pcl::live_cluster::readAbcGraph (path, g, error)) << error;
-  EXPECT_EQ (g.adjacency.nonZeros (), 2);  // the loop of s is not written
+  EXPECT_EQ (g.adjacency.nonZeros(), 2); // the loop of s is not written
   EXPECT_EQ (g.labels, (std::vector<std::string>{"p", "q", "r"}));
   EXPECT_DOUBLE_EQ (g.adjacency.coeff (0, 1), 0.25);
   EXPECT_DOUBLE_EQ (g.adjacency.coeff (1, 2), 0.75);
 }
 
-namespace
-{
-struct BadInput
-{
+namespace {
+struct BadInput {
   const char* name;
-  const char* content;  // nullptr: the file does not exist
-  const char* expect;   // part of the error message
+  const char* content; // nullptr: the file does not exist
+  const char* expect;  // part of the error message
 };
 
 const BadInput kBadInputs[] = {
-  {"missing", nullptr, "cannot open"},
-  {"two_fields", "a b 1\nb c\n", ":2: expected 3 fields"},
-  {"four_fields", "a b 1 2\n", ":1: expected 3 fields"},
-  {"non_numeric", "a b 1\nb c heavy\n", ":2: weight 'heavy' is not a number"},
-  {"trailing_garbage", "a b 1.5x\n", ":1: weight '1.5x' is not a number"},
-  {"nan", "a b 1\n\nc d nan\n", ":3: weight 'nan' is not a finite number"},
-  {"inf", "a b inf\n", ":1: weight 'inf' is not a finite number"},
-  {"negative", "a b -0.5\n", ":1: negative weight"},
-  {"empty", "", "no edges"},
-  {"blank_lines", "\n  \n\t\n", "no edges"},
+    {"missing", nullptr, "cannot open"},
+    {"two_fields", "a b 1\nb c\n", ":2: expected 3 fields"},
+    {"four_fields", "a b 1 2\n", ":1: expected 3 fields"},
+    {"non_numeric", "a b 1\nb c heavy\n", ":2: weight 'heavy' is not a number"},
+    {"trailing_garbage", "a b 1.5x\n", ":1: weight '1.5x' is not a number"},
+    {"nan", "a b 1\n\nc d nan\n", ":3: weight 'nan' is not a finite number"},
+    {"inf", "a b inf\n", ":1: weight 'inf' is not a finite number"},
+    {"negative", "a b -0.5\n", ":1: negative weight"},
+    {"empty", "", "no edges"},
+    {"blank_lines", "\n  \n\t\n", "no edges"},
 };
 } // namespace
 
 TEST (AbcGraphIo, BadInputGivesClearErrors)
 {
-  for (const BadInput& bad : kBadInputs)
-  {
-    const std::string path = (tempDir () / (std::string ("bad_") + bad.name + ".abc")).string ();
-    if (bad.content)
-    {
+  for (const BadInput& bad : kBadInputs) {
+    const std::string path =
+        (tempDir() / (std::string ("bad_") + bad.name + ".abc")).string();
+    if (bad.content) {
       std::ofstream (path) << bad.content;
     }
     AbcGraph g;
@@ -613,35 +648,39 @@ TEST (AbcGraphIo, BadInputGivesClearErrors)
 
 TEST (MclApp, BadInputExitsNonZeroWithMessage)
 {
-  const std::string app = appPath ();
-  if (::access (app.c_str (), X_OK) != 0)
-  {
-    if (onCi ())
-      FAIL () << app << " not built";
-    GTEST_SKIP () << app << " not built";
+  const std::string app = appPath();
+  if (::access (app.c_str(), X_OK) != 0) {
+    if (onCi())
+      FAIL() << app << " not built";
+    GTEST_SKIP() << app << " not built";
   }
-  for (const BadInput& bad : kBadInputs)
-  {
-    const std::string path = (tempDir () / (std::string ("app_bad_") + bad.name + ".abc")).string ();
-    if (bad.content)
-    {
+  for (const BadInput& bad : kBadInputs) {
+    const std::string path =
+        (tempDir() / (std::string ("app_bad_") + bad.name + ".abc")).string();
+    if (bad.content) {
       std::ofstream (path) << bad.content;
     }
     const std::string log = path + ".log";
-    const std::string cmd = "'" + app + "' '" + path + "' -o '" + path + ".out' 2> '" + log + "'";
-    const int code = exitCode (std::system (cmd.c_str ()));
+    const std::string cmd =
+        "'" + app + "' '" + path + "' -o '" + path + ".out' 2> '" + log + "'";
+    const int code = exitCode (std::system (cmd.c_str()));
     EXPECT_NE (code, 0) << bad.name;
     EXPECT_LT (code, 128) << bad.name << ": the app must not crash";
     const std::string all = plc_test::readFile (log);
     EXPECT_NE (all.find ("error"), std::string::npos) << bad.name << ": " << all;
     EXPECT_NE (all.find (bad.expect), std::string::npos) << bad.name << ": " << all;
-    EXPECT_LE (std::count (all.begin (), all.end (), '\n'), 1) << bad.name << ": one line expected: " << all;
+    EXPECT_LE (std::count (all.begin(), all.end(), '\n'), 1)
+        << bad.name << ": one line expected: " << all;
   }
   // Bad arguments.
-  for (const char* args : {"", " -o", " x.abc", " x.abc -o y -I abc", " x.abc -o y -te 0", " x.abc -o y --bogus"})
-  {
+  for (const char* args : {"",
+                           " -o",
+                           " x.abc",
+                           " x.abc -o y -I abc",
+                           " x.abc -o y -te 0",
+                           " x.abc -o y --bogus"}) {
     const std::string cmd = "'" + app + "'" + args + " 2>/dev/null";
-    const int code = exitCode (std::system (cmd.c_str ()));
+    const int code = exitCode (std::system (cmd.c_str()));
     EXPECT_NE (code, 0) << args;
     EXPECT_LT (code, 128) << args;
   }

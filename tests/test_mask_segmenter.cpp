@@ -1,17 +1,16 @@
 // Per-frame instance masks of a 2D segmenter as the keyframe stage
 // (MaskKeyframeSegmenter, -method masks), the spoiled synthetic masks it is
 // tested on, and the persistent objects MCL makes of them.
-#include "test_support.h"
-
-#include <pcl_live_cluster/sequence/live_clustering.h>
-#include <pcl_live_cluster/frontend/mask_keyframe_segmenter.h>
-#include <pcl_live_cluster/evaluation/sequence_evaluation.h>
-#include <pcl_live_cluster/evaluation/synthetic_masks.h>
-#include <pcl_live_cluster/evaluation/synthetic_scene.h>
-
 #include <pcl/point_types.h>
 
 #include <opencv2/imgcodecs.hpp>
+
+#include "test_support.h"
+#include <pcl_live_cluster/evaluation/sequence_evaluation.h>
+#include <pcl_live_cluster/evaluation/synthetic_masks.h>
+#include <pcl_live_cluster/evaluation/synthetic_scene.h>
+#include <pcl_live_cluster/frontend/mask_keyframe_segmenter.h>
+#include <pcl_live_cluster/sequence/live_clustering.h>
 
 #include <fstream>
 #include <set>
@@ -21,17 +20,15 @@ namespace plc = pcl::live_cluster;
 namespace fs = std::filesystem;
 using PointT = pcl::PointXYZRGBL;
 
-namespace
-{
+namespace {
 /** A W x H organized cloud at z = 1 in front of the identity camera. */
 pcl::PointCloud<PointT>::Ptr
 organizedCloud (int width, int height)
 {
-  pcl::PointCloud<PointT>::Ptr cloud (new pcl::PointCloud<PointT> (static_cast<std::uint32_t> (width),
-                                                                   static_cast<std::uint32_t> (height)));
+  pcl::PointCloud<PointT>::Ptr cloud (new pcl::PointCloud<PointT> (
+      static_cast<std::uint32_t> (width), static_cast<std::uint32_t> (height)));
   for (int v = 0; v < height; ++v)
-    for (int u = 0; u < width; ++u)
-    {
+    for (int u = 0; u < width; ++u) {
       PointT& p = cloud->at (u, v);
       p.x = 0.01f * static_cast<float> (u);
       p.y = 0.01f * static_cast<float> (v);
@@ -55,7 +52,7 @@ asSets (const std::vector<pcl::PointIndices>& clusters)
 {
   std::vector<std::set<pcl::index_t>> sets;
   for (const auto& c : clusters)
-    sets.emplace_back (c.indices.begin (), c.indices.end ());
+    sets.emplace_back (c.indices.begin(), c.indices.end());
   return sets;
 }
 
@@ -67,35 +64,38 @@ runSequenceApp (const std::string& args, const fs::path& log, int& rc)
 }
 } // namespace
 
-TEST (MaskKeyframeSegmenter, FeatureTakesTheInstanceOfItsPixelAndInstanceZeroIsUnassigned)
+TEST (MaskKeyframeSegmenter,
+      FeatureTakesTheInstanceOfItsPixelAndInstanceZeroIsUnassigned)
 {
   const auto cloud = organizedCloud (20, 10);
   plc::Keyframe<PointT> kf;
   kf.cloud = cloud;
   // Features at (u, v): two on 7, one on 0, two on 3.
-  const std::vector<std::pair<int, int>> pixels = {{1, 1}, {5, 8}, {10, 4}, {15, 2}, {19, 9}};
+  const std::vector<std::pair<int, int>> pixels = {
+      {1, 1}, {5, 8}, {10, 4}, {15, 2}, {19, 9}};
   pcl::IndicesPtr features (new pcl::Indices);
   for (const auto& [u, v] : pixels)
     features->push_back (v * 20 + u);
   plc::MaskKeyframeSegmenter<PointT> seg;
   seg.setBorderRadius (0);
-  seg.setMask (threeBandMask (), "bands");
+  seg.setMask (threeBandMask(), "bands");
   std::vector<pcl::PointIndices> clusters;
   ASSERT_TRUE (seg.segmentKeyframe (kf, features, clusters));
-  ASSERT_EQ (clusters.size (), 2u);
+  ASSERT_EQ (clusters.size(), 2u);
   const auto sets = asSets (clusters);
   EXPECT_EQ (sets[0], (std::set<pcl::index_t>{21, 165}));
   EXPECT_EQ (sets[1], (std::set<pcl::index_t>{55, 199}));
-  EXPECT_EQ (seg.getFeatureInstances (), (std::vector<std::uint16_t>{7, 7, 0, 3, 3}));
-  EXPECT_EQ (seg.getUnassignedCount (), 1u);
-  EXPECT_EQ (seg.segmenterName (), "masks");
-  EXPECT_FALSE (seg.requiresOrganizedCloud ());
+  EXPECT_EQ (seg.getFeatureInstances(), (std::vector<std::uint16_t>{7, 7, 0, 3, 3}));
+  EXPECT_EQ (seg.getUnassignedCount(), 1u);
+  EXPECT_EQ (seg.segmenterName(), "masks");
+  EXPECT_FALSE (seg.requiresOrganizedCloud());
   // The mask is consumed: the next keyframe needs its own.
-  EXPECT_FALSE (seg.hasMask ());
-  testing::internal::CaptureStderr ();
+  EXPECT_FALSE (seg.hasMask());
+  testing::internal::CaptureStderr();
   EXPECT_FALSE (seg.segmentKeyframe (kf, features, clusters));
-  const std::string err = testing::internal::GetCapturedStderr ();
-  EXPECT_NE (err.find ("[pcl::live_cluster::MaskKeyframeSegmenter::segmentKeyframe] No instance mask"),
+  const std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_NE (err.find ("[pcl::live_cluster::MaskKeyframeSegmenter::segmentKeyframe] No "
+                       "instance mask"),
              std::string::npos)
       << err;
 }
@@ -108,22 +108,22 @@ TEST (MaskKeyframeSegmenter, SparseKeyframeFindsItsFeaturesPixelsByProjection)
   K.fx = K.fy = 10.0;
   K.cx = 9.5;
   K.cy = 4.5;
-  const Eigen::Matrix3f R = (Eigen::Matrix3f () << 0, 0, 1, 1, 0, 0, 0, 1, 0).finished (); // columns: camera x, y, z in world
+  const Eigen::Matrix3f R = (Eigen::Matrix3f() << 0, 0, 1, 1, 0, 0, 0, 1, 0)
+                                .finished(); // columns: camera x, y, z in world
   const Eigen::Vector3f c (-1.0f, 0.0f, 0.0f);
   pcl::PointCloud<PointT>::Ptr cloud (new pcl::PointCloud<PointT>);
-  cloud->sensor_origin_ = Eigen::Vector4f (c.x (), c.y (), c.z (), 0.0f);
+  cloud->sensor_origin_ = Eigen::Vector4f (c.x(), c.y(), c.z(), 0.0f);
   cloud->sensor_orientation_ = Eigen::Quaternionf (R);
   const std::vector<std::pair<int, int>> pixels = {{2, 3}, {10, 5}, {17, 1}};
-  for (const auto& [u, v] : pixels)
-  {
+  for (const auto& [u, v] : pixels) {
     const float z = 2.0f;
     const Eigen::Vector3f cam ((u - 9.5f) / 10.0f * z, (v - 4.5f) / 10.0f * z, z);
     PointT p;
-    p.getVector3fMap () = R * cam + c;
+    p.getVector3fMap() = R * cam + c;
     cloud->push_back (p);
   }
   PointT behind; // behind the camera: no pixel
-  behind.getVector3fMap () = c - Eigen::Vector3f (1.0f, 0.0f, 0.0f);
+  behind.getVector3fMap() = c - Eigen::Vector3f (1.0f, 0.0f, 0.0f);
   cloud->push_back (behind);
   plc::Keyframe<PointT> kf;
   kf.cloud = cloud;
@@ -131,19 +131,19 @@ TEST (MaskKeyframeSegmenter, SparseKeyframeFindsItsFeaturesPixelsByProjection)
   kf.image = cv::Mat (10, 20, CV_8UC3, cv::Scalar (0, 0, 0));
   plc::MaskKeyframeSegmenter<PointT> seg;
   seg.setBorderRadius (0);
-  seg.setMask (threeBandMask ());
+  seg.setMask (threeBandMask());
   std::vector<pcl::PointIndices> clusters;
   pcl::IndicesPtr features (new pcl::Indices{0, 1, 2, 3});
   ASSERT_TRUE (seg.segmentKeyframe (kf, features, clusters));
-  EXPECT_EQ (seg.getFeatureInstances (), (std::vector<std::uint16_t>{7, 0, 3, 0}));
-  EXPECT_EQ (clusters.size (), 2u);
+  EXPECT_EQ (seg.getFeatureInstances(), (std::vector<std::uint16_t>{7, 0, 3, 0}));
+  EXPECT_EQ (clusters.size(), 2u);
   // Without intrinsics a sparse keyframe has no pixels.
-  kf.intrinsics = plc::PinholeIntrinsics ();
-  kf.image.release ();
-  seg.setMask (threeBandMask (), "f.mask.png");
-  testing::internal::CaptureStderr ();
+  kf.intrinsics = plc::PinholeIntrinsics();
+  kf.image.release();
+  seg.setMask (threeBandMask(), "f.mask.png");
+  testing::internal::CaptureStderr();
   EXPECT_FALSE (seg.segmentKeyframe (kf, features, clusters));
-  const std::string err = testing::internal::GetCapturedStderr ();
+  const std::string err = testing::internal::GetCapturedStderr();
   EXPECT_NE (err.find ("f.mask.png"), std::string::npos) << err;
   EXPECT_NE (err.find ("intrinsics"), std::string::npos) << err;
 }
@@ -157,28 +157,30 @@ TEST (MaskKeyframeSegmenter, BorderRuleLeavesFeaturesOnMaskBordersUnassigned)
   pcl::IndicesPtr features (new pcl::Indices{5 * 20 + 7, 5 * 20 + 3, 5 * 20 + 13});
   plc::MaskKeyframeSegmenter<PointT> seg;
   std::vector<pcl::PointIndices> clusters;
-  EXPECT_EQ (seg.getBorderRadius (), 0) << "the default, as the README's measurement chose";
-  EXPECT_EQ (seg.getMinAgreement (), 1.0f);
+  EXPECT_EQ (seg.getBorderRadius(), 0)
+      << "the default, as the README's measurement chose";
+  EXPECT_EQ (seg.getMinAgreement(), 1.0f);
   seg.setBorderRadius (1);
-  seg.setMask (threeBandMask ());
+  seg.setMask (threeBandMask());
   ASSERT_TRUE (seg.segmentKeyframe (kf, features, clusters));
-  EXPECT_EQ (seg.getFeatureInstances (), (std::vector<std::uint16_t>{0, 7, 3}));
-  EXPECT_EQ (seg.getBorderSkippedCount (), 1u);
+  EXPECT_EQ (seg.getFeatureInstances(), (std::vector<std::uint16_t>{0, 7, 3}));
+  EXPECT_EQ (seg.getBorderSkippedCount(), 1u);
   EXPECT_EQ (asSets (clusters), (std::vector<std::set<pcl::index_t>>{{103}, {113}}));
   seg.setBorderRadius (2);
-  seg.setMask (threeBandMask ());
+  seg.setMask (threeBandMask());
   ASSERT_TRUE (seg.segmentKeyframe (kf, features, clusters));
-  EXPECT_EQ (seg.getFeatureInstances (), (std::vector<std::uint16_t>{0, 7, 0}));
+  EXPECT_EQ (seg.getFeatureInstances(), (std::vector<std::uint16_t>{0, 7, 0}));
   // A majority instead of unanimity: 3 of the 5 columns of (7, 5) are 7.
   seg.setMinAgreement (0.6f);
-  seg.setMask (threeBandMask ());
+  seg.setMask (threeBandMask());
   ASSERT_TRUE (seg.segmentKeyframe (kf, features, clusters));
-  EXPECT_EQ (seg.getFeatureInstances (), (std::vector<std::uint16_t>{7, 7, 3}));
+  EXPECT_EQ (seg.getFeatureInstances(), (std::vector<std::uint16_t>{7, 7, 3}));
   seg.setMinAgreement (0.0f);
-  seg.setMask (threeBandMask ());
-  testing::internal::CaptureStderr ();
+  seg.setMask (threeBandMask());
+  testing::internal::CaptureStderr();
   EXPECT_FALSE (seg.segmentKeyframe (kf, features, clusters));
-  EXPECT_NE (testing::internal::GetCapturedStderr ().find ("Invalid parameters"), std::string::npos);
+  EXPECT_NE (testing::internal::GetCapturedStderr().find ("Invalid parameters"),
+             std::string::npos);
 }
 
 TEST (MaskKeyframeSegmenter, MaskOfAnotherSizeOrTypeIsRejectedWithTheReason)
@@ -189,20 +191,22 @@ TEST (MaskKeyframeSegmenter, MaskOfAnotherSizeOrTypeIsRejectedWithTheReason)
   pcl::IndicesPtr features (new pcl::Indices{0, 1, 2});
   plc::MaskKeyframeSegmenter<PointT> seg;
   std::vector<pcl::PointIndices> clusters;
-  const auto rejected = [&] (const cv::Mat& mask, const std::string& expected)
-  {
+  const auto rejected = [&] (const cv::Mat& mask, const std::string& expected) {
     seg.setMask (mask, "frame-000001.mask.png");
-    testing::internal::CaptureStderr ();
+    testing::internal::CaptureStderr();
     EXPECT_FALSE (seg.segmentKeyframe (kf, features, clusters));
-    const std::string err = testing::internal::GetCapturedStderr ();
-    EXPECT_NE (err.find ("[pcl::live_cluster::MaskKeyframeSegmenter::segmentKeyframe] frame-000001.mask.png"),
+    const std::string err = testing::internal::GetCapturedStderr();
+    EXPECT_NE (err.find ("[pcl::live_cluster::MaskKeyframeSegmenter::segmentKeyframe] "
+                         "frame-000001.mask.png"),
                std::string::npos)
         << err;
     EXPECT_NE (err.find (expected), std::string::npos) << err;
-    EXPECT_TRUE (clusters.empty ());
+    EXPECT_TRUE (clusters.empty());
   };
-  rejected (cv::Mat (20, 40, CV_16UC1, cv::Scalar (1)), "the mask is 40x20 but the frame is 20x10");
-  rejected (cv::Mat (10, 20, CV_8UC1, cv::Scalar (1)), "not a 16-bit single-channel image (8-bit, 1 channel)");
+  rejected (cv::Mat (20, 40, CV_16UC1, cv::Scalar (1)),
+            "the mask is 40x20 but the frame is 20x10");
+  rejected (cv::Mat (10, 20, CV_8UC1, cv::Scalar (1)),
+            "not a 16-bit single-channel image (8-bit, 1 channel)");
   rejected (cv::Mat (10, 20, CV_8UC3, cv::Scalar (1, 2, 3)), "(8-bit, 3 channels)");
   rejected (cv::Mat (10, 20, CV_16UC3, cv::Scalar (1, 2, 3)), "(16-bit, 3 channels)");
 
@@ -210,25 +214,29 @@ TEST (MaskKeyframeSegmenter, MaskOfAnotherSizeOrTypeIsRejectedWithTheReason)
   const fs::path dir = plc_test::tempDir ("mask_files");
   cv::Mat mask;
   std::string problem;
-  const auto bad = [&] (const fs::path& file, const std::string& expected)
-  {
-    EXPECT_FALSE (plc::readInstanceMask (file.string (), 20, 10, mask, problem));
-    EXPECT_EQ (problem.rfind (file.string (), 0), 0u) << problem;
+  const auto bad = [&] (const fs::path& file, const std::string& expected) {
+    EXPECT_FALSE (plc::readInstanceMask (file.string(), 20, 10, mask, problem));
+    EXPECT_EQ (problem.rfind (file.string(), 0), 0u) << problem;
     EXPECT_NE (problem.find (expected), std::string::npos) << problem;
-    EXPECT_TRUE (mask.empty ());
+    EXPECT_TRUE (mask.empty());
   };
-  ASSERT_TRUE (cv::imwrite ((dir / "good.mask.png").string (), threeBandMask ()));
-  EXPECT_TRUE (plc::readInstanceMask ((dir / "good.mask.png").string (), 20, 10, mask, problem)) << problem;
-  EXPECT_EQ (mask.type (), CV_16UC1);
-  EXPECT_EQ (cv::countNonZero (mask != threeBandMask ()), 0);
-  EXPECT_FALSE (plc::readInstanceMask ((dir / "good.mask.png").string (), 40, 20, mask, problem));
-  EXPECT_NE (problem.find ("the mask is 20x10 but the frame is 40x20"), std::string::npos) << problem;
+  ASSERT_TRUE (cv::imwrite ((dir / "good.mask.png").string(), threeBandMask()));
+  EXPECT_TRUE (
+      plc::readInstanceMask ((dir / "good.mask.png").string(), 20, 10, mask, problem))
+      << problem;
+  EXPECT_EQ (mask.type(), CV_16UC1);
+  EXPECT_EQ (cv::countNonZero (mask != threeBandMask()), 0);
+  EXPECT_FALSE (
+      plc::readInstanceMask ((dir / "good.mask.png").string(), 40, 20, mask, problem));
+  EXPECT_NE (problem.find ("the mask is 20x10 but the frame is 40x20"),
+             std::string::npos)
+      << problem;
   cv::Mat eight;
-  threeBandMask ().convertTo (eight, CV_8U);
-  ASSERT_TRUE (cv::imwrite ((dir / "eight.mask.png").string (), eight));
+  threeBandMask().convertTo (eight, CV_8U);
+  ASSERT_TRUE (cv::imwrite ((dir / "eight.mask.png").string(), eight));
   bad (dir / "eight.mask.png", "8-bit, 1 channel");
   cv::Mat colour (10, 20, CV_8UC3, cv::Scalar (0, 50, 100));
-  ASSERT_TRUE (cv::imwrite ((dir / "colour.mask.png").string (), colour));
+  ASSERT_TRUE (cv::imwrite ((dir / "colour.mask.png").string(), colour));
   bad (dir / "colour.mask.png", "8-bit, 3 channels");
   {
     std::ofstream junk (dir / "junk.mask.png");
@@ -243,7 +251,7 @@ TEST (MaskKeyframeSegmenter, LiveClusteringLeavesUnassignedFeaturesOutOfTheGraph
   // Two keyframes of the same 5 features (ids 1..5); feature 3 is on no
   // instance in both, so it never reaches the map; ids differ per frame.
   const auto cloud = organizedCloud (20, 10);
-  auto seg = std::make_shared<plc::MaskKeyframeSegmenter<PointT>> ();
+  auto seg = std::make_shared<plc::MaskKeyframeSegmenter<PointT>>();
   seg->setBorderRadius (0);
   plc::LiveClustering<PointT> live;
   live.setKeyframeSegmenter (seg);
@@ -251,30 +259,28 @@ TEST (MaskKeyframeSegmenter, LiveClusteringLeavesUnassignedFeaturesOutOfTheGraph
   kf.cloud = cloud;
   kf.indices.reset (new pcl::Indices{21, 165, 4 * 20 + 10, 55, 199});
   kf.ids = {1, 2, 3, 4, 5};
-  for (int frame = 0; frame < 2; ++frame)
-  {
-    cv::Mat mask = threeBandMask ();
-    if (frame == 1)
-    {
+  for (int frame = 0; frame < 2; ++frame) {
+    cv::Mat mask = threeBandMask();
+    if (frame == 1) {
       mask.setTo (900, mask == 7);
       mask.setTo (17, mask == 3);
     }
     seg->setMask (mask, "frame");
     plc::KeyframeReport report;
     ASSERT_TRUE (live.addKeyframe (kf, &report));
-    ASSERT_EQ (report.labels.size (), 5u);
+    ASSERT_EQ (report.labels.size(), 5u);
     EXPECT_EQ (report.labels[2], -1) << "instance 0: skipped by the keyframe stage";
     EXPECT_EQ (report.labels[0], report.labels[1]);
     EXPECT_EQ (report.labels[3], report.labels[4]);
     EXPECT_NE (report.labels[0], report.labels[3]);
   }
   // No mask: the segmenter fails and the keyframe is refused.
-  testing::internal::CaptureStderr ();
+  testing::internal::CaptureStderr();
   EXPECT_FALSE (live.addKeyframe (kf));
-  testing::internal::GetCapturedStderr ();
-  live.flush ();
-  const auto result = live.clusterLabels ();
-  EXPECT_EQ (result->labels.size (), 4u);
+  testing::internal::GetCapturedStderr();
+  live.flush();
+  const auto result = live.clusterLabels();
+  EXPECT_EQ (result->labels.size(), 4u);
   EXPECT_EQ (result->labels.count (3), 0u);
   EXPECT_EQ (result->labels.at (1), result->labels.at (2));
   EXPECT_EQ (result->labels.at (4), result->labels.at (5));
@@ -288,8 +294,7 @@ TEST (SyntheticMasks, SpoilingSplitsMergesDropsAndShuffles)
   ids (cv::Rect (0, 10, 20, 20)).setTo (1);
   ids (cv::Rect (20, 10, 20, 20)).setTo (2);
   ids (cv::Rect (40, 10, 20, 20)).setTo (3);
-  const auto instances = [] (const cv::Mat& m)
-  {
+  const auto instances = [] (const cv::Mat& m) {
     std::set<int> s;
     for (int v = 0; v < m.rows; ++v)
       for (int u = 0; u < m.cols; ++u)
@@ -300,7 +305,7 @@ TEST (SyntheticMasks, SpoilingSplitsMergesDropsAndShuffles)
   cv::Mat mask;
   plc::MaskSpoiling clean;
   ASSERT_TRUE (plc::makeInstanceMask (ids, clean, 0, mask));
-  ASSERT_EQ (mask.type (), CV_16UC1);
+  ASSERT_EQ (mask.type(), CV_16UC1);
   cv::Mat as32;
   mask.convertTo (as32, CV_32S);
   EXPECT_EQ (cv::countNonZero (as32 != ids), 0) << "clean: the true ids";
@@ -309,22 +314,22 @@ TEST (SyntheticMasks, SpoilingSplitsMergesDropsAndShuffles)
   std::string error;
   ASSERT_TRUE (plc::parseMaskSpoiling ("split:1", s, &error)) << error;
   ASSERT_TRUE (plc::makeInstanceMask (ids, s, 3, mask));
-  EXPECT_EQ (instances (mask).size (), 6u) << "each object split in two";
+  EXPECT_EQ (instances (mask).size(), 6u) << "each object split in two";
   EXPECT_EQ (cv::countNonZero (mask), 3 * 400);
   ASSERT_TRUE (plc::parseMaskSpoiling ("merge:1", s, &error));
   ASSERT_TRUE (plc::makeInstanceMask (ids, s, 3, mask));
-  EXPECT_EQ (instances (mask).size (), 1u) << "each joins its neighbour: one instance";
+  EXPECT_EQ (instances (mask).size(), 1u) << "each joins its neighbour: one instance";
   ASSERT_TRUE (plc::parseMaskSpoiling ("drop:1", s, &error));
   ASSERT_TRUE (plc::makeInstanceMask (ids, s, 3, mask));
   EXPECT_EQ (cv::countNonZero (mask), 0);
   ASSERT_TRUE (plc::parseMaskSpoiling ("missing:1", s, &error));
   ASSERT_TRUE (plc::makeInstanceMask (ids, s, 3, mask));
-  EXPECT_TRUE (mask.empty ());
+  EXPECT_TRUE (mask.empty());
   ASSERT_TRUE (plc::parseMaskSpoiling ("shuffle+seed:5", s, &error));
   cv::Mat a, b;
   ASSERT_TRUE (plc::makeInstanceMask (ids, s, 1, a));
   ASSERT_TRUE (plc::makeInstanceMask (ids, s, 2, b));
-  EXPECT_EQ (instances (a).size (), 3u);
+  EXPECT_EQ (instances (a).size(), 3u);
   EXPECT_NE (instances (a), instances (b)) << "other ids every frame";
   EXPECT_NE (instances (a), (std::set<int>{1, 2, 3}));
   ASSERT_TRUE (plc::parseMaskSpoiling ("border:3+seed:2", s, &error));
@@ -332,40 +337,48 @@ TEST (SyntheticMasks, SpoilingSplitsMergesDropsAndShuffles)
   ASSERT_TRUE (plc::makeInstanceMask (ids, s, 1, b));
   EXPECT_EQ (cv::countNonZero (a != b), 0) << "deterministic";
   EXPECT_NE (cv::countNonZero (a), 3 * 400) << "borders moved";
-  for (const std::string spec : {"split:2", "merge:x", "border:99", "shuffle:1", "blur:1", ""})
+  for (const std::string spec :
+       {"split:2", "merge:x", "border:99", "shuffle:1", "blur:1", ""})
     EXPECT_FALSE (plc::parseMaskSpoiling (spec, s, &error)) << spec;
   EXPECT_NE (error.find ("split:P"), std::string::npos) << error;
 }
 
-namespace
-{
+namespace {
 /** Renders a 30-frame sweep with masks spoiled by \a spec, runs -method masks
-  * with \a options, and scores the persistent clusters and the per-frame
-  * masks (the keyframe clusters) against the scene's objects. */
+ * with \a options, and scores the persistent clusters and the per-frame
+ * masks (the keyframe clusters) against the scene's objects. */
 plc::SequenceScore
-runNoisyMasks (const std::string& name, const std::string& spec, const std::string& options)
+runNoisyMasks (const std::string& name,
+               const std::string& spec,
+               const std::string& options)
 {
   const fs::path dir = plc_test::tempDir (name);
   EXPECT_EQ (plc_test::runApp ("pcl_live_cluster_synthetic",
-                               "sequence " + (dir / "scenes").string () + " -path sweep -frames 30 -masks " + spec,
+                               "sequence " + (dir / "scenes").string() +
+                                   " -path sweep -frames 30 -masks " + spec,
                                dir / "synthetic.log"),
              0)
       << plc_test::readFile (dir / "synthetic.log");
-  EXPECT_NE (plc_test::readFile (dir / "synthetic.log").find ("instance masks"), std::string::npos);
+  EXPECT_NE (plc_test::readFile (dir / "synthetic.log").find ("instance masks"),
+             std::string::npos);
   int rc = 0;
-  const std::string log = runSequenceApp ((dir / "scenes" / "sweep").string () + " -o " + (dir / "out").string () +
-                                              " -method masks " + options,
-                                          dir / "sequence.log", rc);
+  const std::string log =
+      runSequenceApp ((dir / "scenes" / "sweep").string() + " -o " +
+                          (dir / "out").string() + " -method masks " + options,
+                      dir / "sequence.log",
+                      rc);
   EXPECT_EQ (rc, 0) << log;
   EXPECT_NE (log.find ("keyframe stage: masks"), std::string::npos) << log;
   EXPECT_NE (log.find ("Masks: "), std::string::npos) << log;
   plc::SequenceRunResult run;
   std::string error;
-  EXPECT_TRUE (plc::loadSequenceRun ((dir / "out").string (), run, error)) << error;
+  EXPECT_TRUE (plc::loadSequenceRun ((dir / "out").string(), run, error)) << error;
   const plc::SyntheticScene scene;
-  const auto s = plc::scoreSequenceRun (run, [&] (const Eigen::Vector3d& p) { return scene.objectAt (p, 0.02); });
-  std::cout << "noisy masks (" << spec << ") " << options << ": " << s.features << " features, persistent ARI "
-            << s.ari << " (" << s.clusters << " clusters, " << s.objects << " objects), per-frame mask ARI "
+  const auto s = plc::scoreSequenceRun (
+      run, [&] (const Eigen::Vector3d& p) { return scene.objectAt (p, 0.02); });
+  std::cout << "noisy masks (" << spec << ") " << options << ": " << s.features
+            << " features, persistent ARI " << s.ari << " (" << s.clusters
+            << " clusters, " << s.objects << " objects), per-frame mask ARI "
             << s.keyframe_ari << std::endl;
   // Unassigned features are written as -1 (skipped) in keyframes/<stem>.csv.
   std::size_t skipped = 0;
@@ -383,8 +396,10 @@ TEST (MaskSequenceApp, NoisyMasksFuseIntoPersistentObjectsThatBeatThePerFrameMas
   // Masks made from the true ids, spoiled every frame: objects split in two,
   // masks dropped (all zero or missing), ids shuffled, borders moved by up to
   // 2 px. Default parameters. (Measured: persistent 0.977, per frame 0.856.)
-  const auto s = runNoisyMasks ("mask_app_noisy", "split:0.3+drop:0.1+missing:0.1+shuffle+border:2", "");
-  EXPECT_GT (s.ari, s.keyframe_ari) << "the persistent clusters must beat the per-frame masks";
+  const auto s = runNoisyMasks (
+      "mask_app_noisy", "split:0.3+drop:0.1+missing:0.1+shuffle+border:2", "");
+  EXPECT_GT (s.ari, s.keyframe_ari)
+      << "the persistent clusters must beat the per-frame masks";
   EXPECT_GE (s.ari, 0.9);
 }
 
@@ -395,8 +410,11 @@ TEST (MaskSequenceApp, MergedNeighboursAreSeparatedWithAHigherInflation)
   // pairs together (measured 0.846 against 0.820 per frame), at 4 it
   // separates them (0.979), as the README's table shows.
   const auto s =
-      runNoisyMasks ("mask_app_merged", "split:0.3+merge:0.1+drop:0.1+missing:0.1+shuffle+border:2", "-I 4");
-  EXPECT_GT (s.ari, s.keyframe_ari) << "the persistent clusters must beat the per-frame masks";
+      runNoisyMasks ("mask_app_merged",
+                     "split:0.3+merge:0.1+drop:0.1+missing:0.1+shuffle+border:2",
+                     "-I 4");
+  EXPECT_GT (s.ari, s.keyframe_ari)
+      << "the persistent clusters must beat the per-frame masks";
   EXPECT_GE (s.ari, 0.9);
 }
 
@@ -405,13 +423,16 @@ TEST (MaskSequenceApp, BadOrMissingMasksSkipTheirKeyframeWithAWarningNamingTheFi
   const fs::path dir = plc_test::tempDir ("mask_app_bad");
   const fs::path seq = dir / "scenes" / "sweep";
   ASSERT_EQ (plc_test::runApp ("pcl_live_cluster_synthetic",
-                               "sequence " + (dir / "scenes").string () + " -path sweep -frames 16 -masks clean",
+                               "sequence " + (dir / "scenes").string() +
+                                   " -path sweep -frames 16 -masks clean",
                                dir / "synthetic.log"),
              0);
   // Which frames are keyframes: the front end's frontend.csv of a clean run.
   int rc = 0;
-  std::string log = runSequenceApp (seq.string () + " -o " + (dir / "clean").string () + " -method masks",
-                                    dir / "clean.log", rc);
+  std::string log = runSequenceApp (seq.string() + " -o " + (dir / "clean").string() +
+                                        " -method masks",
+                                    dir / "clean.log",
+                                    rc);
   ASSERT_EQ (rc, 0) << log;
   std::vector<std::string> keyframe_frames;
   {
@@ -419,21 +440,30 @@ TEST (MaskSequenceApp, BadOrMissingMasksSkipTheirKeyframeWithAWarningNamingTheFi
     std::string line;
     std::getline (csv, line);
     while (std::getline (csv, line))
-      keyframe_frames.push_back (line.substr (line.find (',') + 1, line.find (',', line.find (',') + 1) -
-                                                                       line.find (',') - 1));
+      keyframe_frames.push_back (
+          line.substr (line.find (',') + 1,
+                       line.find (',', line.find (',') + 1) - line.find (',') - 1));
   }
-  ASSERT_GE (keyframe_frames.size (), 6u);
-  const auto mask_of = [&] (std::size_t k) { return seq / (keyframe_frames[k] + ".mask.png"); };
+  ASSERT_GE (keyframe_frames.size(), 6u);
+  const auto mask_of = [&] (std::size_t k) {
+    return seq / (keyframe_frames[k] + ".mask.png");
+  };
   // Keyframe 1: another size; 2: 8-bit; 3: colour; 4: missing; 5: not a PNG.
-  ASSERT_TRUE (cv::imwrite (mask_of (1).string (), cv::Mat (240, 320, CV_16UC1, cv::Scalar (2))));
-  ASSERT_TRUE (cv::imwrite (mask_of (2).string (), cv::Mat (480, 640, CV_8UC1, cv::Scalar (2))));
-  ASSERT_TRUE (cv::imwrite (mask_of (3).string (), cv::Mat (480, 640, CV_8UC3, cv::Scalar (2, 3, 4))));
+  ASSERT_TRUE (
+      cv::imwrite (mask_of (1).string(), cv::Mat (240, 320, CV_16UC1, cv::Scalar (2))));
+  ASSERT_TRUE (
+      cv::imwrite (mask_of (2).string(), cv::Mat (480, 640, CV_8UC1, cv::Scalar (2))));
+  ASSERT_TRUE (cv::imwrite (mask_of (3).string(),
+                            cv::Mat (480, 640, CV_8UC3, cv::Scalar (2, 3, 4))));
   fs::remove (mask_of (4));
   {
     std::ofstream junk (mask_of (5), std::ios::binary);
     junk << "\x89PNG garbage";
   }
-  log = runSequenceApp (seq.string () + " -o " + (dir / "bad").string () + " -method masks", dir / "bad.log", rc);
+  log =
+      runSequenceApp (seq.string() + " -o " + (dir / "bad").string() + " -method masks",
+                      dir / "bad.log",
+                      rc);
   EXPECT_EQ (rc, 0) << "bad masks skip their keyframes, the run goes on\n" << log;
   const std::vector<std::pair<std::size_t, std::string>> expected = {
       {1, "the mask is 320x240 but the frame is 640x480"},
@@ -442,37 +472,47 @@ TEST (MaskSequenceApp, BadOrMissingMasksSkipTheirKeyframeWithAWarningNamingTheFi
       {4, "no instance mask for this frame (file missing)"},
       {5, "unreadable instance mask"}};
   for (const auto& [k, why] : expected)
-    EXPECT_NE (log.find (mask_of (k).string () + ": " + why), std::string::npos)
-        << "keyframe " << k << ": no warning naming " << mask_of (k) << " (" << why << ")\n"
+    EXPECT_NE (log.find (mask_of (k).string() + ": " + why), std::string::npos)
+        << "keyframe " << k << ": no warning naming " << mask_of (k) << " (" << why
+        << ")\n"
         << log;
   EXPECT_NE (log.find ("keyframe skipped"), std::string::npos) << log;
-  EXPECT_NE (log.find (" keyframes with a usable mask, 5 skipped"), std::string::npos) << log;
+  EXPECT_NE (log.find (" keyframes with a usable mask, 5 skipped"), std::string::npos)
+      << log;
   EXPECT_NE (log.find ("Done: "), std::string::npos) << log;
   // The skipped keyframes' features are all unclustered (-1).
   plc::SequenceRunResult run;
   std::string error;
-  ASSERT_TRUE (plc::loadSequenceRun ((dir / "bad").string (), run, error)) << error;
-  ASSERT_EQ (run.keyframes.size (), keyframe_frames.size ());
+  ASSERT_TRUE (plc::loadSequenceRun ((dir / "bad").string(), run, error)) << error;
+  ASSERT_EQ (run.keyframes.size(), keyframe_frames.size());
   for (std::size_t k = 1; k <= 5; ++k)
     for (const auto& e : run.keyframes[k])
       EXPECT_EQ (e.second, -1) << "keyframe " << k;
 
   // No keyframe with a usable mask: a clear error and a non-zero exit.
   for (const auto& e : fs::directory_iterator (seq))
-    if (e.path ().string ().find (".mask.png") != std::string::npos)
-      fs::remove (e.path ());
-  log = runSequenceApp (seq.string () + " -o " + (dir / "none").string () + " -method masks", dir / "none.log", rc);
+    if (e.path().string().find (".mask.png") != std::string::npos)
+      fs::remove (e.path());
+  log = runSequenceApp (seq.string() + " -o " + (dir / "none").string() +
+                            " -method masks",
+                        dir / "none.log",
+                        rc);
   EXPECT_EQ (rc, 3) << log;
-  EXPECT_NE (log.find ("no keyframe has a usable instance mask"), std::string::npos) << log;
+  EXPECT_NE (log.find ("no keyframe has a usable instance mask"), std::string::npos)
+      << log;
   // -method masks is this program's; the others refuse it by name.
   EXPECT_NE (plc_test::runApp ("pcl_live_cluster_sequence",
-                               seq.string () + " -o " + (dir / "x").string () + " -method masks -mask_border -1",
+                               seq.string() + " -o " + (dir / "x").string() +
+                                   " -method masks -mask_border -1",
                                dir / "badopt.log"),
              0);
-  EXPECT_NE (plc_test::readFile (dir / "badopt.log").find ("-mask_border"), std::string::npos);
+  EXPECT_NE (plc_test::readFile (dir / "badopt.log").find ("-mask_border"),
+             std::string::npos);
   EXPECT_NE (plc_test::runApp ("pcl_live_cluster_synthetic",
-                               "sequence " + (dir / "s2").string () + " -path sweep -frames 2 -masks split:7",
+                               "sequence " + (dir / "s2").string() +
+                                   " -path sweep -frames 2 -masks split:7",
                                dir / "badspec.log"),
              0);
-  EXPECT_NE (plc_test::readFile (dir / "badspec.log").find ("split:7"), std::string::npos);
+  EXPECT_NE (plc_test::readFile (dir / "badspec.log").find ("split:7"),
+             std::string::npos);
 }

@@ -1,26 +1,23 @@
 // Keyframe clustering on real organized Kinect scenes (mOSD learn split).
 #include "test_support.h"
-
 #include <pcl_live_cluster/evaluation/clustering_metrics.h>
-#include <pcl_live_cluster/keyframe/extensions/depth_edge_term.h>
-#include <pcl_live_cluster/frontend/feature_detection.h>
-#include <pcl_live_cluster/keyframe/keyframe_clustering.h>
-#include <pcl_live_cluster/io/keyframe_io.h>
 #include <pcl_live_cluster/evaluation/mosd.h>
+#include <pcl_live_cluster/frontend/feature_detection.h>
+#include <pcl_live_cluster/io/keyframe_io.h>
+#include <pcl_live_cluster/keyframe/extensions/depth_edge_term.h>
+#include <pcl_live_cluster/keyframe/keyframe_clustering.h>
 
 #include <map>
 
 namespace plc = pcl::live_cluster;
 
-namespace
-{
-struct SceneRun
-{
+namespace {
+struct SceneRun {
   pcl::PointCloud<pcl::PointXYZRGBL>::Ptr cloud{new pcl::PointCloud<pcl::PointXYZRGBL>};
   pcl::IndicesPtr features{new pcl::Indices};
   std::vector<pcl::PointIndices> clusters;
-  std::vector<std::int64_t> truth;      // per-object label per feature
-  std::vector<std::int64_t> predicted;  // cluster per feature
+  std::vector<std::int64_t> truth;     // per-object label per feature
+  std::vector<std::int64_t> predicted; // cluster per feature
   std::size_t levels = 0;
   plc::KeyframeClustering<pcl::PointXYZRGBL> kc;
 };
@@ -29,26 +26,26 @@ void
 run (const std::string& file, SceneRun& r, bool dense = false)
 {
   if (dense)
-    plc::setDenseMode (r.kc, plc::DepthEdgeTerm<pcl::PointXYZRGBL> ());
+    plc::setDenseMode (r.kc, plc::DepthEdgeTerm<pcl::PointXYZRGBL>());
   plc::KeyframeFileInfo info;
   std::string error;
   ASSERT_TRUE (plc::loadKeyframePCD (file, *r.cloud, info, error)) << error;
   ASSERT_TRUE (info.has_label);
-  *r.features = plc::detectOrganizedFeatures (*r.cloud, plc::FeatureDetectionParameters ());
-  ASSERT_GT (r.features->size (), 20u) << file;
+  *r.features =
+      plc::detectOrganizedFeatures (*r.cloud, plc::FeatureDetectionParameters());
+  ASSERT_GT (r.features->size(), 20u) << file;
   r.kc.setInputCloud (r.cloud);
   r.kc.setIndices (r.features);
   r.kc.extract (r.clusters);
   std::map<pcl::index_t, std::int64_t> label;
-  for (std::size_t c = 0; c < r.clusters.size (); ++c)
+  for (std::size_t c = 0; c < r.clusters.size(); ++c)
     for (const auto i : r.clusters[c].indices)
       label[i] = static_cast<std::int64_t> (c);
-  for (const auto i : *r.features)
-  {
+  for (const auto i : *r.features) {
     r.truth.push_back (plc::mosdObjectLabel ((*r.cloud)[i].label));
     r.predicted.push_back (label.at (i));
   }
-  r.levels = r.kc.getAgglomeration ().levels.size ();
+  r.levels = r.kc.getAgglomeration().levels.size();
 }
 
 // The best ARI over the levels of the run's hierarchy.
@@ -56,11 +53,10 @@ double
 bestLevelAri (const SceneRun& r)
 {
   double b = -1.0;
-  for (std::size_t l = 0; l < r.levels; ++l)
-  {
+  for (std::size_t l = 0; l < r.levels; ++l) {
     std::map<pcl::index_t, std::int64_t> label;
     const auto cl = r.kc.getClustersAtLevel (l);
-    for (std::size_t c = 0; c < cl.size (); ++c)
+    for (std::size_t c = 0; c < cl.size(); ++c)
       for (const auto k : cl[c].indices)
         label[k] = static_cast<std::int64_t> (c);
     std::vector<std::int64_t> p;
@@ -76,12 +72,12 @@ double
 tableObjectPurity (const SceneRun& r)
 {
   std::map<std::int64_t, std::pair<int, int>> counts; // cluster -> (table, object)
-  for (std::size_t i = 0; i < r.truth.size (); ++i)
+  for (std::size_t i = 0; i < r.truth.size(); ++i)
     (r.truth[i] == 1 ? counts[r.predicted[i]].first : counts[r.predicted[i]].second)++;
   int agree = 0;
   for (const auto& c : counts)
     agree += std::max (c.second.first, c.second.second);
-  return static_cast<double> (agree) / static_cast<double> (r.truth.size ());
+  return static_cast<double> (agree) / static_cast<double> (r.truth.size());
 }
 } // namespace
 
@@ -90,22 +86,22 @@ TEST (MosdRealScenes, ClustersSeparateTheTableFromTheObjects)
   PLC_REQUIRE_SHARED_DATA (dir, "mosd-learn");
   // Every scene with at least 10 features on the table and 10 on objects.
   int tested = 0;
-  for (int i = 0; i < 45; ++i)
-  {
+  for (int i = 0; i < 45; ++i) {
     const std::string scene = "learn" + std::to_string (i) + ".pcd";
     SceneRun r;
     run (dir + "/" + scene, r);
     int table = 0;
     for (const auto t : r.truth)
       table += t == 1;
-    if (table < 10 || table > static_cast<int> (r.truth.size ()) - 10)
+    if (table < 10 || table > static_cast<int> (r.truth.size()) - 10)
       continue;
     ++tested;
-    EXPECT_GE (tableObjectPurity (r), 0.9) << scene << ": clusters mix table and objects";
-    EXPECT_GT (r.clusters.size (), 1u);
+    EXPECT_GE (tableObjectPurity (r), 0.9)
+        << scene << ": clusters mix table and objects";
+    EXPECT_GT (r.clusters.size(), 1u);
     // Not trivially pure: clusters hold several features each on average.
-    EXPECT_GE (r.truth.size (), 4 * r.clusters.size ()) << scene;
-    EXPECT_EQ (r.kc.getAppearanceSource (), plc::AppearanceSource::OrganizedCloud);
+    EXPECT_GE (r.truth.size(), 4 * r.clusters.size()) << scene;
+    EXPECT_EQ (r.kc.getAppearanceSource(), plc::AppearanceSource::OrganizedCloud);
   }
   EXPECT_GE (tested, 10);
 }
@@ -119,11 +115,10 @@ TEST (MosdRealScenes, PaperDefaultsReproduceTheIndependentImplementation)
   PLC_REQUIRE_SHARED_DATA (dir, "mosd-learn");
   double clusters = 0.0, ari = 0.0, best = 0.0;
   int scenes = 0;
-  for (int i = 0; i < 45; ++i)
-  {
+  for (int i = 0; i < 45; ++i) {
     SceneRun r;
     run (dir + "/learn" + std::to_string (i) + ".pcd", r);
-    clusters += static_cast<double> (r.clusters.size ());
+    clusters += static_cast<double> (r.clusters.size());
     ari += plc::adjustedRandIndex (r.truth, r.predicted);
     best += bestLevelAri (r);
     ++scenes;
@@ -150,14 +145,15 @@ TEST (MosdRealScenes, DenseModeChoosesNearlyTheBestLevel)
   PLC_REQUIRE_SHARED_DATA (dir, "mosd-learn");
   double clusters = 0.0, ari = 0.0, best = 0.0;
   int scenes = 0, far_off = 0;
-  for (int i = 0; i < 45; ++i)
-  {
+  for (int i = 0; i < 45; ++i) {
     SceneRun r;
     run (dir + "/learn" + std::to_string (i) + ".pcd", r, true);
-    EXPECT_EQ (r.kc.getLevelSelection (), plc::LevelSelection::Association);
-    clusters += static_cast<double> (r.clusters.size ());
-    const double a = plc::adjustedRandIndex (r.truth, r.predicted), b = bestLevelAri (r);
-    EXPECT_LE (a, b + 1e-12) << "learn" << i << ": the chosen level is one of the hierarchy's";
+    EXPECT_EQ (r.kc.getLevelSelection(), plc::LevelSelection::Association);
+    clusters += static_cast<double> (r.clusters.size());
+    const double a = plc::adjustedRandIndex (r.truth, r.predicted),
+                 b = bestLevelAri (r);
+    EXPECT_LE (a, b + 1e-12) << "learn" << i
+                             << ": the chosen level is one of the hierarchy's";
     far_off += a < b - 0.2;
     ari += a;
     best += b;
@@ -169,8 +165,9 @@ TEST (MosdRealScenes, DenseModeChoosesNearlyTheBestLevel)
   RecordProperty ("dense_mean_clusters", std::to_string (clusters));
   RecordProperty ("dense_mean_ari", std::to_string (ari));
   RecordProperty ("dense_mean_best_level_ari", std::to_string (best));
-  std::cout << "mOSD learn, dense mode: " << clusters << " clusters, ARI " << ari << ", best level ARI " << best
-            << ", " << far_off << " scenes more than 0.2 below their best level" << std::endl;
+  std::cout << "mOSD learn, dense mode: " << clusters << " clusters, ARI " << ari
+            << ", best level ARI " << best << ", " << far_off
+            << " scenes more than 0.2 below their best level" << std::endl;
   EXPECT_GE (ari, 0.905);
   // Nearly the best level: within 0.05 of the per-scene best on average
   // (measured 0.922 against 0.964 since the occluder bridging raised the best
@@ -187,9 +184,8 @@ TEST (MosdRealScenes, CostliestMergeStopsBeforeTheLargestRiseOrAWeakMerge)
   // needed): residual rises 1, 1, 8, 1, 1; the costliest merge leads to level 3.
   std::vector<plc::AgglomerationLevel> levels (6);
   const double residual[] = {0.0, 1.0, 2.0, 10.0, 11.0, 12.0};
-  for (std::size_t l = 0; l < levels.size (); ++l)
-  {
-    levels[l].num_clusters = static_cast<int> (levels.size () - l);
+  for (std::size_t l = 0; l < levels.size(); ++l) {
+    levels[l].num_clusters = static_cast<int> (levels.size() - l);
     levels[l].residual = residual[l];
     levels[l].association = l > 0 ? 0.5 : 0.0;
   }
@@ -223,19 +219,17 @@ TEST (MosdRealScenes, SparseModeBeatsTheFeatureOnlyBaselines)
   PLC_REQUIRE_SHARED_DATA (dir, "mosd-learn");
   double clusters = 0.0, ari = 0.0;
   int scenes = 0;
-  for (int i = 0; i < 45; ++i)
-  {
+  for (int i = 0; i < 45; ++i) {
     SceneRun r;
-    r.kc.useSparseMode ();
+    r.kc.useSparseMode();
     run (dir + "/learn" + std::to_string (i) + ".pcd", r);
-    EXPECT_EQ (r.kc.getLevelSelection (), plc::LevelSelection::CostliestMerge);
+    EXPECT_EQ (r.kc.getLevelSelection(), plc::LevelSelection::CostliestMerge);
     // The stop is never past the costliest merge: at least two clusters
     // whenever medoid-shift gave two or more.
-    if (r.kc.getMedoidShiftClusters ().size () > 1)
-    {
-      EXPECT_GE (r.clusters.size (), 2u) << i;
+    if (r.kc.getMedoidShiftClusters().size() > 1) {
+      EXPECT_GE (r.clusters.size(), 2u) << i;
     }
-    clusters += static_cast<double> (r.clusters.size ());
+    clusters += static_cast<double> (r.clusters.size());
     ari += plc::adjustedRandIndex (r.truth, r.predicted);
     ++scenes;
   }
@@ -243,7 +237,8 @@ TEST (MosdRealScenes, SparseModeBeatsTheFeatureOnlyBaselines)
   ari /= scenes;
   RecordProperty ("sparse_mean_clusters", std::to_string (clusters));
   RecordProperty ("sparse_mean_ari", std::to_string (ari));
-  std::cout << "mOSD learn, sparse mode: " << clusters << " clusters, ARI " << ari << std::endl;
+  std::cout << "mOSD learn, sparse mode: " << clusters << " clusters, ARI " << ari
+            << std::endl;
   EXPECT_GE (ari, 0.78);
   EXPECT_NEAR (clusters, 7.0, 0.7);
 }

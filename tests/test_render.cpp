@@ -1,15 +1,14 @@
 // Pictures: the cluster palette, keyframe overlays, timing plots, trajectory
 // readers, the headless display and pcl_live_cluster_render run as a user runs it.
-#include "test_support.h"
+#include <pcl/io/pcd_io.h>
 
+#include <opencv2/imgcodecs.hpp>
+
+#include "test_support.h"
 #include <pcl_live_cluster/visualization/cluster_palette.h>
 #include <pcl_live_cluster/visualization/headless_display.h>
 #include <pcl_live_cluster/visualization/keyframe_overlay.h>
 #include <pcl_live_cluster/visualization/map_render.h>
-
-#include <pcl/io/pcd_io.h>
-
-#include <opencv2/imgcodecs.hpp>
 
 #include <cstdlib>
 #include <fstream>
@@ -18,19 +17,20 @@
 namespace plc = pcl::live_cluster;
 namespace fs = std::filesystem;
 
-namespace
-{
+namespace {
 const std::string kApp = "pcl_live_cluster_render";
 
 bool
 near (const cv::Vec3b& bgr, const plc::PaletteColour& c, int tol)
 {
-  return std::abs (bgr[2] - c.r) <= tol && std::abs (bgr[1] - c.g) <= tol && std::abs (bgr[0] - c.b) <= tol;
+  return std::abs (bgr[2] - c.r) <= tol && std::abs (bgr[1] - c.g) <= tol &&
+         std::abs (bgr[0] - c.b) <= tol;
 }
 
 /** Pixels of \a img within \a tol of \a c, in the column range [x0, x1). */
 int
-countColour (const cv::Mat& img, const plc::PaletteColour& c, int x0, int x1, int tol = 12)
+countColour (
+    const cv::Mat& img, const plc::PaletteColour& c, int x0, int x1, int tol = 12)
 {
   int n = 0;
   for (int y = 0; y < img.rows; ++y)
@@ -47,8 +47,7 @@ writeTwoClusterMap (const fs::path& dir)
   pcl::PointCloud<pcl::PointXYZRGBL> map;
   for (int c = 0; c < 2; ++c)
     for (int i = 0; i < 20; ++i)
-      for (int j = 0; j < 20; ++j)
-      {
+      for (int j = 0; j < 20; ++j) {
         pcl::PointXYZRGBL p;
         p.x = (c == 0 ? -1.0f : 1.0f) + 0.02f * (i - 10);
         p.y = 0.02f * (j - 10);
@@ -58,7 +57,7 @@ writeTwoClusterMap (const fs::path& dir)
         map.push_back (p);
       }
   const fs::path path = dir / "map.pcd";
-  pcl::io::savePCDFileBinary (path.string (), map);
+  pcl::io::savePCDFileBinary (path.string(), map);
   std::ofstream t (dir / "trajectory.csv");
   t << "keyframe,tx,ty,tz,qw,qx,qy,qz\n";
   for (int k = 0; k < 5; ++k)
@@ -69,14 +68,16 @@ writeTwoClusterMap (const fs::path& dir)
 void
 checkTwoClusterRender (const fs::path& png, int width, int height)
 {
-  const cv::Mat img = cv::imread (png.string (), cv::IMREAD_COLOR);
-  ASSERT_FALSE (img.empty ()) << png;
+  const cv::Mat img = cv::imread (png.string(), cv::IMREAD_COLOR);
+  ASSERT_FALSE (img.empty()) << png;
   EXPECT_EQ (img.cols, width);
   EXPECT_EQ (img.rows, height);
   const plc::PaletteColour c0 = plc::clusterColour (0), c1 = plc::clusterColour (1);
   const int half = img.cols / 2;
-  const int left0 = countColour (img, c0, 0, half), right0 = countColour (img, c0, half, img.cols);
-  const int left1 = countColour (img, c1, 0, half), right1 = countColour (img, c1, half, img.cols);
+  const int left0 = countColour (img, c0, 0, half),
+            right0 = countColour (img, c0, half, img.cols);
+  const int left1 = countColour (img, c1, 0, half),
+            right1 = countColour (img, c1, half, img.cols);
   EXPECT_GT (left0, 200) << "cluster 0 should be drawn on the left";
   EXPECT_GT (right1, 200) << "cluster 1 should be drawn on the right";
   EXPECT_LT (right0, left0 / 20);
@@ -101,25 +102,25 @@ TEST (ClusterPalette, IsAFixedFunctionOfTheId)
   EXPECT_EQ (plc::clusterColour (1000), (plc::PaletteColour{208, 124, 57}));
   EXPECT_EQ (plc::clusterColour (123456), (plc::PaletteColour{201, 116, 88}));
   EXPECT_EQ (plc::clusterColour (4000000000u), (plc::PaletteColour{249, 150, 76}));
-  EXPECT_EQ (plc::unlabelledColour (), (plc::PaletteColour{128, 128, 128}));
-  EXPECT_EQ (plc::clusterColour (plc::kUnlabelled), plc::unlabelledColour ());
-  EXPECT_EQ (plc::clusterPaletteTableSize (), 21u);
+  EXPECT_EQ (plc::unlabelledColour(), (plc::PaletteColour{128, 128, 128}));
+  EXPECT_EQ (plc::clusterColour (plc::kUnlabelled), plc::unlabelledColour());
+  EXPECT_EQ (plc::clusterPaletteTableSize(), 21u);
 }
 
 TEST (ClusterPalette, TableColoursAreWellSeparated)
 {
-  const std::size_t n = plc::clusterPaletteTableSize ();
+  const std::size_t n = plc::clusterPaletteTableSize();
   for (std::size_t a = 0; a < n; ++a)
-    for (std::size_t b = a + 1; b < n; ++b)
-    {
+    for (std::size_t b = a + 1; b < n; ++b) {
       const auto ca = plc::clusterColour (static_cast<std::uint32_t> (a));
       const auto cb = plc::clusterColour (static_cast<std::uint32_t> (b));
-      const double d = std::sqrt (std::pow (ca.r - cb.r, 2) + std::pow (ca.g - cb.g, 2) + std::pow (ca.b - cb.b, 2));
+      const double d =
+          std::sqrt (std::pow (ca.r - cb.r, 2) + std::pow (ca.g - cb.g, 2) +
+                     std::pow (ca.b - cb.b, 2));
       EXPECT_GT (d, 40.0) << a << " vs " << b;
     }
   // Beyond the table: consecutive ids still differ, and none is black.
-  for (std::uint32_t id = static_cast<std::uint32_t> (n); id < 500; ++id)
-  {
+  for (std::uint32_t id = static_cast<std::uint32_t> (n); id < 500; ++id) {
     const auto c = plc::clusterColour (id), next = plc::clusterColour (id + 1);
     EXPECT_NE (c, next) << id;
     EXPECT_GT (std::max ({c.r, c.g, c.b}), 150) << id;
@@ -131,12 +132,13 @@ TEST (ClusterPalette, TableColoursAreWellSeparated)
 TEST (KeyframeOverlay, FeaturePixelsHaveTheirClusterColour)
 {
   const cv::Mat image (120, 240, CV_8UC3, cv::Scalar (90, 90, 90));
-  const std::vector<cv::Point2f> px = {{40.0f, 60.0f}, {200.0f, 60.0f}, {120.0f, 30.0f}, {-5.0f, 10.0f}};
+  const std::vector<cv::Point2f> px = {
+      {40.0f, 60.0f}, {200.0f, 60.0f}, {120.0f, 30.0f}, {-5.0f, 10.0f}};
   const std::vector<std::uint32_t> labels = {0, 3, 57, 1};
   plc::FeatureOverlayStyle style;
   style.radius = 5;
   const cv::Mat out = plc::drawClusteredFeatures (image, px, labels, style);
-  ASSERT_EQ (out.size (), image.size ());
+  ASSERT_EQ (out.size(), image.size());
   EXPECT_TRUE (near (out.at<cv::Vec3b> (60, 40), plc::clusterColour (0), 0));
   EXPECT_TRUE (near (out.at<cv::Vec3b> (60, 200), plc::clusterColour (3), 0));
   EXPECT_TRUE (near (out.at<cv::Vec3b> (30, 120), plc::clusterColour (57), 0));
@@ -147,7 +149,7 @@ TEST (KeyframeOverlay, FeaturePixelsHaveTheirClusterColour)
   EXPECT_EQ (bg[0], bg[2]);
   EXPECT_LT (bg[0], 90);
   // Mismatched sizes: an error and an empty image.
-  EXPECT_TRUE (plc::drawClusteredFeatures (image, px, {0}).empty ());
+  EXPECT_TRUE (plc::drawClusteredFeatures (image, px, {0}).empty());
 }
 
 TEST (KeyframeOverlay, ProjectsWithTheViewpoint)
@@ -166,7 +168,7 @@ TEST (KeyframeOverlay, ProjectsWithTheViewpoint)
   k.cx = 120.0;
   k.cy = 60.0;
   const auto px = plc::projectFeatures (cloud, k);
-  ASSERT_EQ (px.size (), 2u);
+  ASSERT_EQ (px.size(), 2u);
   EXPECT_NEAR (px[0].x, 120.0f, 1e-4f);
   EXPECT_NEAR (px[0].y, 60.0f, 1e-4f);
   EXPECT_EQ (px[1], cv::Point2f (-1.0f, -1.0f));
@@ -180,17 +182,22 @@ TEST (KeyframeOverlay, StagesSideBySideWithTitles)
   modes[0].indices = {0};
   modes[1].indices = {1};
   merged[0].indices = {0, 1};
-  const auto ml = plc::labelsFromClusters (modes, 2), gl = plc::labelsFromClusters (merged, 2);
+  const auto ml = plc::labelsFromClusters (modes, 2),
+             gl = plc::labelsFromClusters (merged, 2);
   EXPECT_EQ (ml, (std::vector<std::uint32_t>{0, 1}));
   EXPECT_EQ (gl, (std::vector<std::uint32_t>{0, 0}));
   const cv::Mat out = plc::drawClusteringStages (image, px, ml, gl);
-  ASSERT_FALSE (out.empty ());
+  ASSERT_FALSE (out.empty());
   ASSERT_GT (out.cols, 2 * image.cols);
   const int title = out.rows - image.rows, right = out.cols - image.cols;
   ASSERT_GT (title, 0);
-  EXPECT_TRUE (near (out.at<cv::Vec3b> (title + 50, 120), plc::clusterColour (1), 0)); // left: two modes
-  EXPECT_TRUE (near (out.at<cv::Vec3b> (title + 50, right + 120), plc::clusterColour (0), 0)); // right: merged
-  int ink = 0; // the titles
+  EXPECT_TRUE (near (out.at<cv::Vec3b> (title + 50, 120),
+                     plc::clusterColour (1),
+                     0)); // left: two modes
+  EXPECT_TRUE (near (out.at<cv::Vec3b> (title + 50, right + 120),
+                     plc::clusterColour (0),
+                     0)); // right: merged
+  int ink = 0;            // the titles
   for (int y = 0; y < title; ++y)
     for (int x = 0; x < out.cols; ++x)
       ink += out.at<cv::Vec3b> (y, x)[0] < 128 ? 1 : 0;
@@ -203,36 +210,37 @@ TEST (TimingPlot, DrawsBothPanelsAtTheRequestedSize)
   {
     std::ofstream csv (dir / "timings.csv");
     csv << "type,index,keyframes,features,edges,clusters,ms,graph_ms,stability\n";
-    for (int i = 0; i < 20; ++i)
-    {
-      csv << "keyframe," << i << ",1," << (100 + 10 * i) << ",," << 5 << "," << (20.0 + 3.0 * i) << ",,\n";
-      csv << "global," << i << "," << (i + 1) << "," << (150 * (i + 1)) << "," << (900 * (i + 1)) << ",9,"
-          << (10.0 * i * i) << "," << (2.0 * i) << ",0.9\n";
+    for (int i = 0; i < 20; ++i) {
+      csv << "keyframe," << i << ",1," << (100 + 10 * i) << ",," << 5 << ","
+          << (20.0 + 3.0 * i) << ",,\n";
+      csv << "global," << i << "," << (i + 1) << "," << (150 * (i + 1)) << ","
+          << (900 * (i + 1)) << ",9," << (10.0 * i * i) << "," << (2.0 * i) << ",0.9\n";
     }
   }
   plc::TimingSamples s;
-  ASSERT_TRUE (plc::readTimingsCsv ((dir / "timings.csv").string (), s));
-  EXPECT_EQ (s.keyframe.size (), 20u);
-  EXPECT_EQ (s.mcl.size (), 20u);
-  EXPECT_EQ (s.graph.size (), 20u);
+  ASSERT_TRUE (plc::readTimingsCsv ((dir / "timings.csv").string(), s));
+  EXPECT_EQ (s.keyframe.size(), 20u);
+  EXPECT_EQ (s.mcl.size(), 20u);
+  EXPECT_EQ (s.graph.size(), 20u);
   EXPECT_DOUBLE_EQ (s.keyframe[3].x, 130.0);
   EXPECT_DOUBLE_EQ (s.mcl[2].y, 40.0);
 
   const fs::path png = dir / "timings.png";
-  ASSERT_TRUE (plc::writeTimingPlot ((dir / "timings.csv").string (), png.string (), cv::Size (900, 400)));
-  const cv::Mat img = cv::imread (png.string (), cv::IMREAD_COLOR);
+  ASSERT_TRUE (plc::writeTimingPlot (
+      (dir / "timings.csv").string(), png.string(), cv::Size (900, 400)));
+  const cv::Mat img = cv::imread (png.string(), cv::IMREAD_COLOR);
   ASSERT_EQ (img.cols, 900);
   ASSERT_EQ (img.rows, 400);
   // Both halves carry drawing (axes, ticks, markers), in the series colours.
-  for (int half = 0; half < 2; ++half)
-  {
+  for (int half = 0; half < 2; ++half) {
     int ink = 0, coloured = 0;
     for (int y = 0; y < img.rows; ++y)
-      for (int x = half * 450; x < (half + 1) * 450; ++x)
-      {
+      for (int x = half * 450; x < (half + 1) * 450; ++x) {
         const cv::Vec3b v = img.at<cv::Vec3b> (y, x);
         ink += (v[0] < 200 || v[1] < 200 || v[2] < 200) ? 1 : 0;
-        coloured += (std::max ({v[0], v[1], v[2]}) - std::min ({v[0], v[1], v[2]}) > 80) ? 1 : 0;
+        coloured += (std::max ({v[0], v[1], v[2]}) - std::min ({v[0], v[1], v[2]}) > 80)
+                        ? 1
+                        : 0;
       }
     EXPECT_GT (ink, 2000) << "panel " << half;
     EXPECT_GT (coloured, 100) << "panel " << half;
@@ -241,12 +249,14 @@ TEST (TimingPlot, DrawsBothPanelsAtTheRequestedSize)
   // A malformed row is refused, naming the line.
   {
     std::ofstream bad (dir / "bad.csv");
-    bad << "type,index,keyframes,features,edges,clusters,ms,graph_ms,stability\nkeyframe,0,1,abc,,3,1.0,,\n";
+    bad << "type,index,keyframes,features,edges,clusters,ms,graph_ms,"
+           "stability\nkeyframe,0,1,abc,,3,1.0,,\n";
   }
   std::string error;
-  EXPECT_FALSE (plc::readTimingsCsv ((dir / "bad.csv").string (), s, &error));
+  EXPECT_FALSE (plc::readTimingsCsv ((dir / "bad.csv").string(), s, &error));
   EXPECT_NE (error.find ("bad.csv:2"), std::string::npos) << error;
-  EXPECT_FALSE (plc::writeTimingPlot ((dir / "missing.csv").string (), (dir / "x.png").string ()));
+  EXPECT_FALSE (
+      plc::writeTimingPlot ((dir / "missing.csv").string(), (dir / "x.png").string()));
 }
 
 // ------------------------------------------------------------------ readers
@@ -259,47 +269,51 @@ TEST (MapRender, ReadsTrajectoryCsvAndKeyframeViewpoints)
     t << "keyframe,tx,ty,tz,qw,qx,qy,qz\n2,1,2,3,1,0,0,0\n0,0.5,0,0,0,0,0,2\n";
   }
   std::vector<plc::KeyframePose> poses;
-  ASSERT_TRUE (plc::readTrajectory (dir.string (), poses));
-  ASSERT_EQ (poses.size (), 2u);
-  EXPECT_EQ (poses[0].keyframe, 0); // sorted by keyframe
-  EXPECT_NEAR (poses[0].orientation.z (), 1.0f, 1e-6f); // normalised
-  EXPECT_NEAR (poses[1].centre.z (), 3.0f, 1e-6f);
-  ASSERT_TRUE (plc::readTrajectory ((dir / "trajectory.csv").string (), poses)); // the file itself
-  EXPECT_EQ (poses.size (), 2u);
+  ASSERT_TRUE (plc::readTrajectory (dir.string(), poses));
+  ASSERT_EQ (poses.size(), 2u);
+  EXPECT_EQ (poses[0].keyframe, 0);                    // sorted by keyframe
+  EXPECT_NEAR (poses[0].orientation.z(), 1.0f, 1e-6f); // normalised
+  EXPECT_NEAR (poses[1].centre.z(), 3.0f, 1e-6f);
+  ASSERT_TRUE (plc::readTrajectory ((dir / "trajectory.csv").string(),
+                                    poses)); // the file itself
+  EXPECT_EQ (poses.size(), 2u);
 
   {
     std::ofstream t (dir / "bad.csv");
     t << "keyframe,tx,ty,tz,qw,qx,qy,qz\n0,1,2,3,0,0,0,0\n";
   }
   std::string error;
-  EXPECT_FALSE (plc::readTrajectoryCsv ((dir / "bad.csv").string (), poses, &error));
+  EXPECT_FALSE (plc::readTrajectoryCsv ((dir / "bad.csv").string(), poses, &error));
   EXPECT_NE (error.find ("zero quaternion"), std::string::npos) << error;
 
   // A folder of keyframe PCDs: the VIEWPOINT headers.
   const fs::path kf = plc_test::tempDir ("trajectory_pcd");
-  for (int k = 0; k < 3; ++k)
-  {
+  for (int k = 0; k < 3; ++k) {
     pcl::PointCloud<pcl::PointXYZRGBL> c;
-    c.push_back (pcl::PointXYZRGBL ());
+    c.push_back (pcl::PointXYZRGBL());
     c.sensor_origin_ = Eigen::Vector4f (0.1f * k, 0.0f, 1.0f, 1.0f);
-    c.sensor_orientation_ = Eigen::Quaternionf (Eigen::AngleAxisf (0.2f * k, Eigen::Vector3f::UnitY ()));
+    c.sensor_orientation_ =
+        Eigen::Quaternionf (Eigen::AngleAxisf (0.2f * k, Eigen::Vector3f::UnitY()));
     char name[64];
     std::snprintf (name, sizeof (name), "keyframe-%06d.pcd", 10 + k);
-    pcl::io::savePCDFileBinary ((kf / name).string (), c);
+    pcl::io::savePCDFileBinary ((kf / name).string(), c);
   }
-  ASSERT_TRUE (plc::readTrajectory (kf.string (), poses, &error)) << error;
-  ASSERT_EQ (poses.size (), 3u);
+  ASSERT_TRUE (plc::readTrajectory (kf.string(), poses, &error)) << error;
+  ASSERT_EQ (poses.size(), 3u);
   EXPECT_EQ (poses[2].keyframe, 12);
-  EXPECT_NEAR (poses[2].centre.x (), 0.2f, 1e-6f);
-  EXPECT_NEAR (poses[2].orientation.angularDistance (Eigen::Quaternionf (Eigen::AngleAxisf (0.4f, Eigen::Vector3f::UnitY ()))),
-               0.0f, 1e-5f);
-  EXPECT_FALSE (plc::readTrajectory ((kf / "nope").string (), poses));
+  EXPECT_NEAR (poses[2].centre.x(), 0.2f, 1e-6f);
+  EXPECT_NEAR (poses[2].orientation.angularDistance (Eigen::Quaternionf (
+                   Eigen::AngleAxisf (0.4f, Eigen::Vector3f::UnitY()))),
+               0.0f,
+               1e-5f);
+  EXPECT_FALSE (plc::readTrajectory ((kf / "nope").string(), poses));
 
   int w = 0, h = 0;
   EXPECT_TRUE (plc::parseImageSize ("640x480", w, h));
   EXPECT_EQ (w, 640);
   EXPECT_EQ (h, 480);
-  for (const char* bad : {"640", "x480", "640x", "0x10", "-5x10", "10x10x", "99999x10", "axb"})
+  for (const char* bad :
+       {"640", "x480", "640x", "0x10", "-5x10", "10x10x", "99999x10", "axb"})
     EXPECT_FALSE (plc::parseImageSize (bad, w, h)) << bad;
 }
 
@@ -307,19 +321,20 @@ TEST (MapRender, ReadsTrajectoryCsvAndKeyframeViewpoints)
 
 TEST (MapRender, InProcessWithAPrivateDisplay)
 {
-  if (plc::HeadlessDisplay::findXvfb ().empty () &&
-      !(std::getenv ("DISPLAY") && plc::HeadlessDisplay::canOpen (std::getenv ("DISPLAY"))))
-  {
-    if (plc_test::inCI ())
-      FAIL () << "CI=true but there is no X display and no Xvfb (setup.sh installs xvfb)";
-    GTEST_SKIP () << "no X display and no Xvfb";
+  if (plc::HeadlessDisplay::findXvfb().empty() &&
+      !(std::getenv ("DISPLAY") &&
+        plc::HeadlessDisplay::canOpen (std::getenv ("DISPLAY")))) {
+    if (plc_test::inCI())
+      FAIL()
+          << "CI=true but there is no X display and no Xvfb (setup.sh installs xvfb)";
+    GTEST_SKIP() << "no X display and no Xvfb";
   }
   const fs::path dir = plc_test::tempDir ("render_lib");
   const fs::path map_path = writeTwoClusterMap (dir);
   pcl::PointCloud<pcl::PointXYZRGBL> map;
-  ASSERT_EQ (pcl::io::loadPCDFile (map_path.string (), map), 0);
+  ASSERT_EQ (pcl::io::loadPCDFile (map_path.string(), map), 0);
   std::vector<plc::KeyframePose> trajectory;
-  ASSERT_TRUE (plc::readTrajectory (dir.string (), trajectory));
+  ASSERT_TRUE (plc::readTrajectory (dir.string(), trajectory));
 
   // Without a display renderMap refuses instead of letting VTK abort.
   {
@@ -327,10 +342,11 @@ TEST (MapRender, InProcessWithAPrivateDisplay)
     const std::string saved = d ? d : "";
     ::setenv ("DISPLAY", ":4711", 1);
     std::string error;
-    EXPECT_FALSE (plc::renderMap (map, trajectory, {}, (dir / "none.png").string (), &error));
+    EXPECT_FALSE (
+        plc::renderMap (map, trajectory, {}, (dir / "none.png").string(), &error));
     EXPECT_NE (error.find ("install xvfb"), std::string::npos) << error;
     if (d)
-      ::setenv ("DISPLAY", saved.c_str (), 1);
+      ::setenv ("DISPLAY", saved.c_str(), 1);
     else
       ::unsetenv ("DISPLAY");
   }
@@ -345,7 +361,9 @@ TEST (MapRender, InProcessWithAPrivateDisplay)
     o.width = 500;
     o.height = 300;
     o.titles = false;
-    ASSERT_TRUE (plc::renderMap (map, trajectory, o, (dir / "lib.png").string (), &error)) << error;
+    ASSERT_TRUE (
+        plc::renderMap (map, trajectory, o, (dir / "lib.png").string(), &error))
+        << error;
     checkTwoClusterRender (dir / "lib.png", 500, 300);
 
     // Side by side with the original colours (grey here): the clusters are in
@@ -353,34 +371,44 @@ TEST (MapRender, InProcessWithAPrivateDisplay)
     o.width = 800;
     o.show_original = true;
     o.background[0] = o.background[1] = o.background[2] = 1.0;
-    ASSERT_TRUE (plc::renderMap (map, trajectory, o, (dir / "both.png").string (), &error)) << error;
-    const cv::Mat img = cv::imread ((dir / "both.png").string (), cv::IMREAD_COLOR);
+    ASSERT_TRUE (
+        plc::renderMap (map, trajectory, o, (dir / "both.png").string(), &error))
+        << error;
+    const cv::Mat img = cv::imread ((dir / "both.png").string(), cv::IMREAD_COLOR);
     ASSERT_EQ (img.cols, 800);
-    EXPECT_GT (countColour (img, plc::clusterColour (0), 0, 400) + countColour (img, plc::clusterColour (1), 0, 400), 200);
+    EXPECT_GT (countColour (img, plc::clusterColour (0), 0, 400) +
+                   countColour (img, plc::clusterColour (1), 0, 400),
+               200);
     EXPECT_EQ (countColour (img, plc::clusterColour (0), 400, 800), 0);
     EXPECT_GT (countColour (img, plc::PaletteColour{200, 200, 200}, 400, 800, 25), 200);
-    EXPECT_TRUE (near (img.at<cv::Vec3b> (2, 2), plc::PaletteColour{255, 255, 255}, 0)); // white background
+    EXPECT_TRUE (near (img.at<cv::Vec3b> (2, 2),
+                       plc::PaletteColour{255, 255, 255},
+                       0)); // white background
 
-    EXPECT_FALSE (plc::renderMap (map, trajectory, o, (dir / "no/such/dir/x.png").string (), &error));
+    EXPECT_FALSE (plc::renderMap (
+        map, trajectory, o, (dir / "no/such/dir/x.png").string(), &error));
   }
   // The private server is gone and DISPLAY is as before.
   const char* after = std::getenv ("DISPLAY");
-  EXPECT_EQ (after ? std::string (after) : std::string (), before_value);
+  EXPECT_EQ (after ? std::string (after) : std::string(), before_value);
 }
 
 TEST (RenderApp, RendersTwoClustersLeftAndRightWithoutADisplay)
 {
-  if (plc::HeadlessDisplay::findXvfb ().empty ())
-  {
-    if (plc_test::inCI ())
-      FAIL () << "CI=true but Xvfb is not installed (setup.sh installs xvfb)";
-    GTEST_SKIP () << "Xvfb is not installed";
+  if (plc::HeadlessDisplay::findXvfb().empty()) {
+    if (plc_test::inCI())
+      FAIL() << "CI=true but Xvfb is not installed (setup.sh installs xvfb)";
+    GTEST_SKIP() << "Xvfb is not installed";
   }
   const fs::path dir = plc_test::tempDir ("render_app");
   const fs::path map = writeTwoClusterMap (dir);
   const fs::path png = dir / "map.png";
-  const int rc = plc_test::runApp (kApp, map.string () + " -o " + png.string () + " -trajectory " + dir.string () +
-                                               " -size 640x480 -view 0,-10", dir / "log.txt", "env -u DISPLAY");
+  const int rc =
+      plc_test::runApp (kApp,
+                        map.string() + " -o " + png.string() + " -trajectory " +
+                            dir.string() + " -size 640x480 -view 0,-10",
+                        dir / "log.txt",
+                        "env -u DISPLAY");
   ASSERT_EQ (rc, 0) << plc_test::readFile (dir / "log.txt");
   checkTwoClusterRender (png, 640, 480);
 }
@@ -389,13 +417,15 @@ TEST (RenderApp, NoDisplayAndNoXvfbGivesTheAdvice)
 {
   const fs::path dir = plc_test::tempDir ("render_nodisplay");
   const fs::path map = writeTwoClusterMap (dir);
-  const std::string args = map.string () + " -o " + (dir / "x.png").string ();
-  for (const std::string env : {"env -u DISPLAY PATH=/nonexistent", "env DISPLAY=:4711 PATH=/nonexistent"})
-  {
+  const std::string args = map.string() + " -o " + (dir / "x.png").string();
+  for (const std::string env :
+       {"env -u DISPLAY PATH=/nonexistent", "env DISPLAY=:4711 PATH=/nonexistent"}) {
     const int rc = plc_test::runApp (kApp, args, dir / "log.txt", env);
     const std::string log = plc_test::readFile (dir / "log.txt");
     EXPECT_GT (rc, 0) << env << "\n" << log; // an exit code, not a signal
-    EXPECT_NE (log.find ("install xvfb (apt-get install xvfb xauth) or set DISPLAY"), std::string::npos) << log;
+    EXPECT_NE (log.find ("install xvfb (apt-get install xvfb xauth) or set DISPLAY"),
+               std::string::npos)
+        << log;
     EXPECT_FALSE (fs::exists (dir / "x.png"));
   }
 }
@@ -408,23 +438,26 @@ TEST (RenderApp, RefusesBadInputsWithAMessage)
     std::ofstream junk (dir / "junk.pcd");
     junk << "this is not a point cloud\n\x01\x02\x03";
   }
-  const struct
-  {
+  const struct {
     std::string args, expect;
   } cases[] = {
-      {(dir / "missing.pcd").string () + " -o " + (dir / "a.png").string (), "missing.pcd"},
-      {(dir / "junk.pcd").string () + " -o " + (dir / "a.png").string (), "junk.pcd"},
-      {map.string () + " -o " + (dir / "a.png").string () + " -size 640by480", "-size"},
-      {map.string () + " -o " + (dir / "a.png").string () + " -size 0x480", "-size"},
-      {map.string () + " -o " + (dir / "a.png").string () + " -view 10", "-view"},
-      {map.string () + " -o " + (dir / "a.png").string () + " -trajectory " + (dir / "nowhere").string (), "nowhere"},
-      {map.string (), "-o"},
-      {map.string () + " -o " + (dir / "a.jpg").string (), ".png"},
-      {(dir / "missing.csv").string () + " -o " + (dir / "a.png").string (), "missing.csv"},
+      {(dir / "missing.pcd").string() + " -o " + (dir / "a.png").string(),
+       "missing.pcd"},
+      {(dir / "junk.pcd").string() + " -o " + (dir / "a.png").string(), "junk.pcd"},
+      {map.string() + " -o " + (dir / "a.png").string() + " -size 640by480", "-size"},
+      {map.string() + " -o " + (dir / "a.png").string() + " -size 0x480", "-size"},
+      {map.string() + " -o " + (dir / "a.png").string() + " -view 10", "-view"},
+      {map.string() + " -o " + (dir / "a.png").string() + " -trajectory " +
+           (dir / "nowhere").string(),
+       "nowhere"},
+      {map.string(), "-o"},
+      {map.string() + " -o " + (dir / "a.jpg").string(), ".png"},
+      {(dir / "missing.csv").string() + " -o " + (dir / "a.png").string(),
+       "missing.csv"},
   };
-  for (const auto& c : cases)
-  {
-    const int rc = plc_test::runApp (kApp, c.args, dir / "log.txt", "env -u DISPLAY PATH=/nonexistent");
+  for (const auto& c : cases) {
+    const int rc = plc_test::runApp (
+        kApp, c.args, dir / "log.txt", "env -u DISPLAY PATH=/nonexistent");
     const std::string log = plc_test::readFile (dir / "log.txt");
     EXPECT_GT (rc, 0) << c.args << "\n" << log;
     EXPECT_NE (log.find (c.expect), std::string::npos) << c.args << "\n" << log;
@@ -438,18 +471,22 @@ TEST (RenderApp, TimingPlotAndKeyframeOverlayNeedNoDisplay)
   {
     std::ofstream csv (dir / "timings.csv");
     csv << "type,index,keyframes,features,edges,clusters,ms,graph_ms,stability\n"
-           "keyframe,0,1,120,,4,30.5,,\nglobal,0,1,120,400,4,12.5,1.5,1\nkeyframe,1,1,150,,5,41,,\n";
+           "keyframe,0,1,120,,4,30.5,,\nglobal,0,1,120,400,4,12.5,1.5,1\nkeyframe,1,1,"
+           "150,,5,41,,\n";
   }
-  int rc = plc_test::runApp (kApp, (dir / "timings.csv").string () + " -o " + (dir / "t.png").string () + " -size 700x300", dir / "log.txt", "env -u DISPLAY PATH=/nonexistent");
+  int rc = plc_test::runApp (kApp,
+                             (dir / "timings.csv").string() + " -o " +
+                                 (dir / "t.png").string() + " -size 700x300",
+                             dir / "log.txt",
+                             "env -u DISPLAY PATH=/nonexistent");
   ASSERT_EQ (rc, 0) << plc_test::readFile (dir / "log.txt");
-  const cv::Mat plot = cv::imread ((dir / "t.png").string (), cv::IMREAD_COLOR);
+  const cv::Mat plot = cv::imread ((dir / "t.png").string(), cv::IMREAD_COLOR);
   EXPECT_EQ (plot.cols, 700);
   EXPECT_EQ (plot.rows, 300);
 
   // A labelled keyframe (label = cluster) with its image and intrinsics.
   pcl::PointCloud<pcl::PointXYZRGBL> kf;
-  for (int i = 0; i < 2; ++i)
-  {
+  for (int i = 0; i < 2; ++i) {
     pcl::PointXYZRGBL p;
     p.x = i == 0 ? -0.5f : 0.5f;
     p.y = 0.0f;
@@ -457,12 +494,20 @@ TEST (RenderApp, TimingPlotAndKeyframeOverlayNeedNoDisplay)
     p.label = static_cast<std::uint32_t> (i == 0 ? 2 : 5);
     kf.push_back (p);
   }
-  pcl::io::savePCDFileBinary ((dir / "kf.pcd").string (), kf);
-  cv::imwrite ((dir / "kf.png").string (), cv::Mat (120, 160, CV_8UC3, cv::Scalar (128, 128, 128)));
-  rc = plc_test::runApp (kApp, (dir / "kf.pcd").string () + " -overlay -intrinsics 100,100,80,60 -radius 4 -o " + (dir / "o.png").string (), dir / "log.txt", "env -u DISPLAY PATH=/nonexistent");
+  pcl::io::savePCDFileBinary ((dir / "kf.pcd").string(), kf);
+  cv::imwrite ((dir / "kf.png").string(),
+               cv::Mat (120, 160, CV_8UC3, cv::Scalar (128, 128, 128)));
+  rc = plc_test::runApp (kApp,
+                         (dir / "kf.pcd").string() +
+                             " -overlay -intrinsics 100,100,80,60 -radius 4 -o " +
+                             (dir / "o.png").string(),
+                         dir / "log.txt",
+                         "env -u DISPLAY PATH=/nonexistent");
   ASSERT_EQ (rc, 0) << plc_test::readFile (dir / "log.txt");
-  const cv::Mat o = cv::imread ((dir / "o.png").string (), cv::IMREAD_COLOR);
+  const cv::Mat o = cv::imread ((dir / "o.png").string(), cv::IMREAD_COLOR);
   ASSERT_EQ (o.cols, 160);
-  EXPECT_TRUE (near (o.at<cv::Vec3b> (60, 30), plc::clusterColour (2), 0));  // u = 100 * -0.5 + 80
-  EXPECT_TRUE (near (o.at<cv::Vec3b> (60, 130), plc::clusterColour (5), 0)); // u = 100 * 0.5 + 80
+  EXPECT_TRUE (near (
+      o.at<cv::Vec3b> (60, 30), plc::clusterColour (2), 0)); // u = 100 * -0.5 + 80
+  EXPECT_TRUE (near (
+      o.at<cv::Vec3b> (60, 130), plc::clusterColour (5), 0)); // u = 100 * 0.5 + 80
 }

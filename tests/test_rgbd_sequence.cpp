@@ -1,24 +1,22 @@
 // Tests of the RGB-D sequence readers (7-Scenes and TUM layouts).
-#include "test_support.h"
-
-#include <pcl_live_cluster/frontend/rgbd_sequence.h>
-
 #include <gtest/gtest.h>
 
 #include <opencv2/imgcodecs.hpp>
+
+#include "test_support.h"
+#include <pcl_live_cluster/frontend/rgbd_sequence.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include <unistd.h>
 
 namespace fs = std::filesystem;
 using namespace pcl::live_cluster;
 
-namespace
-{
+namespace {
 /** A fresh, empty folder per test. */
 /** Removes the scratch folders when the test program ends. */
 std::vector<fs::path>&
@@ -28,26 +26,27 @@ scratchFolders ()
   return folders;
 }
 
-struct ScratchCleanup : ::testing::Environment
-{
-  void TearDown () override
+struct ScratchCleanup : ::testing::Environment {
+  void
+  TearDown () override
   {
     std::error_code ec;
-    for (const auto& p : scratchFolders ())
+    for (const auto& p : scratchFolders())
       fs::remove_all (p, ec);
   }
 };
-::testing::Environment* const scratch_cleanup = ::testing::AddGlobalTestEnvironment (new ScratchCleanup);
+::testing::Environment* const scratch_cleanup =
+    ::testing::AddGlobalTestEnvironment (new ScratchCleanup);
 
 fs::path
 scratch (const std::string& name)
 {
-  const auto* info = ::testing::UnitTest::GetInstance ()->current_test_info ();
-  fs::path p = fs::temp_directory_path () /
-               ("plc_rgbd_" + std::to_string (::getpid ()) + "_" + info->name () + "_" + name);
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  fs::path p = fs::temp_directory_path() / ("plc_rgbd_" + std::to_string (::getpid()) +
+                                            "_" + info->name() + "_" + name);
   fs::remove_all (p);
   fs::create_directories (p);
-  scratchFolders ().push_back (p);
+  scratchFolders().push_back (p);
   return p;
 }
 
@@ -61,9 +60,11 @@ writeText (const fs::path& p, const std::string& text)
 Eigen::Isometry3d
 knownPose (int k)
 {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity ();
-  T.linear () = Eigen::AngleAxisd (0.1 * (k + 1), Eigen::Vector3d (0.2, 1.0, -0.3).normalized ()).toRotationMatrix ();
-  T.translation () = Eigen::Vector3d (0.5 * k, -0.25 + k, 1.0 + 0.125 * k);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() =
+      Eigen::AngleAxisd (0.1 * (k + 1), Eigen::Vector3d (0.2, 1.0, -0.3).normalized())
+          .toRotationMatrix();
+  T.translation() = Eigen::Vector3d (0.5 * k, -0.25 + k, 1.0 + 0.125 * k);
   return T;
 }
 
@@ -72,13 +73,12 @@ poseText (const Eigen::Matrix4d& m)
 {
   std::ostringstream s;
   s.precision (17);
-  for (int r = 0; r < 4; ++r)
-  {
+  for (int r = 0; r < 4; ++r) {
     for (int c = 0; c < 4; ++c)
       s << " " << m (r, c);
     s << "\n";
   }
-  return s.str ();
+  return s.str();
 }
 
 cv::Mat
@@ -87,7 +87,8 @@ colourImage (int k, int w = 8, int h = 6)
   cv::Mat bgr (h, w, CV_8UC3);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
-      bgr.at<cv::Vec3b> (y, x) = cv::Vec3b (static_cast<uchar> (10 * x + k), static_cast<uchar> (20 * y),
+      bgr.at<cv::Vec3b> (y, x) = cv::Vec3b (static_cast<uchar> (10 * x + k),
+                                            static_cast<uchar> (20 * y),
                                             static_cast<uchar> (200 - k));
   return bgr;
 }
@@ -111,13 +112,14 @@ makeSevenScenes (const std::string& name)
   const fs::path dir = scratch (name);
   writeText (dir / "camera-intrinsics.txt", "5.85e+02 0 3.2e+02\n0 586 241\n0 0 1\n");
   const int numbers[3] = {10, 7, 8};
-  for (int n : numbers)
-  {
+  for (int n : numbers) {
     char stem[32];
     std::snprintf (stem, sizeof (stem), "frame-%06d", n);
-    cv::imwrite ((dir / (std::string (stem) + ".color.png")).string (), colourImage (n));
-    cv::imwrite ((dir / (std::string (stem) + ".depth.png")).string (), depthImage (static_cast<std::uint16_t> (1000 * n)));
-    writeText (dir / (std::string (stem) + ".pose.txt"), poseText (knownPose (n).matrix ()));
+    cv::imwrite ((dir / (std::string (stem) + ".color.png")).string(), colourImage (n));
+    cv::imwrite ((dir / (std::string (stem) + ".depth.png")).string(),
+                 depthImage (static_cast<std::uint16_t> (1000 * n)));
+    writeText (dir / (std::string (stem) + ".pose.txt"),
+               poseText (knownPose (n).matrix()));
   }
   return dir;
 }
@@ -125,7 +127,9 @@ makeSevenScenes (const std::string& name)
 void
 expectPoseNear (const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double tol)
 {
-  EXPECT_LT ((a.matrix () - b.matrix ()).cwiseAbs ().maxCoeff (), tol) << a.matrix () << "\nvs\n" << b.matrix ();
+  EXPECT_LT ((a.matrix() - b.matrix()).cwiseAbs().maxCoeff(), tol)
+      << a.matrix() << "\nvs\n"
+      << b.matrix();
 }
 } // namespace
 
@@ -135,17 +139,16 @@ TEST (RgbdSequence7Scenes, ReadsHandMadeFolder)
 {
   const fs::path dir = makeSevenScenes ("7s");
   std::string error;
-  auto seq = RgbdSequence::open (dir.string (), &error);
+  auto seq = RgbdSequence::open (dir.string(), &error);
   ASSERT_TRUE (seq) << error;
-  EXPECT_EQ (seq->layout (), RgbdSequence::Layout::SevenScenes);
-  ASSERT_EQ (seq->size (), 3u);
-  EXPECT_DOUBLE_EQ (seq->intrinsics ().fx, 585.0);
-  EXPECT_DOUBLE_EQ (seq->intrinsics ().fy, 586.0);
-  EXPECT_DOUBLE_EQ (seq->intrinsics ().cx, 320.0);
-  EXPECT_DOUBLE_EQ (seq->intrinsics ().cy, 241.0);
+  EXPECT_EQ (seq->layout(), RgbdSequence::Layout::SevenScenes);
+  ASSERT_EQ (seq->size(), 3u);
+  EXPECT_DOUBLE_EQ (seq->intrinsics().fx, 585.0);
+  EXPECT_DOUBLE_EQ (seq->intrinsics().fy, 586.0);
+  EXPECT_DOUBLE_EQ (seq->intrinsics().cx, 320.0);
+  EXPECT_DOUBLE_EQ (seq->intrinsics().cy, 241.0);
   const int expected[3] = {7, 8, 10}; // numeric order
-  for (std::size_t i = 0; i < 3; ++i)
-  {
+  for (std::size_t i = 0; i < 3; ++i) {
     RgbdFrame f;
     ASSERT_TRUE (seq->read (i, f, &error)) << error;
     const int n = expected[i];
@@ -154,11 +157,11 @@ TEST (RgbdSequence7Scenes, ReadsHandMadeFolder)
     EXPECT_EQ (f.name, stem);
     EXPECT_DOUBLE_EQ (f.timestamp, n / 30.0);
     EXPECT_DOUBLE_EQ (f.K.fx, 585.0);
-    ASSERT_EQ (f.bgr.type (), CV_8UC3);
-    ASSERT_EQ (f.depth_m.type (), CV_32FC1);
+    ASSERT_EQ (f.bgr.type(), CV_8UC3);
+    ASSERT_EQ (f.depth_m.type(), CV_32FC1);
     EXPECT_EQ (cv::norm (f.bgr, colourImage (n), cv::NORM_INF), 0.0);
-    EXPECT_FLOAT_EQ (f.depth_m.at<float> (0, 0), 0.0f);  // 0 = invalid
-    EXPECT_FLOAT_EQ (f.depth_m.at<float> (0, 1), 0.0f);  // 65535 = invalid in 7-Scenes
+    EXPECT_FLOAT_EQ (f.depth_m.at<float> (0, 0), 0.0f); // 0 = invalid
+    EXPECT_FLOAT_EQ (f.depth_m.at<float> (0, 1), 0.0f); // 65535 = invalid in 7-Scenes
     EXPECT_NEAR (f.depth_m.at<float> (2, 3), (1000 * n + 3 + 20) / 1000.0f, 1e-6);
     expectPoseNear (f.camera_to_world, knownPose (n), 1e-9);
   }
@@ -176,11 +179,11 @@ TEST (RgbdSequence7Scenes, MissingFolderAndUnknownLayout)
 
   const fs::path dir = scratch ("empty");
   writeText (dir / "readme.txt", "nothing here");
-  EXPECT_FALSE (RgbdSequence::open (dir.string (), &error));
+  EXPECT_FALSE (RgbdSequence::open (dir.string(), &error));
   EXPECT_NE (error.find ("neither"), std::string::npos) << error;
 
   writeText (dir / "file", "x");
-  EXPECT_FALSE (RgbdSequence::open ((dir / "file").string (), &error));
+  EXPECT_FALSE (RgbdSequence::open ((dir / "file").string(), &error));
   EXPECT_NE (error.find ("not a folder"), std::string::npos) << error;
 }
 
@@ -189,35 +192,37 @@ TEST (RgbdSequence7Scenes, MissingOrBadIntrinsics)
   const fs::path dir = makeSevenScenes ("noK");
   fs::remove (dir / "camera-intrinsics.txt");
   std::string error;
-  EXPECT_FALSE (RgbdSequence::open (dir.string (), &error));
+  EXPECT_FALSE (RgbdSequence::open (dir.string(), &error));
   EXPECT_NE (error.find ("camera-intrinsics.txt"), std::string::npos) << error;
   EXPECT_NE (error.find ("does not exist"), std::string::npos) << error;
 
   writeText (dir / "camera-intrinsics.txt", "585 0 320\n0 585\n");
-  EXPECT_FALSE (RgbdSequence::open (dir.string (), &error));
+  EXPECT_FALSE (RgbdSequence::open (dir.string(), &error));
   EXPECT_NE (error.find ("camera-intrinsics.txt"), std::string::npos) << error;
 
   writeText (dir / "camera-intrinsics.txt", "585 0 320\n0 abc 240\n0 0 1\n");
-  EXPECT_FALSE (RgbdSequence::open (dir.string (), &error));
+  EXPECT_FALSE (RgbdSequence::open (dir.string(), &error));
   EXPECT_NE (error.find ("not a number"), std::string::npos) << error;
 
   writeText (dir / "camera-intrinsics.txt", "-585 0 320\n0 585 240\n0 0 1\n");
-  EXPECT_FALSE (RgbdSequence::open (dir.string (), &error));
+  EXPECT_FALSE (RgbdSequence::open (dir.string(), &error));
   EXPECT_NE (error.find ("positive"), std::string::npos) << error;
 }
 
-namespace
-{
+namespace {
 /** Opens the folder, expects frame \a i to fail with a message containing
-  * both \a file and \a phrase. */
+ * both \a file and \a phrase. */
 void
-expectReadFails (const fs::path& dir, std::size_t i, const std::string& file, const std::string& phrase)
+expectReadFails (const fs::path& dir,
+                 std::size_t i,
+                 const std::string& file,
+                 const std::string& phrase)
 {
   std::string error;
-  auto seq = RgbdSequence::open (dir.string (), &error);
+  auto seq = RgbdSequence::open (dir.string(), &error);
   ASSERT_TRUE (seq) << error;
   RgbdFrame f;
-  error.clear ();
+  error.clear();
   EXPECT_FALSE (seq->read (i, f, &error));
   EXPECT_NE (error.find (file), std::string::npos) << error;
   EXPECT_NE (error.find (phrase), std::string::npos) << error;
@@ -227,7 +232,7 @@ expectReadFails (const fs::path& dir, std::size_t i, const std::string& file, co
 TEST (RgbdSequence7Scenes, BadPoseFiles)
 {
   const fs::path dir = makeSevenScenes ("pose");
-  const std::string pose = (dir / "frame-000007.pose.txt").string ();
+  const std::string pose = (dir / "frame-000007.pose.txt").string();
 
   writeText (pose, "1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0\n");
   expectReadFails (dir, 0, "frame-000007.pose.txt", "found 15");
@@ -255,7 +260,7 @@ TEST (RgbdSequence7Scenes, BadPoseFiles)
 
   // Other frames stay readable.
   std::string error;
-  auto seq = RgbdSequence::open (dir.string (), &error);
+  auto seq = RgbdSequence::open (dir.string(), &error);
   RgbdFrame f;
   EXPECT_TRUE (seq->read (1, f, &error)) << error;
 }
@@ -270,35 +275,38 @@ TEST (RgbdSequence7Scenes, BadImages)
   writeText (dir / "frame-000007.color.png", "this is not a png");
   expectReadFails (dir, 0, "frame-000007.color.png", "cannot decode");
   // Depth of the wrong size.
-  cv::imwrite ((dir / "frame-000010.depth.png").string (), depthImage (100, 7, 6));
+  cv::imwrite ((dir / "frame-000010.depth.png").string(), depthImage (100, 7, 6));
   expectReadFails (dir, 2, "frame-000010.depth.png", "7x6");
   // Depth of the wrong type (8-bit).
-  cv::imwrite ((dir / "frame-000010.depth.png").string (), cv::Mat (6, 8, CV_8UC1, cv::Scalar (3)));
+  cv::imwrite ((dir / "frame-000010.depth.png").string(),
+               cv::Mat (6, 8, CV_8UC1, cv::Scalar (3)));
   expectReadFails (dir, 2, "frame-000010.depth.png", "16-bit");
 }
 
 TEST (RgbdSequenceHelpers, RigidTransformAndIntrinsicsFiles)
 {
-  Eigen::Matrix4d m = knownPose (3).matrix ();
+  Eigen::Matrix4d m = knownPose (3).matrix();
   m (0, 0) += 5e-4; // slightly off: accepted and re-orthonormalised
   Eigen::Isometry3d T;
   std::string why;
   ASSERT_TRUE (toRigidTransform (m, T, &why)) << why;
-  EXPECT_LT ((T.linear ().transpose () * T.linear () - Eigen::Matrix3d::Identity ()).norm (), 1e-12);
-  EXPECT_NEAR (T.linear ().determinant (), 1.0, 1e-12);
+  EXPECT_LT ((T.linear().transpose() * T.linear() - Eigen::Matrix3d::Identity()).norm(),
+             1e-12);
+  EXPECT_NEAR (T.linear().determinant(), 1.0, 1e-12);
   m (0, 0) += 0.1;
   EXPECT_FALSE (toRigidTransform (m, T, &why));
 
   const fs::path dir = scratch ("K");
   PinholeIntrinsics K{500.5, 501.25, 300.125, 200.0}, R;
-  ASSERT_TRUE (writeIntrinsicsFile ((dir / "k.txt").string (), K));
-  ASSERT_TRUE (readIntrinsicsFile ((dir / "k.txt").string (), R));
+  ASSERT_TRUE (writeIntrinsicsFile ((dir / "k.txt").string(), K));
+  ASSERT_TRUE (readIntrinsicsFile ((dir / "k.txt").string(), R));
   EXPECT_DOUBLE_EQ (R.fx, K.fx);
   EXPECT_DOUBLE_EQ (R.fy, K.fy);
   EXPECT_DOUBLE_EQ (R.cx, K.cx);
   EXPECT_DOUBLE_EQ (R.cy, K.cy);
-  writeText (dir / "calib.txt", "517.3 516.5 318.6 255.3 0.2624 -0.9531 -0.0054 0.0026 1.1633\n");
-  ASSERT_TRUE (readIntrinsicsFile ((dir / "calib.txt").string (), R));
+  writeText (dir / "calib.txt",
+             "517.3 516.5 318.6 255.3 0.2624 -0.9531 -0.0054 0.0026 1.1633\n");
+  ASSERT_TRUE (readIntrinsicsFile ((dir / "calib.txt").string(), R));
   EXPECT_DOUBLE_EQ (R.fx, 517.3);
   EXPECT_DOUBLE_EQ (R.cy, 255.3);
 
@@ -311,11 +319,10 @@ TEST (RgbdSequenceHelpers, RigidTransformAndIntrinsicsFiles)
 
 // ------------------------------------------------------------------ TUM
 
-namespace
-{
+namespace {
 /** TUM folder: colour at 1.000, 1.0333, 1.0667 and 1.2 (no depth near),
-  * depth at 1.004, 1.030, 1.071, 1.5; ground truth every 10 ms from 0.99 to
-  * 1.08 with translation (t, 2t, 3t) and a rotation of 10*t rad about z. */
+ * depth at 1.004, 1.030, 1.071, 1.5; ground truth every 10 ms from 0.99 to
+ * 1.08 with translation (t, 2t, 3t) and a rotation of 10*t rad about z. */
 fs::path
 makeTum (const std::string& name)
 {
@@ -334,24 +341,24 @@ makeTum (const std::string& name)
   rgb.precision (6);
   dep.precision (6);
   gt.precision (9);
-  for (int k = 0; k < 4; ++k)
-  {
-    const std::string c = "rgb/" + std::to_string (k) + ".png", d = "depth/" + std::to_string (k) + ".png";
-    cv::imwrite ((dir / c).string (), colourImage (k));
-    cv::imwrite ((dir / d).string (), depthImage (static_cast<std::uint16_t> (5000 * (k + 1))));
+  for (int k = 0; k < 4; ++k) {
+    const std::string c = "rgb/" + std::to_string (k) + ".png",
+                      d = "depth/" + std::to_string (k) + ".png";
+    cv::imwrite ((dir / c).string(), colourImage (k));
+    cv::imwrite ((dir / d).string(),
+                 depthImage (static_cast<std::uint16_t> (5000 * (k + 1))));
     rgb << trgb[k] << " " << c << "\n";
     dep << tdep[k] << " " << d << "\n";
   }
-  for (int k = 0; k <= 9; ++k)
-  {
+  for (int k = 0; k <= 9; ++k) {
     const double t = 0.99 + 0.01 * k;
-    const Eigen::Quaterniond q (Eigen::AngleAxisd (10.0 * t, Eigen::Vector3d::UnitZ ()));
-    gt << t << " " << t << " " << 2 * t << " " << 3 * t << " " << q.x () << " " << q.y () << " " << q.z ()
-       << " " << q.w () << "\n";
+    const Eigen::Quaterniond q (Eigen::AngleAxisd (10.0 * t, Eigen::Vector3d::UnitZ()));
+    gt << t << " " << t << " " << 2 * t << " " << 3 * t << " " << q.x() << " " << q.y()
+       << " " << q.z() << " " << q.w() << "\n";
   }
-  writeText (dir / "rgb.txt", rgb.str ());
-  writeText (dir / "depth.txt", dep.str ());
-  writeText (dir / "groundtruth.txt", gt.str ());
+  writeText (dir / "rgb.txt", rgb.str());
+  writeText (dir / "depth.txt", dep.str());
+  writeText (dir / "groundtruth.txt", gt.str());
   return dir;
 }
 } // namespace
@@ -360,19 +367,18 @@ TEST (RgbdSequenceTum, AssociatesByNearestTimestamp)
 {
   const fs::path dir = makeTum ("tum");
   std::string error;
-  auto seq = RgbdSequence::open (dir.string (), &error);
+  auto seq = RgbdSequence::open (dir.string(), &error);
   ASSERT_TRUE (seq) << error;
-  EXPECT_EQ (seq->layout (), RgbdSequence::Layout::Tum);
-  ASSERT_EQ (seq->size (), 3u); // colour at 1.2 has no depth within 0.02 s
+  EXPECT_EQ (seq->layout(), RgbdSequence::Layout::Tum);
+  ASSERT_EQ (seq->size(), 3u); // colour at 1.2 has no depth within 0.02 s
   // No calibration file and a neutral folder name: TUM's ROS defaults.
-  EXPECT_DOUBLE_EQ (seq->intrinsics ().fx, 525.0);
-  EXPECT_DOUBLE_EQ (seq->intrinsics ().fy, 525.0);
-  EXPECT_DOUBLE_EQ (seq->intrinsics ().cx, 319.5);
-  EXPECT_DOUBLE_EQ (seq->intrinsics ().cy, 239.5);
+  EXPECT_DOUBLE_EQ (seq->intrinsics().fx, 525.0);
+  EXPECT_DOUBLE_EQ (seq->intrinsics().fy, 525.0);
+  EXPECT_DOUBLE_EQ (seq->intrinsics().cx, 319.5);
+  EXPECT_DOUBLE_EQ (seq->intrinsics().cy, 239.5);
   const double trgb[3] = {1.000, 1.0333, 1.0667};
   const double tgt[3] = {1.00, 1.03, 1.07}; // nearest ground truth
-  for (std::size_t i = 0; i < 3; ++i)
-  {
+  for (std::size_t i = 0; i < 3; ++i) {
     RgbdFrame f;
     ASSERT_TRUE (seq->read (i, f, &error)) << error;
     EXPECT_DOUBLE_EQ (f.timestamp, trgb[i]);
@@ -382,12 +388,13 @@ TEST (RgbdSequenceTum, AssociatesByNearestTimestamp)
     EXPECT_FLOAT_EQ (f.depth_m.at<float> (0, 0), 0.0f);
     // 65535 is a valid (13.1 m) reading in TUM's scale.
     EXPECT_NEAR (f.depth_m.at<float> (0, 1), 65535 / 5000.0f, 1e-5);
-    const auto* tum = dynamic_cast<const TumSequence*> (seq.get ());
+    const auto* tum = dynamic_cast<const TumSequence*> (seq.get());
     ASSERT_TRUE (tum);
     EXPECT_NEAR (tum->association (i).t_pose, tgt[i], 1e-9);
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity ();
-    T.linear () = Eigen::AngleAxisd (10.0 * tgt[i], Eigen::Vector3d::UnitZ ()).toRotationMatrix ();
-    T.translation () = Eigen::Vector3d (tgt[i], 2 * tgt[i], 3 * tgt[i]);
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() =
+        Eigen::AngleAxisd (10.0 * tgt[i], Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    T.translation() = Eigen::Vector3d (tgt[i], 2 * tgt[i], 3 * tgt[i]);
     expectPoseNear (f.camera_to_world, T, 1e-8);
   }
 }
@@ -399,9 +406,9 @@ TEST (RgbdSequenceTum, OneToOneDepthAssociationAndWindow)
   writeText (dir / "rgb.txt", "1.000 rgb/0.png\n1.005 rgb/1.png\n1.0333 rgb/2.png\n");
   writeText (dir / "depth.txt", "1.004 depth/0.png\n1.025 depth/1.png\n");
   std::string error;
-  auto seq = TumSequence::open (dir.string (), &error);
+  auto seq = TumSequence::open (dir.string(), &error);
   ASSERT_TRUE (seq) << error;
-  ASSERT_EQ (seq->size (), 2u);
+  ASSERT_EQ (seq->size(), 2u);
   EXPECT_DOUBLE_EQ (seq->association (0).t_rgb, 1.005);
   EXPECT_DOUBLE_EQ (seq->association (0).t_depth, 1.004);
   EXPECT_DOUBLE_EQ (seq->association (1).t_rgb, 1.0333);
@@ -410,39 +417,41 @@ TEST (RgbdSequenceTum, OneToOneDepthAssociationAndWindow)
   // A tighter window drops the pair 8.3 ms apart (poses are 5 ms away).
   TumSequence::Options o;
   o.max_time_difference = 0.006;
-  seq = TumSequence::open (dir.string (), o, &error);
+  seq = TumSequence::open (dir.string(), o, &error);
   ASSERT_TRUE (seq) << error;
-  ASSERT_EQ (seq->size (), 1u);
+  ASSERT_EQ (seq->size(), 1u);
   EXPECT_DOUBLE_EQ (seq->association (0).t_rgb, 1.005);
 
   // Colour far from any ground truth: no frames at all is an error.
   writeText (dir / "rgb.txt", "5.0 rgb/0.png\n");
   writeText (dir / "depth.txt", "5.0 depth/0.png\n");
-  EXPECT_FALSE (TumSequence::open (dir.string (), &error));
+  EXPECT_FALSE (TumSequence::open (dir.string(), &error));
   EXPECT_NE (error.find ("no colour image"), std::string::npos) << error;
 }
 
 TEST (RgbdSequenceTum, IntrinsicsFromCalibrationAndFolderName)
 {
   fs::path dir = makeTum ("calib");
-  writeText (dir / "calibration.txt", "500 510 300 200 0.2624 -0.9531 -0.0054 0.0026 1.1633\n");
+  writeText (dir / "calibration.txt",
+             "500 510 300 200 0.2624 -0.9531 -0.0054 0.0026 1.1633\n");
   std::string error;
-  auto seq = RgbdSequence::open (dir.string (), &error);
+  auto seq = RgbdSequence::open (dir.string(), &error);
   ASSERT_TRUE (seq) << error;
-  EXPECT_DOUBLE_EQ (seq->intrinsics ().fx, 500.0);
-  EXPECT_DOUBLE_EQ (seq->intrinsics ().fy, 510.0);
+  EXPECT_DOUBLE_EQ (seq->intrinsics().fx, 500.0);
+  EXPECT_DOUBLE_EQ (seq->intrinsics().fy, 510.0);
   RgbdFrame f;
   ASSERT_TRUE (seq->read (0, f, &error));
   EXPECT_DOUBLE_EQ (f.K.cy, 200.0);
 
-  const fs::path fr1 = dir.parent_path () / (dir.filename ().string () + "_rgbd_dataset_freiburg1_xyz");
+  const fs::path fr1 =
+      dir.parent_path() / (dir.filename().string() + "_rgbd_dataset_freiburg1_xyz");
   fs::remove_all (fr1);
   fs::rename (dir, fr1);
   fs::remove (fr1 / "calibration.txt");
-  seq = RgbdSequence::open (fr1.string (), &error);
+  seq = RgbdSequence::open (fr1.string(), &error);
   ASSERT_TRUE (seq) << error;
-  EXPECT_DOUBLE_EQ (seq->intrinsics ().fx, 517.3);
-  EXPECT_DOUBLE_EQ (seq->intrinsics ().cy, 255.3);
+  EXPECT_DOUBLE_EQ (seq->intrinsics().fx, 517.3);
+  EXPECT_DOUBLE_EQ (seq->intrinsics().cy, 255.3);
   fs::remove_all (fr1);
 }
 
@@ -451,28 +460,28 @@ TEST (RgbdSequenceTum, BadInput)
   const fs::path dir = makeTum ("bad");
   std::string error;
 
-  const std::string gt = (dir / "groundtruth.txt").string ();
+  const std::string gt = (dir / "groundtruth.txt").string();
   writeText (gt, "# c\n1.0 1 2 3 0 0 0\n");
-  EXPECT_FALSE (RgbdSequence::open (dir.string (), &error));
+  EXPECT_FALSE (RgbdSequence::open (dir.string(), &error));
   EXPECT_NE (error.find ("groundtruth.txt:2"), std::string::npos) << error;
   EXPECT_NE (error.find ("at least 8"), std::string::npos) << error;
 
   writeText (gt, "1.0 1 2 3 0 0 0 nan\n");
-  EXPECT_FALSE (RgbdSequence::open (dir.string (), &error));
+  EXPECT_FALSE (RgbdSequence::open (dir.string(), &error));
   EXPECT_NE (error.find ("not a finite number"), std::string::npos) << error;
 
   writeText (gt, "1.0 1 2 3 0 0 0 2\n");
-  EXPECT_FALSE (RgbdSequence::open (dir.string (), &error));
+  EXPECT_FALSE (RgbdSequence::open (dir.string(), &error));
   EXPECT_NE (error.find ("quaternion"), std::string::npos) << error;
 
   fs::remove (gt);
-  EXPECT_FALSE (RgbdSequence::open (dir.string (), &error));
+  EXPECT_FALSE (RgbdSequence::open (dir.string(), &error));
   EXPECT_NE (error.find ("groundtruth.txt"), std::string::npos) << error;
   EXPECT_NE (error.find ("does not exist"), std::string::npos) << error;
 
   writeText (gt, "1.0 1 2 3 0 0 0 1\n");
   writeText (dir / "rgb.txt", "abc rgb/0.png\n");
-  EXPECT_FALSE (RgbdSequence::open (dir.string (), &error));
+  EXPECT_FALSE (RgbdSequence::open (dir.string(), &error));
   EXPECT_NE (error.find ("rgb.txt:1"), std::string::npos) << error;
   EXPECT_NE (error.find ("bad timestamp"), std::string::npos) << error;
 
@@ -490,31 +499,35 @@ TEST (RgbdSequenceKitchen, ReadsAllFrames)
   std::string error;
   auto seq = RgbdSequence::open (dir, &error);
   ASSERT_TRUE (seq) << error;
-  EXPECT_EQ (seq->layout (), RgbdSequence::Layout::SevenScenes);
-  ASSERT_EQ (seq->size (), 50u);
-  EXPECT_DOUBLE_EQ (seq->intrinsics ().fx, 585.0);
-  EXPECT_DOUBLE_EQ (seq->intrinsics ().fy, 585.0);
-  EXPECT_DOUBLE_EQ (seq->intrinsics ().cx, 320.0);
-  EXPECT_DOUBLE_EQ (seq->intrinsics ().cy, 240.0);
-  Eigen::Isometry3d prev = Eigen::Isometry3d::Identity ();
-  for (std::size_t i = 0; i < seq->size (); ++i)
-  {
+  EXPECT_EQ (seq->layout(), RgbdSequence::Layout::SevenScenes);
+  ASSERT_EQ (seq->size(), 50u);
+  EXPECT_DOUBLE_EQ (seq->intrinsics().fx, 585.0);
+  EXPECT_DOUBLE_EQ (seq->intrinsics().fy, 585.0);
+  EXPECT_DOUBLE_EQ (seq->intrinsics().cx, 320.0);
+  EXPECT_DOUBLE_EQ (seq->intrinsics().cy, 240.0);
+  Eigen::Isometry3d prev = Eigen::Isometry3d::Identity();
+  for (std::size_t i = 0; i < seq->size(); ++i) {
     RgbdFrame f;
     ASSERT_TRUE (seq->read (i, f, &error)) << error;
     EXPECT_EQ (f.bgr.cols, 640);
     EXPECT_EQ (f.bgr.rows, 480);
-    EXPECT_EQ (f.name, "frame-" + std::string (6 - std::to_string (150 + i).size (), '0') + std::to_string (150 + i));
-    const Eigen::Matrix3d R = f.camera_to_world.linear ();
-    EXPECT_LT ((R.transpose () * R - Eigen::Matrix3d::Identity ()).cwiseAbs ().maxCoeff (), 1e-9);
-    EXPECT_NEAR (R.determinant (), 1.0, 1e-9);
-    const double valid = cv::countNonZero (f.depth_m > 0.0f) / static_cast<double> (f.depth_m.total ());
+    EXPECT_EQ (f.name,
+               "frame-" + std::string (6 - std::to_string (150 + i).size(), '0') +
+                   std::to_string (150 + i));
+    const Eigen::Matrix3d R = f.camera_to_world.linear();
+    EXPECT_LT ((R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(),
+               1e-9);
+    EXPECT_NEAR (R.determinant(), 1.0, 1e-9);
+    const double valid =
+        cv::countNonZero (f.depth_m > 0.0f) / static_cast<double> (f.depth_m.total());
     EXPECT_GT (valid, 0.5) << f.name;
     double mn, mx;
     cv::minMaxLoc (f.depth_m, &mn, &mx);
     EXPECT_LT (mx, 10.0) << f.name; // metres, not millimetres
-    if (i > 0) // 30 Hz hand-held: consecutive poses are close
+    if (i > 0)                      // 30 Hz hand-held: consecutive poses are close
     {
-      EXPECT_LT ((f.camera_to_world.translation () - prev.translation ()).norm (), 0.1) << f.name;
+      EXPECT_LT ((f.camera_to_world.translation() - prev.translation()).norm(), 0.1)
+          << f.name;
     }
     prev = f.camera_to_world;
   }

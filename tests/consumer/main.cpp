@@ -6,11 +6,11 @@
 
 #include <iostream>
 
-int main ()
+int
+main ()
 {
   pcl::PointCloud<pcl::PointXYZRGB>::Ptr cloud (new pcl::PointCloud<pcl::PointXYZRGB>);
-  for (int i = 0; i < 20; ++i)
-  {
+  for (int i = 0; i < 20; ++i) {
     pcl::PointXYZRGB p;
     const bool second = i >= 10;
     p.x = (second ? 0.5f : -0.5f) + 0.01f * static_cast<float> (i % 10);
@@ -25,6 +25,6 @@ int main ()
   kc.setInputCloud (cloud);
   std::vector<pcl::PointIndices> clusters;
   kc.extract (clusters);
-  std::cout << "clusters: " << clusters.size () << std::endl;
-  return clusters.size () == 2 ? 0 : 1;
+  std::cout << "clusters: " << clusters.size() << std::endl;
+  return clusters.size() == 2 ? 0 : 1;
 }

@@ -7,14 +7,10 @@
 #include <unordered_map>
 #include <utility>
 
-namespace pcl
-{
-namespace live_cluster
-{
-namespace
-{
-struct Contingency
-{
+namespace pcl {
+namespace live_cluster {
+namespace {
+struct Contingency {
   std::map<std::pair<std::int64_t, std::int64_t>, double> joint;
   std::map<std::int64_t, double> rows, cols;
   double n = 0.0;
@@ -23,16 +19,15 @@ struct Contingency
 Contingency
 contingency (const std::vector<std::int64_t>& a, const std::vector<std::int64_t>& b)
 {
-  if (a.size () != b.size ())
+  if (a.size() != b.size())
     throw std::invalid_argument ("labellings of different sizes");
   Contingency c;
-  for (std::size_t i = 0; i < a.size (); ++i)
-  {
+  for (std::size_t i = 0; i < a.size(); ++i) {
     c.joint[{a[i], b[i]}] += 1.0;
     c.rows[a[i]] += 1.0;
     c.cols[b[i]] += 1.0;
   }
-  c.n = static_cast<double> (a.size ());
+  c.n = static_cast<double> (a.size());
   return c;
 }
 
@@ -44,7 +39,8 @@ pairs (double x)
 } // namespace
 
 double
-adjustedRandIndex (const std::vector<std::int64_t>& a, const std::vector<std::int64_t>& b)
+adjustedRandIndex (const std::vector<std::int64_t>& a,
+                   const std::vector<std::int64_t>& b)
 {
   const Contingency c = contingency (a, b);
   double index = 0.0, sum_a = 0.0, sum_b = 0.0;
@@ -65,16 +61,17 @@ adjustedRandIndex (const std::vector<std::int64_t>& a, const std::vector<std::in
 }
 
 double
-normalizedMutualInformation (const std::vector<std::int64_t>& a, const std::vector<std::int64_t>& b)
+normalizedMutualInformation (const std::vector<std::int64_t>& a,
+                             const std::vector<std::int64_t>& b)
 {
   const Contingency c = contingency (a, b);
   if (c.n == 0.0)
     return 1.0;
   double mi = 0.0, ha = 0.0, hb = 0.0;
-  for (const auto& e : c.joint)
-  {
+  for (const auto& e : c.joint) {
     const double pij = e.second / c.n;
-    mi += pij * std::log (pij * c.n * c.n / (c.rows.at (e.first.first) * c.cols.at (e.first.second)));
+    mi += pij * std::log (pij * c.n * c.n /
+                          (c.rows.at (e.first.first) * c.cols.at (e.first.second)));
   }
   for (const auto& e : c.rows)
     ha -= e.second / c.n * std::log (e.second / c.n);
@@ -86,21 +83,20 @@ normalizedMutualInformation (const std::vector<std::int64_t>& a, const std::vect
   return den > 0.0 ? std::max (0.0, mi / den) : 0.0;
 }
 double
-adjustedRandIndex (const std::vector<std::vector<std::uint64_t>>& a, const std::vector<std::vector<std::uint64_t>>& b,
+adjustedRandIndex (const std::vector<std::vector<std::uint64_t>>& a,
+                   const std::vector<std::vector<std::uint64_t>>& b,
                    const std::vector<std::uint64_t>& ids)
 {
-  auto labelsOf = [&ids] (const std::vector<std::vector<std::uint64_t>>& clusters)
-  {
+  auto labelsOf = [&ids] (const std::vector<std::vector<std::uint64_t>>& clusters) {
     std::unordered_map<std::uint64_t, std::int64_t> cluster_of;
-    for (std::size_t c = 0; c < clusters.size (); ++c)
+    for (std::size_t c = 0; c < clusters.size(); ++c)
       for (const auto id : clusters[c])
         cluster_of[id] = static_cast<std::int64_t> (c);
     std::vector<std::int64_t> labels;
-    labels.reserve (ids.size ());
-    for (const auto id : ids)
-    {
+    labels.reserve (ids.size());
+    for (const auto id : ids) {
       const auto it = cluster_of.find (id);
-      labels.push_back (it == cluster_of.end () ? -1 : it->second);
+      labels.push_back (it == cluster_of.end() ? -1 : it->second);
     }
     return labels;
   };

@@ -8,24 +8,23 @@
 #include <numeric>
 #include <random>
 
-namespace pcl
-{
-namespace live_cluster
-{
+namespace pcl {
+namespace live_cluster {
 std::vector<StreamKeyframe>
 makeKeyframeStream (const KeyframeStreamParameters& params)
 {
   std::mt19937 rng (params.seed);
   std::uniform_real_distribution<double> uni (0.0, 1.0);
   const int objects =
-      static_cast<int> (std::ceil (params.keyframes * params.objects_per_keyframe)) + params.window + 1;
+      static_cast<int> (std::ceil (params.keyframes * params.objects_per_keyframe)) +
+      params.window + 1;
   // Current id of every feature of every object; a lost track gets a new id.
   std::vector<std::vector<std::uint64_t>> current (static_cast<std::size_t> (objects));
   std::uint64_t next_id = 0;
-  std::uniform_int_distribution<int> size_of (params.min_object_features,
-                                              std::max (params.min_object_features, params.max_object_features));
-  for (auto& o : current)
-  {
+  std::uniform_int_distribution<int> size_of (
+      params.min_object_features,
+      std::max (params.min_object_features, params.max_object_features));
+  for (auto& o : current) {
     o.resize (static_cast<std::size_t> (size_of (rng)));
     for (auto& id : o)
       id = next_id++;
@@ -33,26 +32,27 @@ makeKeyframeStream (const KeyframeStreamParameters& params)
 
   std::vector<StreamKeyframe> stream;
   stream.reserve (static_cast<std::size_t> (params.keyframes));
-  for (int k = 0; k < params.keyframes; ++k)
-  {
+  for (int k = 0; k < params.keyframes; ++k) {
     const int first = static_cast<int> (std::floor (k * params.objects_per_keyframe));
     std::vector<std::pair<int, int>> visible; // (object, feature)
     for (int o = first; o < std::min (objects, first + params.window); ++o)
-      for (int f = 0; f < static_cast<int> (current[static_cast<std::size_t> (o)].size ()); ++f)
+      for (int f = 0;
+           f < static_cast<int> (current[static_cast<std::size_t> (o)].size());
+           ++f)
         visible.emplace_back (o, f);
-    std::shuffle (visible.begin (), visible.end (), rng);
-    if (static_cast<int> (visible.size ()) > params.features_per_keyframe)
+    std::shuffle (visible.begin(), visible.end(), rng);
+    if (static_cast<int> (visible.size()) > params.features_per_keyframe)
       visible.resize (static_cast<std::size_t> (params.features_per_keyframe));
-    std::sort (visible.begin (), visible.end ());
+    std::sort (visible.begin(), visible.end());
 
     // Keyframe clusters: one per object, split or merged with a neighbour.
     std::vector<int> cluster_of_object (static_cast<std::size_t> (params.window), -1);
     std::vector<int> split_of_object (static_cast<std::size_t> (params.window), -1);
     int clusters = 0;
-    for (int w = 0; w < params.window; ++w)
-    {
+    for (int w = 0; w < params.window; ++w) {
       if (w > 0 && uni (rng) < params.merge_probability)
-        cluster_of_object[static_cast<std::size_t> (w)] = cluster_of_object[static_cast<std::size_t> (w - 1)];
+        cluster_of_object[static_cast<std::size_t> (w)] =
+            cluster_of_object[static_cast<std::size_t> (w - 1)];
       else
         cluster_of_object[static_cast<std::size_t> (w)] = clusters++;
       if (uni (rng) < params.split_probability)
@@ -60,8 +60,7 @@ makeKeyframeStream (const KeyframeStreamParameters& params)
     }
 
     StreamKeyframe kf;
-    for (const auto& [o, f] : visible)
-    {
+    for (const auto& [o, f] : visible) {
       auto& id = current[static_cast<std::size_t> (o)][static_cast<std::size_t> (f)];
       if (uni (rng) < params.new_id_probability)
         id = next_id++;

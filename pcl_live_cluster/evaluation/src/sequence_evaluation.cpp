@@ -1,9 +1,9 @@
-#include <pcl_live_cluster/evaluation/clustering_metrics.h>
-#include <pcl_live_cluster/io/csv_line.h>
-#include <pcl_live_cluster/evaluation/sequence_evaluation.h>
-
 #include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_types.h>
+
+#include <pcl_live_cluster/evaluation/clustering_metrics.h>
+#include <pcl_live_cluster/evaluation/sequence_evaluation.h>
+#include <pcl_live_cluster/io/csv_line.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -11,37 +11,34 @@
 #include <set>
 #include <sstream>
 
-namespace pcl
-{
-namespace live_cluster
-{
+namespace pcl {
+namespace live_cluster {
 namespace fs = std::filesystem;
-
 
 bool
 loadSequenceRun (const std::string& dir, SequenceRunResult& run, std::string& error)
 {
-  run = SequenceRunResult ();
+  run = SequenceRunResult();
   const fs::path map_csv = fs::path (dir) / "map_features.csv";
   std::ifstream in (map_csv);
-  if (!in)
-  {
-    error = map_csv.string () + ": cannot open (not a pcl_live_cluster_sequence output folder?)";
+  if (!in) {
+    error = map_csv.string() +
+            ": cannot open (not a pcl_live_cluster_sequence output folder?)";
     return false;
   }
   std::string line;
   std::getline (in, line); // header
   std::size_t number = 1;
-  while (std::getline (in, line))
-  {
+  while (std::getline (in, line)) {
     ++number;
     const auto f = splitCsvLine (line);
     std::uint64_t key = 0;
     double x, y, z, c;
-    if (f.size () != 5 || !parseCsvId (f[0], key) || !parseCsvNumber (f[1], x) || !parseCsvNumber (f[2], y) ||
-        !parseCsvNumber (f[3], z) || !parseCsvNumber (f[4], c))
-    {
-      error = map_csv.string () + ":" + std::to_string (number) + ": expected feature_id,x,y,z,cluster";
+    if (f.size() != 5 || !parseCsvId (f[0], key) || !parseCsvNumber (f[1], x) ||
+        !parseCsvNumber (f[2], y) || !parseCsvNumber (f[3], z) ||
+        !parseCsvNumber (f[4], c)) {
+      error = map_csv.string() + ":" + std::to_string (number) +
+              ": expected feature_id,x,y,z,cluster";
       return false;
     }
     run.clusters[key] = static_cast<std::uint32_t> (c);
@@ -51,24 +48,22 @@ loadSequenceRun (const std::string& dir, SequenceRunResult& run, std::string& er
   const fs::path kf_dir = fs::path (dir) / "keyframes";
   if (fs::is_directory (kf_dir))
     for (const auto& e : fs::directory_iterator (kf_dir))
-      if (e.path ().extension () == ".csv")
-        files.push_back (e.path ());
-  std::sort (files.begin (), files.end ());
-  for (const auto& file : files)
-  {
+      if (e.path().extension() == ".csv")
+        files.push_back (e.path());
+  std::sort (files.begin(), files.end());
+  for (const auto& file : files) {
     std::ifstream k (file);
     std::getline (k, line);
     std::map<std::uint64_t, int> labels;
     number = 1;
-    while (std::getline (k, line))
-    {
+    while (std::getline (k, line)) {
       ++number;
       const auto f = splitCsvLine (line);
       std::uint64_t id = 0;
       double c;
-      if (f.size () != 2 || !parseCsvId (f[0], id) || !parseCsvNumber (f[1], c))
-      {
-        error = file.string () + ":" + std::to_string (number) + ": expected feature_id,cluster";
+      if (f.size() != 2 || !parseCsvId (f[0], id) || !parseCsvNumber (f[1], c)) {
+        error = file.string() + ":" + std::to_string (number) +
+                ": expected feature_id,cluster";
         return false;
       }
       labels[id] = static_cast<int> (c);
@@ -77,12 +72,10 @@ loadSequenceRun (const std::string& dir, SequenceRunResult& run, std::string& er
   }
   std::ifstream t (fs::path (dir) / "timings.csv");
   bool first = true;
-  while (std::getline (t, line))
-  {
+  while (std::getline (t, line)) {
     const auto f = splitCsvLine (line);
     double s;
-    if (f.size () >= 9 && f[0] == "global" && parseCsvNumber (f[8], s))
-    {
+    if (f.size() >= 9 && f[0] == "global" && parseCsvNumber (f[8], s)) {
       if (!first)
         run.stability.push_back (s);
       first = false;
@@ -96,29 +89,26 @@ scoreSequenceRun (const SequenceRunResult& run, const TruthFunction& truth)
 {
   SequenceScore s;
   std::map<std::uint64_t, int> object;
-  for (const auto& e : run.positions)
-  {
+  for (const auto& e : run.positions) {
     const int o = truth (e.second);
     if (o > 0)
       object[e.first] = o;
   }
   std::vector<std::int64_t> a, b;
   std::set<std::int64_t> objects, clusters;
-  for (const auto& e : run.clusters)
-  {
+  for (const auto& e : run.clusters) {
     const auto it = object.find (e.first);
-    if (it == object.end ())
+    if (it == object.end())
       continue;
     a.push_back (it->second);
     b.push_back (e.second);
     objects.insert (it->second);
     clusters.insert (e.second);
   }
-  s.features = a.size ();
-  s.objects = objects.size ();
-  s.clusters = clusters.size ();
-  if (!a.empty ())
-  {
+  s.features = a.size();
+  s.objects = objects.size();
+  s.clusters = clusters.size();
+  if (!a.empty()) {
     s.ari = adjustedRandIndex (a, b);
     s.nmi = normalizedMutualInformation (a, b);
   }
@@ -132,21 +122,19 @@ scoreSequenceRun (const SequenceRunResult& run, const TruthFunction& truth)
     std::map<std::pair<std::int64_t, std::int64_t>, std::size_t> both;
     for (const auto& e : run.clusters)
       ++cluster_size[e.second];
-    for (std::size_t k = 0; k < a.size (); ++k)
-    {
+    for (std::size_t k = 0; k < a.size(); ++k) {
       ++object_size[a[k]];
       ++both[{a[k], b[k]}];
     }
     std::map<std::int64_t, double> best;
-    for (const auto& e : both)
-    {
+    for (const auto& e : both) {
       const auto o = e.first.first, c = e.first.second;
-      const double iou = static_cast<double> (e.second) /
-                         static_cast<double> (object_size[o] + cluster_size[c] - e.second);
+      const double iou =
+          static_cast<double> (e.second) /
+          static_cast<double> (object_size[o] + cluster_size[c] - e.second);
       best[o] = std::max (best[o], iou);
     }
-    for (const auto& e : object_size)
-    {
+    for (const auto& e : object_size) {
       if (e.second < 5)
         continue;
       ++s.objects_scored;
@@ -157,81 +145,81 @@ scoreSequenceRun (const SequenceRunResult& run, const TruthFunction& truth)
       s.mean_best_iou /= static_cast<double> (s.objects_scored);
   }
   std::size_t scored = 0;
-  for (const auto& kf : run.keyframes)
-  {
+  for (const auto& kf : run.keyframes) {
     std::vector<std::int64_t> ka, kb;
-    for (const auto& e : kf)
-    {
+    for (const auto& e : kf) {
       const auto it = object.find (e.first);
-      if (e.second < 0 || it == object.end ())
+      if (e.second < 0 || it == object.end())
         continue;
       ka.push_back (it->second);
       kb.push_back (e.second);
     }
-    if (ka.size () < 2)
+    if (ka.size() < 2)
       continue;
     s.keyframe_ari += adjustedRandIndex (ka, kb);
     s.keyframe_nmi += normalizedMutualInformation (ka, kb);
     ++scored;
   }
-  if (scored)
-  {
+  if (scored) {
     s.keyframe_ari /= static_cast<double> (scored);
     s.keyframe_nmi /= static_cast<double> (scored);
   }
-  if (!run.stability.empty ())
-  {
+  if (!run.stability.empty()) {
     s.mean_stability = 0.0;
     for (const double v : run.stability)
-      s.mean_stability += v / static_cast<double> (run.stability.size ());
+      s.mean_stability += v / static_cast<double> (run.stability.size());
   }
   return s;
 }
 
 double
-crossRunAgreement (const SequenceRunResult& a, const SequenceRunResult& b, double tolerance, std::size_t* shared)
+crossRunAgreement (const SequenceRunResult& a,
+                   const SequenceRunResult& b,
+                   double tolerance,
+                   std::size_t* shared)
 {
   pcl::PointCloud<pcl::PointXYZ>::Ptr cloud (new pcl::PointCloud<pcl::PointXYZ>);
   std::vector<std::uint32_t> labels_a;
-  for (const auto& e : a.clusters)
-  {
+  for (const auto& e : a.clusters) {
     const auto& p = a.positions.at (e.first);
-    cloud->push_back (pcl::PointXYZ (static_cast<float> (p.x ()), static_cast<float> (p.y ()),
-                                     static_cast<float> (p.z ())));
+    cloud->push_back (pcl::PointXYZ (static_cast<float> (p.x()),
+                                     static_cast<float> (p.y()),
+                                     static_cast<float> (p.z())));
     labels_a.push_back (e.second);
   }
   if (shared)
     *shared = 0;
-  if (cloud->empty ())
+  if (cloud->empty())
     return 0.0;
   pcl::KdTreeFLANN<pcl::PointXYZ> tree;
   tree.setInputCloud (cloud);
   // Candidate pairs (distance, b feature, a index), taken greedily one-to-one.
   std::vector<std::tuple<float, std::uint64_t, int>> candidates;
-  for (const auto& e : b.clusters)
-  {
+  for (const auto& e : b.clusters) {
     const auto& p = b.positions.at (e.first);
     pcl::Indices idx;
     std::vector<float> d2;
-    if (tree.nearestKSearch (pcl::PointXYZ (static_cast<float> (p.x ()), static_cast<float> (p.y ()),
-                                            static_cast<float> (p.z ())),
-                             1, idx, d2) > 0 &&
+    if (tree.nearestKSearch (pcl::PointXYZ (static_cast<float> (p.x()),
+                                            static_cast<float> (p.y()),
+                                            static_cast<float> (p.z())),
+                             1,
+                             idx,
+                             d2) > 0 &&
         d2[0] <= tolerance * tolerance)
       candidates.emplace_back (d2[0], e.first, idx[0]);
   }
-  std::sort (candidates.begin (), candidates.end ());
+  std::sort (candidates.begin(), candidates.end());
   std::set<int> used;
   std::vector<std::int64_t> la, lb;
-  for (const auto& [d2, id_b, ia] : candidates)
-  {
+  for (const auto& [d2, id_b, ia] : candidates) {
     if (!used.insert (ia).second)
       continue;
     la.push_back (labels_a[static_cast<std::size_t> (ia)]);
     lb.push_back (b.clusters.at (id_b));
   }
   if (shared)
-    *shared = la.size ();
-  return la.size () < 2 ? 0.0 : adjustedRandIndex (la, lb);
+    *shared = la.size();
+  return la.size() < 2 ? 0.0 : adjustedRandIndex (la, lb);
 }
 } // namespace live_cluster
 } // namespace pcl

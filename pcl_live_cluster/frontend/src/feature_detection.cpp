@@ -1,17 +1,14 @@
-#include <pcl_live_cluster/frontend/feature_detection.h>
-
 #include <opencv2/imgproc.hpp>
+
+#include <pcl_live_cluster/frontend/feature_detection.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 
-namespace pcl
-{
-namespace live_cluster
-{
-namespace
-{
+namespace pcl {
+namespace live_cluster {
+namespace {
 // Index of row or column i of an n-long axis under OpenCV's BORDER_REFLECT_101
 // (the border cv::cornerMinEigenVal uses for its block sums).
 inline int
@@ -39,21 +36,21 @@ minEigenValues (const cv::Mat& gray, cv::Mat& eig)
   eig.create (rows, cols, CV_32F);
   // Column sums over three rows of dx^2, dx dy, dy^2, exact in 32 bits
   // (|d| <= 1020, so a 3x3 sum is below 10^7); one padded row per product.
-  std::vector<std::int32_t> cxx (static_cast<std::size_t> (cols) + 2), cxy (cxx.size ()), cyy (cxx.size ());
-  for (int y = 0; y < rows; ++y)
-  {
+  std::vector<std::int32_t> cxx (static_cast<std::size_t> (cols) + 2), cxy (cxx.size()),
+      cyy (cxx.size());
+  for (int y = 0; y < rows; ++y) {
     const std::int16_t* x0 = dx.ptr<std::int16_t> (reflect101 (y - 1, rows));
     const std::int16_t* x1 = dx.ptr<std::int16_t> (y);
     const std::int16_t* x2 = dx.ptr<std::int16_t> (reflect101 (y + 1, rows));
     const std::int16_t* y0 = dy.ptr<std::int16_t> (reflect101 (y - 1, rows));
     const std::int16_t* y1 = dy.ptr<std::int16_t> (y);
     const std::int16_t* y2 = dy.ptr<std::int16_t> (reflect101 (y + 1, rows));
-    std::int32_t* sxx = cxx.data () + 1;
-    std::int32_t* sxy = cxy.data () + 1;
-    std::int32_t* syy = cyy.data () + 1;
-    for (int x = 0; x < cols; ++x)
-    {
-      const std::int32_t a0 = x0[x], a1 = x1[x], a2 = x2[x], b0 = y0[x], b1 = y1[x], b2 = y2[x];
+    std::int32_t* sxx = cxx.data() + 1;
+    std::int32_t* sxy = cxy.data() + 1;
+    std::int32_t* syy = cyy.data() + 1;
+    for (int x = 0; x < cols; ++x) {
+      const std::int32_t a0 = x0[x], a1 = x1[x], a2 = x2[x], b0 = y0[x], b1 = y1[x],
+                         b2 = y2[x];
       sxx[x] = a0 * a0 + a1 * a1 + a2 * a2;
       sxy[x] = a0 * b0 + a1 * b1 + a2 * b2;
       syy[x] = b0 * b0 + b1 * b1 + b2 * b2;
@@ -62,8 +59,7 @@ minEigenValues (const cv::Mat& gray, cv::Mat& eig)
     sxx[-1] = sxx[left], sxy[-1] = sxy[left], syy[-1] = syy[left];
     sxx[cols] = sxx[right], sxy[cols] = sxy[right], syy[cols] = syy[right];
     float* e = eig.ptr<float> (y);
-    for (int x = 0; x < cols; ++x)
-    {
+    for (int x = 0; x < cols; ++x) {
       const float a = 0.5f * static_cast<float> (sxx[x - 1] + sxx[x] + sxx[x + 1]);
       const float b = static_cast<float> (sxy[x - 1] + sxy[x] + sxy[x + 1]);
       const float c = 0.5f * static_cast<float> (syy[x - 1] + syy[x] + syy[x + 1]);
@@ -74,12 +70,15 @@ minEigenValues (const cv::Mat& gray, cv::Mat& eig)
 } // namespace
 
 std::vector<cv::Point2f>
-shiTomasiCorners (const cv::Mat& gray, const cv::Mat& mask, int max_corners, double quality_level,
+shiTomasiCorners (const cv::Mat& gray,
+                  const cv::Mat& mask,
+                  int max_corners,
+                  double quality_level,
                   double min_distance)
 {
   std::vector<cv::Point2f> corners;
-  if (gray.empty () || gray.type () != CV_8UC1 || (!mask.empty () && (mask.size () != gray.size () ||
-                                                                       mask.type () != CV_8UC1)))
+  if (gray.empty() || gray.type() != CV_8UC1 ||
+      (!mask.empty() && (mask.size() != gray.size() || mask.type() != CV_8UC1)))
     return corners;
   const int rows = gray.rows, cols = gray.cols;
   cv::Mat eig;
@@ -90,8 +89,7 @@ shiTomasiCorners (const cv::Mat& gray, const cv::Mat& mask, int max_corners, dou
 
   // Candidates: strictly above the threshold (THRESH_TOZERO), the maximum of
   // their 3x3 neighbourhood (cv::dilate), not on the outermost pixels.
-  struct Candidate
-  {
+  struct Candidate {
     float value;
     int offset;
   };
@@ -99,31 +97,32 @@ shiTomasiCorners (const cv::Mat& gray, const cv::Mat& mask, int max_corners, dou
   // Flags first, without branches (a third of the pixels pass the threshold,
   // so a branch per pixel mispredicts), then the rare candidates.
   std::vector<std::uint8_t> flags (static_cast<std::size_t> (cols), 0);
-  for (int y = 1; y < rows - 1; ++y)
-  {
+  for (int y = 1; y < rows - 1; ++y) {
     const float* above = eig.ptr<float> (y - 1);
     const float* row = eig.ptr<float> (y);
     const float* below = eig.ptr<float> (y + 1);
-    const std::uint8_t* m = mask.empty () ? nullptr : mask.ptr<std::uint8_t> (y);
-    for (int x = 1; x < cols - 1; ++x)
-    {
+    const std::uint8_t* m = mask.empty() ? nullptr : mask.ptr<std::uint8_t> (y);
+    for (int x = 1; x < cols - 1; ++x) {
       const float v = row[x];
-      flags[x] = (v > threshold) & (v != 0.0f) & (v >= row[x - 1]) & (v >= row[x + 1]) & (v >= above[x - 1]) &
-                 (v >= above[x]) & (v >= above[x + 1]) & (v >= below[x - 1]) & (v >= below[x]) &
-                 (v >= below[x + 1]);
+      flags[x] = (v > threshold) & (v != 0.0f) & (v >= row[x - 1]) & (v >= row[x + 1]) &
+                 (v >= above[x - 1]) & (v >= above[x]) & (v >= above[x + 1]) &
+                 (v >= below[x - 1]) & (v >= below[x]) & (v >= below[x + 1]);
     }
     for (int x = 1; x < cols - 1; ++x)
       if (flags[x] && (!m || m[x] != 0))
         candidates.push_back ({row[x], y * cols + x});
   }
   // Strongest first; ties to the later pixel, as OpenCV's greaterThanPtr.
-  std::sort (candidates.begin (), candidates.end (), [] (const Candidate& a, const Candidate& b)
-             { return a.value != b.value ? a.value > b.value : a.offset > b.offset; });
+  std::sort (candidates.begin(),
+             candidates.end(),
+             [] (const Candidate& a, const Candidate& b) {
+               return a.value != b.value ? a.value > b.value : a.offset > b.offset;
+             });
 
-  const std::size_t limit = max_corners > 0 ? static_cast<std::size_t> (max_corners) : candidates.size ();
-  if (min_distance < 1.0)
-  {
-    for (std::size_t i = 0; i < candidates.size () && corners.size () < limit; ++i)
+  const std::size_t limit =
+      max_corners > 0 ? static_cast<std::size_t> (max_corners) : candidates.size();
+  if (min_distance < 1.0) {
+    for (std::size_t i = 0; i < candidates.size() && corners.size() < limit; ++i)
       corners.emplace_back (static_cast<float> (candidates[i].offset % cols),
                             static_cast<float> (candidates[i].offset / cols));
     return corners;
@@ -131,20 +130,21 @@ shiTomasiCorners (const cv::Mat& gray, const cv::Mat& mask, int max_corners, dou
   // A grid of min_distance cells: a corner's rivals are in its 3x3 cells.
   const int cell = cvRound (min_distance);
   const int grid_w = (cols + cell - 1) / cell, grid_h = (rows + cell - 1) / cell;
-  std::vector<std::vector<cv::Point2f>> grid (static_cast<std::size_t> (grid_w) * grid_h);
+  std::vector<std::vector<cv::Point2f>> grid (static_cast<std::size_t> (grid_w) *
+                                              grid_h);
   const double min_sq = min_distance * min_distance;
-  for (const Candidate& c : candidates)
-  {
+  for (const Candidate& c : candidates) {
     const int x = c.offset % cols, y = c.offset / cols;
     const int gx = x / cell, gy = y / cell;
     bool good = true;
-    for (int yy = std::max (0, gy - 1); good && yy <= std::min (grid_h - 1, gy + 1); ++yy)
-      for (int xx = std::max (0, gx - 1); good && xx <= std::min (grid_w - 1, gx + 1); ++xx)
-        for (const cv::Point2f& q : grid[static_cast<std::size_t> (yy) * grid_w + xx])
-        {
-          const float ddx = static_cast<float> (x) - q.x, ddy = static_cast<float> (y) - q.y;
-          if (ddx * ddx + ddy * ddy < min_sq)
-          {
+    for (int yy = std::max (0, gy - 1); good && yy <= std::min (grid_h - 1, gy + 1);
+         ++yy)
+      for (int xx = std::max (0, gx - 1); good && xx <= std::min (grid_w - 1, gx + 1);
+           ++xx)
+        for (const cv::Point2f& q : grid[static_cast<std::size_t> (yy) * grid_w + xx]) {
+          const float ddx = static_cast<float> (x) - q.x,
+                      ddy = static_cast<float> (y) - q.y;
+          if (ddx * ddx + ddy * ddy < min_sq) {
             good = false;
             break;
           }
@@ -154,19 +154,22 @@ shiTomasiCorners (const cv::Mat& gray, const cv::Mat& mask, int max_corners, dou
     const cv::Point2f p (static_cast<float> (x), static_cast<float> (y));
     grid[static_cast<std::size_t> (gy) * grid_w + gx].push_back (p);
     corners.push_back (p);
-    if (corners.size () >= limit)
+    if (corners.size() >= limit)
       break;
   }
   return corners;
 }
 
 std::vector<cv::Point>
-detectImageFeatures (const cv::Mat& gray, const cv::Mat& mask, const FeatureDetectionParameters& params)
+detectImageFeatures (const cv::Mat& gray,
+                     const cv::Mat& mask,
+                     const FeatureDetectionParameters& params)
 {
   std::vector<cv::Point> out;
-  if (gray.empty () || params.max_features <= 0)
+  if (gray.empty() || params.max_features <= 0)
     return out;
-  cv::Mat m = mask.empty () ? cv::Mat (gray.size (), CV_8U, cv::Scalar (255)) : mask.clone ();
+  cv::Mat m =
+      mask.empty() ? cv::Mat (gray.size(), CV_8U, cv::Scalar (255)) : mask.clone();
   const int b = std::max (0, params.border);
   if (2 * b >= m.cols || 2 * b >= m.rows)
     return out;
@@ -175,7 +178,8 @@ detectImageFeatures (const cv::Mat& gray, const cv::Mat& mask, const FeatureDete
   m.rowRange (m.rows - b, m.rows).setTo (0);
   m.colRange (0, b).setTo (0);
   m.colRange (m.cols - b, m.cols).setTo (0);
-  for (const auto& c : shiTomasiCorners (gray, m, params.max_features, params.quality_level, params.min_distance))
+  for (const auto& c : shiTomasiCorners (
+           gray, m, params.max_features, params.quality_level, params.min_distance))
     out.emplace_back (cvRound (c.x), cvRound (c.y));
   return out;
 }

@@ -6,17 +6,14 @@
 
 #include <string>
 
-namespace pcl
-{
-namespace live_cluster
-{
-namespace detail
-{
+namespace pcl {
+namespace live_cluster {
+namespace detail {
 /** \brief False, with the reason in \a problem, for a PNG whose IHDR announces
-  * more pixels than its bytes can hold: cv::imread allocates width x height
-  * before it decodes, and deflate expands at most 1032:1, so a 100-byte file
-  * announcing 60000 x 60000 pixels cannot be a valid image. Other formats
-  * pass (OpenCV's own limit of 2^30 pixels then applies). */
+ * more pixels than its bytes can hold: cv::imread allocates width x height
+ * before it decodes, and deflate expands at most 1032:1, so a 100-byte file
+ * announcing 60000 x 60000 pixels cannot be a valid image. Other formats
+ * pass (OpenCV's own limit of 2^30 pixels then applies). */
 bool
 imageFitsFile (const std::string& path, std::string& problem);
 } // namespace detail

@@ -1,90 +1,82 @@
 // Reading and checking instance masks, and explicit instantiations of
 // MaskKeyframeSegmenter for the common point types; others: define
 // PCL_NO_PRECOMPILE.
-#include <pcl_live_cluster/frontend/mask_keyframe_segmenter.h>
-#include <pcl_live_cluster/frontend/impl/mask_keyframe_segmenter.hpp>
-
-#include "image_file_check.h"
-
 #include <pcl/point_types.h>
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "image_file_check.h"
+#include <pcl_live_cluster/frontend/impl/mask_keyframe_segmenter.hpp>
+#include <pcl_live_cluster/frontend/mask_keyframe_segmenter.h>
+
 #include <filesystem>
 #include <sstream>
 
-namespace pcl
-{
-namespace live_cluster
-{
+namespace pcl {
+namespace live_cluster {
 bool
 checkInstanceMask (const cv::Mat& mask, int width, int height, std::string& problem)
 {
-  problem.clear ();
+  problem.clear();
   std::ostringstream s;
-  if (mask.empty ())
+  if (mask.empty())
     s << "the mask is empty";
-  else if (mask.type () != CV_16UC1)
-  {
+  else if (mask.type() != CV_16UC1) {
     s << "the mask is not a 16-bit single-channel image (";
-    if (mask.depth () == CV_8U)
+    if (mask.depth() == CV_8U)
       s << "8-bit";
-    else if (mask.depth () == CV_16U)
+    else if (mask.depth() == CV_16U)
       s << "16-bit";
     else
-      s << "depth code " << mask.depth ();
-    s << ", " << mask.channels () << " channel" << (mask.channels () == 1 ? "" : "s")
+      s << "depth code " << mask.depth();
+    s << ", " << mask.channels() << " channel" << (mask.channels() == 1 ? "" : "s")
       << "): instance masks are 16-bit PNGs, 0 = no instance";
   }
   else if (width > 0 && height > 0 && (mask.cols != width || mask.rows != height))
-    s << "the mask is " << mask.cols << "x" << mask.rows << " but the frame is " << width << "x" << height;
-  problem = s.str ();
-  return problem.empty ();
+    s << "the mask is " << mask.cols << "x" << mask.rows << " but the frame is "
+      << width << "x" << height;
+  problem = s.str();
+  return problem.empty();
 }
 
 bool
-readInstanceMask (const std::string& path, int width, int height, cv::Mat& mask, std::string& problem)
+readInstanceMask (
+    const std::string& path, int width, int height, cv::Mat& mask, std::string& problem)
 {
-  mask.release ();
+  mask.release();
   std::error_code ec;
-  if (!std::filesystem::exists (path, ec))
-  {
+  if (!std::filesystem::exists (path, ec)) {
     problem = path + ": no instance mask for this frame (file missing)";
     return false;
   }
   std::string why;
-  if (!detail::imageFitsFile (path, why))
-  {
+  if (!detail::imageFitsFile (path, why)) {
     problem = path + ": unreadable instance mask (" + why + ")";
     return false;
   }
   cv::Mat m;
-  try
-  {
+  try {
     m = cv::imread (path, cv::IMREAD_UNCHANGED);
   }
-  catch (const cv::Exception&)
-  {
-    m.release ();
+  catch (const cv::Exception&) {
+    m.release();
   }
-  if (m.empty ())
-  {
+  if (m.empty()) {
     problem = path + ": unreadable instance mask (not an image OpenCV can decode)";
     return false;
   }
-  if (!checkInstanceMask (m, width, height, why))
-  {
+  if (!checkInstanceMask (m, width, height, why)) {
     problem = path + ": " + why;
     return false;
   }
   mask = m;
-  problem.clear ();
+  problem.clear();
   return true;
 }
 } // namespace live_cluster
 } // namespace pcl
 
 PCL_INSTANTIATE_MaskKeyframeSegmenter (pcl::PointXYZ)
-PCL_INSTANTIATE_MaskKeyframeSegmenter (pcl::PointXYZRGB)
-PCL_INSTANTIATE_MaskKeyframeSegmenter (pcl::PointXYZRGBA)
-PCL_INSTANTIATE_MaskKeyframeSegmenter (pcl::PointXYZRGBL)
+    PCL_INSTANTIATE_MaskKeyframeSegmenter (pcl::PointXYZRGB)
+        PCL_INSTANTIATE_MaskKeyframeSegmenter (pcl::PointXYZRGBA)
+            PCL_INSTANTIATE_MaskKeyframeSegmenter (pcl::PointXYZRGBL)

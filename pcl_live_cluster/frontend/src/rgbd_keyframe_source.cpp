@@ -1,75 +1,79 @@
 /*
  * pcl_live_cluster - the RGB-D -> keyframe source.
  */
-#include <pcl_live_cluster/frontend/rgbd_keyframe_source.h>
-
-#include <filesystem>
-
 #include <pcl/common/time.h>
 #include <pcl/console/print.h>
 
+#include <pcl_live_cluster/frontend/rgbd_keyframe_source.h>
+
+#include <filesystem>
 #include <utility>
 
-namespace pcl
-{
-namespace live_cluster
-{
-RgbdKeyframeSource::RgbdKeyframeSource (std::unique_ptr<RgbdSequence> sequence, const FeatureTrackerParameters& params,
-                                        const std::string& keyframe_dir, bool organized,
+namespace pcl {
+namespace live_cluster {
+RgbdKeyframeSource::RgbdKeyframeSource (std::unique_ptr<RgbdSequence> sequence,
+                                        const FeatureTrackerParameters& params,
+                                        const std::string& keyframe_dir,
+                                        bool organized,
                                         const DepthDegradation& degradation)
-  : seq_ (std::move (sequence)), tracker_ (params), write_dir_ (keyframe_dir), organized_ (organized),
-    degradation_ (degradation)
+: seq_ (std::move (sequence))
+, tracker_ (params)
+, write_dir_ (keyframe_dir)
+, organized_ (organized)
+, degradation_ (degradation)
 {}
 
 std::string
-RgbdKeyframeSource::describe () const
+RgbdKeyframeSource::describe() const
 {
-  return std::to_string (seq_->size ()) + " RGB-D frames (" +
-         (seq_->layout () == RgbdSequence::Layout::Tum ? "TUM" : "7-Scenes") + " layout)";
+  return std::to_string (seq_->size()) + " RGB-D frames (" +
+         (seq_->layout() == RgbdSequence::Layout::Tum ? "TUM" : "7-Scenes") +
+         " layout)";
 }
 
 bool
 RgbdKeyframeSource::next (Keyframe<PointT>& kf, std::string& stem, std::string& error)
 {
-  while (frame_ < seq_->size ())
-  {
+  while (frame_ < seq_->size()) {
     RgbdFrame frame;
     if (!seq_->read (frame_++, frame, &error))
       return false;
-    if (!degradation_.empty ())
+    if (!degradation_.empty())
       degradeDepth (frame.depth_m, degradation_, frame_ - 1);
     TrackerKeyframe tkf;
     std::string why;
     const auto status = tracker_.processFrame (frame, &tkf, &why);
-    if (status == FeatureTracker::FrameStatus::Invalid)
-    {
-      pcl::console::print_warn ("%s: frame skipped (%s)\n", frame.name.c_str (), why.c_str ());
+    if (status == FeatureTracker::FrameStatus::Invalid) {
+      pcl::console::print_warn (
+          "%s: frame skipped (%s)\n", frame.name.c_str(), why.c_str());
       ++refused_;
       last_refusal_ = frame.name + ": " + why;
       continue;
     }
-    if (tracker_.lastStatistics ().depth_valid_fraction == 0.0)
+    if (tracker_.lastStatistics().depth_valid_fraction == 0.0)
       ++without_depth_;
     if (status != FeatureTracker::FrameStatus::Keyframe)
       continue;
-    keyframe_stats_ = tracker_.lastStatistics ();
+    keyframe_stats_ = tracker_.lastStatistics();
     keyframe_frame_ = frame.name;
     // A 2D segmenter's instance mask is expected beside the colour image.
-    if (const auto* tum = dynamic_cast<const TumSequence*> (seq_.get ()))
-      keyframe_mask_ = (std::filesystem::path (seq_->directory ()) /
-                        std::filesystem::path (tum->association (frame_ - 1).rgb).replace_extension (".mask.png"))
-                           .string ();
+    if (const auto* tum = dynamic_cast<const TumSequence*> (seq_.get()))
+      keyframe_mask_ = (std::filesystem::path (seq_->directory()) /
+                        std::filesystem::path (tum->association (frame_ - 1).rgb)
+                            .replace_extension (".mask.png"))
+                           .string();
     else
-      keyframe_mask_ = (std::filesystem::path (seq_->directory ()) / (frame.name + ".mask.png")).string ();
+      keyframe_mask_ =
+          (std::filesystem::path (seq_->directory()) / (frame.name + ".mask.png"))
+              .string();
     stem = keyframeStem (tkf.keyframe_index);
-    kf = Keyframe<PointT> ();
+    kf = Keyframe<PointT>();
     kf.cloud = tkf.cloud;
     kf.ids = tkf.ids;
     kf.image = tkf.bgr;
     kf.intrinsics = tkf.K;
     organized_ms_ = 0.0;
-    if (organized_)
-    {
+    if (organized_) {
       // The dense stages see the whole frame: world-frame organized cloud
       // with the viewpoint = pose, the tracker's features written at their
       // pixels (so that the map gets the same positions as with the sparse
@@ -77,19 +81,19 @@ RgbdKeyframeSource::next (Keyframe<PointT>& kf, std::string& stem, std::string& 
       pcl::StopWatch sw;
       pcl::PointCloud<PointT>::Ptr organized (new pcl::PointCloud<PointT>);
       pcl::IndicesPtr indices (new pcl::Indices);
-      const auto& p = tracker_.getParameters ();
+      const auto& p = tracker_.getParameters();
       if (!rgbdFrameToCloud (frame, *organized, p.min_depth, p.max_depth, &why) ||
-          !placeFeaturesInOrganizedCloud (*tkf.cloud, tkf.pixels, *organized, *indices, &why))
-      {
+          !placeFeaturesInOrganizedCloud (
+              *tkf.cloud, tkf.pixels, *organized, *indices, &why)) {
         error = frame.name + ": cannot build the organized keyframe (" + why + ")";
         return false;
       }
       kf.cloud = organized;
       kf.indices = indices;
-      organized_ms_ = sw.getTime ();
+      organized_ms_ = sw.getTime();
     }
     // The sparse feature keyframe, whatever the keyframe stage.
-    if (!write_dir_.empty () && !saveKeyframe (tkf, write_dir_, stem, &error))
+    if (!write_dir_.empty() && !saveKeyframe (tkf, write_dir_, stem, &error))
       return false;
     return true;
   }

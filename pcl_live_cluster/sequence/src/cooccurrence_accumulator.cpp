@@ -2,10 +2,15 @@
  * pcl_live_cluster - persistent sparse co-occurrence accumulator
  * (Angeli & Davison, BMVC 2010, section 2.2).
  */
+#include <pcl/console/print.h>
+
+#include <fcntl.h>
 #include <pcl_live_cluster/sequence/cooccurrence_accumulator.h>
 #include <pcl_live_cluster/sequence/impl/little_endian.h>
-
-#include <pcl/console/print.h>
+#include <sys/stat.h>
+#include <sys/types.h>
+#include <unistd.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -16,22 +21,13 @@
 #include <ostream>
 #include <utility>
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <sys/types.h>
-#include <unistd.h>
-#include <zlib.h>
-
-namespace pcl
-{
-namespace live_cluster
-{
-namespace
-{
+namespace pcl {
+namespace live_cluster {
+namespace {
 // ------------------------------------------------------------------ CRC-32
 /** CRC-32 of the checkpoint (zlib's: the IEEE 802.3 polynomial, as in PNG and
-  * gzip). It detects every error burst of up to 32 bits, so any change within
-  * one byte. */
+ * gzip). It detects every error burst of up to 32 bits, so any change within
+ * one byte. */
 inline std::uint32_t
 crc32Update (std::uint32_t crc, const std::uint8_t* p, std::size_t n)
 {
@@ -56,21 +52,19 @@ errnoText ()
 }
 
 /** Buffered writer onto a POSIX file descriptor, computing the CRC-32 of
-  * what it writes. */
-class FileWriter
-{
+ * what it writes. */
+class FileWriter {
 public:
   explicit FileWriter (int fd) : fd_ (fd), buffer_ (IO_BUFFER) {}
 
   void
   bytes (const std::uint8_t* data, std::size_t n)
   {
-    while (n > 0)
-    {
-      if (used_ == buffer_.size ())
-        flush ();
-      const std::size_t k = std::min (buffer_.size () - used_, n);
-      std::memcpy (buffer_.data () + used_, data, k);
+    while (n > 0) {
+      if (used_ == buffer_.size())
+        flush();
+      const std::size_t k = std::min (buffer_.size() - used_, n);
+      std::memcpy (buffer_.data() + used_, data, k);
       used_ += k;
       data += k;
       n -= k;
@@ -92,7 +86,7 @@ public:
   void
   trailer ()
   {
-    flush ();
+    flush();
     std::uint8_t b[4];
     detail::storeLE<std::uint32_t> (b, crc_);
     writeRaw (b, 4);
@@ -100,38 +94,41 @@ public:
   void
   flush ()
   {
-    if (ok_ && used_ > 0)
-    {
-      crc_ = crc32Update (crc_, buffer_.data (), used_);
-      writeRaw (buffer_.data (), used_);
+    if (ok_ && used_ > 0) {
+      crc_ = crc32Update (crc_, buffer_.data(), used_);
+      writeRaw (buffer_.data(), used_);
     }
     used_ = 0;
   }
   bool
-  ok () const { return ok_; }
+  ok () const
+  {
+    return ok_;
+  }
   const std::string&
-  error () const { return error_; }
+  error () const
+  {
+    return error_;
+  }
 
 private:
   std::uint8_t*
   room (std::size_t n)
   {
-    if (used_ + n > buffer_.size ())
-      flush ();
-    return buffer_.data () + used_;
+    if (used_ + n > buffer_.size())
+      flush();
+    return buffer_.data() + used_;
   }
   void
   writeRaw (const std::uint8_t* data, std::size_t n)
   {
-    while (n > 0 && ok_)
-    {
+    while (n > 0 && ok_) {
       const ssize_t w = ::write (fd_, data, n);
-      if (w < 0)
-      {
+      if (w < 0) {
         if (errno == EINTR)
           continue;
         ok_ = false;
-        error_ = "write failed: " + errnoText ();
+        error_ = "write failed: " + errnoText();
         return;
       }
       data += w;
@@ -148,9 +145,8 @@ private:
 };
 
 /** Buffered sequential reader of a POSIX file descriptor that computes the
-  * CRC-32 of the bytes at file offsets [0, crc_limit) as they go by. */
-class FileReader
-{
+ * CRC-32 of the bytes at file offsets [0, crc_limit) as they go by. */
+class FileReader {
 public:
   explicit FileReader (int fd) : fd_ (fd) {}
 
@@ -158,12 +154,11 @@ public:
   bool
   bytes (std::uint8_t* out, std::size_t n)
   {
-    while (n > 0)
-    {
-      if (pos_ == end_ && !fill ())
+    while (n > 0) {
+      if (pos_ == end_ && !fill())
         return false;
       const std::size_t k = std::min (n, end_ - pos_);
-      std::memcpy (out, buffer_.data () + pos_, k);
+      std::memcpy (out, buffer_.data() + pos_, k);
       pos_ += k;
       out += k;
       n -= k;
@@ -173,9 +168,8 @@ public:
   bool
   u32 (std::uint32_t& v)
   {
-    if (end_ - pos_ >= 4)
-    {
-      v = detail::loadLE<std::uint32_t> (buffer_.data () + pos_);
+    if (end_ - pos_ >= 4) {
+      v = detail::loadLE<std::uint32_t> (buffer_.data() + pos_);
       pos_ += 4;
       return true;
     }
@@ -188,9 +182,8 @@ public:
   bool
   u64 (std::uint64_t& v)
   {
-    if (end_ - pos_ >= 8)
-    {
-      v = detail::loadLE<std::uint64_t> (buffer_.data () + pos_);
+    if (end_ - pos_ >= 8) {
+      v = detail::loadLE<std::uint64_t> (buffer_.data() + pos_);
       pos_ += 8;
       return true;
     }
@@ -201,35 +194,40 @@ public:
     return true;
   }
   void
-  setCrcLimit (std::uint64_t limit) { crc_limit_ = limit; }
+  setCrcLimit (std::uint64_t limit)
+  {
+    crc_limit_ = limit;
+  }
   /** Reads on to the CRC limit and returns the CRC-32 of [0, limit). */
   bool
   finishCrc (std::uint32_t& crc)
   {
-    while (base_ + pos_ < crc_limit_)
-    {
-      if (pos_ == end_ && !fill ())
+    while (base_ + pos_ < crc_limit_) {
+      if (pos_ == end_ && !fill())
         return false;
-      pos_ += static_cast<std::size_t> (std::min<std::uint64_t> (end_ - pos_, crc_limit_ - (base_ + pos_)));
+      pos_ += static_cast<std::size_t> (
+          std::min<std::uint64_t> (end_ - pos_, crc_limit_ - (base_ + pos_)));
     }
     crcUpTo (pos_);
     crc = crc_;
     return true;
   }
   const std::string&
-  error () const { return error_; }
+  error () const
+  {
+    return error_;
+  }
 
 private:
   /** CRC of the buffered bytes [crc_done_, index) that lie below the limit. */
   void
   crcUpTo (std::size_t index)
   {
-    if (base_ + crc_done_ < crc_limit_)
-    {
+    if (base_ + crc_done_ < crc_limit_) {
       const std::size_t stop = static_cast<std::size_t> (
           std::min<std::uint64_t> (index, crc_limit_ - base_));
       if (stop > crc_done_)
-        crc_ = crc32Update (crc_, buffer_.data () + crc_done_, stop - crc_done_);
+        crc_ = crc32Update (crc_, buffer_.data() + crc_done_, stop - crc_done_);
     }
     crc_done_ = std::max (crc_done_, index);
   }
@@ -237,20 +235,17 @@ private:
   fill ()
   {
     crcUpTo (end_);
-    if (buffer_.empty ())
+    if (buffer_.empty())
       buffer_.resize (IO_BUFFER);
-    for (;;)
-    {
-      const ssize_t r = ::read (fd_, buffer_.data (), buffer_.size ());
-      if (r < 0)
-      {
+    for (;;) {
+      const ssize_t r = ::read (fd_, buffer_.data(), buffer_.size());
+      if (r < 0) {
         if (errno == EINTR)
           continue;
-        error_ = "read failed: " + errnoText ();
+        error_ = "read failed: " + errnoText();
         return false;
       }
-      if (r == 0)
-      {
+      if (r == 0) {
         error_ = "unexpected end of file";
         return false;
       }
@@ -263,17 +258,16 @@ private:
 
   int fd_;
   std::vector<std::uint8_t> buffer_;
-  std::uint64_t base_ = 0;  // file offset of buffer_[0]
+  std::uint64_t base_ = 0; // file offset of buffer_[0]
   std::size_t pos_ = 0, end_ = 0, crc_done_ = 0;
-  std::uint64_t crc_limit_ = std::numeric_limits<std::uint64_t>::max ();
+  std::uint64_t crc_limit_ = std::numeric_limits<std::uint64_t>::max();
   std::uint32_t crc_ = 0;
   std::string error_;
 };
 
-struct FdCloser
-{
+struct FdCloser {
   int fd = -1;
-  ~FdCloser ()
+  ~FdCloser()
   {
     if (fd >= 0)
       ::close (fd);
@@ -294,7 +288,8 @@ parentDirectory (const std::string& path)
 bool
 fail (std::string* error, const char* method, const std::string& message)
 {
-  PCL_ERROR ("[pcl::live_cluster::CooccurrenceAccumulator::%s] %s\n", method, message.c_str ());
+  PCL_ERROR (
+      "[pcl::live_cluster::CooccurrenceAccumulator::%s] %s\n", method, message.c_str());
   if (error)
     *error = message;
   return false;
@@ -305,17 +300,17 @@ fail (std::string* error, const char* method, const std::string& message)
 CooccurrenceAccumulator::Slot*
 CooccurrenceAccumulator::NeighbourTable::find (std::uint32_t neighbour)
 {
-  return const_cast<Slot*> (static_cast<const NeighbourTable*> (this)->find (neighbour));
+  return const_cast<Slot*> (
+      static_cast<const NeighbourTable*> (this)->find (neighbour));
 }
 
 const CooccurrenceAccumulator::Slot*
 CooccurrenceAccumulator::NeighbourTable::find (std::uint32_t neighbour) const
 {
-  if (slots.empty ())
+  if (slots.empty())
     return nullptr;
-  const std::uint32_t mask = static_cast<std::uint32_t> (slots.size () - 1);
-  for (std::uint32_t i = slotHash (neighbour, shift);; i = (i + 1) & mask)
-  {
+  const std::uint32_t mask = static_cast<std::uint32_t> (slots.size() - 1);
+  for (std::uint32_t i = slotHash (neighbour, shift);; i = (i + 1) & mask) {
     const Slot& s = slots[i];
     if (s.neighbour == neighbour)
       return &s;
@@ -333,8 +328,7 @@ CooccurrenceAccumulator::NeighbourTable::rehash (std::size_t capacity)
     ++log2;
   const std::uint32_t new_shift = 32 - log2;
   const std::uint32_t mask = static_cast<std::uint32_t> (capacity - 1);
-  for (const Slot& s : slots)
-  {
+  for (const Slot& s : slots) {
     if (s.neighbour == EMPTY_SLOT)
       continue;
     std::uint32_t i = slotHash (s.neighbour, new_shift);
@@ -350,29 +344,29 @@ void
 CooccurrenceAccumulator::NeighbourTable::reserve (std::uint32_t expected)
 {
   // keep the table at most 7/8 full
-  if (static_cast<std::uint64_t> (expected) * 8 <= static_cast<std::uint64_t> (slots.size ()) * 7)
+  if (static_cast<std::uint64_t> (expected) * 8 <=
+      static_cast<std::uint64_t> (slots.size()) * 7)
     return;
-  std::size_t capacity = std::max<std::size_t> (slots.size (), 4);
-  while (static_cast<std::uint64_t> (expected) * 8 > static_cast<std::uint64_t> (capacity) * 7)
+  std::size_t capacity = std::max<std::size_t> (slots.size(), 4);
+  while (static_cast<std::uint64_t> (expected) * 8 >
+         static_cast<std::uint64_t> (capacity) * 7)
     capacity *= 2;
   rehash (capacity);
 }
 
 CooccurrenceAccumulator::Slot&
-CooccurrenceAccumulator::NeighbourTable::findOrInsert (std::uint32_t neighbour, bool& inserted)
+CooccurrenceAccumulator::NeighbourTable::findOrInsert (std::uint32_t neighbour,
+                                                       bool& inserted)
 {
   reserve (size + 1);
-  const std::uint32_t mask = static_cast<std::uint32_t> (slots.size () - 1);
-  for (std::uint32_t i = slotHash (neighbour, shift);; i = (i + 1) & mask)
-  {
+  const std::uint32_t mask = static_cast<std::uint32_t> (slots.size() - 1);
+  for (std::uint32_t i = slotHash (neighbour, shift);; i = (i + 1) & mask) {
     Slot& s = slots[i];
-    if (s.neighbour == neighbour)
-    {
+    if (s.neighbour == neighbour) {
       inserted = false;
       return s;
     }
-    if (s.neighbour == EMPTY_SLOT)
-    {
+    if (s.neighbour == EMPTY_SLOT) {
       s.neighbour = neighbour;
       s.co_observations = 0;
       s.co_occurrences = 0;
@@ -388,19 +382,18 @@ std::uint32_t
 CooccurrenceAccumulator::denseIndex (std::uint64_t id) const
 {
   const auto it = index_.find (id);
-  return it == index_.end () ? EMPTY_SLOT : it->second;
+  return it == index_.end() ? EMPTY_SLOT : it->second;
 }
 
 std::uint32_t
 CooccurrenceAccumulator::denseIndexOrInsert (std::uint64_t id, bool& inserted)
 {
-  const auto res = index_.emplace (id, static_cast<std::uint32_t> (ids_.size ()));
+  const auto res = index_.emplace (id, static_cast<std::uint32_t> (ids_.size()));
   inserted = res.second;
-  if (inserted)
-  {
+  if (inserted) {
     ids_.push_back (id);
     observations_.push_back (0);
-    tables_.emplace_back ();
+    tables_.emplace_back();
   }
   return res.first->second;
 }
@@ -426,8 +419,7 @@ PairCounts
 CooccurrenceAccumulator::pairCounts (std::uint64_t a, std::uint64_t b) const
 {
   PairCounts c;
-  if (const Slot* s = findPair (denseIndex (a), denseIndex (b)))
-  {
+  if (const Slot* s = findPair (denseIndex (a), denseIndex (b))) {
     c.co_observations = s->co_observations;
     c.co_occurrences = s->co_occurrences;
   }
@@ -438,37 +430,40 @@ double
 CooccurrenceAccumulator::probability (std::uint64_t a, std::uint64_t b) const
 {
   const PairCounts c = pairCounts (a, b);
-  return c.co_observations == 0 ? 0.0
-                                : static_cast<double> (c.co_occurrences) / c.co_observations;
+  return c.co_observations == 0
+             ? 0.0
+             : static_cast<double> (c.co_occurrences) / c.co_observations;
 }
 
 std::size_t
-CooccurrenceAccumulator::numReliableFeatures () const
+CooccurrenceAccumulator::numReliableFeatures() const
 {
   return static_cast<std::size_t> (std::count_if (
-      observations_.begin (), observations_.end (),
-      [this] (std::uint32_t o) { return o >= min_observations_; }));
+      observations_.begin(), observations_.end(), [this] (std::uint32_t o) {
+        return o >= min_observations_;
+      }));
 }
 
 std::size_t
-CooccurrenceAccumulator::pairTableBytes () const
+CooccurrenceAccumulator::pairTableBytes() const
 {
   std::size_t bytes = 0;
   for (const NeighbourTable& t : tables_)
-    bytes += t.slots.capacity () * sizeof (Slot);
+    bytes += t.slots.capacity() * sizeof (Slot);
   return bytes;
 }
 
 std::size_t
-CooccurrenceAccumulator::memoryBytes () const
+CooccurrenceAccumulator::memoryBytes() const
 {
   // libstdc++ node of unordered_map<uint64, uint32> without cached hash:
   // next pointer + key + value (24 bytes) plus the allocator's 8-byte header.
-  const std::size_t index_bytes = index_.size () * 32 + index_.bucket_count () * sizeof (void*);
-  return pairTableBytes () + tables_.capacity () * sizeof (NeighbourTable) +
-         ids_.capacity () * sizeof (std::uint64_t) +
-         observations_.capacity () * sizeof (std::uint32_t) + index_bytes +
-         user_blob_.capacity ();
+  const std::size_t index_bytes =
+      index_.size() * 32 + index_.bucket_count() * sizeof (void*);
+  return pairTableBytes() + tables_.capacity() * sizeof (NeighbourTable) +
+         ids_.capacity() * sizeof (std::uint64_t) +
+         observations_.capacity() * sizeof (std::uint32_t) + index_bytes +
+         user_blob_.capacity();
 }
 
 // ================================================================ counting
@@ -477,17 +472,18 @@ CooccurrenceAccumulator::addKeyframe (const std::vector<std::uint64_t>& ids,
                                       const std::vector<int>& cluster_labels)
 {
   AddKeyframeResult result;
-  if (ids.size () != cluster_labels.size ())
-  {
-    PCL_ERROR ("[pcl::live_cluster::CooccurrenceAccumulator::addKeyframe] %zu ids but %zu "
-               "cluster labels; keyframe refused.\n",
-               ids.size (), cluster_labels.size ());
+  if (ids.size() != cluster_labels.size()) {
+    PCL_ERROR (
+        "[pcl::live_cluster::CooccurrenceAccumulator::addKeyframe] %zu ids but %zu "
+        "cluster labels; keyframe refused.\n",
+        ids.size(),
+        cluster_labels.size());
     return result;
   }
-  if (ids_.size () + ids.size () >= EMPTY_SLOT)
-  {
-    PCL_ERROR ("[pcl::live_cluster::CooccurrenceAccumulator::addKeyframe] more than 2^32-2 "
-               "features; keyframe refused.\n");
+  if (ids_.size() + ids.size() >= EMPTY_SLOT) {
+    PCL_ERROR (
+        "[pcl::live_cluster::CooccurrenceAccumulator::addKeyframe] more than 2^32-2 "
+        "features; keyframe refused.\n");
     return result;
   }
   result.accepted = true;
@@ -495,32 +491,29 @@ CooccurrenceAccumulator::addKeyframe (const std::vector<std::uint64_t>& ids,
 
   // 1. positions of the features not skipped, ordered by (id, position): the
   //    first occurrence of each id is kept, later ones are duplicates.
-  scratch_order_.clear ();
-  for (std::size_t i = 0; i < ids.size (); ++i)
-  {
+  scratch_order_.clear();
+  for (std::size_t i = 0; i < ids.size(); ++i) {
     if (cluster_labels[i] < 0 || ids[i] == INVALID_FEATURE_ID)
       ++result.skipped;
     else
       scratch_order_.push_back (static_cast<std::uint32_t> (i));
   }
-  std::sort (scratch_order_.begin (), scratch_order_.end (),
+  std::sort (scratch_order_.begin(),
+             scratch_order_.end(),
              [&ids] (std::uint32_t a, std::uint32_t b) {
                return ids[a] != ids[b] ? ids[a] < ids[b] : a < b;
              });
 
   // 2. dense indices (new features appended) and labels of the kept ones
-  struct Kept
-  {
+  struct Kept {
     std::uint32_t index;
     int label;
   };
   std::vector<Kept> kept;
-  kept.reserve (scratch_order_.size ());
-  for (std::size_t k = 0; k < scratch_order_.size (); ++k)
-  {
+  kept.reserve (scratch_order_.size());
+  for (std::size_t k = 0; k < scratch_order_.size(); ++k) {
     const std::uint32_t pos = scratch_order_[k];
-    if (k > 0 && ids[scratch_order_[k - 1]] == ids[pos])
-    {
+    if (k > 0 && ids[scratch_order_[k - 1]] == ids[pos]) {
       ++result.duplicates;
       continue;
     }
@@ -531,33 +524,36 @@ CooccurrenceAccumulator::addKeyframe (const std::vector<std::uint64_t>& ids,
     ++observations_[dense];
     kept.push_back ({dense, cluster_labels[pos]});
   }
-  if (result.duplicates > 0)
-  {
+  if (result.duplicates > 0) {
     // warn once per accumulator, then at debug level (a front end that
     // repeats ids would otherwise flood the console every keyframe)
     if (duplicates_ignored_ == 0)
-      PCL_WARN ("[pcl::live_cluster::CooccurrenceAccumulator::addKeyframe] %zu duplicate feature "
-                "id(s) in keyframe %" PRIu64 "; only the first occurrence of each is counted "
+      PCL_WARN ("[pcl::live_cluster::CooccurrenceAccumulator::addKeyframe] %zu "
+                "duplicate feature "
+                "id(s) in keyframe %" PRIu64
+                "; only the first occurrence of each is counted "
                 "(further duplicates are reported at debug level).\n",
-                result.duplicates, num_keyframes_ - 1);
+                result.duplicates,
+                num_keyframes_ - 1);
     else
-      PCL_DEBUG ("[pcl::live_cluster::CooccurrenceAccumulator::addKeyframe] %zu duplicate feature "
+      PCL_DEBUG ("[pcl::live_cluster::CooccurrenceAccumulator::addKeyframe] %zu "
+                 "duplicate feature "
                  "id(s) in keyframe %" PRIu64 " ignored.\n",
-                 result.duplicates, num_keyframes_ - 1);
+                 result.duplicates,
+                 num_keyframes_ - 1);
     duplicates_ignored_ += result.duplicates;
   }
-  result.added = kept.size ();
+  result.added = kept.size();
 
   // 3. every pair {a < b}: one co-observation, one co-occurrence if same label
-  std::sort (kept.begin (), kept.end (),
-             [] (const Kept& a, const Kept& b) { return a.index < b.index; });
-  const std::size_t n = kept.size ();
-  for (std::size_t i = 0; i + 1 < n; ++i)
-  {
+  std::sort (kept.begin(), kept.end(), [] (const Kept& a, const Kept& b) {
+    return a.index < b.index;
+  });
+  const std::size_t n = kept.size();
+  for (std::size_t i = 0; i + 1 < n; ++i) {
     NeighbourTable& table = tables_[kept[i].index];
     const int label = kept[i].label;
-    for (std::size_t j = i + 1; j < n; ++j)
-    {
+    for (std::size_t j = i + 1; j < n; ++j) {
       bool inserted = false;
       Slot& s = table.findOrInsert (kept[j].index, inserted);
       if (inserted)
@@ -573,30 +569,28 @@ CooccurrenceAccumulator::addKeyframe (const std::vector<std::uint64_t>& ids,
 
 // ================================================================ graph
 CooccurrenceGraph
-CooccurrenceAccumulator::graph () const
+CooccurrenceAccumulator::graph() const
 {
   CooccurrenceGraph g;
   std::vector<std::uint32_t> reliable;
-  for (std::uint32_t k = 0; k < ids_.size (); ++k)
+  for (std::uint32_t k = 0; k < ids_.size(); ++k)
     if (observations_[k] >= min_observations_)
       reliable.push_back (k);
-  std::sort (reliable.begin (), reliable.end (),
+  std::sort (reliable.begin(),
+             reliable.end(),
              [this] (std::uint32_t a, std::uint32_t b) { return ids_[a] < ids_[b]; });
-  std::vector<int> node (ids_.size (), -1);
-  g.ids.resize (reliable.size ());
-  for (std::size_t r = 0; r < reliable.size (); ++r)
-  {
+  std::vector<int> node (ids_.size(), -1);
+  g.ids.resize (reliable.size());
+  for (std::size_t r = 0; r < reliable.size(); ++r) {
     node[reliable[r]] = static_cast<int> (r);
     g.ids[r] = ids_[reliable[r]];
   }
 
   std::vector<Eigen::Triplet<double>> triplets;
-  for (std::uint32_t a = 0; a < tables_.size (); ++a)
-  {
+  for (std::uint32_t a = 0; a < tables_.size(); ++a) {
     if (node[a] < 0)
       continue;
-    for (const Slot& s : tables_[a].slots)
-    {
+    for (const Slot& s : tables_[a].slots) {
       if (s.neighbour == EMPTY_SLOT || s.co_occurrences == 0 || node[s.neighbour] < 0)
         continue;
       const double p = static_cast<double> (s.co_occurrences) / s.co_observations;
@@ -604,53 +598,56 @@ CooccurrenceAccumulator::graph () const
       triplets.emplace_back (node[s.neighbour], node[a], p);
     }
   }
-  const Eigen::Index n = static_cast<Eigen::Index> (g.ids.size ());
+  const Eigen::Index n = static_cast<Eigen::Index> (g.ids.size());
   g.probabilities.resize (n, n);
-  g.probabilities.setFromTriplets (triplets.begin (), triplets.end ());
-  g.probabilities.makeCompressed ();
+  g.probabilities.setFromTriplets (triplets.begin(), triplets.end());
+  g.probabilities.makeCompressed();
   return g;
 }
 
 bool
 CooccurrenceAccumulator::writeAbc (std::ostream& os, bool include_isolated) const
 {
-  return pcl::live_cluster::writeAbc (graph (), os, include_isolated);
+  return pcl::live_cluster::writeAbc (graph(), os, include_isolated);
 }
 
 bool
 writeAbc (const CooccurrenceGraph& g, std::ostream& os, bool include_isolated)
 {
   char line[96];
-  for (Eigen::Index c = 0; c < g.probabilities.outerSize (); ++c)
-  {
+  for (Eigen::Index c = 0; c < g.probabilities.outerSize(); ++c) {
     bool any = false;
-    for (Eigen::SparseMatrix<double>::InnerIterator it (g.probabilities, c); it; ++it)
-    {
+    for (Eigen::SparseMatrix<double>::InnerIterator it (g.probabilities, c); it; ++it) {
       any = true;
-      if (it.row () <= c)
+      if (it.row() <= c)
         continue;
-      const int len = std::snprintf (line, sizeof (line), "%" PRIu64 "\t%" PRIu64 "\t%.17g\n",
-                                     g.ids[c], g.ids[it.row ()], it.value ());
+      const int len = std::snprintf (line,
+                                     sizeof (line),
+                                     "%" PRIu64 "\t%" PRIu64 "\t%.17g\n",
+                                     g.ids[c],
+                                     g.ids[it.row()],
+                                     it.value());
       os.write (line, len);
     }
-    if (!any && include_isolated)
-    {
-      const int len = std::snprintf (line, sizeof (line), "%" PRIu64 "\t%" PRIu64 "\t1\n",
-                                     g.ids[c], g.ids[c]);
+    if (!any && include_isolated) {
+      const int len = std::snprintf (
+          line, sizeof (line), "%" PRIu64 "\t%" PRIu64 "\t1\n", g.ids[c], g.ids[c]);
       os.write (line, len);
     }
   }
-  os.flush ();
+  os.flush();
   return static_cast<bool> (os);
 }
 
 bool
-CooccurrenceAccumulator::writeAbc (const std::string& path, std::string* error,
+CooccurrenceAccumulator::writeAbc (const std::string& path,
+                                   std::string* error,
                                    bool include_isolated) const
 {
   std::ofstream os (path, std::ios::binary | std::ios::trunc);
   if (!os)
-    return fail (error, "writeAbc", "cannot open '" + path + "' for writing: " + errnoText ());
+    return fail (
+        error, "writeAbc", "cannot open '" + path + "' for writing: " + errnoText());
   if (!writeAbc (os, include_isolated))
     return fail (error, "writeAbc", "writing '" + path + "' failed");
   return true;
@@ -658,7 +655,7 @@ CooccurrenceAccumulator::writeAbc (const std::string& path, std::string* error,
 
 // ================================================================ state
 void
-CooccurrenceAccumulator::clear ()
+CooccurrenceAccumulator::clear()
 {
   CooccurrenceAccumulator empty;
   swapState (empty);
@@ -679,20 +676,18 @@ CooccurrenceAccumulator::swapState (CooccurrenceAccumulator& other) noexcept
 bool
 CooccurrenceAccumulator::sameState (const CooccurrenceAccumulator& other) const
 {
-  if (num_keyframes_ != other.num_keyframes_ || ids_.size () != other.ids_.size () ||
+  if (num_keyframes_ != other.num_keyframes_ || ids_.size() != other.ids_.size() ||
       num_pairs_ != other.num_pairs_ || user_blob_ != other.user_blob_)
     return false;
-  std::vector<std::uint32_t> to_other (ids_.size ());
-  for (std::uint32_t k = 0; k < ids_.size (); ++k)
-  {
+  std::vector<std::uint32_t> to_other (ids_.size());
+  for (std::uint32_t k = 0; k < ids_.size(); ++k) {
     const std::uint32_t o = other.denseIndex (ids_[k]);
     if (o == EMPTY_SLOT || other.observations_[o] != observations_[k])
       return false;
     to_other[k] = o;
   }
-  for (std::uint32_t a = 0; a < tables_.size (); ++a)
-    for (const Slot& s : tables_[a].slots)
-    {
+  for (std::uint32_t a = 0; a < tables_.size(); ++a)
+    for (const Slot& s : tables_[a].slots) {
       if (s.neighbour == EMPTY_SLOT)
         continue;
       const Slot* t = other.findPair (to_other[a], to_other[s.neighbour]);
@@ -710,79 +705,76 @@ CooccurrenceAccumulator::save (const std::string& path, std::string* error) cons
   const std::string tmp = path + ".tmp";
   const std::string where = "cannot save checkpoint '" + path + "': ";
   FdCloser file;
-  file.fd = ::open (tmp.c_str (), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  file.fd = ::open (tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (file.fd < 0)
-    return fail (error, "save", where + "cannot create '" + tmp + "': " + errnoText ());
+    return fail (error, "save", where + "cannot create '" + tmp + "': " + errnoText());
 
-  const std::uint64_t F = ids_.size ();
-  const std::uint64_t payload = 8 + 8 + 8 + 12 * F + 4 * F + 12 * num_pairs_ + 8 + user_blob_.size ();
+  const std::uint64_t F = ids_.size();
+  const std::uint64_t payload =
+      8 + 8 + 8 + 12 * F + 4 * F + 12 * num_pairs_ + 8 + user_blob_.size();
   FileWriter w (file.fd);
   w.bytes (reinterpret_cast<const std::uint8_t*> (CHECKPOINT_MAGIC), 8);
   w.u32 (CHECKPOINT_VERSION);
-  w.u32 (0);  // flags
+  w.u32 (0); // flags
   w.u64 (payload);
   w.u64 (num_keyframes_);
   w.u64 (F);
   w.u64 (num_pairs_);
-  for (std::size_t k = 0; k < F; ++k)
-  {
+  for (std::size_t k = 0; k < F; ++k) {
     w.u64 (ids_[k]);
     w.u32 (observations_[k]);
   }
   std::vector<Slot> used;
-  for (const NeighbourTable& t : tables_)
-  {
-    used.clear ();
+  for (const NeighbourTable& t : tables_) {
+    used.clear();
     for (const Slot& s : t.slots)
       if (s.neighbour != EMPTY_SLOT)
         used.push_back (s);
-    std::sort (used.begin (), used.end (),
-               [] (const Slot& a, const Slot& b) { return a.neighbour < b.neighbour; });
-    w.u32 (static_cast<std::uint32_t> (used.size ()));
-    for (const Slot& s : used)
-    {
+    std::sort (used.begin(), used.end(), [] (const Slot& a, const Slot& b) {
+      return a.neighbour < b.neighbour;
+    });
+    w.u32 (static_cast<std::uint32_t> (used.size()));
+    for (const Slot& s : used) {
       w.u32 (s.neighbour);
       w.u32 (s.co_observations);
       w.u32 (s.co_occurrences);
     }
   }
-  w.u64 (user_blob_.size ());
-  w.bytes (user_blob_.data (), user_blob_.size ());
-  w.trailer ();
+  w.u64 (user_blob_.size());
+  w.bytes (user_blob_.data(), user_blob_.size());
+  w.trailer();
 
   std::string message;
-  if (!w.ok ())
-    message = "writing '" + tmp + "': " + w.error ();
+  if (!w.ok())
+    message = "writing '" + tmp + "': " + w.error();
   else if (::fsync (file.fd) != 0)
-    message = "fsync of '" + tmp + "' failed: " + errnoText ();
-  if (message.empty ())
-  {
+    message = "fsync of '" + tmp + "' failed: " + errnoText();
+  if (message.empty()) {
     const int fd = file.fd;
     file.fd = -1;
     if (::close (fd) != 0)
-      message = "closing '" + tmp + "' failed: " + errnoText ();
+      message = "closing '" + tmp + "' failed: " + errnoText();
   }
-  if (message.empty () && std::rename (tmp.c_str (), path.c_str ()) != 0)
-    message = "renaming '" + tmp + "' to '" + path + "' failed: " + errnoText ();
-  if (!message.empty ())
-  {
-    if (file.fd >= 0)
-    {
+  if (message.empty() && std::rename (tmp.c_str(), path.c_str()) != 0)
+    message = "renaming '" + tmp + "' to '" + path + "' failed: " + errnoText();
+  if (!message.empty()) {
+    if (file.fd >= 0) {
       ::close (file.fd);
       file.fd = -1;
     }
-    ::unlink (tmp.c_str ());
+    ::unlink (tmp.c_str());
     return fail (error, "save", where + message);
   }
 
   // make the rename itself durable
   const std::string dir = parentDirectory (path);
   FdCloser d;
-  d.fd = ::open (dir.c_str (), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  d.fd = ::open (dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (d.fd < 0 || ::fsync (d.fd) != 0)
-    return fail (error, "save",
+    return fail (error,
+                 "save",
                  where + "the file was written but fsync of directory '" + dir +
-                     "' failed: " + errnoText ());
+                     "' failed: " + errnoText());
   return true;
 }
 
@@ -791,12 +783,12 @@ CooccurrenceAccumulator::load (const std::string& path, std::string* error)
 {
   const std::string where = "cannot load checkpoint '" + path + "': ";
   FdCloser file;
-  file.fd = ::open (path.c_str (), O_RDONLY | O_CLOEXEC);
+  file.fd = ::open (path.c_str(), O_RDONLY | O_CLOEXEC);
   if (file.fd < 0)
-    return fail (error, "load", where + "cannot open: " + errnoText ());
+    return fail (error, "load", where + "cannot open: " + errnoText());
   struct stat st;
   if (::fstat (file.fd, &st) != 0)
-    return fail (error, "load", where + "fstat failed: " + errnoText ());
+    return fail (error, "load", where + "fstat failed: " + errnoText());
   if (!S_ISREG (st.st_mode))
     return fail (error, "load", where + "not a regular file");
   const std::uint64_t file_size = static_cast<std::uint64_t> (st.st_size);
@@ -804,47 +796,56 @@ CooccurrenceAccumulator::load (const std::string& path, std::string* error)
   // header: magic, version, flags, payload size (checked before any trust)
   FileReader r (file.fd);
   std::uint8_t header[HEADER_SIZE];
-  const std::size_t head = static_cast<std::size_t> (std::min<std::uint64_t> (file_size, HEADER_SIZE));
+  const std::size_t head =
+      static_cast<std::size_t> (std::min<std::uint64_t> (file_size, HEADER_SIZE));
   if (!r.bytes (header, head))
-    return fail (error, "load", where + r.error ());
+    return fail (error, "load", where + r.error());
   if (std::memcmp (header, CHECKPOINT_MAGIC, std::min<std::size_t> (head, 8)) != 0)
     return fail (error, "load", where + "not a co-occurrence checkpoint (bad magic)");
   if (head < HEADER_SIZE)
-    return fail (error, "load", where + "file is truncated (" + std::to_string (file_size) +
-                                    " bytes, shorter than the " + std::to_string (HEADER_SIZE) +
-                                    "-byte header)");
+    return fail (error,
+                 "load",
+                 where + "file is truncated (" + std::to_string (file_size) +
+                     " bytes, shorter than the " + std::to_string (HEADER_SIZE) +
+                     "-byte header)");
   const std::uint32_t version = detail::loadLE<std::uint32_t> (header + 8);
   if (version != CHECKPOINT_VERSION)
-    return fail (error, "load", where + "unsupported format version " + std::to_string (version) +
-                                    " (this build reads version " +
-                                    std::to_string (CHECKPOINT_VERSION) + ")");
+    return fail (error,
+                 "load",
+                 where + "unsupported format version " + std::to_string (version) +
+                     " (this build reads version " +
+                     std::to_string (CHECKPOINT_VERSION) + ")");
   const std::uint32_t flags = detail::loadLE<std::uint32_t> (header + 12);
   if (flags != 0)
-    return fail (error, "load", where + "unknown flags " + std::to_string (flags) +
-                                    " (corrupted or written by a newer version)");
+    return fail (error,
+                 "load",
+                 where + "unknown flags " + std::to_string (flags) +
+                     " (corrupted or written by a newer version)");
   const std::uint64_t payload = detail::loadLE<std::uint64_t> (header + 16);
-  if (payload > file_size || file_size - payload != HEADER_SIZE + TRAILER_SIZE)
-  {
-    const bool short_file = payload > file_size || file_size < payload + HEADER_SIZE + TRAILER_SIZE;
-    return fail (error, "load",
+  if (payload > file_size || file_size - payload != HEADER_SIZE + TRAILER_SIZE) {
+    const bool short_file =
+        payload > file_size || file_size < payload + HEADER_SIZE + TRAILER_SIZE;
+    return fail (error,
+                 "load",
                  where + (short_file ? "file is truncated (" : "file size mismatch (") +
                      std::to_string (file_size) + " bytes, the header announces " +
-                     (payload > file_size ? std::string ("more")
-                                          : std::to_string (payload + HEADER_SIZE + TRAILER_SIZE)) +
+                     (payload > file_size
+                          ? std::string ("more")
+                          : std::to_string (payload + HEADER_SIZE + TRAILER_SIZE)) +
                      ")");
   }
   r.setCrcLimit (HEADER_SIZE + payload);
 
   // payload, parsed and validated into a temporary while the CRC runs
   CooccurrenceAccumulator tmp;
-  std::string problem;  // structural problem found while parsing
+  std::string problem; // structural problem found while parsing
   const auto parse = [&] () -> bool {
     std::uint64_t F = 0, N = 0;
     if (!r.u64 (tmp.num_keyframes_) || !r.u64 (F) || !r.u64 (N))
       return false;
     const std::uint64_t fixed = 8 + 8 + 8 + 8;
-    if (F >= EMPTY_SLOT || F > payload / 16 || N > payload / 12 || fixed + 16 * F + 12 * N > payload)
-    {
+    if (F >= EMPTY_SLOT || F > payload / 16 || N > payload / 12 ||
+        fixed + 16 * F + 12 * N > payload) {
       problem = "feature/pair counts do not fit the payload";
       return false;
     }
@@ -853,8 +854,7 @@ CooccurrenceAccumulator::load (const std::string& path, std::string* error)
     tmp.observations_.resize (F);
     tmp.tables_.resize (F);
     tmp.index_.reserve (F);
-    for (std::uint64_t k = 0; k < F; ++k)
-    {
+    for (std::uint64_t k = 0; k < F; ++k) {
       std::uint64_t id;
       std::uint32_t obs;
       if (!r.u64 (id) || !r.u32 (obs))
@@ -865,19 +865,17 @@ CooccurrenceAccumulator::load (const std::string& path, std::string* error)
         problem = "observation count out of range";
       else if (!tmp.index_.emplace (id, static_cast<std::uint32_t> (k)).second)
         problem = "duplicate feature id";
-      if (!problem.empty ())
+      if (!problem.empty())
         return false;
       tmp.ids_[k] = id;
       tmp.observations_[k] = obs;
     }
     std::uint64_t pairs = 0;
-    for (std::uint64_t a = 0; a < F; ++a)
-    {
+    for (std::uint64_t a = 0; a < F; ++a) {
       std::uint32_t degree;
       if (!r.u32 (degree))
         return false;
-      if (degree > F - 1 - a || pairs + degree > N)
-      {
+      if (degree > F - 1 - a || pairs + degree > N) {
         problem = "neighbour count out of range";
         return false;
       }
@@ -885,8 +883,7 @@ CooccurrenceAccumulator::load (const std::string& path, std::string* error)
       NeighbourTable& table = tmp.tables_[a];
       table.reserve (degree);
       std::uint64_t previous = a;
-      for (std::uint32_t e = 0; e < degree; ++e)
-      {
+      for (std::uint32_t e = 0; e < degree; ++e) {
         std::uint32_t b, co_obs, co_occ;
         if (!r.u32 (b) || !r.u32 (co_obs) || !r.u32 (co_occ))
           return false;
@@ -895,7 +892,7 @@ CooccurrenceAccumulator::load (const std::string& path, std::string* error)
         else if (co_obs == 0 || co_occ > co_obs ||
                  co_obs > std::min (tmp.observations_[a], tmp.observations_[b]))
           problem = "pair counts out of range";
-        if (!problem.empty ())
+        if (!problem.empty())
           return false;
         previous = b;
         bool inserted = false;
@@ -904,8 +901,7 @@ CooccurrenceAccumulator::load (const std::string& path, std::string* error)
         s.co_occurrences = co_occ;
       }
     }
-    if (pairs != N)
-    {
+    if (pairs != N) {
       problem = "pair count mismatch";
       return false;
     }
@@ -913,23 +909,22 @@ CooccurrenceAccumulator::load (const std::string& path, std::string* error)
     std::uint64_t blob = 0;
     if (!r.u64 (blob))
       return false;
-    if (blob != blob_expected)
-    {
+    if (blob != blob_expected) {
       problem = "user blob size mismatch";
       return false;
     }
     tmp.user_blob_.resize (blob);
-    return blob == 0 || r.bytes (tmp.user_blob_.data (), blob);
+    return blob == 0 || r.bytes (tmp.user_blob_.data(), blob);
   };
-  const bool parsed = parse ();
-  if (!parsed && problem.empty ())
-    return fail (error, "load", where + r.error ());
+  const bool parsed = parse();
+  if (!parsed && problem.empty())
+    return fail (error, "load", where + r.error());
 
   // the checksum decides first: a corrupted file is reported as such even
   // when the corruption also broke the structure
   std::uint32_t crc = 0, stored = 0;
   if (!r.finishCrc (crc) || !r.u32 (stored))
-    return fail (error, "load", where + r.error ());
+    return fail (error, "load", where + r.error());
   if (crc != stored)
     return fail (error, "load", where + "checksum mismatch (file is corrupted)");
   if (!parsed)

@@ -7,12 +7,9 @@
 #include <array>
 #include <cmath>
 
-namespace pcl
-{
-namespace live_cluster
-{
-namespace
-{
+namespace pcl {
+namespace live_cluster {
+namespace {
 // Trubetskoy's "20 distinct colours" without navy, maroon, black and white
 // (lost on a dark or a white background), plus azure, hot pink, jade, rust
 // and periwinkle; every pair is more than 40 apart in RGB. The most distinct
@@ -62,16 +59,42 @@ hsv (double h, double s, double v)
   const double f = hh - std::floor (hh);
   const double p = v * (1.0 - s), q = v * (1.0 - s * f), t = v * (1.0 - s * (1.0 - f));
   double r = v, g = t, b = p;
-  switch (sector)
-  {
-  case 0: r = v; g = t; b = p; break;
-  case 1: r = q; g = v; b = p; break;
-  case 2: r = p; g = v; b = t; break;
-  case 3: r = p; g = q; b = v; break;
-  case 4: r = t; g = p; b = v; break;
-  default: r = v; g = p; b = q; break;
+  switch (sector) {
+  case 0:
+    r = v;
+    g = t;
+    b = p;
+    break;
+  case 1:
+    r = q;
+    g = v;
+    b = p;
+    break;
+  case 2:
+    r = p;
+    g = v;
+    b = t;
+    break;
+  case 3:
+    r = p;
+    g = q;
+    b = v;
+    break;
+  case 4:
+    r = t;
+    g = p;
+    b = v;
+    break;
+  default:
+    r = v;
+    g = p;
+    b = q;
+    break;
   }
-  const auto byte = [] (double c) { return static_cast<std::uint8_t> (std::lround (std::min (1.0, std::max (0.0, c)) * 255.0)); };
+  const auto byte = [] (double c) {
+    return static_cast<std::uint8_t> (
+        std::lround (std::min (1.0, std::max (0.0, c)) * 255.0));
+  };
   return {byte (r), byte (g), byte (b)};
 }
 } // namespace
@@ -79,22 +102,23 @@ hsv (double h, double s, double v)
 std::size_t
 clusterPaletteTableSize ()
 {
-  return kTable.size ();
+  return kTable.size();
 }
 
 PaletteColour
 clusterColour (std::uint32_t id)
 {
   if (id == kUnlabelled)
-    return unlabelledColour ();
-  if (id < kTable.size ())
+    return unlabelledColour();
+  if (id < kTable.size())
     return kTable[id];
   const std::uint32_t h = mix (id);
   constexpr double golden = 0.6180339887498949;
   // Golden-ratio steps over the id keep neighbouring ids apart in hue; the
   // hash offset and the hashed saturation / value separate ids whose hues
   // nearly coincide.
-  const double hue = static_cast<double> (id) * golden + static_cast<double> (h & 0xFFu) / 2048.0;
+  const double hue =
+      static_cast<double> (id) * golden + static_cast<double> (h & 0xFFu) / 2048.0;
   const double sat = 0.55 + 0.40 * static_cast<double> ((h >> 8) & 0xFFu) / 255.0;
   const double val = 0.75 + 0.25 * static_cast<double> ((h >> 16) & 0xFFu) / 255.0;
   return hsv (hue, sat, val);

@@ -1,11 +1,6 @@
 /*
  * pcl_live_cluster - 3D map renders through pcl::visualization / VTK.
  */
-#include <pcl_live_cluster/visualization/cluster_palette.h>
-#include <pcl_live_cluster/io/csv_line.h>
-#include <pcl_live_cluster/visualization/headless_display.h>
-#include <pcl_live_cluster/visualization/map_render.h>
-
 #include <pcl/console/print.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/visualization/pcl_visualizer.h>
@@ -13,21 +8,26 @@
 #include <vtkActor.h>
 #include <vtkAutoInit.h>
 #include <vtkCamera.h>
-#include <vtkCellData.h>
 #include <vtkCellArray.h>
+#include <vtkCellData.h>
 #include <vtkPNGWriter.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
 #include <vtkPolyDataMapper.h>
 #include <vtkProperty.h>
-#include <vtkRenderWindow.h>
 #include <vtkRenderer.h>
 #include <vtkRendererCollection.h>
+#include <vtkRenderWindow.h>
 #include <vtkSmartPointer.h>
 #include <vtkTextActor.h>
 #include <vtkTextProperty.h>
 #include <vtkUnsignedCharArray.h>
 #include <vtkWindowToImageFilter.h>
+
+#include <pcl_live_cluster/io/csv_line.h>
+#include <pcl_live_cluster/visualization/cluster_palette.h>
+#include <pcl_live_cluster/visualization/headless_display.h>
+#include <pcl_live_cluster/visualization/map_render.h>
 
 #include <algorithm>
 #include <array>
@@ -48,16 +48,13 @@ VTK_MODULE_INIT (vtkRenderingOpenGL2);
 VTK_MODULE_INIT (vtkRenderingFreeType);
 VTK_MODULE_INIT (vtkInteractionStyle);
 
-namespace pcl
-{
-namespace live_cluster
-{
-namespace
-{
+namespace pcl {
+namespace live_cluster {
+namespace {
 bool
 setError (std::string* error, const std::string& method, const std::string& message)
 {
-  PCL_ERROR ("[pcl::live_cluster::%s] %s\n", method.c_str (), message.c_str ());
+  PCL_ERROR ("[pcl::live_cluster::%s] %s\n", method.c_str(), message.c_str());
   if (error)
     *error = message;
   return false;
@@ -66,21 +63,24 @@ setError (std::string* error, const std::string& method, const std::string& mess
 bool
 finite3 (const Eigen::Vector3f& v)
 {
-  return std::isfinite (v.x ()) && std::isfinite (v.y ()) && std::isfinite (v.z ());
+  return std::isfinite (v.x()) && std::isfinite (v.y()) && std::isfinite (v.z());
 }
 
 /** Per-axis median: a centre that a few far outliers do not drag. */
 Eigen::Vector3f
 robustCentre (std::vector<Eigen::Vector3f> pts)
 {
-  Eigen::Vector3f c = Eigen::Vector3f::Zero ();
-  if (pts.empty ())
+  Eigen::Vector3f c = Eigen::Vector3f::Zero();
+  if (pts.empty())
     return c;
-  for (int a = 0; a < 3; ++a)
-  {
-    auto mid = pts.begin () + pts.size () / 2;
-    std::nth_element (pts.begin (), mid, pts.end (),
-                      [a] (const Eigen::Vector3f& l, const Eigen::Vector3f& r) { return l[a] < r[a]; });
+  for (int a = 0; a < 3; ++a) {
+    auto mid = pts.begin() + pts.size() / 2;
+    std::nth_element (pts.begin(),
+                      mid,
+                      pts.end(),
+                      [a] (const Eigen::Vector3f& l, const Eigen::Vector3f& r) {
+                        return l[a] < r[a];
+                      });
     c[a] = (*mid)[a];
   }
   return c;
@@ -88,32 +88,33 @@ robustCentre (std::vector<Eigen::Vector3f> pts)
 
 /** Lines with one colour per cell, as an actor. */
 vtkSmartPointer<vtkActor>
-lineActor (const std::vector<Eigen::Vector3f>& vertices, const std::vector<std::pair<int, int>>& segments,
-           const std::vector<std::array<unsigned char, 3>>& colours, double width)
+lineActor (const std::vector<Eigen::Vector3f>& vertices,
+           const std::vector<std::pair<int, int>>& segments,
+           const std::vector<std::array<unsigned char, 3>>& colours,
+           double width)
 {
-  auto points = vtkSmartPointer<vtkPoints>::New ();
+  auto points = vtkSmartPointer<vtkPoints>::New();
   for (const auto& v : vertices)
-    points->InsertNextPoint (v.x (), v.y (), v.z ());
-  auto lines = vtkSmartPointer<vtkCellArray>::New ();
-  auto rgb = vtkSmartPointer<vtkUnsignedCharArray>::New ();
+    points->InsertNextPoint (v.x(), v.y(), v.z());
+  auto lines = vtkSmartPointer<vtkCellArray>::New();
+  auto rgb = vtkSmartPointer<vtkUnsignedCharArray>::New();
   rgb->SetNumberOfComponents (3);
-  for (std::size_t i = 0; i < segments.size (); ++i)
-  {
+  for (std::size_t i = 0; i < segments.size(); ++i) {
     const vtkIdType ids[2] = {segments[i].first, segments[i].second};
     lines->InsertNextCell (2, ids);
-    rgb->InsertNextTypedTuple (colours[i].data ());
+    rgb->InsertNextTypedTuple (colours[i].data());
   }
-  auto poly = vtkSmartPointer<vtkPolyData>::New ();
+  auto poly = vtkSmartPointer<vtkPolyData>::New();
   poly->SetPoints (points);
   poly->SetLines (lines);
-  poly->GetCellData ()->SetScalars (rgb);
-  auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New ();
+  poly->GetCellData()->SetScalars (rgb);
+  auto mapper = vtkSmartPointer<vtkPolyDataMapper>::New();
   mapper->SetInputData (poly);
-  mapper->SetScalarModeToUseCellData ();
-  auto actor = vtkSmartPointer<vtkActor>::New ();
+  mapper->SetScalarModeToUseCellData();
+  auto actor = vtkSmartPointer<vtkActor>::New();
   actor->SetMapper (mapper);
-  actor->GetProperty ()->SetLineWidth (static_cast<float> (width));
-  actor->GetProperty ()->LightingOff ();
+  actor->GetProperty()->SetLineWidth (static_cast<float> (width));
+  actor->GetProperty()->LightingOff();
   return actor;
 }
 } // namespace
@@ -122,11 +123,12 @@ bool
 parseImageSize (const std::string& text, int& width, int& height)
 {
   const std::size_t x = text.find_first_of ("xX");
-  if (x == std::string::npos || x == 0 || x + 1 >= text.size ())
+  if (x == std::string::npos || x == 0 || x + 1 >= text.size())
     return false;
   const std::string w = text.substr (0, x), h = text.substr (x + 1);
-  if (w.find_first_not_of ("0123456789") != std::string::npos || h.find_first_not_of ("0123456789") != std::string::npos ||
-      w.size () > 6 || h.size () > 6)
+  if (w.find_first_not_of ("0123456789") != std::string::npos ||
+      h.find_first_not_of ("0123456789") != std::string::npos || w.size() > 6 ||
+      h.size() > 6)
     return false;
   const int wi = std::stoi (w), hi = std::stoi (h);
   if (wi < 1 || hi < 1 || wi > 16384 || hi > 16384)
@@ -137,194 +139,221 @@ parseImageSize (const std::string& text, int& width, int& height)
 }
 
 bool
-readTrajectoryCsv (const std::string& path, std::vector<KeyframePose>& poses, std::string* error)
+readTrajectoryCsv (const std::string& path,
+                   std::vector<KeyframePose>& poses,
+                   std::string* error)
 {
   static const std::string method = "readTrajectoryCsv";
   std::ifstream in (path);
   if (!in)
     return setError (error, method, path + ": cannot read");
-  poses.clear ();
+  poses.clear();
   std::string line;
   std::size_t line_no = 0;
   bool header = false;
-  while (std::getline (in, line))
-  {
+  while (std::getline (in, line)) {
     ++line_no;
-    if (line.empty () || line == "\r")
+    if (line.empty() || line == "\r")
       continue;
     // A resumed run appends; the header may then appear again.
-    if (line.rfind ("keyframe,", 0) == 0)
-    {
+    if (line.rfind ("keyframe,", 0) == 0) {
       header = true;
       continue;
     }
     std::vector<double> v;
-    for (const auto& cell : splitCsvLine (line))
-    {
+    for (const auto& cell : splitCsvLine (line)) {
       double d = 0.0;
       if (!parseCsvNumber (cell, d))
-        return setError (error, method, path + ":" + std::to_string (line_no) + ": not a finite number: '" + cell + "'");
+        return setError (error,
+                         method,
+                         path + ":" + std::to_string (line_no) +
+                             ": not a finite number: '" + cell + "'");
       v.push_back (d);
     }
-    if (v.size () != 8)
-      return setError (error, method, path + ":" + std::to_string (line_no) + ": expected 8 columns " +
-                                          "(keyframe,tx,ty,tz,qw,qx,qy,qz), got " + std::to_string (v.size ()));
+    if (v.size() != 8)
+      return setError (error,
+                       method,
+                       path + ":" + std::to_string (line_no) + ": expected 8 columns " +
+                           "(keyframe,tx,ty,tz,qw,qx,qy,qz), got " +
+                           std::to_string (v.size()));
     KeyframePose p;
     p.keyframe = static_cast<int> (v[0]);
-    p.centre = Eigen::Vector3f (static_cast<float> (v[1]), static_cast<float> (v[2]), static_cast<float> (v[3]));
-    p.orientation = Eigen::Quaternionf (static_cast<float> (v[4]), static_cast<float> (v[5]), static_cast<float> (v[6]),
+    p.centre = Eigen::Vector3f (static_cast<float> (v[1]),
+                                static_cast<float> (v[2]),
+                                static_cast<float> (v[3]));
+    p.orientation = Eigen::Quaternionf (static_cast<float> (v[4]),
+                                        static_cast<float> (v[5]),
+                                        static_cast<float> (v[6]),
                                         static_cast<float> (v[7]));
-    const float n = p.orientation.norm ();
+    const float n = p.orientation.norm();
     if (!finite3 (p.centre) || !std::isfinite (n) || n < 1e-6f)
-      return setError (error, method, path + ":" + std::to_string (line_no) + ": non-finite pose or zero quaternion");
-    p.orientation.normalize ();
+      return setError (error,
+                       method,
+                       path + ":" + std::to_string (line_no) +
+                           ": non-finite pose or zero quaternion");
+    p.orientation.normalize();
     poses.push_back (p);
   }
   if (!header)
-    return setError (error, method, path + ": no header 'keyframe,tx,ty,tz,qw,qx,qy,qz'");
-  std::stable_sort (poses.begin (), poses.end (),
-                    [] (const KeyframePose& a, const KeyframePose& b) { return a.keyframe < b.keyframe; });
+    return setError (
+        error, method, path + ": no header 'keyframe,tx,ty,tz,qw,qx,qy,qz'");
+  std::stable_sort (
+      poses.begin(), poses.end(), [] (const KeyframePose& a, const KeyframePose& b) {
+        return a.keyframe < b.keyframe;
+      });
   return true;
 }
 
 bool
-readTrajectory (const std::string& dir, std::vector<KeyframePose>& poses, std::string* error)
+readTrajectory (const std::string& dir,
+                std::vector<KeyframePose>& poses,
+                std::string* error)
 {
   static const std::string method = "readTrajectory";
   namespace fs = std::filesystem;
   std::error_code ec;
-  if (fs::is_regular_file (dir, ec) && fs::path (dir).extension () == ".csv")
+  if (fs::is_regular_file (dir, ec) && fs::path (dir).extension() == ".csv")
     return readTrajectoryCsv (dir, poses, error);
   if (!fs::is_directory (dir, ec))
-    return setError (error, method, dir + ": neither a directory nor a trajectory .csv");
+    return setError (
+        error, method, dir + ": neither a directory nor a trajectory .csv");
   if (fs::exists (fs::path (dir) / "trajectory.csv", ec))
-    return readTrajectoryCsv ((fs::path (dir) / "trajectory.csv").string (), poses, error);
+    return readTrajectoryCsv (
+        (fs::path (dir) / "trajectory.csv").string(), poses, error);
 
-  for (const fs::path& sub : {fs::path (dir), fs::path (dir) / "keyframes"})
-  {
+  for (const fs::path& sub : {fs::path (dir), fs::path (dir) / "keyframes"}) {
     if (!fs::is_directory (sub, ec))
       continue;
     std::set<fs::path> files;
     for (const auto& e : fs::directory_iterator (sub, ec))
-      if (e.is_regular_file () && e.path ().extension () == ".pcd" && e.path ().filename () != "map.pcd")
-        files.insert (e.path ());
-    if (files.empty ())
+      if (e.is_regular_file() && e.path().extension() == ".pcd" &&
+          e.path().filename() != "map.pcd")
+        files.insert (e.path());
+    if (files.empty())
       continue;
-    poses.clear ();
+    poses.clear();
     pcl::PCDReader reader;
     int index = 0;
-    for (const auto& f : files)
-    {
+    for (const auto& f : files) {
       pcl::PCLPointCloud2 header;
       Eigen::Vector4f origin;
       Eigen::Quaternionf orientation;
       int version = 0, type = 0;
       unsigned int data_idx = 0;
-      if (reader.readHeader (f.string (), header, origin, orientation, version, type, data_idx) < 0)
-        return setError (error, method, f.string () + ": not a PCD file (header unreadable)");
+      if (reader.readHeader (
+              f.string(), header, origin, orientation, version, type, data_idx) < 0)
+        return setError (
+            error, method, f.string() + ": not a PCD file (header unreadable)");
       KeyframePose p;
-      // The keyframe number is the last run of digits in the name, else the file's rank.
-      const std::string stem = f.stem ().string ();
+      // The keyframe number is the last run of digits in the name, else the file's
+      // rank.
+      const std::string stem = f.stem().string();
       const std::size_t last = stem.find_last_of ("0123456789");
       p.keyframe = index;
-      if (last != std::string::npos)
-      {
+      if (last != std::string::npos) {
         std::size_t first = last;
         while (first > 0 && std::isdigit (static_cast<unsigned char> (stem[first - 1])))
           --first;
         if (last - first < 9)
           p.keyframe = std::stoi (stem.substr (first, last - first + 1));
       }
-      p.centre = origin.head<3> ();
+      p.centre = origin.head<3>();
       p.orientation = orientation;
-      const float n = orientation.norm ();
+      const float n = orientation.norm();
       if (!finite3 (p.centre) || !std::isfinite (n) || n < 1e-6f)
-        return setError (error, method, f.string () + ": non-finite VIEWPOINT");
-      p.orientation.normalize ();
+        return setError (error, method, f.string() + ": non-finite VIEWPOINT");
+      p.orientation.normalize();
       poses.push_back (p);
       ++index;
     }
     return true;
   }
-  return setError (error, method, dir + ": has neither trajectory.csv nor keyframe PCD files");
+  return setError (
+      error, method, dir + ": has neither trajectory.csv nor keyframe PCD files");
 }
 
 bool
-renderMap (const pcl::PointCloud<pcl::PointXYZRGBL>& map, const std::vector<KeyframePose>& trajectory,
-           const MapRenderOptions& o, const std::string& png_path, std::string* error)
+renderMap (const pcl::PointCloud<pcl::PointXYZRGBL>& map,
+           const std::vector<KeyframePose>& trajectory,
+           const MapRenderOptions& o,
+           const std::string& png_path,
+           std::string* error)
 {
   static const std::string method = "renderMap";
   if (o.width < 1 || o.height < 1 || o.width > 16384 || o.height > 16384)
     return setError (error, method, "image size must be 1..16384 pixels per side");
-  if (!std::isfinite (o.azimuth_deg) || !std::isfinite (o.elevation_deg) || !(o.point_size >= 0.0) ||
-      !(o.frustum_depth >= 0.0))
-    return setError (error, method, "azimuth / elevation must be finite, point size and frustum depth >= 0");
+  if (!std::isfinite (o.azimuth_deg) || !std::isfinite (o.elevation_deg) ||
+      !(o.point_size >= 0.0) || !(o.frustum_depth >= 0.0))
+    return setError (
+        error,
+        method,
+        "azimuth / elevation must be finite, point size and frustum depth >= 0");
   {
-    const std::filesystem::path parent = std::filesystem::path (png_path).parent_path ();
+    const std::filesystem::path parent = std::filesystem::path (png_path).parent_path();
     std::error_code ec;
-    if (!parent.empty () && !std::filesystem::is_directory (parent, ec))
+    if (!parent.empty() && !std::filesystem::is_directory (parent, ec))
       return setError (error, method, png_path + ": the directory does not exist");
   }
   // VTK aborts the process when it cannot open a display; refuse first.
   // The probe stays connected until VTK is done (see XConnection).
   const char* display = std::getenv ("DISPLAY");
   const XConnection probe (display ? display : "");
-  if (!probe.ok ())
+  if (!probe.ok())
     return setError (error, method, HeadlessDisplay::kHelp);
 
   // ---- geometry of the scene: robust centre and radius
   std::vector<Eigen::Vector3f> pts;
-  pts.reserve (map.size ());
+  pts.reserve (map.size());
   for (const auto& p : map)
     if (std::isfinite (p.x) && std::isfinite (p.y) && std::isfinite (p.z))
       pts.emplace_back (p.x, p.y, p.z);
   std::vector<Eigen::Vector3f> cams;
   for (const auto& t : trajectory)
     cams.push_back (t.centre);
-  Eigen::Vector3f centre = robustCentre (pts.empty () ? cams : pts);
+  Eigen::Vector3f centre = robustCentre (pts.empty() ? cams : pts);
   float radius = 0.0f;
-  if (!pts.empty ())
-  {
+  if (!pts.empty()) {
     std::vector<float> d;
-    d.reserve (pts.size ());
+    d.reserve (pts.size());
     for (const auto& p : pts)
-      d.push_back ((p - centre).norm ());
-    auto q = d.begin () + static_cast<std::ptrdiff_t> (0.95 * static_cast<double> (d.size () - 1));
-    std::nth_element (d.begin (), q, d.end ());
+      d.push_back ((p - centre).norm());
+    auto q = d.begin() +
+             static_cast<std::ptrdiff_t> (0.95 * static_cast<double> (d.size() - 1));
+    std::nth_element (d.begin(), q, d.end());
     radius = *q;
   }
   if (o.draw_trajectory)
     for (const auto& c : cams)
-      radius = std::max (radius, (c - centre).norm ());
+      radius = std::max (radius, (c - centre).norm());
   if (!(radius > 1e-6f))
     radius = 1.0f;
 
   // ---- view: behind and above the mean camera, looking at the map centre
   Eigen::Vector3f forward (0.0f, 0.0f, 1.0f), up (0.0f, -1.0f, 0.0f);
-  if (!trajectory.empty ())
-  {
-    Eigen::Vector3f f = Eigen::Vector3f::Zero (), u = Eigen::Vector3f::Zero ();
-    for (const auto& t : trajectory)
-    {
-      f += t.orientation * Eigen::Vector3f::UnitZ ();
-      u -= t.orientation * Eigen::Vector3f::UnitY ();
+  if (!trajectory.empty()) {
+    Eigen::Vector3f f = Eigen::Vector3f::Zero(), u = Eigen::Vector3f::Zero();
+    for (const auto& t : trajectory) {
+      f += t.orientation * Eigen::Vector3f::UnitZ();
+      u -= t.orientation * Eigen::Vector3f::UnitY();
     }
-    u -= u.dot (f.normalized ()) * f.normalized ();
-    if (f.norm () > 1e-3f && u.norm () > 1e-3f)
-    {
-      forward = f.normalized ();
-      up = u.normalized ();
+    u -= u.dot (f.normalized()) * f.normalized();
+    if (f.norm() > 1e-3f && u.norm() > 1e-3f) {
+      forward = f.normalized();
+      up = u.normalized();
     }
   }
-  const Eigen::Vector3f right = forward.cross (up).normalized ();
+  const Eigen::Vector3f right = forward.cross (up).normalized();
   constexpr double kDeg = M_PI / 180.0;
   const double base_elevation = 30.0;
-  const double el = std::max (-89.0, std::min (89.0, base_elevation + o.elevation_deg)) * kDeg;
+  const double el =
+      std::max (-89.0, std::min (89.0, base_elevation + o.elevation_deg)) * kDeg;
   const double az = o.azimuth_deg * kDeg;
-  const Eigen::Vector3f horizontal =
-      (static_cast<float> (std::cos (az)) * -forward + static_cast<float> (std::sin (az)) * right).normalized ();
-  const Eigen::Vector3f offset =
-      (static_cast<float> (std::cos (el)) * horizontal + static_cast<float> (std::sin (el)) * up).normalized ();
+  const Eigen::Vector3f horizontal = (static_cast<float> (std::cos (az)) * -forward +
+                                      static_cast<float> (std::sin (az)) * right)
+                                         .normalized();
+  const Eigen::Vector3f offset = (static_cast<float> (std::cos (el)) * horizontal +
+                                  static_cast<float> (std::sin (el)) * up)
+                                     .normalized();
 
   const int viewports = o.show_original ? 2 : 1;
   const double aspect = static_cast<double> (o.width) / viewports / o.height;
@@ -335,60 +364,62 @@ renderMap (const pcl::PointCloud<pcl::PointXYZRGBL>& map, const std::vector<Keyf
   // Fit the view to what is shown: the points within the robust radius and
   // the cameras. First centre their screen-plane extent, then back off until
   // every one of them is inside the frustum of the virtual camera.
-  const Eigen::Vector3f view_up = (up - up.dot (offset) * offset).normalized ();
-  const Eigen::Vector3f view_right = (-offset).cross (view_up).normalized ();
+  const Eigen::Vector3f view_up = (up - up.dot (offset) * offset).normalized();
+  const Eigen::Vector3f view_right = (-offset).cross (view_up).normalized();
   std::vector<Eigen::Vector3f> fit;
   for (const auto& p : pts)
-    if ((p - centre).norm () <= radius)
+    if ((p - centre).norm() <= radius)
       fit.push_back (p);
   if (o.draw_trajectory)
-    fit.insert (fit.end (), cams.begin (), cams.end ());
-  if (fit.empty ())
+    fit.insert (fit.end(), cams.begin(), cams.end());
+  if (fit.empty())
     fit.push_back (centre);
-  float x0 = std::numeric_limits<float>::max (), x1 = -x0, y0 = x0, y1 = -x0;
-  for (const auto& q : fit)
-  {
+  float x0 = std::numeric_limits<float>::max(), x1 = -x0, y0 = x0, y1 = -x0;
+  for (const auto& q : fit) {
     const Eigen::Vector3f d = q - centre;
     x0 = std::min (x0, d.dot (view_right));
     x1 = std::max (x1, d.dot (view_right));
     y0 = std::min (y0, d.dot (view_up));
     y1 = std::max (y1, d.dot (view_up));
   }
-  const Eigen::Vector3f focal = centre + 0.5f * (x0 + x1) * view_right + 0.5f * (y0 + y1) * view_up;
+  const Eigen::Vector3f focal =
+      centre + 0.5f * (x0 + x1) * view_right + 0.5f * (y0 + y1) * view_up;
   double distance = 0.0;
-  for (const auto& q : fit)
-  {
+  for (const auto& q : fit) {
     const Eigen::Vector3f d = q - focal;
     const double z = d.dot (offset);
-    distance = std::max ({distance, z + std::abs (d.dot (view_right)) / tan_h, z + std::abs (d.dot (view_up)) / tan_v});
+    distance = std::max ({distance,
+                          z + std::abs (d.dot (view_right)) / tan_h,
+                          z + std::abs (d.dot (view_up)) / tan_v});
   }
   // A margin, and never so close that the fitted points reach the eye.
   distance = std::max (1.06 * distance, 0.05 * static_cast<double> (radius));
   const Eigen::Vector3f eye = focal + static_cast<float> (distance) * offset;
 
   // ---- VTK scene
-  auto renderer = vtkSmartPointer<vtkRenderer>::New ();
-  auto window = vtkSmartPointer<vtkRenderWindow>::New ();
+  auto renderer = vtkSmartPointer<vtkRenderer>::New();
+  auto window = vtkSmartPointer<vtkRenderWindow>::New();
   window->SetOffScreenRendering (1);
   window->SetSize (o.width, o.height);
   window->AddRenderer (renderer);
-  pcl::visualization::PCLVisualizer viz (renderer, window, "pcl_live_cluster map", false);
+  pcl::visualization::PCLVisualizer viz (
+      renderer, window, "pcl_live_cluster map", false);
   viz.setShowFPS (false);
   // PCLVisualizer's constructor resizes the window (to half the screen).
   window->SetSize (o.width, o.height);
   int v_clusters = 0, v_original = 0;
-  if (o.show_original)
-  {
+  if (o.show_original) {
     viz.createViewPort (0.0, 0.0, 0.5, 1.0, v_clusters);
     viz.createViewPort (0.5, 0.0, 1.0, 1.0, v_original);
   }
   viz.setBackgroundColor (o.background[0], o.background[1], o.background[2]);
 
-  pcl::PointCloud<pcl::PointXYZRGB>::Ptr by_cluster (new pcl::PointCloud<pcl::PointXYZRGB>);
-  pcl::PointCloud<pcl::PointXYZRGB>::Ptr original (new pcl::PointCloud<pcl::PointXYZRGB>);
+  pcl::PointCloud<pcl::PointXYZRGB>::Ptr by_cluster (
+      new pcl::PointCloud<pcl::PointXYZRGB>);
+  pcl::PointCloud<pcl::PointXYZRGB>::Ptr original (
+      new pcl::PointCloud<pcl::PointXYZRGB>);
   std::set<std::uint32_t> labels;
-  for (const auto& p : map)
-  {
+  for (const auto& p : map) {
     if (!std::isfinite (p.x) || !std::isfinite (p.y) || !std::isfinite (p.z))
       continue;
     pcl::PointXYZRGB q;
@@ -408,17 +439,21 @@ renderMap (const pcl::PointCloud<pcl::PointXYZRGBL>& map, const std::vector<Keyf
       labels.insert (p.label);
   }
   const double point_size =
-      o.point_size > 0.0 ? o.point_size : std::max (2.0, std::min (8.0, std::round (o.height / 240.0)));
-  if (!by_cluster->empty ())
-  {
-    pcl::visualization::PointCloudColorHandlerRGBField<pcl::PointXYZRGB> h1 (by_cluster);
+      o.point_size > 0.0
+          ? o.point_size
+          : std::max (2.0, std::min (8.0, std::round (o.height / 240.0)));
+  if (!by_cluster->empty()) {
+    pcl::visualization::PointCloudColorHandlerRGBField<pcl::PointXYZRGB> h1 (
+        by_cluster);
     viz.addPointCloud<pcl::PointXYZRGB> (by_cluster, h1, "clusters", v_clusters);
-    viz.setPointCloudRenderingProperties (pcl::visualization::PCL_VISUALIZER_POINT_SIZE, point_size, "clusters");
-    if (o.show_original)
-    {
-      pcl::visualization::PointCloudColorHandlerRGBField<pcl::PointXYZRGB> h2 (original);
+    viz.setPointCloudRenderingProperties (
+        pcl::visualization::PCL_VISUALIZER_POINT_SIZE, point_size, "clusters");
+    if (o.show_original) {
+      pcl::visualization::PointCloudColorHandlerRGBField<pcl::PointXYZRGB> h2 (
+          original);
       viz.addPointCloud<pcl::PointXYZRGB> (original, h2, "original", v_original);
-      viz.setPointCloudRenderingProperties (pcl::visualization::PCL_VISUALIZER_POINT_SIZE, point_size, "original");
+      viz.setPointCloudRenderingProperties (
+          pcl::visualization::PCL_VISUALIZER_POINT_SIZE, point_size, "original");
     }
   }
 
@@ -426,35 +461,34 @@ renderMap (const pcl::PointCloud<pcl::PointXYZRGBL>& map, const std::vector<Keyf
   // stays hidden behind the two viewports when there are two).
   std::vector<vtkRenderer*> shown;
   {
-    vtkRendererCollection* rens = viz.getRendererCollection ();
-    rens->InitTraversal ();
+    vtkRendererCollection* rens = viz.getRendererCollection();
+    rens->InitTraversal();
     int i = 0;
-    while (vtkRenderer* r = rens->GetNextItem ())
-    {
+    while (vtkRenderer* r = rens->GetNextItem()) {
       if (!o.show_original || i > 0)
         shown.push_back (r);
       ++i;
     }
   }
 
-  const bool dark = 0.299 * o.background[0] + 0.587 * o.background[1] + 0.114 * o.background[2] < 0.5;
-  if (o.draw_trajectory && !trajectory.empty ())
-  {
-    const std::array<unsigned char, 3> path_colour = dark ? std::array<unsigned char, 3>{255, 255, 255}
-                                                          : std::array<unsigned char, 3>{20, 20, 20};
+  const bool dark =
+      0.299 * o.background[0] + 0.587 * o.background[1] + 0.114 * o.background[2] < 0.5;
+  if (o.draw_trajectory && !trajectory.empty()) {
+    const std::array<unsigned char, 3> path_colour =
+        dark ? std::array<unsigned char, 3>{255, 255, 255}
+             : std::array<unsigned char, 3>{20, 20, 20};
     std::vector<Eigen::Vector3f> vertices;
     std::vector<std::pair<int, int>> segments;
     std::vector<std::array<unsigned char, 3>> colours;
-    for (std::size_t i = 0; i < trajectory.size (); ++i)
-    {
+    for (std::size_t i = 0; i < trajectory.size(); ++i) {
       vertices.push_back (trajectory[i].centre);
-      if (i > 0)
-      {
+      if (i > 0) {
         segments.emplace_back (static_cast<int> (i - 1), static_cast<int> (i));
         colours.push_back (path_colour);
       }
     }
-    auto path_actor = lineActor (vertices, segments, colours, std::max (2.0, point_size * 0.6));
+    auto path_actor =
+        lineActor (vertices, segments, colours, std::max (2.0, point_size * 0.6));
 
     // Frustums: a 4:3 pyramid per keyframe, shaded from light blue (first
     // keyframe) to light orange (last) so the direction of travel shows.
@@ -464,22 +498,25 @@ renderMap (const pcl::PointCloud<pcl::PointXYZRGBL>& map, const std::vector<Keyf
     float depth = 0.08f * radius;
     if (o.frustum_depth > 0.0)
       depth = static_cast<float> (o.frustum_depth);
-    else if (trajectory.size () > 1)
-    {
+    else if (trajectory.size() > 1) {
       std::vector<float> steps;
-      for (std::size_t i = 1; i < trajectory.size (); ++i)
-        steps.push_back ((trajectory[i].centre - trajectory[i - 1].centre).norm ());
-      std::nth_element (steps.begin (), steps.begin () + steps.size () / 2, steps.end ());
-      depth = std::max (0.03f * radius, std::min (0.08f * radius, 2.0f * steps[steps.size () / 2]));
+      for (std::size_t i = 1; i < trajectory.size(); ++i)
+        steps.push_back ((trajectory[i].centre - trajectory[i - 1].centre).norm());
+      std::nth_element (steps.begin(), steps.begin() + steps.size() / 2, steps.end());
+      depth = std::max (0.03f * radius,
+                        std::min (0.08f * radius, 2.0f * steps[steps.size() / 2]));
     }
     const float hw = 0.6f * depth, hh = 0.45f * depth;
-    vertices.clear ();
-    segments.clear ();
-    colours.clear ();
-    const std::array<float, 3> c0 = {120.0f, 190.0f, 255.0f}, c1 = {255.0f, 190.0f, 110.0f};
-    for (std::size_t i = 0; i < trajectory.size (); ++i)
-    {
-      const float t = trajectory.size () > 1 ? static_cast<float> (i) / static_cast<float> (trajectory.size () - 1) : 0.0f;
+    vertices.clear();
+    segments.clear();
+    colours.clear();
+    const std::array<float, 3> c0 = {120.0f, 190.0f, 255.0f},
+                               c1 = {255.0f, 190.0f, 110.0f};
+    for (std::size_t i = 0; i < trajectory.size(); ++i) {
+      const float t =
+          trajectory.size() > 1
+              ? static_cast<float> (i) / static_cast<float> (trajectory.size() - 1)
+              : 0.0f;
       std::array<unsigned char, 3> col;
       for (int k = 0; k < 3; ++k)
         col[k] = static_cast<unsigned char> (c0[k] + t * (c1[k] - c0[k]));
@@ -487,13 +524,14 @@ renderMap (const pcl::PointCloud<pcl::PointXYZRGBL>& map, const std::vector<Keyf
         for (auto& ch : col)
           ch = static_cast<unsigned char> (ch * 0.6f);
       const auto& pose = trajectory[i];
-      const int base = static_cast<int> (vertices.size ());
+      const int base = static_cast<int> (vertices.size());
       vertices.push_back (pose.centre);
-      for (const auto& corner : {Eigen::Vector3f (-hw, -hh, depth), Eigen::Vector3f (hw, -hh, depth),
-                                 Eigen::Vector3f (hw, hh, depth), Eigen::Vector3f (-hw, hh, depth)})
+      for (const auto& corner : {Eigen::Vector3f (-hw, -hh, depth),
+                                 Eigen::Vector3f (hw, -hh, depth),
+                                 Eigen::Vector3f (hw, hh, depth),
+                                 Eigen::Vector3f (-hw, hh, depth)})
         vertices.push_back (pose.centre + pose.orientation * corner);
-      for (int k = 0; k < 4; ++k)
-      {
+      for (int k = 0; k < 4; ++k) {
         segments.emplace_back (base, base + 1 + k);
         segments.emplace_back (base + 1 + k, base + 1 + (k + 1) % 4);
         colours.push_back (col);
@@ -501,62 +539,63 @@ renderMap (const pcl::PointCloud<pcl::PointXYZRGBL>& map, const std::vector<Keyf
       }
     }
     auto frustum_actor = lineActor (vertices, segments, colours, 1.5);
-    for (vtkRenderer* r : shown)
-    {
+    for (vtkRenderer* r : shown) {
       r->AddActor (frustum_actor);
       r->AddActor (path_actor);
     }
   }
 
   // One camera for all viewports, so both show the same view.
-  auto camera = vtkSmartPointer<vtkCamera>::New ();
-  camera->SetPosition (eye.x (), eye.y (), eye.z ());
-  camera->SetFocalPoint (focal.x (), focal.y (), focal.z ());
-  camera->SetViewUp (up.x (), up.y (), up.z ());
-  camera->OrthogonalizeViewUp ();
+  auto camera = vtkSmartPointer<vtkCamera>::New();
+  camera->SetPosition (eye.x(), eye.y(), eye.z());
+  camera->SetFocalPoint (focal.x(), focal.y(), focal.z());
+  camera->SetViewUp (up.x(), up.y(), up.z());
+  camera->OrthogonalizeViewUp();
   camera->SetViewAngle (view_angle);
-  for (vtkRenderer* r : shown)
-  {
+  for (vtkRenderer* r : shown) {
     r->SetActiveCamera (camera);
-    r->ResetCameraClippingRange ();
+    r->ResetCameraClippingRange();
   }
   // The clipping range must hold everything, even far outliers and cameras
   // behind the virtual eye's focal plane.
   camera->SetClippingRange (0.01 * distance, distance + 50.0 * radius);
 
-  if (o.titles && !shown.empty ())
-  {
+  if (o.titles && !shown.empty()) {
     const int font = std::max (12, o.height / 40);
     const double ink = dark ? 0.92 : 0.1;
     char text[160];
-    std::snprintf (text, sizeof (text), "%zu features, %zu clusters, %zu keyframes", by_cluster->size (), labels.size (),
-                   trajectory.size ());
-    for (std::size_t i = 0; i < shown.size (); ++i)
-    {
+    std::snprintf (text,
+                   sizeof (text),
+                   "%zu features, %zu clusters, %zu keyframes",
+                   by_cluster->size(),
+                   labels.size(),
+                   trajectory.size());
+    for (std::size_t i = 0; i < shown.size(); ++i) {
       // vtkTextActor directly: PCLVisualizer::addText did not show up in
       // off-screen captures.
-      auto caption = vtkSmartPointer<vtkTextActor>::New ();
+      auto caption = vtkSmartPointer<vtkTextActor>::New();
       caption->SetInput (i == 0 ? text : "original colours");
       caption->SetPosition (font / 2, o.height - font - font / 2);
-      caption->GetTextProperty ()->SetFontSize (font);
-      caption->GetTextProperty ()->SetColor (ink, ink, ink);
+      caption->GetTextProperty()->SetFontSize (font);
+      caption->GetTextProperty()->SetColor (ink, ink, ink);
       shown[i]->AddActor2D (caption);
     }
   }
 
   window->SetSize (o.width, o.height);
-  window->Render ();
-  auto grab = vtkSmartPointer<vtkWindowToImageFilter>::New ();
+  window->Render();
+  auto grab = vtkSmartPointer<vtkWindowToImageFilter>::New();
   grab->SetInput (window);
-  grab->SetInputBufferTypeToRGB ();
-  grab->ReadFrontBufferOff ();
-  grab->Update ();
-  auto writer = vtkSmartPointer<vtkPNGWriter>::New ();
-  writer->SetFileName (png_path.c_str ());
-  writer->SetInputConnection (grab->GetOutputPort ());
-  writer->Write ();
+  grab->SetInputBufferTypeToRGB();
+  grab->ReadFrontBufferOff();
+  grab->Update();
+  auto writer = vtkSmartPointer<vtkPNGWriter>::New();
+  writer->SetFileName (png_path.c_str());
+  writer->SetInputConnection (grab->GetOutputPort());
+  writer->Write();
   std::error_code ec;
-  if (writer->GetErrorCode () != 0 || !std::filesystem::exists (png_path, ec) || std::filesystem::file_size (png_path, ec) == 0)
+  if (writer->GetErrorCode() != 0 || !std::filesystem::exists (png_path, ec) ||
+      std::filesystem::file_size (png_path, ec) == 0)
     return setError (error, method, png_path + ": cannot write the PNG");
   return true;
 }

@@ -4,5 +4,5 @@
 #include <pcl_live_cluster/keyframe/extensions/impl/depth_edge_term.hpp>
 
 PCL_INSTANTIATE_DepthEdgeTerm (pcl::PointXYZRGB)
-PCL_INSTANTIATE_DepthEdgeTerm (pcl::PointXYZRGBA)
-PCL_INSTANTIATE_DepthEdgeTerm (pcl::PointXYZRGBL)
+    PCL_INSTANTIATE_DepthEdgeTerm (pcl::PointXYZRGBA)
+        PCL_INSTANTIATE_DepthEdgeTerm (pcl::PointXYZRGBL)

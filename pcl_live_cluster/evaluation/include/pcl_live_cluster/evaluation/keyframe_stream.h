@@ -8,18 +8,15 @@
 #include <cstdint>
 #include <vector>
 
-namespace pcl
-{
-namespace live_cluster
-{
+namespace pcl {
+namespace live_cluster {
 /** \brief Parameters of makeKeyframeStream. */
-struct KeyframeStreamParameters
-{
+struct KeyframeStreamParameters {
   /** Keyframes (a 3000-frame sequence at the kitchen's 7.7 frames per
-    * keyframe is about 400). */
+   * keyframe is about 400). */
   int keyframes = 400;
   /** The camera moves this many objects per keyframe along a row of objects
-    * (0.5: each object stays in view for about 2 * window keyframes). */
+   * (0.5: each object stays in view for about 2 * window keyframes). */
   double objects_per_keyframe = 0.5;
   /** Objects in view at once. */
   int window = 8;
@@ -29,10 +26,10 @@ struct KeyframeStreamParameters
   /** Features observed per keyframe (at most). */
   int features_per_keyframe = 300;
   /** Per keyframe and feature: tracking lost, the feature comes back with a
-    * new id (the map then grows as a tracker's does). */
+   * new id (the map then grows as a tracker's does). */
   double new_id_probability = 0.05;
   /** Keyframe-stage noise: an object split in two clusters, two neighbouring
-    * objects merged, a feature in a random cluster of the keyframe. */
+   * objects merged, a feature in a random cluster of the keyframe. */
   double split_probability = 0.15;
   double merge_probability = 0.1;
   double stray_probability = 0.03;
@@ -41,15 +38,14 @@ struct KeyframeStreamParameters
 };
 
 /** \brief One keyframe of the stream. */
-struct StreamKeyframe
-{
-  std::vector<std::uint64_t> ids;   ///< feature ids
-  std::vector<int> labels;          ///< keyframe cluster of each feature
+struct StreamKeyframe {
+  std::vector<std::uint64_t> ids;    ///< feature ids
+  std::vector<int> labels;           ///< keyframe cluster of each feature
   std::vector<std::int64_t> objects; ///< true object of each feature
 };
 
 /** \brief The stream: keyframe clusterings of objects along a camera path,
-  * deterministic for a seed. */
+ * deterministic for a seed. */
 std::vector<StreamKeyframe>
 makeKeyframeStream (const KeyframeStreamParameters& params);
 } // namespace live_cluster

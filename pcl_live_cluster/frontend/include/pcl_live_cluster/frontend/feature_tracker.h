@@ -38,14 +38,15 @@
  */
 #pragma once
 
-#include <pcl_live_cluster/keyframe/pinhole_intrinsics.h>
-#include <pcl_live_cluster/frontend/rgbd_sequence.h>
-
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
 #include <Eigen/Geometry>
+
 #include <opencv2/core.hpp>
+
+#include <pcl_live_cluster/frontend/rgbd_sequence.h>
+#include <pcl_live_cluster/keyframe/pinhole_intrinsics.h>
 
 #include <cstddef>
 #include <cstdint>
@@ -53,13 +54,10 @@
 #include <unordered_map>
 #include <vector>
 
-namespace pcl
-{
-namespace live_cluster
-{
+namespace pcl {
+namespace live_cluster {
 /** \brief Parameters of FeatureTracker (nanoflann-style struct). */
-struct FeatureTrackerParameters
-{
+struct FeatureTrackerParameters {
   // --- detection (cv::goodFeaturesToTrack)
   /** Maximum number of live features (paper: "around 300" per keyframe). */
   int max_features = 300;
@@ -72,10 +70,10 @@ struct FeatureTrackerParameters
   /** Refine detections with cv::cornerSubPix (5x5 window). */
   bool subpixel = true;
   /** Features must keep a patch_size x patch_size patch inside the image
-    * (the appearance descriptor's 15x15 patch). */
+   * (the appearance descriptor's 15x15 patch). */
   int patch_size = 15;
   /** Detect new features when fewer than refill_ratio x max_features remain
-    * (besides at every keyframe). */
+   * (besides at every keyframe). */
   double refill_ratio = 0.6;
 
   // --- depth
@@ -83,27 +81,27 @@ struct FeatureTrackerParameters
   float min_depth = 0.1f;
   float max_depth = 10.0f;
   /** Side of the depth window, px (odd, <= 15). A feature's depth is the
-    * median of the valid depths in it; the pixel itself need not have depth.
-    * Real sensors give depth with holes: depth registered to the colour
-    * camera by forward warping leaves about a third of the pixels valid,
-    * in a grid of one-pixel rows and columns, so a fully valid window is rare. */
+   * median of the valid depths in it; the pixel itself need not have depth.
+   * Real sensors give depth with holes: depth registered to the colour
+   * camera by forward warping leaves about a third of the pixels valid,
+   * in a grid of one-pixel rows and columns, so a fully valid window is rare. */
   int depth_window = 5;
   /** Valid depths a depth window needs (at least 1), one of them within one
-    * pixel of the feature: with fewer, the feature has no depth. 3 of 25
-    * keeps features on grid-hole depth (every 2nd row and column missing
-    * leaves 4-9 of 25) and still refuses isolated samples; the 3x3 condition
-    * bridges one-pixel holes but not the inside of wider ones (shadows
-    * beside occluding edges, where the valid depth belongs to another surface). */
+   * pixel of the feature: with fewer, the feature has no depth. 3 of 25
+   * keeps features on grid-hole depth (every 2nd row and column missing
+   * leaves 4-9 of 25) and still refuses isolated samples; the 3x3 condition
+   * bridges one-pixel holes but not the inside of wider ones (shadows
+   * beside occluding edges, where the valid depth belongs to another surface). */
   int min_valid_depths = 3;
   /** At detection the spread (max - min) of the valid depths of the window
-    * must stay below this fraction of the depth plus the sensor noise
-    * allowance below (avoids corners on depth edges, whose back-projection is
-    * unstable). <= 0 disables the test. */
+   * must stay below this fraction of the depth plus the sensor noise
+   * allowance below (avoids corners on depth edges, whose back-projection is
+   * unstable). <= 0 disables the test. */
   double max_detection_depth_step = 0.05;
   /** Depth noise allowance of the spread test: 3 sigma with sigma =
-    * detection_depth_noise x z^2 (m; 0.0028 z^2 is a Kinect-class sensor's
-    * axial noise, Khoshelham & Elberink 2012), so that noisy far depth (room
-    * scale, 2-4 m) is not taken for an edge. */
+   * detection_depth_noise x z^2 (m; 0.0028 z^2 is a Kinect-class sensor's
+   * axial noise, Khoshelham & Elberink 2012), so that noisy far depth (room
+   * scale, 2-4 m) is not taken for an edge. */
   double detection_depth_noise = 0.0028;
 
   // --- tracking (cv::calcOpticalFlowPyrLK)
@@ -114,13 +112,12 @@ struct FeatureTrackerParameters
   /** Forward-backward error limit, px. */
   double max_forward_backward_error = 1.0;
   /** Which observation anchors the geometric checks. */
-  enum class Reference
-  {
+  enum class Reference {
     /** The feature's first observation (the world point never moves). */
     FirstObservation,
     /** Its observation in the last keyframe it appeared in (first
-      * observation until then): bounds the inconsistency between consecutive
-      * keyframes instead of accumulating it over the whole track. */
+     * observation until then): bounds the inconsistency between consecutive
+     * keyframes instead of accumulating it over the whole track. */
     LastKeyframe,
     /** The previous frame (frame-to-frame consistency only). */
     PreviousFrame
@@ -129,11 +126,11 @@ struct FeatureTrackerParameters
   /** Limit on |tracked pixel - projection of the reference world point|, px. */
   double max_reprojection_error = 5.0;
   /** Adds this fraction of the predicted image motion since the reference
-    * observation to max_reprojection_error (tolerates errors proportional to
-    * the motion: slightly wrong focal length, unregistered colour/depth). */
+   * observation to max_reprojection_error (tolerates errors proportional to
+   * the motion: slightly wrong focal length, unregistered colour/depth). */
   double max_reprojection_error_ratio = 0.15;
   /** Limit on |world point now - reference world point| as a fraction of
-    * the depth now. */
+   * the depth now. */
   double max_relative_3d_error = 0.05;
 
   // --- keyframes
@@ -144,21 +141,20 @@ struct FeatureTrackerParameters
 };
 
 /** \brief One live feature track. */
-struct FeatureTrack
-{
+struct FeatureTrack {
   std::uint64_t id = 0;
   /** Pixel in the current frame. */
   cv::Point2f pixel;
   /** Depth in the current frame, m. */
   float depth = 0.0f;
   /** World point back-projected at the first observation (reference of the
-    * geometric checks). */
-  Eigen::Vector3d world_first = Eigen::Vector3d::Zero ();
+   * geometric checks). */
+  Eigen::Vector3d world_first = Eigen::Vector3d::Zero();
   /** World point and pixel of the reference observation (Parameters::reference). */
-  Eigen::Vector3d world_reference = Eigen::Vector3d::Zero ();
+  Eigen::Vector3d world_reference = Eigen::Vector3d::Zero();
   cv::Point2f pixel_reference;
   /** World point back-projected with the current frame's depth. */
-  Eigen::Vector3d world = Eigen::Vector3d::Zero ();
+  Eigen::Vector3d world = Eigen::Vector3d::Zero();
   /** Frame (processFrame call) of the first observation. */
   std::size_t first_frame = 0;
   /** Frames this track has been seen in (including the first). */
@@ -168,8 +164,7 @@ struct FeatureTrack
 };
 
 /** \brief What the front end hands to the clustering pipeline per keyframe. */
-struct TrackerKeyframe
-{
+struct TrackerKeyframe {
   /** 0, 1, 2, ... over the tracker's lifetime. */
   std::size_t keyframe_index = 0;
   /** processFrame call that produced it (0-based). */
@@ -178,9 +173,9 @@ struct TrackerKeyframe
   /** Source frame name (RgbdFrame::name). */
   std::string name;
   /** Features in WORLD coordinates (back-projected with this frame's depth),
-    * colour of the feature's pixel, label = feature id (low 32 bits);
-    * sensor_origin_ = camera centre in world, sensor_orientation_ =
-    * camera-to-world rotation. width = size, height = 1, dense. */
+   * colour of the feature's pixel, label = feature id (low 32 bits);
+   * sensor_origin_ = camera centre in world, sensor_orientation_ =
+   * camera-to-world rotation. width = size, height = 1, dense. */
   pcl::PointCloud<pcl::PointXYZRGBL>::Ptr cloud;
   /** Full 64-bit ids, same order as the cloud. */
   std::vector<std::uint64_t> ids;
@@ -191,22 +186,25 @@ struct TrackerKeyframe
   /** The keyframe image (8-bit BGR) and its intrinsics. */
   cv::Mat bgr;
   PinholeIntrinsics K;
-  Eigen::Isometry3d camera_to_world = Eigen::Isometry3d::Identity ();
+  Eigen::Isometry3d camera_to_world = Eigen::Isometry3d::Identity();
 
-  std::size_t size () const { return ids.size (); }
+  std::size_t
+  size () const
+  {
+    return ids.size();
+  }
 };
 
 /** \brief Counters of the last processFrame call. */
-struct FrameStatistics
-{
-  std::size_t tracks_in = 0;       ///< tracks before this frame
-  std::size_t lost_flow = 0;       ///< LK failed or forward-backward error too large
-  std::size_t lost_border = 0;     ///< patch left the image
-  std::size_t lost_depth = 0;      ///< no valid depth at the tracked pixel
+struct FrameStatistics {
+  std::size_t tracks_in = 0;         ///< tracks before this frame
+  std::size_t lost_flow = 0;         ///< LK failed or forward-backward error too large
+  std::size_t lost_border = 0;       ///< patch left the image
+  std::size_t lost_depth = 0;        ///< no valid depth at the tracked pixel
   std::size_t lost_reprojection = 0; ///< too far from the pose prediction
-  std::size_t lost_3d = 0;         ///< back-projected point moved too much
-  std::size_t detected = 0;        ///< new features
-  std::size_t tracks_out = 0;      ///< tracks after this frame
+  std::size_t lost_3d = 0;           ///< back-projected point moved too much
+  std::size_t detected = 0;          ///< new features
+  std::size_t tracks_out = 0;        ///< tracks after this frame
   bool keyframe = false;
   /** Share of the pixels with depth in [min_depth, max_depth], 0..1. */
   double depth_valid_fraction = 0.0;
@@ -215,79 +213,129 @@ struct FrameStatistics
   /** Features detection was asked for (max_features - live tracks). */
   std::size_t detection_wanted = 0;
   /** Corners the detector returned where the depth conditions hold; some may
-    * still fail the patch border or the depth after sub-pixel refinement. */
+   * still fail the patch border or the depth after sub-pixel refinement. */
   std::size_t detection_candidates = 0;
   /** The diagnostic pass below ran. */
   bool diagnosed = false;
   /** When detection found fewer features than wanted: corners the detector
-    * finds without the depth conditions, and how many of them fail each
-    * (a diagnostic pass, run only then, so that a keyframe with few features
-    * can say why). */
+   * finds without the depth conditions, and how many of them fail each
+   * (a diagnostic pass, run only then, so that a keyframe with few features
+   * can say why). */
   std::size_t corners = 0;
-  std::size_t corners_no_depth = 0;   ///< fewer than min_valid_depths valid depths around them
-  std::size_t corners_depth_step = 0; ///< on a depth edge (spread test)
+  std::size_t corners_no_depth =
+      0; ///< fewer than min_valid_depths valid depths around them
+  std::size_t corners_depth_step = 0;  ///< on a depth edge (spread test)
   std::size_t corners_near_tracks = 0; ///< within min_distance of a live track
 
   /** One line on why detection fell short, e.g. "0 of 1874 corners kept: 1874
-    * without valid depth around them (depth 3 % valid)"; empty when it did not. */
-  std::string shortfallReason () const;
+   * without valid depth around them (depth 3 % valid)"; empty when it did not. */
+  std::string
+  shortfallReason () const;
 };
 
 /** \brief Detection, tracking, back-projection and keyframe selection. */
-class FeatureTracker
-{
+class FeatureTracker {
 public:
   using Parameters = FeatureTrackerParameters;
 
   enum class FrameStatus { Invalid, Tracked, Keyframe };
 
-  explicit FeatureTracker (const Parameters& params = Parameters ());
+  explicit FeatureTracker (const Parameters& params = Parameters());
 
-  void setParameters (const Parameters& params) { params_ = params; }
-  const Parameters& getParameters () const { return params_; }
+  void
+  setParameters (const Parameters& params)
+  {
+    params_ = params;
+  }
+  const Parameters&
+  getParameters () const
+  {
+    return params_;
+  }
 
   /** \brief Keyframe thresholds: translation (m) and rotation (degrees). */
-  void setKeyframeMotion (double translation_m, double rotation_deg)
+  void
+  setKeyframeMotion (double translation_m, double rotation_deg)
   {
     params_.keyframe_translation = translation_m;
     params_.keyframe_rotation_deg = rotation_deg;
   }
-  void setMaxFeatures (int n) { params_.max_features = n; }
+  void
+  setMaxFeatures (int n)
+  {
+    params_.max_features = n;
+  }
 
   /** \brief Forgets all tracks and keyframes; ids restart at 0. */
-  void reset ();
+  void
+  reset ();
 
   /** \brief Processes the next frame of the stream.
-    * \param[out] keyframe filled when the frame becomes a keyframe (may be null).
-    * \return Invalid (with a message, state unchanged) when the frame is
-    *         unusable: empty or non-8-bit-BGR image, depth not CV_32F of the
-    *         same size, invalid intrinsics, non-finite pose. */
+   * \param[out] keyframe filled when the frame becomes a keyframe (may be null).
+   * \return Invalid (with a message, state unchanged) when the frame is
+   *         unusable: empty or non-8-bit-BGR image, depth not CV_32F of the
+   *         same size, invalid intrinsics, non-finite pose. */
   FrameStatus
-  processFrame (const RgbdFrame& frame, TrackerKeyframe* keyframe = nullptr, std::string* error = nullptr);
+  processFrame (const RgbdFrame& frame,
+                TrackerKeyframe* keyframe = nullptr,
+                std::string* error = nullptr);
 
   /** \brief Live tracks after the last frame. */
-  const std::vector<FeatureTrack>& tracks () const { return tracks_; }
+  const std::vector<FeatureTrack>&
+  tracks () const
+  {
+    return tracks_;
+  }
   /** \brief Counters of the last processFrame call. */
-  const FrameStatistics& lastStatistics () const { return stats_; }
+  const FrameStatistics&
+  lastStatistics () const
+  {
+    return stats_;
+  }
   /** \brief Frames processed (valid ones). */
-  std::size_t frameCount () const { return frame_count_; }
+  std::size_t
+  frameCount () const
+  {
+    return frame_count_;
+  }
   /** \brief Keyframes emitted. */
-  std::size_t keyframeCount () const { return keyframe_count_; }
+  std::size_t
+  keyframeCount () const
+  {
+    return keyframe_count_;
+  }
   /** \brief The id the next new feature gets (= number of features created). */
-  std::uint64_t nextId () const { return next_id_; }
+  std::uint64_t
+  nextId () const
+  {
+    return next_id_;
+  }
   /** \brief Keyframes feature \a id appeared in (also after its track ended). */
-  std::uint32_t keyframeObservations (std::uint64_t id) const;
+  std::uint32_t
+  keyframeObservations (std::uint64_t id) const;
 
 private:
-  void detect (const cv::Mat& gray, const RgbdFrame& frame, const cv::Mat& valid_count, const cv::Mat& depth_min,
-               const cv::Mat& depth_max, const cv::Mat& valid_near);
+  void
+  detect (const cv::Mat& gray,
+          const RgbdFrame& frame,
+          const cv::Mat& valid_count,
+          const cv::Mat& depth_min,
+          const cv::Mat& depth_max,
+          const cv::Mat& valid_near);
   /** Per pixel, from the mask \a valid of the depths in range: valid depths
-    * in the depth window, their min and max (CV_32F), and whether the 3x3
-    * neighbourhood has one (CV_8U). */
-  void depthWindowStatistics (const cv::Mat& depth_m, const cv::Mat& valid, cv::Mat& valid_count,
-                              cv::Mat& depth_min, cv::Mat& depth_max, cv::Mat& valid_near) const;
-  float depthAt (const cv::Mat& depth_m, const cv::Point2f& p) const;
-  bool insidePatchBorder (const cv::Point2f& p, int width, int height) const;
+   * in the depth window, their min and max (CV_32F), and whether the 3x3
+   * neighbourhood has one (CV_8U). */
+  void
+  depthWindowStatistics (const cv::Mat& depth_m,
+                         const cv::Mat& valid,
+                         cv::Mat& valid_count,
+                         cv::Mat& depth_min,
+                         cv::Mat& depth_max,
+                         cv::Mat& valid_near) const;
+  float
+  depthAt (const cv::Mat& depth_m, const cv::Point2f& p) const;
+  bool
+  insidePatchBorder (const cv::Point2f& p, int width, int height) const;
 
   Parameters params_;
   std::vector<FeatureTrack> tracks_;
@@ -295,7 +343,7 @@ private:
   cv::Size prev_size_;
   bool have_prev_ = false;
   bool have_keyframe_ = false;
-  Eigen::Isometry3d last_keyframe_pose_ = Eigen::Isometry3d::Identity ();
+  Eigen::Isometry3d last_keyframe_pose_ = Eigen::Isometry3d::Identity();
   std::size_t frame_count_ = 0;
   std::size_t keyframe_count_ = 0;
   std::uint64_t next_id_ = 0;
@@ -312,12 +360,15 @@ backProjectPixel (const PinholeIntrinsics& K, double u, double v, double z)
 
 /** \brief Projects a camera-frame point; \return false when z <= 0. */
 inline bool
-projectPoint (const PinholeIntrinsics& K, const Eigen::Vector3d& p, double& u, double& v)
+projectPoint (const PinholeIntrinsics& K,
+              const Eigen::Vector3d& p,
+              double& u,
+              double& v)
 {
-  if (!(p.z () > 0.0))
+  if (!(p.z() > 0.0))
     return false;
-  u = K.fx * p.x () / p.z () + K.cx;
-  v = K.fy * p.y () / p.z () + K.cy;
+  u = K.fx * p.x() / p.z() + K.cx;
+  v = K.fy * p.y() / p.z() + K.cy;
   return true;
 }
 
@@ -326,21 +377,27 @@ std::string
 keyframeStem (std::size_t index);
 
 /** \brief Writes \a kf into \a dir as
-  *  - <stem>.pcd: binary_compressed PointXYZRGBL cloud, VIEWPOINT = camera pose;
-  *  - <stem>.png: the keyframe image (if any);
-  *  - <stem>.intrinsics.txt: 3x3 K, same format as 7-Scenes camera-intrinsics.txt (if valid);
-  *  - <stem>.features.txt: "# id u v keyframe_count" then one line per feature
-  *    (full 64-bit ids, in cloud order).
-  * The folder is created if needed. An empty stem means keyframeStem (kf.keyframe_index). */
+ *  - <stem>.pcd: binary_compressed PointXYZRGBL cloud, VIEWPOINT = camera pose;
+ *  - <stem>.png: the keyframe image (if any);
+ *  - <stem>.intrinsics.txt: 3x3 K, same format as 7-Scenes camera-intrinsics.txt (if
+ * valid);
+ *  - <stem>.features.txt: "# id u v keyframe_count" then one line per feature
+ *    (full 64-bit ids, in cloud order).
+ * The folder is created if needed. An empty stem means keyframeStem
+ * (kf.keyframe_index). */
 bool
-saveKeyframe (const TrackerKeyframe& kf, const std::string& dir, const std::string& stem = "",
+saveKeyframe (const TrackerKeyframe& kf,
+              const std::string& dir,
+              const std::string& stem = "",
               std::string* error = nullptr);
 
 /** \brief Reads a keyframe written by saveKeyframe from its .pcd path; the
-  * .png, .intrinsics.txt and .features.txt beside it are optional (missing:
-  * empty image / invalid K / ids from the labels, pixels projected with K or
-  * empty, counts 0). camera_to_world comes from the VIEWPOINT. */
+ * .png, .intrinsics.txt and .features.txt beside it are optional (missing:
+ * empty image / invalid K / ids from the labels, pixels projected with K or
+ * empty, counts 0). camera_to_world comes from the VIEWPOINT. */
 bool
-loadKeyframe (const std::string& pcd_path, TrackerKeyframe& kf, std::string* error = nullptr);
+loadKeyframe (const std::string& pcd_path,
+              TrackerKeyframe& kf,
+              std::string* error = nullptr);
 } // namespace live_cluster
 } // namespace pcl

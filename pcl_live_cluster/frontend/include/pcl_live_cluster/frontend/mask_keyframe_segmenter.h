@@ -7,144 +7,196 @@
  */
 #pragma once
 
-#include <pcl_live_cluster/keyframe/keyframe_segmenter.h>
-
-#include <pcl/PointIndices.h>
 #include <pcl/pcl_base.h>
 #include <pcl/point_cloud.h>
+#include <pcl/PointIndices.h>
 
 #include <opencv2/core.hpp>
+
+#include <pcl_live_cluster/keyframe/keyframe_segmenter.h>
 
 #include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
 
-namespace pcl
-{
-namespace live_cluster
-{
+namespace pcl {
+namespace live_cluster {
 /** \brief Reads a per-frame instance mask: a 16-bit single-channel PNG, 0 =
-  * no instance, other values instance ids that mean something within the
-  * frame only.
-  * \param[in] path the mask file, e.g. frame-000042.mask.png.
-  * \param[in] width, height the frame's size; <= 0 skips the size check.
-  * \param[out] mask CV_16UC1 on success.
-  * \param[out] problem on failure, why, starting with \a path: missing,
-  *   unreadable (not an image, or a header announcing more pixels than the
-  *   file holds), 8-bit or colour instead of 16-bit single-channel, or of
-  *   another size than the frame.
-  * \return true when the mask is usable. */
+ * no instance, other values instance ids that mean something within the
+ * frame only.
+ * \param[in] path the mask file, e.g. frame-000042.mask.png.
+ * \param[in] width, height the frame's size; <= 0 skips the size check.
+ * \param[out] mask CV_16UC1 on success.
+ * \param[out] problem on failure, why, starting with \a path: missing,
+ *   unreadable (not an image, or a header announcing more pixels than the
+ *   file holds), 8-bit or colour instead of 16-bit single-channel, or of
+ *   another size than the frame.
+ * \return true when the mask is usable. */
 bool
-readInstanceMask (const std::string& path, int width, int height, cv::Mat& mask, std::string& problem);
+readInstanceMask (const std::string& path,
+                  int width,
+                  int height,
+                  cv::Mat& mask,
+                  std::string& problem);
 
 /** \brief Checks that \a mask is an instance mask of a \a width x \a height
-  * frame: CV_16UC1 of that size (<= 0: any size). \return false with the
-  * reason (both sizes, or the type found) in \a problem. */
+ * frame: CV_16UC1 of that size (<= 0: any size). \return false with the
+ * reason (both sizes, or the type found) in \a problem. */
 bool
 checkInstanceMask (const cv::Mat& mask, int width, int height, std::string& problem);
 
 /** \brief A KeyframeSegmenter that takes the keyframe's clusters from a
-  * per-frame instance mask given by an external 2D segmenter.
-  *
-  * Before each LiveClustering::addKeyframe, setMask gives the mask of that
-  * keyframe's frame (CV_16UC1, the colour image's size); segmentKeyframe
-  * consumes it, so that a stale mask is never applied to the next keyframe
-  * (without a mask it fails). Each feature is looked up at its pixel:
-  *  - organized keyframe cloud of the mask's size (the RGB-D frame, features
-  *    selected by indices): the pixel of the feature's index;
-  *  - otherwise (sparse feature cloud): the feature's world point projected
-  *    with the keyframe's viewpoint (camera-to-world) and intrinsics, rounded
-  *    to the nearest pixel; the keyframe image, when given, must have the
-  *    mask's size.
-  *
-  * Features whose pixel has instance 0, lies outside the mask, has no finite
-  * point, or fails the border rule below are in no cluster: the keyframe
-  * stage skipped them (label -1 in LiveClustering's KeyframeReport and in the
-  * sequence app's keyframes/<stem>.csv). A skipped feature gains neither an
-  * observation nor a co-observation in the CooccurrenceAccumulator, so a frame
-  * without instances leaves the graph as it was, and "no instance" is never
-  * read as "one big instance".
-  *
-  * Border rule (setBorderRadius, setMinAgreement; off by default): masks are
-  * least reliable on their borders, where corner features are most likely to
-  * be. With radius r > 0, a feature takes its pixel's instance only when at
-  * least the fraction min_agreement of the (2r + 1)^2 window around the pixel
-  * (the part inside the image) has that instance; otherwise it is skipped.
-  * Measured on spoiled synthetic masks (README, "Masks from a 2D segmenter"):
-  * r = 2 raises the persistent clusters' ARI where masks are split or their
-  * borders shifted, but lowers it, sometimes far, where neighbours are
-  * sometimes merged: a feature near the border of two objects is then skipped
-  * in the frames that separate them and counted in those that merge them, so
-  * its co-occurrence with the other object tends to 1. Hence r = 0 (the
-  * pixel's instance as it is) by default.
-  *
-  * Clusters come out largest first (ties: smaller first index first), each
-  * sorted; one cluster per instance present among the features.
-  *
-  * \code
-  * auto masks = std::make_shared<pcl::live_cluster::MaskKeyframeSegmenter<pcl::PointXYZRGBL>> ();
-  * live.setKeyframeSegmenter (masks);
-  * cv::Mat mask; std::string problem;
-  * if (pcl::live_cluster::readInstanceMask ("frame-000042.mask.png", 640, 480, mask, problem))
-  * {
-  *   masks->setMask (mask, "frame-000042.mask.png");
-  *   live.addKeyframe (keyframe);
-  * }
-  * \endcode
-  */
+ * per-frame instance mask given by an external 2D segmenter.
+ *
+ * Before each LiveClustering::addKeyframe, setMask gives the mask of that
+ * keyframe's frame (CV_16UC1, the colour image's size); segmentKeyframe
+ * consumes it, so that a stale mask is never applied to the next keyframe
+ * (without a mask it fails). Each feature is looked up at its pixel:
+ *  - organized keyframe cloud of the mask's size (the RGB-D frame, features
+ *    selected by indices): the pixel of the feature's index;
+ *  - otherwise (sparse feature cloud): the feature's world point projected
+ *    with the keyframe's viewpoint (camera-to-world) and intrinsics, rounded
+ *    to the nearest pixel; the keyframe image, when given, must have the
+ *    mask's size.
+ *
+ * Features whose pixel has instance 0, lies outside the mask, has no finite
+ * point, or fails the border rule below are in no cluster: the keyframe
+ * stage skipped them (label -1 in LiveClustering's KeyframeReport and in the
+ * sequence app's keyframes/<stem>.csv). A skipped feature gains neither an
+ * observation nor a co-observation in the CooccurrenceAccumulator, so a frame
+ * without instances leaves the graph as it was, and "no instance" is never
+ * read as "one big instance".
+ *
+ * Border rule (setBorderRadius, setMinAgreement; off by default): masks are
+ * least reliable on their borders, where corner features are most likely to
+ * be. With radius r > 0, a feature takes its pixel's instance only when at
+ * least the fraction min_agreement of the (2r + 1)^2 window around the pixel
+ * (the part inside the image) has that instance; otherwise it is skipped.
+ * Measured on spoiled synthetic masks (README, "Masks from a 2D segmenter"):
+ * r = 2 raises the persistent clusters' ARI where masks are split or their
+ * borders shifted, but lowers it, sometimes far, where neighbours are
+ * sometimes merged: a feature near the border of two objects is then skipped
+ * in the frames that separate them and counted in those that merge them, so
+ * its co-occurrence with the other object tends to 1. Hence r = 0 (the
+ * pixel's instance as it is) by default.
+ *
+ * Clusters come out largest first (ties: smaller first index first), each
+ * sorted; one cluster per instance present among the features.
+ *
+ * \code
+ * auto masks =
+ * std::make_shared<pcl::live_cluster::MaskKeyframeSegmenter<pcl::PointXYZRGBL>> ();
+ * live.setKeyframeSegmenter (masks);
+ * cv::Mat mask; std::string problem;
+ * if (pcl::live_cluster::readInstanceMask ("frame-000042.mask.png", 640, 480, mask,
+ * problem))
+ * {
+ *   masks->setMask (mask, "frame-000042.mask.png");
+ *   live.addKeyframe (keyframe);
+ * }
+ * \endcode
+ */
 template <typename PointT>
-class MaskKeyframeSegmenter : public KeyframeSegmenter<PointT>
-{
+class MaskKeyframeSegmenter : public KeyframeSegmenter<PointT> {
 public:
   using Ptr = std::shared_ptr<MaskKeyframeSegmenter<PointT>>;
 
-  MaskKeyframeSegmenter () = default;
+  MaskKeyframeSegmenter() = default;
 
   /** \brief Gives the instance mask of the next keyframe (CV_16UC1, 0 = no
-    * instance; not copied: the caller must not write to it until the next
-    * segmentKeyframe). \a source names it in messages (e.g. the file). */
+   * instance; not copied: the caller must not write to it until the next
+   * segmentKeyframe). \a source names it in messages (e.g. the file). */
   void
   setMask (const cv::Mat& mask, const std::string& source = "")
   {
     mask_ = mask;
-    mask_source_ = source.empty () ? std::string ("the mask") : source;
+    mask_source_ = source.empty() ? std::string ("the mask") : source;
   }
   /** \brief Forgets the mask given with setMask. */
-  void clearMask () { mask_.release (); }
+  void
+  clearMask ()
+  {
+    mask_.release();
+  }
   /** \brief True when a mask is waiting for the next keyframe. */
-  bool hasMask () const { return !mask_.empty (); }
+  bool
+  hasMask () const
+  {
+    return !mask_.empty();
+  }
 
   /** \brief Sets the border rule's window radius, pixels (default 0: the
-    * pixel's instance as it is). */
-  void setBorderRadius (int pixels) { border_radius_ = pixels; }
-  int getBorderRadius () const { return border_radius_; }
+   * pixel's instance as it is). */
+  void
+  setBorderRadius (int pixels)
+  {
+    border_radius_ = pixels;
+  }
+  int
+  getBorderRadius () const
+  {
+    return border_radius_;
+  }
   /** \brief Sets the share of the window that must have the pixel's instance,
-    * in (0, 1] (default 1: erosion). */
-  void setMinAgreement (float fraction) { min_agreement_ = fraction; }
-  float getMinAgreement () const { return min_agreement_; }
+   * in (0, 1] (default 1: erosion). */
+  void
+  setMinAgreement (float fraction)
+  {
+    min_agreement_ = fraction;
+  }
+  float
+  getMinAgreement () const
+  {
+    return min_agreement_;
+  }
 
   /** \brief KeyframeSegmenter: groups \a features by the instance at their
-    * pixel in the mask of setMask, which is consumed.
-    * \return false (with a PCL_ERROR naming the mask) without a mask, with a
-    * mask that is not CV_16UC1 or not of the frame's size, with invalid
-    * parameters, or with a sparse cloud and no valid intrinsics. */
+   * pixel in the mask of setMask, which is consumed.
+   * \return false (with a PCL_ERROR naming the mask) without a mask, with a
+   * mask that is not CV_16UC1 or not of the frame's size, with invalid
+   * parameters, or with a sparse cloud and no valid intrinsics. */
   bool
-  segmentKeyframe (const Keyframe<PointT>& keyframe, const pcl::IndicesPtr& features,
+  segmentKeyframe (const Keyframe<PointT>& keyframe,
+                   const pcl::IndicesPtr& features,
                    std::vector<pcl::PointIndices>& clusters) override;
-  double lastSegmentationMs () const override { return last_ms_; }
-  std::string segmenterName () const override { return "masks"; }
+  double
+  lastSegmentationMs () const override
+  {
+    return last_ms_;
+  }
+  std::string
+  segmenterName () const override
+  {
+    return "masks";
+  }
 
   /** \brief The instance each feature of the last segmentKeyframe took
-    * (parallel to its features; 0: skipped). */
-  const std::vector<std::uint16_t>& getFeatureInstances () const { return feature_instances_; }
+   * (parallel to its features; 0: skipped). */
+  const std::vector<std::uint16_t>&
+  getFeatureInstances () const
+  {
+    return feature_instances_;
+  }
   /** \brief Features of the last segmentKeyframe on instance 0 or outside the mask. */
-  std::size_t getUnassignedCount () const { return unassigned_; }
+  std::size_t
+  getUnassignedCount () const
+  {
+    return unassigned_;
+  }
   /** \brief Features of the last segmentKeyframe skipped by the border rule. */
-  std::size_t getBorderSkippedCount () const { return border_skipped_; }
+  std::size_t
+  getBorderSkippedCount () const
+  {
+    return border_skipped_;
+  }
 
 protected:
-  std::string getClassName () const { return "MaskKeyframeSegmenter"; }
+  std::string
+  getClassName () const
+  {
+    return "MaskKeyframeSegmenter";
+  }
 
 private:
   cv::Mat mask_;

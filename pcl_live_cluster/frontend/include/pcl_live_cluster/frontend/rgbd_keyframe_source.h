@@ -6,50 +6,49 @@
  */
 #pragma once
 
+#include <pcl/point_types.h>
+
 #include <pcl_live_cluster/frontend/depth_degradation.h>
 #include <pcl_live_cluster/frontend/feature_tracker.h>
 #include <pcl_live_cluster/frontend/rgbd_sequence.h>
 #include <pcl_live_cluster/keyframe/keyframe.h>
 
-#include <pcl/point_types.h>
-
 #include <cstddef>
 #include <memory>
 #include <string>
 
-namespace pcl
-{
-namespace live_cluster
-{
+namespace pcl {
+namespace live_cluster {
 /** \brief Turns an RgbdSequence into keyframes: reads each frame, degrades
-  * its depth (DepthDegradation, for experiments; none by default), runs the
-  * FeatureTracker and yields every keyframe it selects.
-  *
-  * The keyframe's cloud is the tracker's features in world coordinates (label
-  * = feature id, viewpoint = camera pose), with their 64-bit ids, the image
-  * and its intrinsics. With \a organized, the cloud is instead the whole
-  * organized RGB-D frame in world coordinates (viewpoint = pose) and the
-  * indices are the features' points (written at their pixels), what the dense
-  * and LCCP keyframe stages need; it lives only as long as the keyframe.
-  * Frames the tracker refuses are skipped with a warning (pcl::console). */
-class RgbdKeyframeSource
-{
+ * its depth (DepthDegradation, for experiments; none by default), runs the
+ * FeatureTracker and yields every keyframe it selects.
+ *
+ * The keyframe's cloud is the tracker's features in world coordinates (label
+ * = feature id, viewpoint = camera pose), with their 64-bit ids, the image
+ * and its intrinsics. With \a organized, the cloud is instead the whole
+ * organized RGB-D frame in world coordinates (viewpoint = pose) and the
+ * indices are the features' points (written at their pixels), what the dense
+ * and LCCP keyframe stages need; it lives only as long as the keyframe.
+ * Frames the tracker refuses are skipped with a warning (pcl::console). */
+class RgbdKeyframeSource {
 public:
   using PointT = pcl::PointXYZRGBL;
 
   /** \param[in] sequence the frames (opened, e.g. with RgbdSequence::open)
-    * \param[in] params the front end's parameters
-    * \param[in] keyframe_dir where each sparse feature keyframe is also
-    *            written (saveKeyframe); empty: nowhere
-    * \param[in] organized yield the organized RGB-D frame as the cloud
-    * \param[in] degradation applied to each frame's depth before tracking */
-  RgbdKeyframeSource (std::unique_ptr<RgbdSequence> sequence, const FeatureTrackerParameters& params,
-                      const std::string& keyframe_dir = "", bool organized = false,
-                      const DepthDegradation& degradation = DepthDegradation ());
+   * \param[in] params the front end's parameters
+   * \param[in] keyframe_dir where each sparse feature keyframe is also
+   *            written (saveKeyframe); empty: nowhere
+   * \param[in] organized yield the organized RGB-D frame as the cloud
+   * \param[in] degradation applied to each frame's depth before tracking */
+  RgbdKeyframeSource (std::unique_ptr<RgbdSequence> sequence,
+                      const FeatureTrackerParameters& params,
+                      const std::string& keyframe_dir = "",
+                      bool organized = false,
+                      const DepthDegradation& degradation = DepthDegradation());
 
   /** \brief The next keyframe and its stem (keyframeStem of its index);
-    * false at the end of the sequence, or on an error (then \a error says
-    * which frame and why). */
+   * false at the end of the sequence, or on an error (then \a error says
+   * which frame and why). */
   bool
   next (Keyframe<PointT>& kf, std::string& stem, std::string& error);
 
@@ -59,29 +58,53 @@ public:
 
   /** \brief Time to build the last keyframe's organized cloud, ms (0 without). */
   double
-  organizedMs () const { return organized_ms_; }
+  organizedMs () const
+  {
+    return organized_ms_;
+  }
   /** \brief The front end's counters of the last keyframe's frame. */
   const FrameStatistics&
-  keyframeStatistics () const { return keyframe_stats_; }
+  keyframeStatistics () const
+  {
+    return keyframe_stats_;
+  }
   /** \brief Frames read so far. */
   std::size_t
-  framesRead () const { return frame_; }
+  framesRead () const
+  {
+    return frame_;
+  }
   /** \brief Frames the front end refused, and the last reason. */
   std::size_t
-  framesRefused () const { return refused_; }
+  framesRefused () const
+  {
+    return refused_;
+  }
   const std::string&
-  lastRefusal () const { return last_refusal_; }
+  lastRefusal () const
+  {
+    return last_refusal_;
+  }
   /** \brief Frames with no valid depth at all. */
   std::size_t
-  framesWithoutDepth () const { return without_depth_; }
+  framesWithoutDepth () const
+  {
+    return without_depth_;
+  }
   /** \brief The source frame name of the last keyframe. */
   const std::string&
-  keyframeFrameName () const { return keyframe_frame_; }
+  keyframeFrameName () const
+  {
+    return keyframe_frame_;
+  }
   /** \brief Where the last keyframe's instance mask of a 2D segmenter would be
-    * (MaskKeyframeSegmenter): 7-Scenes DIR/frame-XXXXXX.mask.png, TUM the
-    * colour image's path with .mask.png for its extension. */
+   * (MaskKeyframeSegmenter): 7-Scenes DIR/frame-XXXXXX.mask.png, TUM the
+   * colour image's path with .mask.png for its extension. */
   const std::string&
-  keyframeMaskFile () const { return keyframe_mask_; }
+  keyframeMaskFile () const
+  {
+    return keyframe_mask_;
+  }
 
 private:
   std::unique_ptr<RgbdSequence> seq_;

@@ -6,67 +6,66 @@
 
 #include <Eigen/Core>
 
-namespace pcl
-{
-namespace live_cluster
-{
+namespace pcl {
+namespace live_cluster {
 /** \brief Parameters of Eq. 2 (paper, sections 2.1 and 3). */
-struct SimilarityParameters
-{
+struct SimilarityParameters {
   /** Extra weight of the geometry cue, alpha in Eq. 2 (paper: 10). */
   float alpha = 10.0f;
   /** sigma_RGB and sigma_Geom as a fraction of the range (max - min over the
-    * keyframe's pairs) of dRGB and of dGeom respectively (paper: 0.4). */
+   * keyframe's pairs) of dRGB and of dGeom respectively (paper: 0.4). */
   float sigma_fraction = 0.4f;
 };
 
 /** \brief The pairwise matrices of one keyframe, computed once. */
-struct PairwiseSimilarity
-{
+struct PairwiseSimilarity {
   /** s(i, j) of Eq. 2, 1 on the diagonal. */
   Eigen::MatrixXf similarity;
   /** D(i, j) = dRGB^2 / sigma_RGB^2 + alpha dGeom^2 / sigma_Geom^2 = -ln s(i, j).
-    * The paper writes D = dRGB^2 + alpha dGeom^2 and S = exp(-D / sigma) with
-    * sigma "the radius"; scaling each cue by its sigma as Eq. 2 does keeps D
-    * and S consistent (S = exp(-D)), so the medoid-shift cost and the AIC
-    * residual of Eq. 4 use the same units. */
+   * The paper writes D = dRGB^2 + alpha dGeom^2 and S = exp(-D / sigma) with
+   * sigma "the radius"; scaling each cue by its sigma as Eq. 2 does keeps D
+   * and S consistent (S = exp(-D)), so the medoid-shift cost and the AIC
+   * residual of Eq. 4 use the same units. */
   Eigen::MatrixXf distance;
   /** sigma_RGB and sigma_Geom actually used; 0 when the cue's range is 0 (all
-    * features alike in that cue), in which case the cue is left out of S and D
-    * rather than dividing by zero. */
+   * features alike in that cue), in which case the cue is left out of S and D
+   * rather than dividing by zero. */
   float sigma_rgb = 0.0f;
   float sigma_geom = 0.0f;
 };
 
 /** \brief sigma_RGB and sigma_Geom as computed for one keyframe. */
-struct SimilarityScales
-{
+struct SimilarityScales {
   float sigma_rgb = 0.0f;
   float sigma_geom = 0.0f;
 };
 
 /** \brief S = exp(-D) (Eq. 2), with the similarities below 1e-30 (D > 69)
-  * set to 0. Such pairs weigh nothing in medoid-shift or MinMaxCut, but
-  * subnormal floats (below 1.2e-38, reached at D > 87) make every multiply
-  * that touches them 10-100x slower on x86: with the sparse mode's small
-  * sigma most of S was subnormal and the medoid-shift product took 360 ms
-  * instead of 1 ms for 300 features. */
+ * set to 0. Such pairs weigh nothing in medoid-shift or MinMaxCut, but
+ * subnormal floats (below 1.2e-38, reached at D > 87) make every multiply
+ * that touches them 10-100x slower on x86: with the sparse mode's small
+ * sigma most of S was subnormal and the medoid-shift product took 360 ms
+ * instead of 1 ms for 300 features. */
 void
-similarityFromDistance (const Eigen::Ref<const Eigen::MatrixXf>& distance, Eigen::Ref<Eigen::MatrixXf> similarity);
+similarityFromDistance (const Eigen::Ref<const Eigen::MatrixXf>& distance,
+                        Eigen::Ref<Eigen::MatrixXf> similarity);
 
 /** \brief Builds D and S of Eq. 2 (see PairwiseSimilarity) into \a distance and
-  * \a similarity (n x n, storage owned by the caller so it can be reused).
-  * \a distance may alias \a d_geom2. */
+ * \a similarity (n x n, storage owned by the caller so it can be reused).
+ * \a distance may alias \a d_geom2. */
 SimilarityScales
 computePairwiseSimilarity (const Eigen::Ref<const Eigen::MatrixXf>& d_rgb,
-                           const Eigen::Ref<const Eigen::MatrixXf>& d_geom2, const SimilarityParameters& params,
-                           Eigen::Ref<Eigen::MatrixXf> distance, Eigen::Ref<Eigen::MatrixXf> similarity);
+                           const Eigen::Ref<const Eigen::MatrixXf>& d_geom2,
+                           const SimilarityParameters& params,
+                           Eigen::Ref<Eigen::MatrixXf> distance,
+                           Eigen::Ref<Eigen::MatrixXf> similarity);
 
 /** \brief Builds S and D of Eq. 2 from the chi-squared distances \a d_rgb and
-  * Eq. 1's squared relative distances \a d_geom2 (both symmetric n x n).
-  */
+ * Eq. 1's squared relative distances \a d_geom2 (both symmetric n x n).
+ */
 PairwiseSimilarity
-computePairwiseSimilarity (const Eigen::MatrixXf& d_rgb, const Eigen::MatrixXf& d_geom2,
+computePairwiseSimilarity (const Eigen::MatrixXf& d_rgb,
+                           const Eigen::MatrixXf& d_geom2,
                            const SimilarityParameters& params);
 
 } // namespace live_cluster

@@ -7,56 +7,57 @@
  */
 #pragma once
 
-#include <pcl_live_cluster/keyframe/keyframe.h>
-
-#include <pcl/PointIndices.h>
 #include <pcl/pcl_base.h>
+#include <pcl/PointIndices.h>
 #include <pcl/types.h>
+
+#include <pcl_live_cluster/keyframe/keyframe.h>
 
 #include <memory>
 #include <string>
 #include <vector>
 
-namespace pcl
-{
-namespace live_cluster
-{
+namespace pcl {
+namespace live_cluster {
 /** \brief A keyframe stage for LiveClustering::setKeyframeSegmenter: groups
-  * the features of one keyframe.
-  *
-  * The paper's stage (KeyframeClustering, section 2.1) is what LiveClustering
-  * runs when no segmenter is set; this interface lets any other one take its
-  * place, e.g. LccpKeyframeSegmenter (PCL supervoxels + LCCP on the organized
-  * RGB-D frame, each feature taking its point's segment). The global stage
-  * does not depend on where the clusters come from: it counts, per pair of
-  * features of the keyframe, a co-observation and, when they share a cluster,
-  * a co-occurrence (section 2.2).
-  *
-  * Implementations are called on the caller's thread of
-  * LiveClustering::addKeyframe, one keyframe at a time, and must not keep the
-  * keyframe's cloud beyond the next call (a dense organized cloud per
-  * keyframe would make memory grow with the sequence).
-  */
+ * the features of one keyframe.
+ *
+ * The paper's stage (KeyframeClustering, section 2.1) is what LiveClustering
+ * runs when no segmenter is set; this interface lets any other one take its
+ * place, e.g. LccpKeyframeSegmenter (PCL supervoxels + LCCP on the organized
+ * RGB-D frame, each feature taking its point's segment). The global stage
+ * does not depend on where the clusters come from: it counts, per pair of
+ * features of the keyframe, a co-observation and, when they share a cluster,
+ * a co-occurrence (section 2.2).
+ *
+ * Implementations are called on the caller's thread of
+ * LiveClustering::addKeyframe, one keyframe at a time, and must not keep the
+ * keyframe's cloud beyond the next call (a dense organized cloud per
+ * keyframe would make memory grow with the sequence).
+ */
 template <typename PointT>
-class KeyframeSegmenter
-{
+class KeyframeSegmenter {
 public:
   using Ptr = std::shared_ptr<KeyframeSegmenter<PointT>>;
 
-  virtual ~KeyframeSegmenter () = default;
+  virtual ~KeyframeSegmenter() = default;
 
   /** \brief Groups \a features (indices into keyframe.cloud, validated by the
-    * caller) into \a clusters of cloud indices, largest first. A feature in no
-    * cluster counts as skipped for this keyframe.
-    * \return false (with a PCL_ERROR) when the keyframe cannot be segmented. */
+   * caller) into \a clusters of cloud indices, largest first. A feature in no
+   * cluster counts as skipped for this keyframe.
+   * \return false (with a PCL_ERROR) when the keyframe cannot be segmented. */
   virtual bool
-  segmentKeyframe (const Keyframe<PointT>& keyframe, const pcl::IndicesPtr& features,
+  segmentKeyframe (const Keyframe<PointT>& keyframe,
+                   const pcl::IndicesPtr& features,
                    std::vector<pcl::PointIndices>& clusters) = 0;
 
   /** \brief True when the keyframe's cloud must be organized (width x height
-    * with height > 1: the RGB-D frame, features selected by indices). */
+   * with height > 1: the RGB-D frame, features selected by indices). */
   virtual bool
-  requiresOrganizedCloud () const { return false; }
+  requiresOrganizedCloud () const
+  {
+    return false;
+  }
 
   /** \brief Wall time of the last segmentKeyframe, ms. */
   virtual double
@@ -67,11 +68,14 @@ public:
   segmenterName () const = 0;
 };
 
-/** \brief True when \a cloud is an organized grid (height > 1, width x height points). */
-template <typename PointT> inline bool
+/** \brief True when \a cloud is an organized grid (height > 1, width x height points).
+ */
+template <typename PointT>
+inline bool
 isOrganizedKeyframeCloud (const pcl::PointCloud<PointT>& cloud)
 {
-  return cloud.height > 1 && static_cast<std::size_t> (cloud.width) * cloud.height == cloud.size ();
+  return cloud.height > 1 &&
+         static_cast<std::size_t> (cloud.width) * cloud.height == cloud.size();
 }
 } // namespace live_cluster
 } // namespace pcl

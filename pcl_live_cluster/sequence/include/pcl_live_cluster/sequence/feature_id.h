@@ -6,13 +6,11 @@
 #include <cstdint>
 #include <limits>
 
-namespace pcl
-{
-namespace live_cluster
-{
+namespace pcl {
+namespace live_cluster {
 /** \brief Feature id meaning "no feature" (e.g. a NaN point that
-  * FeatureAssociation could not identify). CooccurrenceAccumulator treats a
-  * feature with this id as skipped. */
-constexpr std::uint64_t INVALID_FEATURE_ID = std::numeric_limits<std::uint64_t>::max ();
+ * FeatureAssociation could not identify). CooccurrenceAccumulator treats a
+ * feature with this id as skipped. */
+constexpr std::uint64_t INVALID_FEATURE_ID = std::numeric_limits<std::uint64_t>::max();
 } // namespace live_cluster
 } // namespace pcl

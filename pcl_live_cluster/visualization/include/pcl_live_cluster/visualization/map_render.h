@@ -14,59 +14,66 @@
 #include <string>
 #include <vector>
 
-namespace pcl
-{
-namespace live_cluster
-{
+namespace pcl {
+namespace live_cluster {
 /** \brief A keyframe camera pose, camera-to-world (camera frame: X right,
-  * Y down, Z forward), metres. */
-struct KeyframePose
-{
+ * Y down, Z forward), metres. */
+struct KeyframePose {
   int keyframe = 0;
-  Eigen::Vector3f centre = Eigen::Vector3f::Zero ();
-  Eigen::Quaternionf orientation = Eigen::Quaternionf::Identity ();
+  Eigen::Vector3f centre = Eigen::Vector3f::Zero();
+  Eigen::Quaternionf orientation = Eigen::Quaternionf::Identity();
 };
 
 /** \brief How renderMap draws. */
-struct MapRenderOptions
-{
-  int width = 1280;               ///< image width, pixels (both viewports together with show_original)
-  int height = 960;               ///< image height, pixels
-  double azimuth_deg = 0.0;       ///< turn of the automatic view about the up axis, degrees
-  double elevation_deg = 0.0;     ///< tilt of the automatic view above it, degrees
-  bool show_original = false;     ///< second viewport on the right with the points' own colours
-  double point_size = 0.0;        ///< point size, pixels; 0 = height / 240 (4 at 960 high), clamped to 2..8
-  double frustum_depth = 0.0;     ///< frustum depth, metres; 0 = twice the median keyframe step, within 3-8 % of the fitted radius
-  bool draw_trajectory = true;    ///< polyline through the camera centres and the frustums
+struct MapRenderOptions {
+  int width =
+      1280; ///< image width, pixels (both viewports together with show_original)
+  int height = 960;           ///< image height, pixels
+  double azimuth_deg = 0.0;   ///< turn of the automatic view about the up axis, degrees
+  double elevation_deg = 0.0; ///< tilt of the automatic view above it, degrees
+  bool show_original =
+      false; ///< second viewport on the right with the points' own colours
+  double point_size =
+      0.0; ///< point size, pixels; 0 = height / 240 (4 at 960 high), clamped to 2..8
+  double frustum_depth = 0.0;  ///< frustum depth, metres; 0 = twice the median keyframe
+                               ///< step, within 3-8 % of the fitted radius
+  bool draw_trajectory = true; ///< polyline through the camera centres and the frustums
   double background[3] = {0.08, 0.08, 0.11}; ///< background colour, RGB in [0, 1]
-  bool titles = true;             ///< caption in each viewport (cluster / point counts)
+  bool titles = true; ///< caption in each viewport (cluster / point counts)
 };
 
 /** \brief Renders \a map (label = persistent cluster id, coloured with
-  * clusterColour) and \a trajectory to the PNG \a png_path.
-  *
-  * The view is found automatically: it looks at the robust centre of the map
-  * from behind and above the mean keyframe camera (from the -Z side with
-  * -Y up when there is no trajectory), at a distance that fits the central
-  * 95 % of the points and the cameras; azimuth / elevation then turn it about
-  * the map centre. Needs a working X display (HeadlessDisplay::ensure).
-  * \return false with \a error set on bad options, no display or a write failure. */
+ * clusterColour) and \a trajectory to the PNG \a png_path.
+ *
+ * The view is found automatically: it looks at the robust centre of the map
+ * from behind and above the mean keyframe camera (from the -Z side with
+ * -Y up when there is no trajectory), at a distance that fits the central
+ * 95 % of the points and the cameras; azimuth / elevation then turn it about
+ * the map centre. Needs a working X display (HeadlessDisplay::ensure).
+ * \return false with \a error set on bad options, no display or a write failure. */
 bool
-renderMap (const pcl::PointCloud<pcl::PointXYZRGBL>& map, const std::vector<KeyframePose>& trajectory,
-           const MapRenderOptions& options, const std::string& png_path, std::string* error = nullptr);
+renderMap (const pcl::PointCloud<pcl::PointXYZRGBL>& map,
+           const std::vector<KeyframePose>& trajectory,
+           const MapRenderOptions& options,
+           const std::string& png_path,
+           std::string* error = nullptr);
 
 /** \brief Reads `trajectory.csv` (header `keyframe,tx,ty,tz,qw,qx,qy,qz`,
-  * camera-to-world, metres) as written by pcl_live_cluster_sequence.
-  * Rows with non-finite values or a zero quaternion are refused. */
+ * camera-to-world, metres) as written by pcl_live_cluster_sequence.
+ * Rows with non-finite values or a zero quaternion are refused. */
 bool
-readTrajectoryCsv (const std::string& path, std::vector<KeyframePose>& poses, std::string* error = nullptr);
+readTrajectoryCsv (const std::string& path,
+                   std::vector<KeyframePose>& poses,
+                   std::string* error = nullptr);
 
 /** \brief Reads the camera poses of a run from \a dir: `dir/trajectory.csv`
-  * when present, otherwise the VIEWPOINT headers of `dir/ *.pcd` (then of
-  * `dir/keyframes/ *.pcd`), in file-name order. Only headers are read.
-  * \a dir may also name a trajectory .csv file. */
+ * when present, otherwise the VIEWPOINT headers of `dir/ *.pcd` (then of
+ * `dir/keyframes/ *.pcd`), in file-name order. Only headers are read.
+ * \a dir may also name a trajectory .csv file. */
 bool
-readTrajectory (const std::string& dir, std::vector<KeyframePose>& poses, std::string* error = nullptr);
+readTrajectory (const std::string& dir,
+                std::vector<KeyframePose>& poses,
+                std::string* error = nullptr);
 
 /** \brief Parses "WxH" (positive, at most 16384 each). */
 bool

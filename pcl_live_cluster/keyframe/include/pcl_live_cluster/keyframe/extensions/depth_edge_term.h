@@ -6,269 +6,421 @@
  */
 #pragma once
 
-#include <pcl_live_cluster/keyframe/keyframe_clustering.h>
-
 #include <pcl/point_cloud.h>
 #include <pcl/types.h>
 
 #include <Eigen/Core>
 
+#include <pcl_live_cluster/keyframe/keyframe_clustering.h>
+
 #include <cstddef>
 #include <vector>
 
-namespace pcl
-{
-namespace live_cluster
-{
+namespace pcl {
+namespace live_cluster {
 /** \brief Statistics of the last DepthEdgeTerm::apply. */
-struct DepthEdgeStatistics
-{
+struct DepthEdgeStatistics {
   std::size_t pairs = 0;   ///< pairs of features considered
   std::size_t sampled = 0; ///< pairs whose segment was walked (within the pixel limit)
   std::size_t cut = 0;     ///< pairs that received the penalty
-  std::size_t bridged = 0; ///< pairs not cut because the occluder bridging exempted their jumps
-  std::size_t concave = 0; ///< of those, pairs cut by the concavity test (getConcavityAngle()) alone
+  std::size_t bridged =
+      0; ///< pairs not cut because the occluder bridging exempted their jumps
+  std::size_t concave =
+      0; ///< of those, pairs cut by the concavity test (getConcavityAngle()) alone
   /** Depth noise of the frame, sigma = noise_coefficient x z^2 (1/m), estimated
-    * from the features' windows when getFoldNoiseFactor() > 0 (else 0). */
+   * from the features' windows when getFoldNoiseFactor() > 0 (else 0). */
   float noise_coefficient = 0.0f;
-  double ms = 0.0;         ///< wall time of apply, depth image included
+  double ms = 0.0; ///< wall time of apply, depth image included
 };
 
 /** \brief Adds a large distance to feature pairs that do not lie on one smooth
-  * convex surface of an organized cloud; for KeyframeClustering::setPairwiseTerm.
-  *
-  * For each pair (i, j) the image segment between their pixels is sampled in
-  * the organized cloud (every getSampleStep() pixels, at most
-  * getMaxSamples() samples). Along the segment, the depth the straight 3D chord
-  * X_i X_j would have at that pixel is known in closed form: for a pinhole
-  * camera 1/z is linear in the image position along the projection of a 3D
-  * line. The pair is cut when
-  *  - a sample lies behind the chord by more than getFoldTolerance() x depth:
-  *    the surface bends away from the camera between the features, as at the
-  *    concave junction of an object and its table, or the segment passes onto
-  *    something farther away (a depth discontinuity seen from the near side).
-  *    A convex surface (box edge, cylinder) bulges towards the camera and is
-  *    never behind its chords; a plane stays on them;
-  *  - two consecutive samples (the features included) differ in depth by more
-  *    than getDepthJumpRatio() x depth, a discontinuity in either direction,
-  *    and the far side is behind the chord by more than
-  *    getJumpChordTolerance() x depth (by default every jump counts);
-  *  - more than getMaxInvalidSamples() samples have no depth (NaN): Kinect
-  *    shadows sit on occlusion boundaries.
-  * Cut pairs get getPenalty() added to D, so S = exp(-D) becomes negligible;
-  * the others keep their Eq. 2 distance. The tests stop at the first violation.
-  *
-  * The camera is the cloud's viewpoint (sensor_origin_, sensor_orientation_,
-  * camera-to-world) and the grid is assumed to be its pinhole image, as for
-  * Kinect clouds; on an unorganized cloud the term leaves D unchanged.
-  *
-  * \code
-  * pcl::live_cluster::DepthEdgeTerm<pcl::PointXYZRGB> edges;
-  * kc.setPairwiseTerm (edges.asPairwiseTerm ());
-  * \endcode
-  */
+ * convex surface of an organized cloud; for KeyframeClustering::setPairwiseTerm.
+ *
+ * For each pair (i, j) the image segment between their pixels is sampled in
+ * the organized cloud (every getSampleStep() pixels, at most
+ * getMaxSamples() samples). Along the segment, the depth the straight 3D chord
+ * X_i X_j would have at that pixel is known in closed form: for a pinhole
+ * camera 1/z is linear in the image position along the projection of a 3D
+ * line. The pair is cut when
+ *  - a sample lies behind the chord by more than getFoldTolerance() x depth:
+ *    the surface bends away from the camera between the features, as at the
+ *    concave junction of an object and its table, or the segment passes onto
+ *    something farther away (a depth discontinuity seen from the near side).
+ *    A convex surface (box edge, cylinder) bulges towards the camera and is
+ *    never behind its chords; a plane stays on them;
+ *  - two consecutive samples (the features included) differ in depth by more
+ *    than getDepthJumpRatio() x depth, a discontinuity in either direction,
+ *    and the far side is behind the chord by more than
+ *    getJumpChordTolerance() x depth (by default every jump counts);
+ *  - more than getMaxInvalidSamples() samples have no depth (NaN): Kinect
+ *    shadows sit on occlusion boundaries.
+ * Cut pairs get getPenalty() added to D, so S = exp(-D) becomes negligible;
+ * the others keep their Eq. 2 distance. The tests stop at the first violation.
+ *
+ * The camera is the cloud's viewpoint (sensor_origin_, sensor_orientation_,
+ * camera-to-world) and the grid is assumed to be its pinhole image, as for
+ * Kinect clouds; on an unorganized cloud the term leaves D unchanged.
+ *
+ * \code
+ * pcl::live_cluster::DepthEdgeTerm<pcl::PointXYZRGB> edges;
+ * kc.setPairwiseTerm (edges.asPairwiseTerm ());
+ * \endcode
+ */
 template <typename PointT>
-class DepthEdgeTerm
-{
+class DepthEdgeTerm {
 public:
   using PointCloud = pcl::PointCloud<PointT>;
   using PairwiseTerm = typename KeyframeClustering<PointT>::PairwiseTerm;
 
-  DepthEdgeTerm () = default;
+  DepthEdgeTerm() = default;
 
   /** \brief Sets the distance added to D of a cut pair (default 10: S shrinks
-    * by e^-10; larger values, e.g. 30, make the AIC of Eq. 3 keep more clusters). */
-  void setPenalty (float penalty) { penalty_ = penalty; }
-  float getPenalty () const { return penalty_; }
+   * by e^-10; larger values, e.g. 30, make the AIC of Eq. 3 keep more clusters). */
+  void
+  setPenalty (float penalty)
+  {
+    penalty_ = penalty;
+  }
+  float
+  getPenalty () const
+  {
+    return penalty_;
+  }
 
   /** \brief Sets the spacing of the samples along a segment, pixels (default 5). */
-  void setSampleStep (float pixels) { sample_step_ = pixels; }
-  float getSampleStep () const { return sample_step_; }
+  void
+  setSampleStep (float pixels)
+  {
+    sample_step_ = pixels;
+  }
+  float
+  getSampleStep () const
+  {
+    return sample_step_;
+  }
 
   /** \brief Sets the largest number of samples per segment (default 48): long
-    * segments are sampled more sparsely, which keeps the cost per pair bounded. */
-  void setMaxSamples (int samples) { max_samples_ = samples; }
-  int getMaxSamples () const { return max_samples_; }
+   * segments are sampled more sparsely, which keeps the cost per pair bounded. */
+  void
+  setMaxSamples (int samples)
+  {
+    max_samples_ = samples;
+  }
+  int
+  getMaxSamples () const
+  {
+    return max_samples_;
+  }
 
   /** \brief Sets how far behind the chord a sample may lie, as a fraction of its
-    * depth (default 0.005, i.e. 5 mm at 1 m, above Kinect depth noise there;
-    * chosen on the mOSD learn scenes, 0.01 and 0.015 lost 0.02-0.05 ARI). */
-  void setFoldTolerance (float fraction) { fold_tolerance_ = fraction; }
-  float getFoldTolerance () const { return fold_tolerance_; }
+   * depth (default 0.005, i.e. 5 mm at 1 m, above Kinect depth noise there;
+   * chosen on the mOSD learn scenes, 0.01 and 0.015 lost 0.02-0.05 ARI). */
+  void
+  setFoldTolerance (float fraction)
+  {
+    fold_tolerance_ = fraction;
+  }
+  float
+  getFoldTolerance () const
+  {
+    return fold_tolerance_;
+  }
 
   /** \brief Sets the largest depth change between consecutive samples, as a
-    * fraction of depth (default 0.04; 0: off). A face seen at a grazing angle
-    * (about 20 degrees or less) changes depth by that much between samples and
-    * is cut too; lower the sample step or raise the ratio for such views. The fold test alone sees a
-    * discontinuity only from its near side and misses many: GFTT features sit
-    * on silhouettes, where the feature's own depth may be either side's. */
-  void setDepthJumpRatio (float ratio) { depth_jump_ratio_ = ratio; }
-  float getDepthJumpRatio () const { return depth_jump_ratio_; }
+   * fraction of depth (default 0.04; 0: off). A face seen at a grazing angle
+   * (about 20 degrees or less) changes depth by that much between samples and
+   * is cut too; lower the sample step or raise the ratio for such views. The fold test
+   * alone sees a discontinuity only from its near side and misses many: GFTT features
+   * sit on silhouettes, where the feature's own depth may be either side's. */
+  void
+  setDepthJumpRatio (float ratio)
+  {
+    depth_jump_ratio_ = ratio;
+  }
+  float
+  getDepthJumpRatio () const
+  {
+    return depth_jump_ratio_;
+  }
 
   /** \brief Sets where the far side of a depth jump must lie for the jump to
-    * cut: behind the chord by more than this fraction of depth (default 0.002;
-    * negative values also cut jumps whose far side is slightly in front). A
-    * jump whose far side is on the chord is an occluder in front of one
-    * surface, which need not split it (default -1: every jump cuts; exempting
-    * occluders, 0.002, lost 0.06 of the best-level ARI on the mOSD learn
-    * scenes, as most such jumps there are between objects). */
-  void setJumpChordTolerance (float fraction) { jump_chord_tolerance_ = fraction; }
-  float getJumpChordTolerance () const { return jump_chord_tolerance_; }
+   * cut: behind the chord by more than this fraction of depth (default 0.002;
+   * negative values also cut jumps whose far side is slightly in front). A
+   * jump whose far side is on the chord is an occluder in front of one
+   * surface, which need not split it (default -1: every jump cuts; exempting
+   * occluders, 0.002, lost 0.06 of the best-level ARI on the mOSD learn
+   * scenes, as most such jumps there are between objects). */
+  void
+  setJumpChordTolerance (float fraction)
+  {
+    jump_chord_tolerance_ = fraction;
+  }
+  float
+  getJumpChordTolerance () const
+  {
+    return jump_chord_tolerance_;
+  }
 
   /** \brief Sets how many samples of a segment may lack depth before the pair is
-    * cut (default 5: holes on dark or shiny objects are tolerated; 0 cut 9 %
-    * of the same-object pairs of the mOSD learn scenes, 5 cut 2 %). */
-  void setMaxInvalidSamples (int samples) { max_invalid_samples_ = samples; }
-  int getMaxInvalidSamples () const { return max_invalid_samples_; }
+   * cut (default 5: holes on dark or shiny objects are tolerated; 0 cut 9 %
+   * of the same-object pairs of the mOSD learn scenes, 5 cut 2 %). */
+  void
+  setMaxInvalidSamples (int samples)
+  {
+    max_invalid_samples_ = samples;
+  }
+  int
+  getMaxInvalidSamples () const
+  {
+    return max_invalid_samples_;
+  }
 
   /** \brief Sets whether a pixel without depth between two samples of one
-    * surface takes their mean before the tests (default true): of its four
-    * pairs of opposite neighbours (horizontal, vertical, the diagonals), the
-    * pair that agrees best, if within getFillAgreement() x depth. Depth
-    * registered to the colour image by forward warping (RealSense-class
-    * cameras, many datasets) leaves a grid of one-pixel holes over about two
-    * thirds of the pixels; read as missing samples they would cut nearly
-    * every pair. A hole between two surfaces, and wider holes (Kinect
-    * shadows, black or shiny surfaces), stay missing samples, counted
-    * against getMaxInvalidSamples(); a depth jump across a hole is still a
-    * jump, from the last sample with depth. */
-  void setFillHoles (bool fill) { fill_holes_ = fill; }
-  bool getFillHoles () const { return fill_holes_; }
+   * surface takes their mean before the tests (default true): of its four
+   * pairs of opposite neighbours (horizontal, vertical, the diagonals), the
+   * pair that agrees best, if within getFillAgreement() x depth. Depth
+   * registered to the colour image by forward warping (RealSense-class
+   * cameras, many datasets) leaves a grid of one-pixel holes over about two
+   * thirds of the pixels; read as missing samples they would cut nearly
+   * every pair. A hole between two surfaces, and wider holes (Kinect
+   * shadows, black or shiny surfaces), stay missing samples, counted
+   * against getMaxInvalidSamples(); a depth jump across a hole is still a
+   * jump, from the last sample with depth. */
+  void
+  setFillHoles (bool fill)
+  {
+    fill_holes_ = fill;
+  }
+  bool
+  getFillHoles () const
+  {
+    return fill_holes_;
+  }
   /** \brief Sets how far two opposite neighbours of a hole may differ, as a
-    * fraction of depth, for the hole to be filled (default 0.02). */
-  void setFillAgreement (float fraction) { fill_agreement_ = fraction; }
-  float getFillAgreement () const { return fill_agreement_; }
+   * fraction of depth, for the hole to be filled (default 0.02). */
+  void
+  setFillAgreement (float fraction)
+  {
+    fill_agreement_ = fraction;
+  }
+  float
+  getFillAgreement () const
+  {
+    return fill_agreement_;
+  }
 
   /** \brief Sets whether a pixel with depth takes the median of the valid
-    * depths of its 3x3 window (itself included) before the tests (default
-    * false): removes single-sample noise, keeps depth edges. */
-  void setSmoothDepth (bool smooth) { smooth_depth_ = smooth; }
-  bool getSmoothDepth () const { return smooth_depth_; }
+   * depths of its 3x3 window (itself included) before the tests (default
+   * false): removes single-sample noise, keeps depth edges. */
+  void
+  setSmoothDepth (bool smooth)
+  {
+    smooth_depth_ = smooth;
+  }
+  bool
+  getSmoothDepth () const
+  {
+    return smooth_depth_;
+  }
 
   /** \brief Sets the longest segment that is tested, pixels (default 0: all
-    * pairs). Longer pairs keep their Eq. 2 distance, which alpha already makes
-    * large for far-apart features. */
-  void setMaxPixelDistance (float pixels) { max_pixel_distance_ = pixels; }
-  float getMaxPixelDistance () const { return max_pixel_distance_; }
+   * pairs). Longer pairs keep their Eq. 2 distance, which alpha already makes
+   * large for far-apart features. */
+  void
+  setMaxPixelDistance (float pixels)
+  {
+    max_pixel_distance_ = pixels;
+  }
+  float
+  getMaxPixelDistance () const
+  {
+    return max_pixel_distance_;
+  }
 
   /** \brief Sets the concavity test between the two features of a pair, degrees
-    * (default 0: off). Each feature gets the normal of its surface (the plane
-    * fitted, with pcl::computeMeanAndCovarianceMatrix and pcl::eigen33, to the
-    * points of its (2 getNormalRadius() + 1)^2 pixel window whose depth is within
-    * getDepthJumpRatio() x depth of its own, turned towards the camera). A pair
-    * (i, j) not cut by the walk is cut when j lies in front of the tangent plane
-    * of i and i in front of that of j, each by more than this angle seen from
-    * the other feature: n_i . (x_j - x_i) > sin (angle) |x_j - x_i| and
-    * n_j . (x_i - x_j) > sin (angle) |x_j - x_i|. Two points of one convex
-    * surface lie behind each other's tangent planes; a box standing on a box or
-    * on a table does not. This is the convexity criterion of LCCP (Stein et
-    * al., CVPR 2014), applied between features instead of adjacent
-    * supervoxels, an extension of the pairwise distances of Angeli & Davison,
-    * BMVC 2010, Eq. 2. A feature with fewer than 6 such points has no normal
-    * and is not tested. On the mOSD learn scenes 20 degrees gave 0.922 against
-    * 0.916 (stacked boxes and occluded objects up, cylindric objects down) and
-    * nothing with the occluder bridging (docs/experiments.md): off by default. */
-  void setConcavityAngle (float degrees) { concavity_angle_ = degrees; }
-  float getConcavityAngle () const { return concavity_angle_; }
+   * (default 0: off). Each feature gets the normal of its surface (the plane
+   * fitted, with pcl::computeMeanAndCovarianceMatrix and pcl::eigen33, to the
+   * points of its (2 getNormalRadius() + 1)^2 pixel window whose depth is within
+   * getDepthJumpRatio() x depth of its own, turned towards the camera). A pair
+   * (i, j) not cut by the walk is cut when j lies in front of the tangent plane
+   * of i and i in front of that of j, each by more than this angle seen from
+   * the other feature: n_i . (x_j - x_i) > sin (angle) |x_j - x_i| and
+   * n_j . (x_i - x_j) > sin (angle) |x_j - x_i|. Two points of one convex
+   * surface lie behind each other's tangent planes; a box standing on a box or
+   * on a table does not. This is the convexity criterion of LCCP (Stein et
+   * al., CVPR 2014), applied between features instead of adjacent
+   * supervoxels, an extension of the pairwise distances of Angeli & Davison,
+   * BMVC 2010, Eq. 2. A feature with fewer than 6 such points has no normal
+   * and is not tested. On the mOSD learn scenes 20 degrees gave 0.922 against
+   * 0.916 (stacked boxes and occluded objects up, cylindric objects down) and
+   * nothing with the occluder bridging (docs/experiments.md): off by default. */
+  void
+  setConcavityAngle (float degrees)
+  {
+    concavity_angle_ = degrees;
+  }
+  float
+  getConcavityAngle () const
+  {
+    return concavity_angle_;
+  }
 
   /** \brief Sets the tolerance of the occluder bridging, degrees (default 10; 0:
-    * off). A pair cut by the walk whose two features lie on one plane (normals,
-    * as for setConcavityAngle(), within this angle of each other, and each
-    * feature within this angle of the other's tangent plane) is walked again
-    * with the jumps whose far side is within getOccluderChordTolerance() of the
-    * chord exempt: the segment crosses something in front of one surface, an
-    * occluder, and the surface continues behind it. The fold test and the
-    * missing-sample test still apply. Chosen on the mOSD learn scenes (5, 10,
-    * 15 degrees; 10 on either half of the scenes): best level of the
-    * hierarchy 0.948 -> 0.966, chosen level 0.916 -> 0.921, occluded objects
-    * 0.79 -> 0.82. */
-  void setOccluderBridgeAngle (float degrees) { occluder_bridge_angle_ = degrees; }
-  float getOccluderBridgeAngle () const { return occluder_bridge_angle_; }
+   * off). A pair cut by the walk whose two features lie on one plane (normals,
+   * as for setConcavityAngle(), within this angle of each other, and each
+   * feature within this angle of the other's tangent plane) is walked again
+   * with the jumps whose far side is within getOccluderChordTolerance() of the
+   * chord exempt: the segment crosses something in front of one surface, an
+   * occluder, and the surface continues behind it. The fold test and the
+   * missing-sample test still apply. Chosen on the mOSD learn scenes (5, 10,
+   * 15 degrees; 10 on either half of the scenes): best level of the
+   * hierarchy 0.948 -> 0.966, chosen level 0.916 -> 0.921, occluded objects
+   * 0.79 -> 0.82. */
+  void
+  setOccluderBridgeAngle (float degrees)
+  {
+    occluder_bridge_angle_ = degrees;
+  }
+  float
+  getOccluderBridgeAngle () const
+  {
+    return occluder_bridge_angle_;
+  }
 
   /** \brief Extends the occluder bridging to pairs on one convex surface,
-    * degrees (default 0: off): a pair cut by the walk whose normals are within
-    * this angle of each other and that is convex (each feature behind the
-    * other's tangent plane, up to getOccluderBridgeAngle()) is walked again as
-    * for the bridging: a can or a ball split by an occluder, whose two sides
-    * are not coplanar. On the mOSD learn scenes and the 40 synthetic hard
-    * tabletops (docs/experiments.md, 2026-12-17): 20 degrees gave 0.925 /
-    * 0.840 against 0.922 / 0.830 (occluded objects up 0.02, stacked boxes of
-    * learn down 0.03), but the halves of learn disagree (cross-validated
-    * 0.918): off by default. */
-  void setConvexBridgeAngle (float degrees) { convex_bridge_angle_ = degrees; }
-  float getConvexBridgeAngle () const { return convex_bridge_angle_; }
+   * degrees (default 0: off): a pair cut by the walk whose normals are within
+   * this angle of each other and that is convex (each feature behind the
+   * other's tangent plane, up to getOccluderBridgeAngle()) is walked again as
+   * for the bridging: a can or a ball split by an occluder, whose two sides
+   * are not coplanar. On the mOSD learn scenes and the 40 synthetic hard
+   * tabletops (docs/experiments.md, 2026-12-17): 20 degrees gave 0.925 /
+   * 0.840 against 0.922 / 0.830 (occluded objects up 0.02, stacked boxes of
+   * learn down 0.03), but the halves of learn disagree (cross-validated
+   * 0.918): off by default. */
+  void
+  setConvexBridgeAngle (float degrees)
+  {
+    convex_bridge_angle_ = degrees;
+  }
+  float
+  getConvexBridgeAngle () const
+  {
+    return convex_bridge_angle_;
+  }
 
   /** \brief Sets how far behind the chord the far side of a jump may lie for the
-    * occluder bridging to exempt it, as a fraction of depth (default 0.002, as
-    * for setJumpChordTolerance()). */
-  void setOccluderChordTolerance (float fraction) { occluder_chord_tolerance_ = fraction; }
-  float getOccluderChordTolerance () const { return occluder_chord_tolerance_; }
+   * occluder bridging to exempt it, as a fraction of depth (default 0.002, as
+   * for setJumpChordTolerance()). */
+  void
+  setOccluderChordTolerance (float fraction)
+  {
+    occluder_chord_tolerance_ = fraction;
+  }
+  float
+  getOccluderChordTolerance () const
+  {
+    return occluder_chord_tolerance_;
+  }
 
   /** \brief Sets how the fold tolerance follows the depth noise of the frame
-    * (default 4; 0: off). The noise is estimated per frame: each feature's window
-    * (as for setConcavityAngle()) gets the RMS distance of its points to their
-    * fitted plane, sigma_i, and the frame's noise coefficient c (sigma = c z^2,
-    * the axial noise model of structured light and stereo) is the lower
-    * quartile of sigma_i / z_i^2 over the features (windows on corners and
-    * edges fit worse, so a low quantile reads the flat surfaces). A pair at
-    * depth z (the larger of its two features') is then tested with the fold
-    * tolerance max (getFoldTolerance(), factor x c x z): the samples' depth
-    * noise, as a fraction of depth, is c z. Chosen (3, 4, 5, 6 with normal
-    * radius 5) on the mOSD learn scenes and 40 synthetic hard tabletops with
-    * noise 0.0028 z^2 (makeHardTabletop): 4 and 6 tie on both together (mean
-    * ARI 0.879 against 0.866 off, docs/experiments.md); 4 is the better on
-    * the synthetic scenes. On the Kinect scenes of mOSD it rarely exceeds the
-    * fixed tolerance. */
-  void setFoldNoiseFactor (float factor) { fold_noise_factor_ = factor; }
-  float getFoldNoiseFactor () const { return fold_noise_factor_; }
+   * (default 4; 0: off). The noise is estimated per frame: each feature's window
+   * (as for setConcavityAngle()) gets the RMS distance of its points to their
+   * fitted plane, sigma_i, and the frame's noise coefficient c (sigma = c z^2,
+   * the axial noise model of structured light and stereo) is the lower
+   * quartile of sigma_i / z_i^2 over the features (windows on corners and
+   * edges fit worse, so a low quantile reads the flat surfaces). A pair at
+   * depth z (the larger of its two features') is then tested with the fold
+   * tolerance max (getFoldTolerance(), factor x c x z): the samples' depth
+   * noise, as a fraction of depth, is c z. Chosen (3, 4, 5, 6 with normal
+   * radius 5) on the mOSD learn scenes and 40 synthetic hard tabletops with
+   * noise 0.0028 z^2 (makeHardTabletop): 4 and 6 tie on both together (mean
+   * ARI 0.879 against 0.866 off, docs/experiments.md); 4 is the better on
+   * the synthetic scenes. On the Kinect scenes of mOSD it rarely exceeds the
+   * fixed tolerance. */
+  void
+  setFoldNoiseFactor (float factor)
+  {
+    fold_noise_factor_ = factor;
+  }
+  float
+  getFoldNoiseFactor () const
+  {
+    return fold_noise_factor_;
+  }
 
   /** \brief Sets the half-size of the pixel window of a feature's normal for
-    * the concavity test, the occluder bridging and the noise estimate of
-    * setFoldNoiseFactor(), pixels (default 5: an 11 x 11 window; 3 gave the
-    * same ARI on the mOSD learn scenes, 0.015 less on the synthetic hard
-    * tabletops with z^2 depth noise, whose normals it blurs). */
-  void setNormalRadius (int pixels) { normal_radius_ = pixels; }
-  int getNormalRadius () const { return normal_radius_; }
+   * the concavity test, the occluder bridging and the noise estimate of
+   * setFoldNoiseFactor(), pixels (default 5: an 11 x 11 window; 3 gave the
+   * same ARI on the mOSD learn scenes, 0.015 less on the synthetic hard
+   * tabletops with z^2 depth noise, whose normals it blurs). */
+  void
+  setNormalRadius (int pixels)
+  {
+    normal_radius_ = pixels;
+  }
+  int
+  getNormalRadius () const
+  {
+    return normal_radius_;
+  }
 
   /** \brief Adds the penalty to \a distance for the cut pairs of \a features
-    * (cloud indices in the row order of \a distance); the PairwiseTerm signature. */
-  void apply (const PointCloud& cloud, const pcl::Indices& features, Eigen::Ref<Eigen::MatrixXf> distance);
+   * (cloud indices in the row order of \a distance); the PairwiseTerm signature. */
+  void
+  apply (const PointCloud& cloud,
+         const pcl::Indices& features,
+         Eigen::Ref<Eigen::MatrixXf> distance);
 
   /** \brief True when the segment between cloud points \a a and \a b of the
-    * organized \a cloud crosses a depth discontinuity or a concave fold (the
-    * test apply() makes for one pair; no depth is kept between calls). */
-  bool separates (const PointCloud& cloud, pcl::index_t a, pcl::index_t b);
+   * organized \a cloud crosses a depth discontinuity or a concave fold (the
+   * test apply() makes for one pair; no depth is kept between calls). */
+  bool
+  separates (const PointCloud& cloud, pcl::index_t a, pcl::index_t b);
 
   /** \brief This term as a KeyframeClustering::PairwiseTerm (a copy of the
-    * parameters; statistics are not reported back through it). */
-  PairwiseTerm asPairwiseTerm () const
+   * parameters; statistics are not reported back through it). */
+  PairwiseTerm
+  asPairwiseTerm () const
   {
     DepthEdgeTerm copy = *this;
-    return [copy] (const PointCloud& cloud, const pcl::Indices& features, Eigen::Ref<Eigen::MatrixXf> distance) mutable
-    { copy.apply (cloud, features, distance); };
+    return [copy] (const PointCloud& cloud,
+                   const pcl::Indices& features,
+                   Eigen::Ref<Eigen::MatrixXf> distance) mutable {
+      copy.apply (cloud, features, distance);
+    };
   }
 
   /** \brief Statistics of the last apply(). */
-  const DepthEdgeStatistics& getStatistics () const { return stats_; }
+  const DepthEdgeStatistics&
+  getStatistics () const
+  {
+    return stats_;
+  }
 
 private:
   /** A feature of a pair: pixel, depth and its inverse. */
-  struct Endpoint
-  {
+  struct Endpoint {
     int u, v;
     float z, inv_z;
   };
 
-  bool prepare (const PointCloud& cloud, const char* caller);
-  float depthAt (int index);
-  void fillDepthBlock (int index);
+  bool
+  prepare (const PointCloud& cloud, const char* caller);
+  float
+  depthAt (int index);
+  void
+  fillDepthBlock (int index);
   /** Camera-frame depth of a point, NaN when it has none. */
-  float pointDepth (const PointT& p) const;
-  int fractionRow (int intervals);
-  bool cutsSegment (const Endpoint& a, const Endpoint& b);
+  float
+  pointDepth (const PointT& p) const;
+  int
+  fractionRow (int intervals);
+  bool
+  cutsSegment (const Endpoint& a, const Endpoint& b);
   /** Normal of the surface at cloud point \a index (camera-facing), false when
-    * its window has too few points of its depth. */
-  bool featureNormal (int index, Eigen::Vector3f& normal, float* rms = nullptr);
+   * its window has too few points of its depth. */
+  bool
+  featureNormal (int index, Eigen::Vector3f& normal, float* rms = nullptr);
 
   float penalty_ = 10.0f;
   float sample_step_ = 5.0f;
@@ -288,72 +440,76 @@ private:
   float fold_noise_factor_ = 4.0f;
   float convex_bridge_angle_ = 0.0f;
   /** Per feature of the last apply: camera-facing unit normal and point (world
-    * frame), and whether the normal is known. */
+   * frame), and whether the normal is known. */
   std::vector<Eigen::Vector3f> normals_, positions_;
   std::vector<char> has_normal_;
   pcl::Indices window_;
 
   /** Camera-frame z per pixel of the cloud being processed, NaN where
-    * invalid. The segments reach a few percent of the pixels, so the depth is
-    * computed a block of pixels at a time when first needed; the other
-    * entries hold a marker, and the blocks listed in filled_ are reset to it
-    * when the next cloud is prepared. */
+   * invalid. The segments reach a few percent of the pixels, so the depth is
+   * computed a block of pixels at a time when first needed; the other
+   * entries hold a marker, and the blocks listed in filled_ are reset to it
+   * when the next cloud is prepared. */
   std::vector<float> depth_;
   std::vector<int> filled_;
-  const PointCloud* cloud_ = nullptr; // the cloud of depth_ (during apply / separates only)
-  Eigen::Vector3f axis_ = Eigen::Vector3f::UnitZ ();
+  const PointCloud* cloud_ =
+      nullptr; // the cloud of depth_ (during apply / separates only)
+  Eigen::Vector3f axis_ = Eigen::Vector3f::UnitZ();
   float offset_ = 0.0f;
   bool axis_is_z_ = true;
   int width_ = 0, height_ = 0;
   /** Per segment length in pixels (the larger of |du|, |dv|): its number of
-    * intervals and the offset of their fractions k / intervals in fractions_
-    * (-1: too many to table); and 1 / d for d in (-extent, extent), at
-    * reciprocal_[d + extent - 1]. Exactly the values each pair and sample
-    * would compute, without their divisions; valid for the extent, step and
-    * number of samples below. */
+   * intervals and the offset of their fractions k / intervals in fractions_
+   * (-1: too many to table); and 1 / d for d in (-extent, extent), at
+   * reciprocal_[d + extent - 1]. Exactly the values each pair and sample
+   * would compute, without their divisions; valid for the extent, step and
+   * number of samples below. */
   std::vector<int> intervals_, fraction_row_;
   std::vector<float> reciprocal_;
   int table_extent_ = 0;
   float table_step_ = 0.0f;
   int table_max_samples_ = 0;
   /** Rows of fractions, padded to whole chunks of samples, from
-    * fraction_offset_[intervals] (-1 until first needed); a scratch row. */
+   * fraction_offset_[intervals] (-1 until first needed); a scratch row. */
   std::vector<float> fractions_, fraction_scratch_;
   std::vector<int> fraction_offset_;
   DepthEdgeStatistics stats_;
 };
 
 /** \brief KeyframeClustering parameters of dense mode (Eq. 2 with a
-  * DepthEdgeTerm, and the level of the merge hierarchy chosen by the
-  * normalised association of each merge instead of the AIC), chosen on the 45
-  * mOSD learn scenes. The depth-edge term separates objects that touch in 3D,
-  * so geometry and colour weigh less than in the paper (alpha 10, sigma 0.4)
-  * and only tie the features of one surface. The merges follow MinMaxCut
-  * linkage (section 2.1.2) among the pairs of clusters whose association
-  * sc(A, B) / sqrt (sc(A, A) sc(B, B)) is at least min_association, and stop
-  * when none is left (LevelSelection::Association): clusters that share
-  * mostly cut pairs have an association near e^-penalty, those of one surface
-  * near 1, and the ratio does not depend on the residual's units, which made
-  * the AIC's choice (beta 40) scene-dependent. Mean ARI on the learn scenes
-  * 0.91 (AIC: 0.87); tuned on the even-numbered scenes and scored on the odd
-  * ones and vice versa, 0.90 (AIC: 0.83). */
-struct DenseModeParameters
-{
+ * DepthEdgeTerm, and the level of the merge hierarchy chosen by the
+ * normalised association of each merge instead of the AIC), chosen on the 45
+ * mOSD learn scenes. The depth-edge term separates objects that touch in 3D,
+ * so geometry and colour weigh less than in the paper (alpha 10, sigma 0.4)
+ * and only tie the features of one surface. The merges follow MinMaxCut
+ * linkage (section 2.1.2) among the pairs of clusters whose association
+ * sc(A, B) / sqrt (sc(A, A) sc(B, B)) is at least min_association, and stop
+ * when none is left (LevelSelection::Association): clusters that share
+ * mostly cut pairs have an association near e^-penalty, those of one surface
+ * near 1, and the ratio does not depend on the residual's units, which made
+ * the AIC's choice (beta 40) scene-dependent. Mean ARI on the learn scenes
+ * 0.91 (AIC: 0.87); tuned on the even-numbered scenes and scored on the odd
+ * ones and vice versa, 0.90 (AIC: 0.83). */
+struct DenseModeParameters {
   float alpha = 1.0f;          ///< alpha of Eq. 2
   float sigma_fraction = 1.5f; ///< sigma_RGB, sigma_Geom as a fraction of each range
   /** How the level is chosen (LevelSelection::Aic with beta 40 is the
-    * previous dense mode: mean ARI 0.87 with alpha 0.3). */
+   * previous dense mode: mean ARI 0.87 with alpha 0.3). */
   LevelSelection level_selection = LevelSelection::Association;
-  double min_association = 0.5;         ///< LevelSelection::Association threshold
-  double small_cluster_fraction = 0.02; ///< clusters under 2 % of the features merge regardless
-  double beta = 40.0;                   ///< AIC weight of the number of clusters (Eq. 3), for LevelSelection::Aic
+  double min_association = 0.5; ///< LevelSelection::Association threshold
+  double small_cluster_fraction =
+      0.02; ///< clusters under 2 % of the features merge regardless
+  double beta =
+      40.0; ///< AIC weight of the number of clusters (Eq. 3), for LevelSelection::Aic
 };
 
 /** \brief Configures \a kc for dense (organized RGB-D) keyframes: sets the
-  * parameters of \a params and \a term as its pairwise term (a copy). */
-template <typename PointT> void
-setDenseMode (KeyframeClustering<PointT>& kc, const DepthEdgeTerm<PointT>& term,
-              const DenseModeParameters& params = DenseModeParameters ())
+ * parameters of \a params and \a term as its pairwise term (a copy). */
+template <typename PointT>
+void
+setDenseMode (KeyframeClustering<PointT>& kc,
+              const DepthEdgeTerm<PointT>& term,
+              const DenseModeParameters& params = DenseModeParameters())
 {
   kc.setAlpha (params.alpha);
   kc.setSigmaFraction (params.sigma_fraction);
@@ -361,7 +517,7 @@ setDenseMode (KeyframeClustering<PointT>& kc, const DepthEdgeTerm<PointT>& term,
   kc.setLevelSelection (params.level_selection);
   kc.setMinAssociation (params.min_association);
   kc.setSmallClusterFraction (params.small_cluster_fraction);
-  kc.setPairwiseTerm (term.asPairwiseTerm ());
+  kc.setPairwiseTerm (term.asPairwiseTerm());
 }
 } // namespace live_cluster
 } // namespace pcl

@@ -5,64 +5,61 @@
  */
 #pragma once
 
-#include <pcl_live_cluster/keyframe/keyframe_segmenter.h>
-
-#include <pcl/PointIndices.h>
 #include <pcl/pcl_base.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
+#include <pcl/PointIndices.h>
+
+#include <pcl_live_cluster/keyframe/keyframe_segmenter.h>
 
 #include <cstdint>
 #include <string>
 #include <vector>
 
-namespace pcl
-{
-namespace live_cluster
-{
+namespace pcl {
+namespace live_cluster {
 /** \brief Wall time of the steps of the last LccpKeyframeSegmenter::extract, ms. */
-struct LccpTimings
-{
+struct LccpTimings {
   double supervoxels_ms = 0.0; ///< pcl::SupervoxelClustering (conversion included)
   double lccp_ms = 0.0;        ///< pcl::LCCPSegmentation and relabelling
   double total_ms = 0.0;
 };
 
 /** \brief Segments an organized keyframe with pcl::SupervoxelClustering and
-  * pcl::LCCPSegmentation, and returns the features (setIndices) grouped by the
-  * segment of their point.
-  *
-  * The whole cloud is segmented (the points are converted to PointXYZRGBA, the
-  * type PCL instantiates both classes for, and, with the single camera
-  * transform, moved into the camera frame given by the cloud's viewpoint,
-  * since that transform assumes the camera at the origin looking along +z);
-  * each feature then takes its point's
-  * LCCP segment. A feature whose point has no segment (non-finite, or a voxel
-  * the supervoxels left unlabelled) becomes a cluster of its own. Without
-  * indices, every finite point is a "feature".
-  *
-  * Defaults are those of PCL's LCCP example (pcl/examples/segmentation/
-  * example_lccp_segmentation.cpp): voxel 7.5 mm, seed 3 cm, colour importance
-  * 0, spatial 1, normal 4, single camera transform (Kinect clouds with the
-  * camera at the origin), concavity tolerance 20 degrees, smoothness check 0.1,
-  * sanity check on, k-factor 0, minimal segment size 3 supervoxels.
-  *
-  * It is also a KeyframeSegmenter, so that the live pipeline can use it in
-  * place of the paper's keyframe stage (LiveClustering::setKeyframeSegmenter):
-  * the keyframe's cloud must then be the organized RGB-D frame, world frame,
-  * viewpoint = camera pose, with the features selected by indices.
-  *
-  * \code
-  * pcl::live_cluster::LccpKeyframeSegmenter<pcl::PointXYZRGB> lccp;
-  * lccp.setInputCloud (organized);
-  * lccp.setIndices (features);
-  * std::vector<pcl::PointIndices> clusters;
-  * lccp.extract (clusters);   // largest first
-  * \endcode
-  */
+ * pcl::LCCPSegmentation, and returns the features (setIndices) grouped by the
+ * segment of their point.
+ *
+ * The whole cloud is segmented (the points are converted to PointXYZRGBA, the
+ * type PCL instantiates both classes for, and, with the single camera
+ * transform, moved into the camera frame given by the cloud's viewpoint,
+ * since that transform assumes the camera at the origin looking along +z);
+ * each feature then takes its point's
+ * LCCP segment. A feature whose point has no segment (non-finite, or a voxel
+ * the supervoxels left unlabelled) becomes a cluster of its own. Without
+ * indices, every finite point is a "feature".
+ *
+ * Defaults are those of PCL's LCCP example (pcl/examples/segmentation/
+ * example_lccp_segmentation.cpp): voxel 7.5 mm, seed 3 cm, colour importance
+ * 0, spatial 1, normal 4, single camera transform (Kinect clouds with the
+ * camera at the origin), concavity tolerance 20 degrees, smoothness check 0.1,
+ * sanity check on, k-factor 0, minimal segment size 3 supervoxels.
+ *
+ * It is also a KeyframeSegmenter, so that the live pipeline can use it in
+ * place of the paper's keyframe stage (LiveClustering::setKeyframeSegmenter):
+ * the keyframe's cloud must then be the organized RGB-D frame, world frame,
+ * viewpoint = camera pose, with the features selected by indices.
+ *
+ * \code
+ * pcl::live_cluster::LccpKeyframeSegmenter<pcl::PointXYZRGB> lccp;
+ * lccp.setInputCloud (organized);
+ * lccp.setIndices (features);
+ * std::vector<pcl::PointIndices> clusters;
+ * lccp.extract (clusters);   // largest first
+ * \endcode
+ */
 template <typename PointT>
-class LccpKeyframeSegmenter : public pcl::PCLBase<PointT>, public KeyframeSegmenter<PointT>
-{
+class LccpKeyframeSegmenter : public pcl::PCLBase<PointT>,
+                              public KeyframeSegmenter<PointT> {
   using BasePCLBase = pcl::PCLBase<PointT>;
 
 public:
@@ -72,60 +69,145 @@ public:
   using BasePCLBase::initCompute;
   using BasePCLBase::input_;
 
-  LccpKeyframeSegmenter () = default;
+  LccpKeyframeSegmenter() = default;
 
   /** \brief Sets the supervoxel voxel resolution, metres (default 0.0075). */
-  void setVoxelResolution (float metres) { voxel_resolution_ = metres; }
-  float getVoxelResolution () const { return voxel_resolution_; }
+  void
+  setVoxelResolution (float metres)
+  {
+    voxel_resolution_ = metres;
+  }
+  float
+  getVoxelResolution () const
+  {
+    return voxel_resolution_;
+  }
   /** \brief Sets the supervoxel seed resolution, metres (default 0.03). */
-  void setSeedResolution (float metres) { seed_resolution_ = metres; }
-  float getSeedResolution () const { return seed_resolution_; }
-  /** \brief Sets the supervoxel colour, spatial and normal importances (default 0, 1, 4). */
-  void setImportances (float colour, float spatial, float normal)
+  void
+  setSeedResolution (float metres)
+  {
+    seed_resolution_ = metres;
+  }
+  float
+  getSeedResolution () const
+  {
+    return seed_resolution_;
+  }
+  /** \brief Sets the supervoxel colour, spatial and normal importances (default 0, 1,
+   * 4). */
+  void
+  setImportances (float colour, float spatial, float normal)
   {
     colour_importance_ = colour;
     spatial_importance_ = spatial;
     normal_importance_ = normal;
   }
   /** \brief Sets SupervoxelClustering::setUseSingleCameraTransform (default true). */
-  void setUseSingleCameraTransform (bool use) { single_camera_transform_ = use; }
+  void
+  setUseSingleCameraTransform (bool use)
+  {
+    single_camera_transform_ = use;
+  }
   /** \brief Sets the LCCP concavity tolerance, degrees (default 20). */
-  void setConcavityTolerance (float degrees) { concavity_tolerance_ = degrees; }
-  float getConcavityTolerance () const { return concavity_tolerance_; }
-  /** \brief Sets the LCCP smoothness threshold (default 0.1; negative: no smoothness check). */
-  void setSmoothnessThreshold (float threshold) { smoothness_threshold_ = threshold; }
-  float getSmoothnessThreshold () const { return smoothness_threshold_; }
+  void
+  setConcavityTolerance (float degrees)
+  {
+    concavity_tolerance_ = degrees;
+  }
+  float
+  getConcavityTolerance () const
+  {
+    return concavity_tolerance_;
+  }
+  /** \brief Sets the LCCP smoothness threshold (default 0.1; negative: no smoothness
+   * check). */
+  void
+  setSmoothnessThreshold (float threshold)
+  {
+    smoothness_threshold_ = threshold;
+  }
+  float
+  getSmoothnessThreshold () const
+  {
+    return smoothness_threshold_;
+  }
   /** \brief Sets the LCCP sanity criterion (default on). */
-  void setSanityCheck (bool check) { sanity_check_ = check; }
+  void
+  setSanityCheck (bool check)
+  {
+    sanity_check_ = check;
+  }
   /** \brief Sets the LCCP k-factor (default 0; 1 = extended convexity). */
-  void setKFactor (std::uint32_t k) { k_factor_ = k; }
+  void
+  setKFactor (std::uint32_t k)
+  {
+    k_factor_ = k;
+  }
   /** \brief Sets the LCCP minimal segment size, supervoxels (default 3). */
-  void setMinSegmentSize (std::uint32_t supervoxels) { min_segment_size_ = supervoxels; }
-  std::uint32_t getMinSegmentSize () const { return min_segment_size_; }
+  void
+  setMinSegmentSize (std::uint32_t supervoxels)
+  {
+    min_segment_size_ = supervoxels;
+  }
+  std::uint32_t
+  getMinSegmentSize () const
+  {
+    return min_segment_size_;
+  }
 
   /** \brief Segments the cloud and groups the features by segment; \a clusters
-    * sorted largest first (ties: smaller first index first), each sorted. */
-  void extract (std::vector<pcl::PointIndices>& clusters);
+   * sorted largest first (ties: smaller first index first), each sorted. */
+  void
+  extract (std::vector<pcl::PointIndices>& clusters);
 
   /** \brief KeyframeSegmenter: extract on the keyframe's organized cloud and
-    * \a features; the cloud is released afterwards. \return false when the
-    * cloud is not organized or the parameters are invalid. */
+   * \a features; the cloud is released afterwards. \return false when the
+   * cloud is not organized or the parameters are invalid. */
   bool
-  segmentKeyframe (const Keyframe<PointT>& keyframe, const pcl::IndicesPtr& features,
+  segmentKeyframe (const Keyframe<PointT>& keyframe,
+                   const pcl::IndicesPtr& features,
                    std::vector<pcl::PointIndices>& clusters) override;
-  bool requiresOrganizedCloud () const override { return true; }
-  double lastSegmentationMs () const override { return timings_.total_ms; }
-  std::string segmenterName () const override { return "lccp"; }
+  bool
+  requiresOrganizedCloud () const override
+  {
+    return true;
+  }
+  double
+  lastSegmentationMs () const override
+  {
+    return timings_.total_ms;
+  }
+  std::string
+  segmenterName () const override
+  {
+    return "lccp";
+  }
 
   /** \brief The LCCP segment of every point of the last extract (0: none). */
-  const std::vector<std::uint32_t>& getPointLabels () const { return point_labels_; }
+  const std::vector<std::uint32_t>&
+  getPointLabels () const
+  {
+    return point_labels_;
+  }
   /** \brief Number of supervoxels of the last extract. */
-  std::size_t getSupervoxelCount () const { return supervoxels_; }
+  std::size_t
+  getSupervoxelCount () const
+  {
+    return supervoxels_;
+  }
   /** \brief Timing of the last extract. */
-  const LccpTimings& getTimings () const { return timings_; }
+  const LccpTimings&
+  getTimings () const
+  {
+    return timings_;
+  }
 
 protected:
-  std::string getClassName () const { return "LccpKeyframeSegmenter"; }
+  std::string
+  getClassName () const
+  {
+    return "LccpKeyframeSegmenter";
+  }
 
 private:
   float voxel_resolution_ = 0.0075f;

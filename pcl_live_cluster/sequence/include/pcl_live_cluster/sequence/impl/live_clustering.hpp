@@ -4,80 +4,80 @@
  */
 #pragma once
 
-#include <pcl_live_cluster/sequence/impl/little_endian.h>
-#include <pcl_live_cluster/sequence/live_clustering.h>
-
 #include <pcl/common/time.h>
 #include <pcl/console/print.h>
 #include <pcl/type_traits.h>
 
+#include <pcl_live_cluster/sequence/impl/little_endian.h>
+#include <pcl_live_cluster/sequence/live_clustering.h>
+
 #include <cstring>
 #include <numeric>
 
-namespace pcl
-{
-namespace live_cluster
-{
-namespace detail
-{
+namespace pcl {
+namespace live_cluster {
+namespace detail {
 /** Opening of the live pipeline's part of a checkpoint's user blob. */
 constexpr char kLiveStateMagic[8] = {'P', 'L', 'C', 'L', 'I', 'V', 'E', '\0'};
 constexpr std::uint32_t kLiveStateVersion = 1;
 } // namespace detail
 
 template <typename PointT>
-LiveClustering<PointT>::LiveClustering ()
+LiveClustering<PointT>::LiveClustering()
 {
-  result_ = std::make_shared<SequenceClusteringResult> ();
-  thread_ = std::thread ([this] { worker (); });
-  refresh_thread_ = std::thread ([this] { refresher (); });
+  result_ = std::make_shared<SequenceClusteringResult>();
+  thread_ = std::thread ([this] { worker(); });
+  refresh_thread_ = std::thread ([this] { refresher(); });
 }
 
 template <typename PointT>
-LiveClustering<PointT>::~LiveClustering ()
+LiveClustering<PointT>::~LiveClustering()
 {
   {
     std::lock_guard<std::mutex> lock (mutex_);
     stop_ = true;
   }
-  work_cv_.notify_all ();
-  refresh_cv_.notify_all ();
-  thread_.join ();
-  refresh_thread_.join ();
+  work_cv_.notify_all();
+  refresh_cv_.notify_all();
+  thread_.join();
+  refresh_thread_.join();
 }
 
-template <typename PointT> void
+template <typename PointT>
+void
 LiveClustering<PointT>::setMinObservations (unsigned int n)
 {
   std::lock_guard<std::mutex> lock (mutex_);
   accumulator_.setMinObservations (n);
 }
 
-template <typename PointT> void
+template <typename PointT>
+void
 LiveClustering<PointT>::setMarkovParameters (const MarkovClusteringParameters& params)
 {
   std::lock_guard<std::mutex> lock (mutex_);
   mcl_params_ = params;
 }
 
-template <typename PointT> void
+template <typename PointT>
+void
 LiveClustering<PointT>::setResultCallback (ResultCallback callback)
 {
   std::lock_guard<std::mutex> lock (mutex_);
   callback_ = std::move (callback);
 }
 
-template <typename PointT> std::vector<std::uint64_t>
-LiveClustering<PointT>::featureIds (const Keyframe<PointT>& keyframe, const pcl::Indices& features)
+template <typename PointT>
+std::vector<std::uint64_t>
+LiveClustering<PointT>::featureIds (const Keyframe<PointT>& keyframe,
+                                    const pcl::Indices& features)
 {
-  if (!keyframe.ids.empty ())
+  if (!keyframe.ids.empty())
     return keyframe.ids;
-  if constexpr (pcl::traits::has_label<PointT>::value)
-  {
-    if (id_source_ == IdSource::Automatic)
-    {
+  if constexpr (pcl::traits::has_label<PointT>::value) {
+    if (id_source_ == IdSource::Automatic) {
       std::vector<std::uint64_t> ids;
-      ids.reserve (features.size ());
+      ids.reserve (features.size());
       for (const auto i : features)
         ids.push_back ((*keyframe.cloud)[i].label);
       return ids;
@@ -86,85 +86,90 @@ LiveClustering<PointT>::featureIds (const Keyframe<PointT>& keyframe, const pcl:
   return association_.associate (*keyframe.cloud, features);
 }
 
-template <typename PointT> bool
-LiveClustering<PointT>::addKeyframe (const Keyframe<PointT>& keyframe, KeyframeReport* report)
+template <typename PointT>
+bool
+LiveClustering<PointT>::addKeyframe (const Keyframe<PointT>& keyframe,
+                                     KeyframeReport* report)
 {
-  if (!keyframe.cloud)
-  {
-    PCL_ERROR ("[pcl::live_cluster::LiveClustering::addKeyframe] The keyframe has no cloud!\n");
+  if (!keyframe.cloud) {
+    PCL_ERROR ("[pcl::live_cluster::LiveClustering::addKeyframe] The keyframe has no "
+               "cloud!\n");
     return false;
   }
   pcl::IndicesPtr features (new pcl::Indices);
   if (keyframe.indices)
     *features = *keyframe.indices;
-  else
-  {
-    features->resize (keyframe.cloud->size ());
-    std::iota (features->begin (), features->end (), 0);
+  else {
+    features->resize (keyframe.cloud->size());
+    std::iota (features->begin(), features->end(), 0);
   }
   for (const auto i : *features)
-    if (i < 0 || static_cast<std::size_t> (i) >= keyframe.cloud->size ())
-    {
-      PCL_ERROR ("[pcl::live_cluster::LiveClustering::addKeyframe] Feature index %d outside the cloud of %zu "
-                 "points!\n", static_cast<int> (i), keyframe.cloud->size ());
+    if (i < 0 || static_cast<std::size_t> (i) >= keyframe.cloud->size()) {
+      PCL_ERROR ("[pcl::live_cluster::LiveClustering::addKeyframe] Feature index %d "
+                 "outside the cloud of %zu "
+                 "points!\n",
+                 static_cast<int> (i),
+                 keyframe.cloud->size());
       return false;
     }
-  if (!keyframe.ids.empty () && keyframe.ids.size () != features->size ())
-  {
-    PCL_ERROR ("[pcl::live_cluster::LiveClustering::addKeyframe] %zu ids for %zu features!\n",
-               keyframe.ids.size (), features->size ());
+  if (!keyframe.ids.empty() && keyframe.ids.size() != features->size()) {
+    PCL_ERROR (
+        "[pcl::live_cluster::LiveClustering::addKeyframe] %zu ids for %zu features!\n",
+        keyframe.ids.size(),
+        features->size());
     return false;
   }
 
   std::string image_problem;
-  if (!checkKeyframeImage (*keyframe.cloud, keyframe.image, keyframe.intrinsics, image_problem))
-  {
-    PCL_ERROR ("[pcl::live_cluster::LiveClustering::addKeyframe] Unusable keyframe image: %s!\n",
-               image_problem.c_str ());
+  if (!checkKeyframeImage (
+          *keyframe.cloud, keyframe.image, keyframe.intrinsics, image_problem)) {
+    PCL_ERROR ("[pcl::live_cluster::LiveClustering::addKeyframe] Unusable keyframe "
+               "image: %s!\n",
+               image_problem.c_str());
     return false;
   }
 
   std::vector<pcl::PointIndices> clusters;
   KeyframeClusteringTimings timings;
-  if (segmenter_)
-  {
-    if (segmenter_->requiresOrganizedCloud () && !isOrganizedKeyframeCloud (*keyframe.cloud))
-    {
-      PCL_ERROR ("[pcl::live_cluster::LiveClustering::addKeyframe] The keyframe segmenter %s needs an organized "
+  if (segmenter_) {
+    if (segmenter_->requiresOrganizedCloud() &&
+        !isOrganizedKeyframeCloud (*keyframe.cloud)) {
+      PCL_ERROR ("[pcl::live_cluster::LiveClustering::addKeyframe] The keyframe "
+                 "segmenter %s needs an organized "
                  "cloud, not %u x %u points!\n",
-                 segmenter_->segmenterName ().c_str (), keyframe.cloud->width, keyframe.cloud->height);
+                 segmenter_->segmenterName().c_str(),
+                 keyframe.cloud->width,
+                 keyframe.cloud->height);
       return false;
     }
-    if (!segmenter_->segmentKeyframe (keyframe, features, clusters))
-    {
-      PCL_ERROR ("[pcl::live_cluster::LiveClustering::addKeyframe] The keyframe segmenter %s failed!\n",
-                 segmenter_->segmenterName ().c_str ());
+    if (!segmenter_->segmentKeyframe (keyframe, features, clusters)) {
+      PCL_ERROR ("[pcl::live_cluster::LiveClustering::addKeyframe] The keyframe "
+                 "segmenter %s failed!\n",
+                 segmenter_->segmenterName().c_str());
       return false;
     }
-    timings.total_ms = segmenter_->lastSegmentationMs ();
+    timings.total_ms = segmenter_->lastSegmentationMs();
   }
-  else
-  {
+  else {
     keyframe_stage_.setInputCloud (keyframe.cloud);
     keyframe_stage_.setIndices (features);
-    if (!keyframe.image.empty ())
+    if (!keyframe.image.empty())
       keyframe_stage_.setImage (keyframe.image, keyframe.intrinsics);
     else
-      keyframe_stage_.clearImage ();
+      keyframe_stage_.clearImage();
     keyframe_stage_.extract (clusters);
-    timings = keyframe_stage_.getTimings ();
+    timings = keyframe_stage_.getTimings();
   }
 
   const std::vector<std::uint64_t> ids = featureIds (keyframe, *features);
   std::unordered_map<pcl::index_t, int> cluster_of;
-  for (std::size_t c = 0; c < clusters.size (); ++c)
+  for (std::size_t c = 0; c < clusters.size(); ++c)
     for (const auto i : clusters[c].indices)
       cluster_of[i] = static_cast<int> (c);
-  std::vector<int> labels (features->size (), -1);
-  for (std::size_t k = 0; k < features->size (); ++k)
-  {
+  std::vector<int> labels (features->size(), -1);
+  for (std::size_t k = 0; k < features->size(); ++k) {
     const auto it = cluster_of.find ((*features)[k]);
-    if (it != cluster_of.end ())
+    if (it != cluster_of.end())
       labels[k] = it->second;
   }
 
@@ -173,29 +178,27 @@ LiveClustering<PointT>::addKeyframe (const Keyframe<PointT>& keyframe, KeyframeR
   {
     std::lock_guard<std::mutex> lock (mutex_);
     accumulated = accumulator_.addKeyframe (ids, labels);
-    for (std::size_t k = 0; k < features->size (); ++k)
-    {
+    for (std::size_t k = 0; k < features->size(); ++k) {
       if (labels[k] < 0 || ids[k] == INVALID_FEATURE_ID)
         continue;
       const PointT& p = (*keyframe.cloud)[(*features)[k]];
       MapFeature& m = map_[ids[k]];
-      m.position_sum += p.getVector3fMap ().template cast<double> ();
+      m.position_sum += p.getVector3fMap().template cast<double>();
       ++m.observations;
       m.r = p.r;
       m.g = p.g;
       m.b = p.b;
     }
-    for (std::size_t k = 0; k < features->size (); ++k)
+    for (std::size_t k = 0; k < features->size(); ++k)
       if (labels[k] >= 0 && ids[k] != INVALID_FEATURE_ID)
         changed_.insert (ids[k]);
     index = keyframes_added_++;
     if (schedule_ == Schedule::EveryKeyframe)
-      queue_.push_back (takeSnapshot ());
+      queue_.push_back (takeSnapshot());
   }
-  work_cv_.notify_one ();
+  work_cv_.notify_one();
 
-  if (report)
-  {
+  if (report) {
     report->clusters = std::move (clusters);
     report->ids = ids;
     report->labels = std::move (labels);
@@ -207,39 +210,42 @@ LiveClustering<PointT>::addKeyframe (const Keyframe<PointT>& keyframe, KeyframeR
   return true;
 }
 
-template <typename PointT> typename LiveClustering<PointT>::Snapshot
-LiveClustering<PointT>::takeSnapshot ()
+template <typename PointT>
+typename LiveClustering<PointT>::Snapshot
+LiveClustering<PointT>::takeSnapshot()
 {
   Snapshot s;
   pcl::StopWatch sw;
-  s.graph = std::make_shared<const CooccurrenceGraph> (accumulator_.graph ());
+  s.graph = std::make_shared<const CooccurrenceGraph> (accumulator_.graph());
   s.keyframes = keyframes_added_;
-  s.graph_ms = sw.getTime ();
+  s.graph_ms = sw.getTime();
   s.changed.swap (changed_);
   return s;
 }
 
-template <typename PointT> bool
-LiveClustering<PointT>::pending () const
+template <typename PointT>
+bool
+LiveClustering<PointT>::pending() const
 {
   if (schedule_ == Schedule::EveryKeyframe)
-    return !queue_.empty ();
+    return !queue_.empty();
   return keyframes_added_ > keyframes_done_;
 }
 
-template <typename PointT> bool
-LiveClustering<PointT>::incremental () const
+template <typename PointT>
+bool
+LiveClustering<PointT>::incremental() const
 {
   if (global_update_ == GlobalUpdate::Automatic)
     return schedule_ == Schedule::Latest;
   return global_update_ == GlobalUpdate::Incremental;
 }
 
-template <typename PointT> void
-LiveClustering<PointT>::refresher ()
+template <typename PointT>
+void
+LiveClustering<PointT>::refresher()
 {
-  for (;;)
-  {
+  for (;;) {
     std::shared_ptr<const CooccurrenceGraph> graph;
     IncrementalMarkovParameters params;
     std::size_t generation = 0;
@@ -249,7 +255,7 @@ LiveClustering<PointT>::refresher ()
       if (stop_)
         return;
       graph = std::move (refresh_graph_);
-      refresh_graph_.reset ();
+      refresh_graph_.reset();
       params.mcl = mcl_params_;
       generation = state_generation_;
     }
@@ -259,23 +265,24 @@ LiveClustering<PointT>::refresher ()
     std::lock_guard<std::mutex> lock (mutex_);
     if (generation != state_generation_)
       ; // a state was loaded meanwhile: this partition is of another map
-    else if (ok)
-    {
-      refresh_clusters_ = full.clusters ();
+    else if (ok) {
+      refresh_clusters_ = full.clusters();
       refresh_ready_ = true;
     }
     else
-      PCL_ERROR ("[pcl::live_cluster::LiveClustering::refresher] MCL refused the graph of %zu keyframes: %s\n",
-                 refresh_keyframes_, full.getLastError ().c_str ());
+      PCL_ERROR ("[pcl::live_cluster::LiveClustering::refresher] MCL refused the graph "
+                 "of %zu keyframes: %s\n",
+                 refresh_keyframes_,
+                 full.getLastError().c_str());
     refresh_running_ = false;
   }
 }
 
-template <typename PointT> void
-LiveClustering<PointT>::worker ()
+template <typename PointT>
+void
+LiveClustering<PointT>::worker()
 {
-  for (;;)
-  {
+  for (;;) {
     Snapshot snap;
     MarkovClusteringParameters params;
     ResultCallback callback;
@@ -288,25 +295,23 @@ LiveClustering<PointT>::worker ()
     std::vector<std::vector<std::uint64_t>> adopted;
     {
       std::unique_lock<std::mutex> lock (mutex_);
-      work_cv_.wait (lock, [this] { return stop_ || pending (); });
+      work_cv_.wait (lock, [this] { return stop_ || pending(); });
       if (stop_)
         return;
       running_ = true;
-      if (!queue_.empty ())
-      {
-        snap = std::move (queue_.front ());
-        queue_.pop_front ();
+      if (!queue_.empty()) {
+        snap = std::move (queue_.front());
+        queue_.pop_front();
       }
       else
-        snap = takeSnapshot ();
+        snap = takeSnapshot();
       params = mcl_params_;
       callback = callback_;
       previous = result_;
-      use_incremental = incremental ();
+      use_incremental = incremental();
       background_refresh = schedule_ == Schedule::Latest;
       refresh_interval = refresh_interval_;
-      if (refresh_outstanding_ && refresh_ready_)
-      {
+      if (refresh_outstanding_ && refresh_ready_) {
         adopted.swap (refresh_clusters_);
         adopted_keyframes = refresh_keyframes_;
         refresh_ready_ = false;
@@ -317,71 +322,69 @@ LiveClustering<PointT>::worker ()
         refresh_outstanding_ = false; // the refresh failed: a later one is tried
     }
 
-    auto result = std::make_shared<SequenceClusteringResult> ();
+    auto result = std::make_shared<SequenceClusteringResult>();
     const CooccurrenceGraph& graph = *snap.graph;
     result->keyframes = snap.keyframes;
-    result->features = graph.ids.size ();
-    result->edges = static_cast<std::size_t> (graph.probabilities.nonZeros ()) / 2;
+    result->features = graph.ids.size();
+    result->edges = static_cast<std::size_t> (graph.probabilities.nonZeros()) / 2;
     result->graph_ms = snap.graph_ms;
-    IncrementalMarkovParameters inc_params = incremental_.getParameters ();
+    IncrementalMarkovParameters inc_params = incremental_.getParameters();
     inc_params.mcl = params;
     incremental_.setParameters (inc_params);
     IncrementalMarkovReport report;
     pcl::StopWatch sw;
     if (!use_incremental)
       result->ok = incremental_.clusterAll (graph, &report);
-    else
-    {
+    else {
       // Changes since the graph of an outstanding refresh are applied again
       // on top of its partition once it is adopted.
       if (refresh_outstanding_ || adopt)
-        changed_since_refresh_.insert (snap.changed.begin (), snap.changed.end ());
+        changed_since_refresh_.insert (snap.changed.begin(), snap.changed.end());
       const std::unordered_set<std::uint64_t>* changed = &snap.changed;
-      if (adopt)
-      {
+      if (adopt) {
         incremental_.adopt (std::move (adopted));
         last_full_keyframes_ = adopted_keyframes;
         changed = &changed_since_refresh_;
       }
-      const bool due = refresh_interval > 0 && snap.keyframes >= last_full_keyframes_ + refresh_interval;
+      const bool due = refresh_interval > 0 &&
+                       snap.keyframes >= last_full_keyframes_ + refresh_interval;
       if (due && !background_refresh)
         result->ok = incremental_.clusterAll (graph, &report);
       else
         result->ok = incremental_.update (graph, *changed, &report);
       if (adopt)
-        changed_since_refresh_.clear ();
+        changed_since_refresh_.clear();
       if (result->ok && report.full)
         last_full_keyframes_ = snap.keyframes;
-      else if (result->ok && due && background_refresh && !refresh_outstanding_)
-      {
+      else if (result->ok && due && background_refresh && !refresh_outstanding_) {
         std::lock_guard<std::mutex> lock (mutex_);
         refresh_graph_ = snap.graph;
         refresh_keyframes_ = snap.keyframes;
         refresh_running_ = true;
         refresh_outstanding_ = true;
-        changed_since_refresh_.clear ();
-        refresh_cv_.notify_one ();
+        changed_since_refresh_.clear();
+        refresh_cv_.notify_one();
       }
     }
-    result->mcl_ms = sw.getTime ();
+    result->mcl_ms = sw.getTime();
     result->iterations = report.iterations;
     result->region_nodes = report.region_nodes;
     result->full = report.full;
-    if (result->ok)
-    {
-      tracker_.update (incremental_.clusters ());
-      result->labels = tracker_.labels ();
-      result->clusters = incremental_.clusters ().size ();
-      result->stability = tracker_.lastStability ();
+    if (result->ok) {
+      tracker_.update (incremental_.clusters());
+      result->labels = tracker_.labels();
+      result->clusters = incremental_.clusters().size();
+      result->stability = tracker_.lastStability();
     }
-    else
-    {
-      PCL_ERROR ("[pcl::live_cluster::LiveClustering::worker] MCL refused the co-occurrence graph of %zu "
-                 "keyframes; keeping the previous labels.\n", snap.keyframes);
+    else {
+      PCL_ERROR ("[pcl::live_cluster::LiveClustering::worker] MCL refused the "
+                 "co-occurrence graph of %zu "
+                 "keyframes; keeping the previous labels.\n",
+                 snap.keyframes);
       result->labels = previous->labels;
       result->clusters = previous->clusters;
     }
-    result->computed_at = std::chrono::steady_clock::now ();
+    result->computed_at = std::chrono::steady_clock::now();
     // The callback runs before the result is published, so that flush()
     // returns only after it.
     if (callback)
@@ -392,58 +395,69 @@ LiveClustering<PointT>::worker ()
       keyframes_done_ = snap.keyframes;
       running_ = false;
     }
-    done_cv_.notify_all ();
+    done_cv_.notify_all();
   }
 }
 
-template <typename PointT> typename LiveClustering<PointT>::ResultPtr
-LiveClustering<PointT>::clusterLabels () const
+template <typename PointT>
+typename LiveClustering<PointT>::ResultPtr
+LiveClustering<PointT>::clusterLabels() const
 {
   std::lock_guard<std::mutex> lock (mutex_);
   return result_;
 }
 
-template <typename PointT> double
-LiveClustering<PointT>::labelsAge () const
+template <typename PointT>
+double
+LiveClustering<PointT>::labelsAge() const
 {
   std::lock_guard<std::mutex> lock (mutex_);
-  if (result_->keyframes == 0 && result_->labels.empty ())
+  if (result_->keyframes == 0 && result_->labels.empty())
     return 0.0;
-  return std::chrono::duration<double> (std::chrono::steady_clock::now () - result_->computed_at).count ();
+  return std::chrono::duration<double> (std::chrono::steady_clock::now() -
+                                        result_->computed_at)
+      .count();
 }
 
-template <typename PointT> std::size_t
-LiveClustering<PointT>::keyframesAdded () const
+template <typename PointT>
+std::size_t
+LiveClustering<PointT>::keyframesAdded() const
 {
   std::lock_guard<std::mutex> lock (mutex_);
   return keyframes_added_;
 }
 
-template <typename PointT> void
-LiveClustering<PointT>::flush ()
+template <typename PointT>
+void
+LiveClustering<PointT>::flush()
 {
   std::unique_lock<std::mutex> lock (mutex_);
-  done_cv_.wait (lock, [this] { return keyframes_done_ >= keyframes_added_ && !running_ && queue_.empty (); });
+  done_cv_.wait (lock, [this] {
+    return keyframes_done_ >= keyframes_added_ && !running_ && queue_.empty();
+  });
 }
 
-template <typename PointT> std::unordered_map<std::uint64_t, MapFeature>
-LiveClustering<PointT>::mapFeatures () const
+template <typename PointT>
+std::unordered_map<std::uint64_t, MapFeature>
+LiveClustering<PointT>::mapFeatures() const
 {
   std::lock_guard<std::mutex> lock (mutex_);
   return map_;
 }
 
-template <typename PointT> CooccurrenceGraph
-LiveClustering<PointT>::graph () const
+template <typename PointT>
+CooccurrenceGraph
+LiveClustering<PointT>::graph() const
 {
   std::lock_guard<std::mutex> lock (mutex_);
-  return accumulator_.graph ();
+  return accumulator_.graph();
 }
 
-template <typename PointT> bool
+template <typename PointT>
+bool
 LiveClustering<PointT>::saveState (const std::string& path, std::string* error)
 {
-  flush ();
+  flush();
   std::lock_guard<std::mutex> lock (mutex_);
   std::vector<std::uint8_t> blob (detail::kLiveStateMagic, detail::kLiveStateMagic + 8);
   detail::putLE (blob, detail::kLiveStateVersion);
@@ -451,13 +465,12 @@ LiveClustering<PointT>::saveState (const std::string& path, std::string* error)
   tracker_.serialize (blob);
   // The map, sorted by id so that the same state gives the same bytes.
   std::vector<std::uint64_t> ids;
-  ids.reserve (map_.size ());
+  ids.reserve (map_.size());
   for (const auto& e : map_)
     ids.push_back (e.first);
-  std::sort (ids.begin (), ids.end ());
-  detail::putLE (blob, static_cast<std::uint64_t> (ids.size ()));
-  for (const auto id : ids)
-  {
+  std::sort (ids.begin(), ids.end());
+  detail::putLE (blob, static_cast<std::uint64_t> (ids.size()));
+  for (const auto id : ids) {
     const MapFeature& m = map_.at (id);
     detail::putLE (blob, id);
     detail::putLE (blob, m.observations);
@@ -467,28 +480,30 @@ LiveClustering<PointT>::saveState (const std::string& path, std::string* error)
     detail::putLE (blob, m.g);
     detail::putLE (blob, m.b);
   }
-  association_.map ().serialize (blob);
+  association_.map().serialize (blob);
   accumulator_.setUserBlob (std::move (blob));
   return accumulator_.save (path, error);
 }
 
-template <typename PointT> bool
+template <typename PointT>
+bool
 LiveClustering<PointT>::loadState (const std::string& path, std::string* error)
 {
-  flush ();
+  flush();
   CooccurrenceAccumulator accumulator;
   if (!accumulator.load (path, error))
     return false;
-  auto fail = [&] (const std::string& what)
-  {
+  auto fail = [&] (const std::string& what) {
     if (error)
       *error = path + ": " + what;
-    PCL_ERROR ("[pcl::live_cluster::LiveClustering::loadState] %s: %s\n", path.c_str (), what.c_str ());
+    PCL_ERROR ("[pcl::live_cluster::LiveClustering::loadState] %s: %s\n",
+               path.c_str(),
+               what.c_str());
     return false;
   };
-  const std::vector<std::uint8_t>& blob = accumulator.getUserBlob ();
-  const std::uint8_t* data = blob.data ();
-  const std::size_t size = blob.size ();
+  const std::vector<std::uint8_t>& blob = accumulator.getUserBlob();
+  const std::uint8_t* data = blob.data();
+  const std::size_t size = blob.size();
   std::size_t pos = 0;
   if (size < 8 || std::memcmp (data, detail::kLiveStateMagic, 8) != 0)
     return fail ("not a checkpoint of the live pipeline (no PLCLIVE state)");
@@ -496,7 +511,8 @@ LiveClustering<PointT>::loadState (const std::string& path, std::string* error)
   std::uint32_t version = 0;
   std::uint64_t keyframes = 0;
   if (!detail::getLE (data, size, pos, version) || version != detail::kLiveStateVersion)
-    return fail ("live pipeline state of unsupported version " + std::to_string (version));
+    return fail ("live pipeline state of unsupported version " +
+                 std::to_string (version));
   if (!detail::getLE (data, size, pos, keyframes))
     return fail ("truncated live pipeline state");
   ClusterIdTracker tracker;
@@ -510,49 +526,50 @@ LiveClustering<PointT>::loadState (const std::string& path, std::string* error)
     return fail ("truncated map");
   std::unordered_map<std::uint64_t, MapFeature> map;
   map.reserve (static_cast<std::size_t> (count));
-  for (std::uint64_t i = 0; i < count; ++i)
-  {
+  for (std::uint64_t i = 0; i < count; ++i) {
     std::uint64_t id = 0;
     MapFeature m;
-    bool ok = detail::getLE (data, size, pos, id) && detail::getLE (data, size, pos, m.observations);
+    bool ok = detail::getLE (data, size, pos, id) &&
+              detail::getLE (data, size, pos, m.observations);
     for (int k = 0; k < 3; ++k)
       ok = ok && detail::getLE (data, size, pos, m.position_sum[k]);
-    ok = ok && detail::getLE (data, size, pos, m.r) && detail::getLE (data, size, pos, m.g) &&
-         detail::getLE (data, size, pos, m.b);
+    ok = ok && detail::getLE (data, size, pos, m.r) &&
+         detail::getLE (data, size, pos, m.g) && detail::getLE (data, size, pos, m.b);
     if (!ok)
       return fail ("truncated map");
     map[id] = m;
   }
   FeatureAssociation<PointT> association;
-  association.setTolerance (association_.getTolerance ());
-  if (!association.map ().deserialize (blob, pos, &used, &why))
+  association.setTolerance (association_.getTolerance());
+  if (!association.map().deserialize (blob, pos, &used, &why))
     return fail (why);
 
   std::lock_guard<std::mutex> lock (mutex_);
   accumulator_.swapState (accumulator);
   map_.swap (map);
   tracker_ = tracker;
-  association_.map () = association.map ();
+  association_.map() = association.map();
   keyframes_added_ = keyframes_done_ = static_cast<std::size_t> (keyframes);
-  queue_.clear ();
-  changed_.clear ();
+  queue_.clear();
+  changed_.clear();
   // The partition of the incremental update is not saved: the first run after
   // a restore clusters the whole graph.
-  incremental_.clear ();
+  incremental_.clear();
   last_full_keyframes_ = keyframes_added_;
   ++state_generation_;
-  refresh_graph_.reset ();
+  refresh_graph_.reset();
   refresh_ready_ = false;
   refresh_outstanding_ = false;
-  changed_since_refresh_.clear ();
-  auto result = std::make_shared<SequenceClusteringResult> ();
-  result->labels = tracker_.labels ();
+  changed_since_refresh_.clear();
+  auto result = std::make_shared<SequenceClusteringResult>();
+  result->labels = tracker_.labels();
   result->keyframes = keyframes_added_;
-  result->computed_at = std::chrono::steady_clock::now ();
+  result->computed_at = std::chrono::steady_clock::now();
   result_ = result;
   return true;
 }
 } // namespace live_cluster
 } // namespace pcl
 
-#define PCL_INSTANTIATE_LiveClustering(T) template class pcl::live_cluster::LiveClustering<T>;
+#define PCL_INSTANTIATE_LiveClustering(T)                                              \
+  template class pcl::live_cluster::LiveClustering<T>;
