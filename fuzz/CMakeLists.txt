@@ -31,7 +31,7 @@ endforeach()
 set(PLC_FUZZ_TARGETS fuzz_keyframe_pcd fuzz_abc_graph fuzz_checkpoint)
 foreach(name ${PLC_FUZZ_TARGETS})
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE pcl_live_cluster)
+  target_link_libraries(${name} PRIVATE pcl_live_cluster ZLIB::ZLIB) # ZLIB: crc32_z
   target_compile_options(${name} PRIVATE
     -fsanitize=fuzzer,${PLC_FUZZ_SANITIZERS} ${PLC_FUZZ_NO_RECOVER} -fno-omit-frame-pointer ${PLC_WARNINGS})
   target_link_options(${name} PRIVATE -fsanitize=fuzzer,${PLC_FUZZ_SANITIZERS})

@@ -13,6 +13,7 @@
 #include <pcl_live_cluster/sequence/live_clustering.h>
 #include <pcl_live_cluster/sequence/markov_clustering.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <cstddef>
@@ -27,13 +28,16 @@ namespace plc = pcl::live_cluster;
 /** Writes the bytes to a per-process temporary file (the same path for every
  * call with this suffix) and returns its path, "" on failure. The process id
  * is zero-padded: a path of the same length in every run keeps the coverage
- * of the string code that copies it, and so a fixed-seed run, reproducible. */
+ * of the string code that copies it, and so a fixed-seed run, reproducible.
+ * In /dev/shm where there is one: the checkpoint target saves twice per input
+ * with two fsyncs each, about 30 ms on a disk and nothing on tmpfs. */
 inline std::string
 writeTempFile (const std::uint8_t* data, std::size_t size, const char* suffix)
 {
+  static const std::string dir = ::access ("/dev/shm", W_OK) == 0 ? "/dev/shm" : "/tmp";
   char pid[16];
   std::snprintf (pid, sizeof (pid), "%010ld", static_cast<long> (::getpid()));
-  const std::string path = std::string ("/tmp/plc_fuzz_") + pid + suffix;
+  const std::string path = dir + "/plc_fuzz_" + pid + suffix;
   std::FILE* f = std::fopen (path.c_str(), "wb");
   if (!f)
     return {};
@@ -119,17 +123,11 @@ abcGraph (const std::uint8_t* data, std::size_t size)
   return 1;
 }
 
-/** CRC-32 (zlib polynomial), as the checkpoint trailer uses. */
+/** CRC-32 as the checkpoint trailer has it (zlib's). */
 inline std::uint32_t
 crc32 (const std::uint8_t* p, std::size_t n)
 {
-  std::uint32_t crc = 0xFFFFFFFFu;
-  for (std::size_t i = 0; i < n; ++i) {
-    crc ^= p[i];
-    for (int k = 0; k < 8; ++k)
-      crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1u)));
-  }
-  return ~crc;
+  return static_cast<std::uint32_t> (::crc32_z (0, p, n));
 }
 
 /** CooccurrenceAccumulator::load and LiveClustering<PointXYZRGBL>::loadState,

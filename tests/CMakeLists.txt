@@ -16,7 +16,8 @@ target_compile_definitions(plc_test_support INTERFACE
 # Test tiers, as ctest labels (ctest -L / -LE):
 #   realdata  reads ../shared/data (mOSD, kitchen, realsense-box ...);
 #   slow      accuracy sweeps on generated data (70 graphs against mcl, the
-#             degradation sweep, whole synthetic sequences);
+#             degradation sweep, whole synthetic sequences, the masks'
+#             fusion figures, the incremental stage against from scratch);
 #   app       runs the built programs (exit codes, messages, files);
 #   unit      everything else;
 #   package   the installed package and the .deb (at the end of this file).
@@ -38,7 +39,9 @@ set(PLC_SLOW_TESTS
   MarkovClusteringReference.ThreadCountDoesNotMatter SequenceAppMethods.*
   SequenceEvaluation.GeneratedSceneEndToEnd SyntheticScene.EveryObjectIsVisible*
   SyntheticScene.BackProjectedDepth* KeyframeApp.BigUnorganizedCloudIsSubsampledAndClustered
-  IncrementalMarkovClustering.AStreamStaysCloseToFromScratchMclAtEveryCheckpoint)
+  IncrementalMarkovClustering.AStreamStaysCloseToFromScratchMclAtEveryCheckpoint
+  MaskSequenceApp.NoisyMasksFuse* MaskSequenceApp.MergedNeighboursAreSeparated*
+  LiveClusteringIncremental.LiveRunsRecluster* HardTabletop.EveryKindRenders*)
 set(PLC_APP_TESTS *App*.* *.*App* CrashSafety.* InputBounds.*)
 list(JOIN PLC_REALDATA_TESTS ":" plc_realdata)
 list(JOIN PLC_SLOW_TESTS ":" plc_slow)
@@ -67,6 +70,9 @@ foreach(src ${PLC_TEST_SOURCES})
       DISCOVERY_TIMEOUT 60)
   endforeach()
 endforeach()
+# fuzz/fuzz_targets.h: the checkpoint CRC is zlib's crc32_z.
+target_link_libraries(test_fuzz_regressions PRIVATE ZLIB::ZLIB)
+target_link_libraries(test_input_bounds PRIVATE ZLIB::ZLIB)
 if(PLC_WITH_MPI)
   target_compile_definitions(test_mcl_mpi PRIVATE PLC_MPIEXEC="${PLC_MPIEXEC}")
   target_compile_definitions(test_docs PRIVATE PLC_HAVE_MCL_MPI=1)
