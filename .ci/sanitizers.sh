@@ -82,7 +82,9 @@ if [[ " $phases " == *" fuzz "* ]]; then
 fi
 
 if [[ " $phases " == *" tsan "* ]]; then
+  # -g1: line tables for the reports, no variable info (compiles faster).
   phase "tsan configure" cmake -S . -B build/tsan "${common[@]}" \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" \
     -DCMAKE_CXX_FLAGS="-fsanitize=thread -fno-omit-frame-pointer" \
     -DCMAKE_EXE_LINKER_FLAGS=-fsanitize=thread \
     -DCMAKE_SHARED_LINKER_FLAGS=-fsanitize=thread

@@ -57,11 +57,31 @@ file(GLOB PLC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.
 if(NOT PLC_WITH_MPI)
   list(REMOVE_ITEM PLC_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_mcl_mpi.cpp)
 endif()
+# One precompiled header of the third-party headers every test includes
+# (gtest, PCL's cloud and I/O, Eigen, OpenCV core), built once and reused by
+# every test executable: parsing them is a third of a test's compile time, in
+# each of the three build trees of ./run_tests.sh. Not for test_header_only,
+# which defines PCL_NO_PRECOMPILE before its first PCL header.
+option(PLC_PRECOMPILED_TEST_HEADERS "Compile the tests with one precompiled header" ON)
+set(PLC_TEST_PCH_HEADERS
+  <gtest/gtest.h> <pcl/point_types.h> <pcl/point_cloud.h> <pcl/pcl_base.h> <pcl/io/pcd_io.h>
+  <pcl/console/print.h> <pcl/search/kdtree.h> <Eigen/Core> <Eigen/Geometry> <Eigen/Sparse>
+  <opencv2/core.hpp> <opencv2/imgproc.hpp> <filesystem> <fstream> <map> <memory> <sstream>
+  <string> <vector>)
+set(plc_test_pch_owner "")
 foreach(src ${PLC_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE pcl_live_cluster plc_test_support GTest::gtest_main)
   target_compile_options(${name} PRIVATE ${PLC_WARNINGS})
+  if(PLC_PRECOMPILED_TEST_HEADERS AND NOT name STREQUAL "test_header_only")
+    if(plc_test_pch_owner)
+      target_precompile_headers(${name} REUSE_FROM ${plc_test_pch_owner})
+    else()
+      target_precompile_headers(${name} PRIVATE ${PLC_TEST_PCH_HEADERS})
+      set(plc_test_pch_owner ${name})
+    endif()
+  endif()
   foreach(tier realdata slow app unit)
     gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
       TEST_FILTER "${PLC_TIER_FILTER_${tier}}" TEST_LIST ${name}_${tier}
