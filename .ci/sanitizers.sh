@@ -95,5 +95,7 @@ if [[ " $phases " == *" tsan "* ]]; then
   # Every tier of the two suites but realdata (the kitchen run: the same
   # threads as the synthetic sequences, on 20 times the frames). Tests of the
   # targets not built here carry no label and are left out by -L.
-  phase "tsan tests" ctest --test-dir build/tsan --output-on-failure -j2 -L 'unit|app|slow'
+  # Not the three accuracy sweeps against mcl: they run MCL on one thread.
+  phase "tsan tests" ctest --test-dir build/tsan --output-on-failure -j2 -L 'unit|app|slow' \
+    -E '^MarkovClusteringReference\.(RandomGraphs|SelectionAndRecovery|CooccurrenceLikeGraphs)$'
 fi

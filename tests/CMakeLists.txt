@@ -23,8 +23,9 @@ target_compile_definitions(plc_test_support INTERFACE
 #   package   the installed package and the .deb (at the end of this file).
 # The sanitizer trees run unit + app (.ci/sanitizers.sh): the accuracy tiers
 # exercise the same code on more data and find no memory errors there, at
-# ten times the Release cost. Lists are gtest filter patterns; the first tier
-# that matches wins (a name containing RealData, or ending in OnMosdScenes or
+# ten times the Release cost. Lists are test-name patterns ('*' wildcards,
+# matched by assign_tiers.cmake after one listing of each executable); the
+# first tier that matches wins (a name containing RealData, or ending in OnMosdScenes or
 # OnRealScenes, is realdata). A test that reads ../shared/data outside the
 # realdata tier fails (plc_test::sharedData checks PLC_TEST_TIER), so this
 # list cannot drift from the code.
@@ -43,13 +44,6 @@ set(PLC_SLOW_TESTS
   MaskSequenceApp.NoisyMasksFuse* MaskSequenceApp.MergedNeighboursAreSeparated*
   LiveClusteringIncremental.LiveRunsRecluster* HardTabletop.EveryKindRenders*)
 set(PLC_APP_TESTS *App*.* *.*App* CrashSafety.* InputBounds.*)
-list(JOIN PLC_REALDATA_TESTS ":" plc_realdata)
-list(JOIN PLC_SLOW_TESTS ":" plc_slow)
-list(JOIN PLC_APP_TESTS ":" plc_app)
-set(PLC_TIER_FILTER_realdata "${plc_realdata}")
-set(PLC_TIER_FILTER_slow "${plc_slow}-${plc_realdata}")
-set(PLC_TIER_FILTER_app "${plc_app}-${plc_realdata}:${plc_slow}")
-set(PLC_TIER_FILTER_unit "*-${plc_realdata}:${plc_slow}:${plc_app}")
 
 file(GLOB PLC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 # The MPI program's test (MclMpiApp.*, tier app) exists only where the
@@ -82,13 +76,19 @@ foreach(src ${PLC_TEST_SOURCES})
       set(plc_test_pch_owner ${name})
     endif()
   endif()
-  foreach(tier realdata slow app unit)
-    gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
-      TEST_FILTER "${PLC_TIER_FILTER_${tier}}" TEST_LIST ${name}_${tier}
-      PROPERTIES ENVIRONMENT "PLC_APP_DIR=${PROJECT_BINARY_DIR}/apps"
-                 ENVIRONMENT_MODIFICATION "PLC_TEST_TIER=set:${tier}" LABELS ${tier}
-      DISCOVERY_TIMEOUT 60)
-  endforeach()
+  gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
+    TEST_LIST ${name}_TESTS
+    PROPERTIES ENVIRONMENT "PLC_APP_DIR=${PROJECT_BINARY_DIR}/apps"
+    DISCOVERY_TIMEOUT 60)
+  # The tiers, after the discovered tests (assign_tiers.cmake).
+  set(tier_file ${CMAKE_CURRENT_BINARY_DIR}/${name}_tiers.cmake)
+  file(WRITE ${tier_file}
+    "set(PLC_TIER_TESTS \${${name}_TESTS})\n"
+    "set(PLC_TIER_PATTERNS_realdata [==[${PLC_REALDATA_TESTS}]==])\n"
+    "set(PLC_TIER_PATTERNS_slow [==[${PLC_SLOW_TESTS}]==])\n"
+    "set(PLC_TIER_PATTERNS_app [==[${PLC_APP_TESTS}]==])\n"
+    "include(${CMAKE_CURRENT_SOURCE_DIR}/assign_tiers.cmake)\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${tier_file})
 endforeach()
 # fuzz/fuzz_targets.h: the checkpoint CRC is zlib's crc32_z.
 target_link_libraries(test_fuzz_regressions PRIVATE ZLIB::ZLIB)
