@@ -9,6 +9,7 @@
 #include <pcl_live_cluster/visualization/headless_display.h>
 #include <pcl_live_cluster/visualization/keyframe_overlay.h>
 #include <pcl_live_cluster/visualization/map_render.h>
+#include <pcl_live_cluster/visualization/map_surroundings.h>
 
 #include <cstdlib>
 #include <fstream>
@@ -391,6 +392,84 @@ TEST (MapRender, InProcessWithAPrivateDisplay)
   // The private server is gone and DISPLAY is as before.
   const char* after = std::getenv ("DISPLAY");
   EXPECT_EQ (after ? std::string (after) : std::string(), before_value);
+}
+
+TEST (MapRender, SurroundingsAndOutlinesShowTheClustersInTheirScene)
+{
+  if (plc::HeadlessDisplay::findXvfb().empty() &&
+      !(std::getenv ("DISPLAY") &&
+        plc::HeadlessDisplay::canOpen (std::getenv ("DISPLAY")))) {
+    if (plc_test::inCI())
+      FAIL()
+          << "CI=true but there is no X display and no Xvfb (setup.sh installs xvfb)";
+    GTEST_SKIP() << "no X display and no Xvfb";
+  }
+  const fs::path dir = plc_test::tempDir ("render_scene");
+  const fs::path map_path = writeTwoClusterMap (dir);
+  pcl::PointCloud<pcl::PointXYZRGBL> map;
+  ASSERT_EQ (pcl::io::loadPCDFile (map_path.string(), map), 0);
+  std::vector<plc::KeyframePose> trajectory;
+  ASSERT_TRUE (plc::readTrajectory (dir.string(), trajectory));
+
+  // The scene: a red wall behind the two clusters, given as three overlapping
+  // "keyframes" of 1 cm points that MapSurroundings reduces to 2 cm voxels.
+  plc::MapSurroundings surroundings;
+  for (int k = 0; k < 3; ++k) {
+    pcl::PointCloud<pcl::PointXYZRGB> frame;
+    for (int i = 0; i < 300; ++i)
+      for (int j = 0; j < 150; ++j) {
+        pcl::PointXYZRGB p;
+        p.x = -1.5f + 0.01f * static_cast<float> (i) + 0.1f * static_cast<float> (k);
+        p.y = -0.75f + 0.01f * static_cast<float> (j);
+        p.z = 3.5f;
+        p.r = 200;
+        p.g = p.b = 60;
+        frame.push_back (p);
+      }
+    surroundings.add (frame);
+  }
+  const auto wall = surroundings.cloud();
+  EXPECT_GT (wall->size(), 10000u);
+  EXPECT_LT (wall->size(), 20000u) << "2 cm voxels of a 3.2 x 1.5 m wall";
+
+  plc::HeadlessDisplay display;
+  std::string error;
+  ASSERT_TRUE (display.ensure (&error)) << error;
+  plc::MapRenderOptions o;
+  o.width = 500;
+  o.height = 300;
+  o.titles = false;
+  o.outlines = false;
+  ASSERT_TRUE (plc::renderMap (map, trajectory, o, (dir / "bare.png").string(), &error))
+      << error;
+  o.surroundings = wall;
+  ASSERT_TRUE (plc::renderMap (map, trajectory, o, (dir / "wall.png").string(), &error))
+      << error;
+  o.outlines = true;
+  ASSERT_TRUE (
+      plc::renderMap (map, trajectory, o, (dir / "outlined.png").string(), &error))
+      << error;
+  const cv::Mat bare = cv::imread ((dir / "bare.png").string()),
+                with_wall = cv::imread ((dir / "wall.png").string()),
+                outlined = cv::imread ((dir / "outlined.png").string());
+  ASSERT_FALSE (bare.empty() || with_wall.empty() || outlined.empty());
+  // The wall, faint: 45 % of its red, the rest a grey just above the dark
+  // background (255 * (0.085 + 0.25) = 85): about (137, 74, 74).
+  const plc::PaletteColour faint{137, 74, 74};
+  EXPECT_EQ (countColour (bare, faint, 0, 500), 0);
+  EXPECT_GT (countColour (with_wall, faint, 0, 500), 500);
+  // The clusters stay in front of it, each on its side.
+  checkTwoClusterRender (dir / "wall.png", 500, 300);
+  checkTwoClusterRender (dir / "outlined.png", 500, 300);
+  // The boxes and ids add pixels of each cluster's colour, on its side only.
+  for (std::uint32_t c = 0; c < 2; ++c) {
+    const int x0 = c == 0 ? 0 : 250, x1 = c == 0 ? 250 : 500;
+    const int before = countColour (with_wall, plc::clusterColour (c), x0, x1),
+              after = countColour (outlined, plc::clusterColour (c), x0, x1);
+    EXPECT_GT (after, before + 40) << "cluster " << c;
+  }
+  o.outline_min_features = 0;
+  EXPECT_FALSE (plc::renderMap (map, trajectory, o, (dir / "x.png").string(), &error));
 }
 
 TEST (RenderApp, RendersTwoClustersLeftAndRightWithoutADisplay)

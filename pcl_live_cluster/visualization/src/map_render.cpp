@@ -5,8 +5,11 @@
 #include <pcl/io/pcd_io.h>
 #include <pcl/visualization/pcl_visualizer.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <vtkActor.h>
 #include <vtkAutoInit.h>
+#include <vtkBillboardTextActor3D.h>
 #include <vtkCamera.h>
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
@@ -38,6 +41,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -116,6 +120,95 @@ lineActor (const std::vector<Eigen::Vector3f>& vertices,
   actor->GetProperty()->SetLineWidth (static_cast<float> (width));
   actor->GetProperty()->LightingOff();
   return actor;
+}
+
+/** The oriented box of \a pts: principal axes of their covariance, the
+ * central 90 % along each (a few stray features must not blow it up). Its
+ * 8 corners, in the order of the bits (x, y, z) of the corner's index. */
+std::array<Eigen::Vector3f, 8>
+orientedBox (const std::vector<Eigen::Vector3f>& pts)
+{
+  Eigen::Vector3f mean = Eigen::Vector3f::Zero();
+  for (const auto& p : pts)
+    mean += p;
+  mean /= static_cast<float> (pts.size());
+  Eigen::Matrix3f cov = Eigen::Matrix3f::Zero();
+  for (const auto& p : pts)
+    cov += (p - mean) * (p - mean).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> eig (cov);
+  const Eigen::Matrix3f axes = eig.eigenvectors();
+  Eigen::Vector3f lo, hi;
+  for (int k = 0; k < 3; ++k) {
+    std::vector<float> t;
+    t.reserve (pts.size());
+    for (const auto& p : pts)
+      t.push_back ((p - mean).dot (axes.col (k)));
+    std::sort (t.begin(), t.end());
+    const std::size_t n = t.size();
+    lo[k] = t[static_cast<std::size_t> (0.05 * static_cast<double> (n - 1))];
+    hi[k] = t[static_cast<std::size_t> (0.95 * static_cast<double> (n - 1))];
+    // A flat cluster (a poster) still gets a visible box.
+    const float pad = std::max (0.005f, 0.05f * (hi[k] - lo[k]));
+    lo[k] -= pad;
+    hi[k] += pad;
+  }
+  std::array<Eigen::Vector3f, 8> corners;
+  for (int c = 0; c < 8; ++c) {
+    Eigen::Vector3f local (
+        (c & 1) ? hi[0] : lo[0], (c & 2) ? hi[1] : lo[1], (c & 4) ? hi[2] : lo[2]);
+    corners[static_cast<std::size_t> (c)] = mean + axes * local;
+  }
+  return corners;
+}
+
+/** A wire box in the cluster's colour around each cluster of at least
+ * \a min_features finite features, and its persistent id at the box's top. */
+void
+addClusterOutlines (const pcl::PointCloud<pcl::PointXYZRGBL>& map,
+                    int min_features,
+                    double point_size,
+                    int image_height,
+                    const Eigen::Vector3f& up,
+                    vtkRenderer* renderer)
+{
+  std::map<std::uint32_t, std::vector<Eigen::Vector3f>> members;
+  for (const auto& p : map)
+    if (p.label != kUnlabelled && std::isfinite (p.x) && std::isfinite (p.y) &&
+        std::isfinite (p.z))
+      members[p.label].emplace_back (p.x, p.y, p.z);
+  std::vector<Eigen::Vector3f> vertices;
+  std::vector<std::pair<int, int>> segments;
+  std::vector<std::array<unsigned char, 3>> colours;
+  const int font = std::max (10, image_height / 50);
+  for (const auto& [label, pts] : members) {
+    if (pts.size() < static_cast<std::size_t> (min_features))
+      continue;
+    const auto corners = orientedBox (pts);
+    const PaletteColour c = clusterColour (label);
+    const int base = static_cast<int> (vertices.size());
+    vertices.insert (vertices.end(), corners.begin(), corners.end());
+    for (int a = 0; a < 8; ++a)
+      for (int bit = 1; bit < 8; bit <<= 1)
+        if (!(a & bit)) { // the 12 edges: corners differing in one bit
+          segments.emplace_back (base + a, base + (a | bit));
+          colours.push_back ({c.r, c.g, c.b});
+        }
+    // The id at the box's highest corner in the view; a billboard faces the eye.
+    Eigen::Vector3f anchor = corners[0];
+    for (const auto& q : corners)
+      if (q.dot (up) > anchor.dot (up))
+        anchor = q;
+    auto text = vtkSmartPointer<vtkBillboardTextActor3D>::New();
+    text->SetInput (std::to_string (label).c_str());
+    text->SetPosition (anchor.x(), anchor.y(), anchor.z());
+    text->GetTextProperty()->SetFontSize (font);
+    text->GetTextProperty()->SetColor (c.r / 255.0, c.g / 255.0, c.b / 255.0);
+    text->GetTextProperty()->SetBold (1);
+    renderer->AddActor (text);
+  }
+  if (!segments.empty())
+    renderer->AddActor (
+        lineActor (vertices, segments, colours, std::max (1.5, 0.5 * point_size)));
 }
 } // namespace
 
@@ -283,11 +376,14 @@ renderMap (const pcl::PointCloud<pcl::PointXYZRGBL>& map,
   if (o.width < 1 || o.height < 1 || o.width > 16384 || o.height > 16384)
     return setError (error, method, "image size must be 1..16384 pixels per side");
   if (!std::isfinite (o.azimuth_deg) || !std::isfinite (o.elevation_deg) ||
-      !(o.point_size >= 0.0) || !(o.frustum_depth >= 0.0))
+      !(o.point_size >= 0.0) || !(o.frustum_depth >= 0.0) ||
+      !(o.surroundings_colour >= 0.0 && o.surroundings_colour <= 1.0) ||
+      o.outline_min_features < 1)
     return setError (
         error,
         method,
-        "azimuth / elevation must be finite, point size and frustum depth >= 0");
+        "azimuth / elevation must be finite, point size and frustum depth >= 0, "
+        "surroundings colour in [0, 1], outline_min_features >= 1");
   {
     const std::filesystem::path parent = std::filesystem::path (png_path).parent_path();
     std::error_code ec;
@@ -457,6 +553,37 @@ renderMap (const pcl::PointCloud<pcl::PointXYZRGBL>& map,
     }
   }
 
+  if (o.surroundings && !o.surroundings->empty()) {
+    // Faint: the points' colour blended towards a grey a little off the
+    // background, drawn smaller than the features.
+    const double bg =
+        0.299 * o.background[0] + 0.587 * o.background[1] + 0.114 * o.background[2];
+    const double grey = 255.0 * (bg < 0.5 ? bg + 0.25 : bg - 0.25);
+    const double a = o.surroundings_colour;
+    pcl::PointCloud<pcl::PointXYZRGB>::Ptr faint (
+        new pcl::PointCloud<pcl::PointXYZRGB> (*o.surroundings));
+    for (auto& p : *faint) {
+      p.r = static_cast<std::uint8_t> (a * p.r + (1.0 - a) * grey);
+      p.g = static_cast<std::uint8_t> (a * p.g + (1.0 - a) * grey);
+      p.b = static_cast<std::uint8_t> (a * p.b + (1.0 - a) * grey);
+    }
+    const double small = std::max (1.0, 0.5 * point_size);
+    pcl::visualization::PointCloudColorHandlerRGBField<pcl::PointXYZRGB> hs (faint);
+    viz.addPointCloud<pcl::PointXYZRGB> (faint, hs, "surroundings", v_clusters);
+    viz.setPointCloudRenderingProperties (
+        pcl::visualization::PCL_VISUALIZER_POINT_SIZE, small, "surroundings");
+    if (o.show_original) {
+      pcl::visualization::PointCloudColorHandlerRGBField<pcl::PointXYZRGB> ho (
+          o.surroundings);
+      viz.addPointCloud<pcl::PointXYZRGB> (
+          o.surroundings, ho, "surroundings_original", v_original);
+      viz.setPointCloudRenderingProperties (
+          pcl::visualization::PCL_VISUALIZER_POINT_SIZE,
+          small,
+          "surroundings_original");
+    }
+  }
+
   // Collect the renderers the map is shown in (the first, full-window one
   // stays hidden behind the two viewports when there are two).
   std::vector<vtkRenderer*> shown;
@@ -544,6 +671,10 @@ renderMap (const pcl::PointCloud<pcl::PointXYZRGBL>& map,
       r->AddActor (path_actor);
     }
   }
+
+  if (o.outlines && !shown.empty())
+    addClusterOutlines (
+        map, o.outline_min_features, point_size, o.height, up, shown[0]);
 
   // One camera for all viewports, so both show the same view.
   auto camera = vtkSmartPointer<vtkCamera>::New();

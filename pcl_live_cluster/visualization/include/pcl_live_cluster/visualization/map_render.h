@@ -40,6 +40,18 @@ struct MapRenderOptions {
   bool draw_trajectory = true; ///< polyline through the camera centres and the frustums
   double background[3] = {0.08, 0.08, 0.11}; ///< background colour, RGB in [0, 1]
   bool titles = true; ///< caption in each viewport (cluster / point counts)
+  /** The scene around the features (e.g. MapSurroundings::cloud (): the
+   * keyframes' points, voxel-downsampled), drawn small and faint under them so
+   * a cluster shows as the object it covers; null or empty: the features alone. */
+  pcl::PointCloud<pcl::PointXYZRGB>::ConstPtr surroundings;
+  /** Share of the surroundings' own colour, the rest the background's grey
+   * (default 0.45: the scene recognisable, the clusters still what stands out). */
+  double surroundings_colour = 0.45;
+  /** An oriented box (principal axes, the central 90 % of the features along
+   * each) in the cluster's colour around each cluster of at least
+   * outline_min_features features, labelled with its persistent id. */
+  bool outlines = true;
+  int outline_min_features = 8; ///< smallest cluster outlined, features
 };
 
 /** \brief Renders \a map (label = persistent cluster id, coloured with
