@@ -645,7 +645,7 @@ evaluateSequences (int argc, char** argv)
               "IoU>=0.8");
   for (std::size_t r = 0; r < positional.size(); ++r) {
     std::string error;
-    if (!plc::loadSequenceRun (positional[r], runs[r], error)) {
+    if (!plc::loadSequenceRun (positional[r], runs[r], &error)) {
       print_error ("%s\n", error.c_str());
       return -1;
     }

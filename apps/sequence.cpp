@@ -33,6 +33,7 @@
 #include <pcl_live_cluster/frontend/rgbd_keyframe_source.h>
 #include <pcl_live_cluster/frontend/rgbd_sequence.h>
 #include <pcl_live_cluster/io/keyframe_io.h>
+#include <pcl_live_cluster/io/run_output.h>
 #include <pcl_live_cluster/sequence/live_clustering.h>
 #include <pcl_live_cluster/visualization/headless_display.h>
 #include <pcl_live_cluster/visualization/keyframe_overlay.h>
@@ -41,7 +42,6 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
-#include <mutex>
 #include <sstream>
 
 using namespace pcl::console;
@@ -614,45 +614,25 @@ main (int argc, char** argv)
     print_info (": %zu keyframes already done\n", resume);
   }
 
-  std::mutex timings_mutex;
-  std::ofstream timings ((out / "timings.csv").string(),
-                         resume ? std::ios::app : std::ios::trunc);
-  if (!timings) {
-    print_error ("%s: cannot write\n", (out / "timings.csv").c_str());
-    return -1;
+  plc::RunOutputWriter output;
+  {
+    std::string why;
+    if (!output.open (out.string(), resume > 0, rgbd_source != nullptr, &why)) {
+      print_error ("%s\n", why.c_str());
+      return -1;
+    }
   }
-  if (!resume)
-    timings << "type,index,keyframes,features,edges,clusters,ms,graph_ms,stability\n";
-  // Why a keyframe of an RGB-D sequence has the features it has: the front
-  // end's counters at its frame (corner counts only where detection fell short).
-  std::ofstream frontend;
-  if (rgbd_source) {
-    frontend.open ((out / "frontend.csv").string(),
-                   resume ? std::ios::app : std::ios::trunc);
-    if (!resume)
-      frontend << "keyframe,frame,features,depth_valid_pct,tracks_in,lost_flow,lost_"
-                  "border,lost_depth,"
-                  "lost_reprojection,lost_3d,detection_wanted,detected,corners,corners_"
-                  "no_depth,"
-                  "corners_depth_step,corners_near_tracks\n";
-  }
-  std::ofstream trajectory ((out / "trajectory.csv").string(),
-                            resume ? std::ios::app : std::ios::trunc);
-  if (!resume)
-    trajectory << "keyframe,tx,ty,tz,qw,qx,qy,qz\n";
-  trajectory.precision (9);
-  // A resumed run continues the global rows' index where the stopped run left it.
-  std::size_t global_runs = 0;
-  if (resume) {
-    std::ifstream previous ((out / "timings.csv").string());
-    for (std::string line; std::getline (previous, line);)
-      global_runs += line.rfind ("global,", 0) == 0 ? 1 : 0;
-  }
-  live.setResultCallback ([&] (const plc::SequenceClusteringResult& r) {
-    std::lock_guard<std::mutex> lock (timings_mutex);
-    timings << "global," << global_runs++ << "," << r.keyframes << "," << r.features
-            << "," << r.edges << "," << r.clusters << "," << r.mcl_ms << ","
-            << r.graph_ms << "," << r.stability << "\n";
+  live.setResultCallback ([&output] (const plc::SequenceClusteringResult& r) {
+    plc::TimingRow row;
+    row.type = plc::TimingRow::Type::Global;
+    row.keyframes = r.keyframes;
+    row.features = r.features;
+    row.edges = r.edges;
+    row.clusters = r.clusters;
+    row.ms = r.mcl_ms;
+    row.graph_ms = r.graph_ms;
+    row.stability = r.stability;
+    output.addGlobal (row);
   });
 
   print_info ("Input: %s, %s; keyframe stage: %s\n",
@@ -742,14 +722,24 @@ main (int argc, char** argv)
       organized_ms += rgbd_source->organizedMs();
       const plc::FrameStatistics& fs_ = rgbd_source->keyframeStatistics();
       const std::size_t n = report.features.size();
-      frontend << index << "," << rgbd_source->keyframeFrameName() << "," << n << ","
-               << std::lround (100.0 * fs_.depth_valid_fraction) << "," << fs_.tracks_in
-               << "," << fs_.lost_flow << "," << fs_.lost_border << ","
-               << fs_.lost_depth << "," << fs_.lost_reprojection << "," << fs_.lost_3d
-               << "," << fs_.detection_wanted << "," << fs_.detected << ","
-               << fs_.corners << "," << fs_.corners_no_depth << ","
-               << fs_.corners_depth_step << "," << fs_.corners_near_tracks << "\n"
-               << std::flush;
+      plc::FrontendRow row;
+      row.keyframe = index;
+      row.frame = rgbd_source->keyframeFrameName();
+      row.features = n;
+      row.depth_valid_pct = std::lround (100.0 * fs_.depth_valid_fraction);
+      row.tracks_in = fs_.tracks_in;
+      row.lost_flow = fs_.lost_flow;
+      row.lost_border = fs_.lost_border;
+      row.lost_depth = fs_.lost_depth;
+      row.lost_reprojection = fs_.lost_reprojection;
+      row.lost_3d = fs_.lost_3d;
+      row.detection_wanted = fs_.detection_wanted;
+      row.detected = fs_.detected;
+      row.corners = fs_.corners;
+      row.corners_no_depth = fs_.corners_no_depth;
+      row.corners_depth_step = fs_.corners_depth_step;
+      row.corners_near_tracks = fs_.corners_near_tracks;
+      output.addFrontend (row);
       if (n < kFewFeatures) {
         const std::string why = fs_.shortfallReason();
         print_warn ("[keyframe %zu] %s: only %zu features%s%s\n",
@@ -764,23 +754,22 @@ main (int argc, char** argv)
     }
     features_in_keyframes += report.features.size();
     {
-      const Eigen::Vector4f& c = kf.cloud->sensor_origin_;
-      const Eigen::Quaternionf& q = kf.cloud->sensor_orientation_;
-      trajectory << index << "," << c[0] << "," << c[1] << "," << c[2] << "," << q.w()
-                 << "," << q.x() << "," << q.y() << "," << q.z() << "\n"
-                 << std::flush;
+      plc::TrajectoryRow row;
+      row.keyframe = index;
+      row.centre = kf.cloud->sensor_origin_.head<3>();
+      row.orientation = kf.cloud->sensor_orientation_;
+      output.addTrajectory (row);
     }
     {
-      std::ofstream csv ((out / "keyframes" / (stem + ".csv")).string());
-      csv << "feature_id,cluster\n";
-      for (std::size_t k = 0; k < report.ids.size(); ++k)
-        csv << report.ids[k] << "," << report.labels[k] << "\n";
+      const std::string csv = (out / "keyframes" / (stem + ".csv")).string();
+      std::string why;
+      if (!plc::writeKeyframeLabels (csv, {report.ids, report.labels}, &why)) {
+        print_error ("%s\n", why.c_str());
+        return -1;
+      }
     }
-    {
-      std::lock_guard<std::mutex> lock (timings_mutex);
-      timings << "keyframe," << index << ",1," << report.features.size() << ",,"
-              << report.clusters.size() << "," << report.timings.total_ms << ",,\n";
-    }
+    output.addKeyframe (
+        index, report.features.size(), report.clusters.size(), report.timings.total_ms);
     if (render && !kf.image.empty() && kf.intrinsics.valid() &&
         index % static_cast<std::size_t> (render_every) == 0) {
       // Figure 1: the keyframe's features in their clusters, and the
@@ -889,16 +878,17 @@ main (int argc, char** argv)
   }
   {
     // The same map with feature ids, for evaluation and for other tools.
-    std::ofstream csv ((out / "map_features.csv").string());
-    csv << "feature_id,x,y,z,cluster\n";
-    csv.precision (9);
+    std::vector<plc::MapFeatureRow> rows;
     for (const auto id : ids) {
       const auto it = map.find (id);
       if (it == map.end())
         continue;
-      const Eigen::Vector3d p = it->second.position();
-      csv << id << "," << p.x() << "," << p.y() << "," << p.z() << ","
-          << result->labels.at (id) << "\n";
+      rows.push_back ({id, it->second.position(), result->labels.at (id)});
+    }
+    std::string why;
+    if (!plc::writeMapFeatures ((out / "map_features.csv").string(), rows, &why)) {
+      print_error ("%s\n", why.c_str());
+      return -1;
     }
   }
   const std::string map_path = (out / "map.pcd").string();
@@ -916,8 +906,7 @@ main (int argc, char** argv)
   }
   if (render) {
     pcl::StopWatch sw;
-    trajectory.flush();
-    timings.flush();
+    output.flush();
     std::vector<plc::KeyframePose> poses;
     std::string why;
     if (!plc::readTrajectory (out.string(), poses, &why))

@@ -17,6 +17,7 @@
 #include <benchmark/benchmark.h>
 #include <pcl_live_cluster/evaluation/clustering_metrics.h>
 #include <pcl_live_cluster/evaluation/keyframe_stream.h>
+#include <pcl_live_cluster/io/run_output.h>
 #include <pcl_live_cluster/sequence/cooccurrence_accumulator.h>
 #include <pcl_live_cluster/sequence/incremental_markov_clustering.h>
 
@@ -24,40 +25,31 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
 
-namespace fs = std::filesystem;
 using namespace pcl::live_cluster;
 
 namespace {
-std::vector<StreamKeyframe>
-readRun (const std::string& dir)
+/** The keyframes/NAME.csv files of a pcl_live_cluster_sequence run, in order. */
+bool
+readRun (const std::string& dir, std::vector<StreamKeyframe>& run, std::string* error)
 {
-  std::vector<fs::path> files;
-  for (const auto& e : fs::directory_iterator (fs::path (dir) / "keyframes"))
-    if (e.path().extension() == ".csv")
-      files.push_back (e.path());
-  std::sort (files.begin(), files.end());
-  std::vector<StreamKeyframe> run;
-  for (const auto& f : files) {
-    std::ifstream in (f);
-    std::string line;
-    std::getline (in, line); // header
-    StreamKeyframe kf;
-    while (std::getline (in, line)) {
-      std::uint64_t id = 0;
-      int cluster = -1;
-      if (std::sscanf (line.c_str(), "%lu,%d", &id, &cluster) == 2) {
-        kf.ids.push_back (id);
-        kf.labels.push_back (cluster);
-      }
-    }
-    run.push_back (std::move (kf));
+  std::vector<KeyframeLabels> keyframes;
+  if (!readKeyframeLabelsFolder (dir, keyframes, error))
+    return false;
+  if (keyframes.empty()) {
+    *error = dir + "/keyframes: no keyframe CSV file (not a pcl_live_cluster_sequence "
+                   "output folder?)";
+    return false;
   }
-  return run;
+  run.clear();
+  for (auto& kf : keyframes) {
+    StreamKeyframe s;
+    s.ids = std::move (kf.ids);
+    s.labels = std::move (kf.labels);
+    run.push_back (std::move (s));
+  }
+  return true;
 }
 
 IncrementalMarkovParameters g_params;
@@ -218,8 +210,15 @@ main (int argc, char** argv)
     else if (!std::strcmp (argv[i], "--seed"))
       seed = static_cast<unsigned int> (std::atoi (argv[++i]));
   }
-  if (!replay.empty())
-    return runStream (readRun (replay), refresh, check);
+  if (!replay.empty()) {
+    std::vector<StreamKeyframe> run;
+    std::string error;
+    if (!readRun (replay, run, &error)) {
+      std::fprintf (stderr, "%s\n", error.c_str());
+      return 1;
+    }
+    return runStream (run, refresh, check);
+  }
   if (stream_keyframes > 0) {
     KeyframeStreamParameters p;
     p.keyframes = stream_keyframes;

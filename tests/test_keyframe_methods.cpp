@@ -118,7 +118,7 @@ runAndScore (const fs::path& dir,
   EXPECT_EQ (plc_test::runLogged (cmd, log), 0) << plc_test::readFile (log);
   plc::SequenceRunResult result;
   std::string error;
-  EXPECT_TRUE (plc::loadSequenceRun (out.string(), result, error)) << error;
+  EXPECT_TRUE (plc::loadSequenceRun (out.string(), result, &error)) << error;
   const auto s = plc::scoreSequenceRun (
       result, [&] (const Eigen::Vector3d& p) { return scene.objectAt (p, 0.02); });
   std::cout << method << " on a 12-frame 320x240 sweep: " << s.features

@@ -372,7 +372,7 @@ runNoisyMasks (const std::string& name,
   EXPECT_NE (log.find ("Masks: "), std::string::npos) << log;
   plc::SequenceRunResult run;
   std::string error;
-  EXPECT_TRUE (plc::loadSequenceRun ((dir / "out").string(), run, error)) << error;
+  EXPECT_TRUE (plc::loadSequenceRun ((dir / "out").string(), run, &error)) << error;
   const plc::SyntheticScene scene;
   const auto s = plc::scoreSequenceRun (
       run, [&] (const Eigen::Vector3d& p) { return scene.objectAt (p, 0.02); });
@@ -483,7 +483,7 @@ TEST (MaskSequenceApp, BadOrMissingMasksSkipTheirKeyframeWithAWarningNamingTheFi
   // The skipped keyframes' features are all unclustered (-1).
   plc::SequenceRunResult run;
   std::string error;
-  ASSERT_TRUE (plc::loadSequenceRun ((dir / "bad").string(), run, error)) << error;
+  ASSERT_TRUE (plc::loadSequenceRun ((dir / "bad").string(), run, &error)) << error;
   ASSERT_EQ (run.keyframes.size(), keyframe_frames.size());
   for (std::size_t k = 1; k <= 5; ++k)
     for (const auto& e : run.keyframes[k])

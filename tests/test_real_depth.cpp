@@ -63,7 +63,7 @@ runSequence (const fs::path& input,
   EXPECT_EQ (f.exit_code, 0) << plc_test::readFile (log);
   plc::SequenceRunResult run;
   std::string error;
-  if (!plc::loadSequenceRun (out.string(), run, error)) {
+  if (!plc::loadSequenceRun (out.string(), run, &error)) {
     ADD_FAILURE() << error;
     return f;
   }
@@ -412,7 +412,7 @@ TEST (RealSenseBox, DefaultMethodGivesTheObjectsTheirOwnClusters)
   // the depth the first frame has there.
   plc::SequenceRunResult run;
   std::string error;
-  ASSERT_TRUE (plc::loadSequenceRun ((dir / "out").string(), run, error)) << error;
+  ASSERT_TRUE (plc::loadSequenceRun ((dir / "out").string(), run, &error)) << error;
   plc::PinholeIntrinsics K;
   ASSERT_TRUE (plc::readIntrinsicsFile (box + "/camera-intrinsics.txt", K, &error))
       << error;

@@ -74,8 +74,8 @@ TEST (SequenceEvaluation, ScoresAgainstTruthOverTimeAndAcrossRuns)
             {});
   plc::SequenceRunResult a, b;
   std::string error;
-  ASSERT_TRUE (plc::loadSequenceRun ((dir / "a").string(), a, error)) << error;
-  ASSERT_TRUE (plc::loadSequenceRun ((dir / "b").string(), b, error)) << error;
+  ASSERT_TRUE (plc::loadSequenceRun ((dir / "a").string(), a, &error)) << error;
+  ASSERT_TRUE (plc::loadSequenceRun ((dir / "b").string(), b, &error)) << error;
   const plc::TruthFunction truth = [] (const Eigen::Vector3d& p) {
     return p.x() < 0 ? 1 : 2;
   };
@@ -110,9 +110,9 @@ TEST (SequenceEvaluation, ScoresAgainstTruthOverTimeAndAcrossRuns)
     std::ofstream bad (dir / "a" / "map_features.csv", std::ios::app);
     bad << "1,2,three,4,5\n";
   }
-  EXPECT_FALSE (plc::loadSequenceRun ((dir / "a").string(), a, error));
+  EXPECT_FALSE (plc::loadSequenceRun ((dir / "a").string(), a, &error));
   EXPECT_NE (error.find ("map_features.csv:6"), std::string::npos) << error;
-  EXPECT_FALSE (plc::loadSequenceRun ((dir / "none").string(), a, error));
+  EXPECT_FALSE (plc::loadSequenceRun ((dir / "none").string(), a, &error));
 }
 
 TEST (SequenceEvaluation, GeneratedSceneEndToEnd)
@@ -136,7 +136,7 @@ TEST (SequenceEvaluation, GeneratedSceneEndToEnd)
                           (dir / "log").string() + " 2>&1";
   ASSERT_EQ (std::system (cmd.c_str()), 0);
   plc::SequenceRunResult run;
-  ASSERT_TRUE (plc::loadSequenceRun ((dir / "out").string(), run, error)) << error;
+  ASSERT_TRUE (plc::loadSequenceRun ((dir / "out").string(), run, &error)) << error;
   const auto s = plc::scoreSequenceRun (
       run, [&] (const Eigen::Vector3d& p) { return scene.objectAt (p, 0.02); });
   std::cout << "synthetic sweep: " << s.features << " features, persistent ARI "

@@ -3,84 +3,58 @@
 
 #include <pcl_live_cluster/evaluation/clustering_metrics.h>
 #include <pcl_live_cluster/evaluation/sequence_evaluation.h>
-#include <pcl_live_cluster/io/csv_line.h>
+#include <pcl_live_cluster/io/run_output.h>
 
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
 #include <set>
-#include <sstream>
 
 namespace pcl {
 namespace live_cluster {
 namespace fs = std::filesystem;
 
 bool
-loadSequenceRun (const std::string& dir, SequenceRunResult& run, std::string& error)
+loadSequenceRun (const std::string& dir, SequenceRunResult& run, std::string* error)
 {
   run = SequenceRunResult();
-  const fs::path map_csv = fs::path (dir) / "map_features.csv";
-  std::ifstream in (map_csv);
-  if (!in) {
-    error = map_csv.string() +
-            ": cannot open (not a pcl_live_cluster_sequence output folder?)";
+  const std::string map_csv = (fs::path (dir) / "map_features.csv").string();
+  std::error_code ec;
+  if (!fs::exists (map_csv, ec)) {
+    if (error)
+      *error =
+          map_csv + ": cannot open (not a pcl_live_cluster_sequence output folder?)";
     return false;
   }
-  std::string line;
-  std::getline (in, line); // header
-  std::size_t number = 1;
-  while (std::getline (in, line)) {
-    ++number;
-    const auto f = splitCsvLine (line);
-    std::uint64_t key = 0;
-    double x, y, z, c;
-    if (f.size() != 5 || !parseCsvId (f[0], key) || !parseCsvNumber (f[1], x) ||
-        !parseCsvNumber (f[2], y) || !parseCsvNumber (f[3], z) ||
-        !parseCsvNumber (f[4], c)) {
-      error = map_csv.string() + ":" + std::to_string (number) +
-              ": expected feature_id,x,y,z,cluster";
-      return false;
-    }
-    run.clusters[key] = static_cast<std::uint32_t> (c);
-    run.positions[key] = Eigen::Vector3d (x, y, z);
+  std::vector<MapFeatureRow> map;
+  std::vector<KeyframeLabels> keyframes;
+  if (!readMapFeatures (map_csv, map, error) ||
+      !readKeyframeLabelsFolder (dir, keyframes, error))
+    return false;
+  for (const auto& r : map) {
+    run.clusters[r.id] = r.cluster;
+    run.positions[r.id] = r.position;
   }
-  std::vector<fs::path> files;
-  const fs::path kf_dir = fs::path (dir) / "keyframes";
-  if (fs::is_directory (kf_dir))
-    for (const auto& e : fs::directory_iterator (kf_dir))
-      if (e.path().extension() == ".csv")
-        files.push_back (e.path());
-  std::sort (files.begin(), files.end());
-  for (const auto& file : files) {
-    std::ifstream k (file);
-    std::getline (k, line);
+  for (const auto& kf : keyframes) {
     std::map<std::uint64_t, int> labels;
-    number = 1;
-    while (std::getline (k, line)) {
-      ++number;
-      const auto f = splitCsvLine (line);
-      std::uint64_t id = 0;
-      double c;
-      if (f.size() != 2 || !parseCsvId (f[0], id) || !parseCsvNumber (f[1], c)) {
-        error = file.string() + ":" + std::to_string (number) +
-                ": expected feature_id,cluster";
-        return false;
-      }
-      labels[id] = static_cast<int> (c);
-    }
+    for (std::size_t k = 0; k < kf.ids.size(); ++k)
+      labels[kf.ids[k]] = kf.labels[k];
     run.keyframes.push_back (labels);
   }
-  std::ifstream t (fs::path (dir) / "timings.csv");
+  // Without timings.csv the run has no stability figures (as before the
+  // reader was shared); a timings.csv that is there must be whole.
+  const std::string timings_csv = (fs::path (dir) / "timings.csv").string();
+  if (!fs::exists (timings_csv, ec))
+    return true;
+  std::vector<TimingRow> timings;
+  if (!readTimings (timings_csv, timings, error))
+    return false;
   bool first = true;
-  while (std::getline (t, line)) {
-    const auto f = splitCsvLine (line);
-    double s;
-    if (f.size() >= 9 && f[0] == "global" && parseCsvNumber (f[8], s)) {
+  for (const auto& t : timings)
+    if (t.type == TimingRow::Type::Global) {
       if (!first)
-        run.stability.push_back (s);
+        run.stability.push_back (t.stability);
       first = false;
     }
-  }
   return true;
 }
 

@@ -28,10 +28,14 @@ struct SequenceRunResult {
   std::vector<double> stability;
 };
 
-/** \brief Reads map_features.csv, keyframes/NAME.csv and timings.csv of \a dir.
- * \return false with \a error naming the file and the problem. */
+/** \brief Reads map_features.csv, keyframes/NAME.csv and timings.csv of \a dir
+ * (the run output readers of pcl_live_cluster/io/run_output.h; a run without
+ * timings.csv has no stability figures).
+ * \return false with \a error naming the file (and line) and the problem. */
 bool
-loadSequenceRun (const std::string& dir, SequenceRunResult& run, std::string& error);
+loadSequenceRun (const std::string& dir,
+                 SequenceRunResult& run,
+                 std::string* error = nullptr);
 
 /** \brief Scores of one run against ground truth. */
 struct SequenceScore {
