@@ -52,6 +52,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <memory>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -165,47 +166,6 @@ labelsFromClusters (std::size_t points,
   return label;
 }
 
-struct Parameters {
-  // feature-only
-  float ec_tolerance = 0.05f;
-  float cec_tolerance = 0.05f;
-  float cec_colour = 60.0f;
-  // dense
-  float pe_plane = 0.01f;
-  float pe_tolerance = 0.01f;
-  int pe_min_size = 1;
-  float rg_distance = 0.01f;
-  // RegionGrowingRGB: chosen on 9 learn scenes (every fifth): the normal test
-  // at 3 degrees is what separates objects from the table; colour (10/10
-  // before) alone leaks across blurred borders and splits textured boxes.
-  // Then on 9 others (learn2, 7, ..., 42): the colour tests (40/40 before:
-  // 0.65 on all 45) cost more than they give, so 255 turns them off (0.715);
-  // the normal test stays sharp (2.75 / 3.25 degrees: 0.59 / 0.70 on those 9
-  // against 0.74 at 3).
-  float rg_point_colour = 255.0f;
-  float rg_region_colour = 255.0f;
-  int rg_min_size = 600;
-  int rg_neighbours = 30;
-  float rg_smoothness = 3.0f; // degrees; 0: no normal test
-  float rg_curvature = 10.0f; // high: no point is kept from seeding by its curvature
-  float rg_normal_smoothing = 10.0f,
-        rg_depth_change = 0.02f; // IntegralImageNormalEstimation
-  float lccp_voxel = 0.0075f, lccp_seed = 0.03f, lccp_concavity = 20.0f,
-        lccp_smoothness = 0.1f;
-  int lccp_min_size = 3;
-  // dense mode of KeyframeClustering
-  float dense_alpha = 10.0f, dense_sigma = 0.4f;
-  double dense_beta = 5.0;
-  plc::LevelSelection dense_level = plc::LevelSelection::Association;
-  double dense_association = 0.5, dense_small = 0.02;
-  plc::DepthEdgeTerm<PointT> edges;
-  // sparse mode of KeyframeClustering (useSparseMode defaults; -sparse_* options)
-  float sparse_alpha = 0.0f, sparse_sigma = 0.0f;
-  plc::LevelSelection sparse_level = plc::LevelSelection::MergeCost;
-  double sparse_beta = 5.0, sparse_merge_cost = 0.2, sparse_association = 0.1,
-         sparse_small = 0.0;
-};
-
 /** The level choice of \a level with its threshold(s), for the method descriptions. */
 std::string
 describeLevel (plc::LevelSelection level,
@@ -238,137 +198,6 @@ describeLevel (plc::LevelSelection level,
                    small);
   else
     std::snprintf (buf, sizeof buf, "merge cost %g", merge_cost);
-  return buf;
-}
-
-std::string
-describe (const std::string& m,
-          const Parameters& p,
-          float alpha,
-          double beta,
-          float sigma,
-          int patch,
-          int bins)
-{
-  char buf[768];
-  if (m == "sparse") {
-    std::snprintf (buf,
-                   sizeof buf,
-                   "KeyframeClustering sparse mode: alpha %g, sigma %g, level: %s (no "
-                   "depth between features)",
-                   p.sparse_alpha,
-                   p.sparse_sigma,
-                   describeLevel (p.sparse_level,
-                                  p.sparse_beta,
-                                  p.sparse_merge_cost,
-                                  p.sparse_association,
-                                  p.sparse_small)
-                       .c_str());
-    return buf;
-  }
-  if (m == "paper" || m == "paper-best-level")
-    std::snprintf (buf,
-                   sizeof buf,
-                   "alpha %g, beta %g, sigma %g, patch %d, bins %d%s",
-                   alpha,
-                   beta,
-                   sigma,
-                   patch,
-                   bins,
-                   m == "paper"
-                       ? ""
-                       : "; level of the merge hierarchy picked with the ground truth");
-  else if (m == "dense-best-level")
-    std::snprintf (buf,
-                   sizeof buf,
-                   "dense, level of the merge hierarchy picked with the ground truth");
-  else if (m == "dense") {
-    char level[160];
-    if (p.dense_level == plc::LevelSelection::Association)
-      std::snprintf (level,
-                     sizeof level,
-                     "merges of association >= %g (clusters < %g of the features: any)",
-                     p.dense_association,
-                     p.dense_small);
-    else if (p.dense_level == plc::LevelSelection::Aic)
-      std::snprintf (level, sizeof level, "AIC beta %g", p.dense_beta);
-    else
-      std::snprintf (level, sizeof level, "merge cost");
-    std::snprintf (
-        buf,
-        sizeof buf,
-        "alpha %g, sigma %g, level: %s + DepthEdgeTerm (penalty %g, step %g px, <= %d "
-        "samples, fold %g, "
-        "jump %g (far side %g behind chord), invalid <= %d, max %g px, concavity %g "
-        "deg, occluder bridge %g deg, normal radius %d px, fold noise factor %g)",
-        p.dense_alpha,
-        p.dense_sigma,
-        level,
-        p.edges.getPenalty(),
-        p.edges.getSampleStep(),
-        p.edges.getMaxSamples(),
-        p.edges.getFoldTolerance(),
-        p.edges.getDepthJumpRatio(),
-        p.edges.getJumpChordTolerance(),
-        p.edges.getMaxInvalidSamples(),
-        p.edges.getMaxPixelDistance(),
-        p.edges.getConcavityAngle(),
-        p.edges.getOccluderBridgeAngle(),
-        p.edges.getNormalRadius(),
-        p.edges.getFoldNoiseFactor());
-  }
-  else if (m == "euclidean")
-    std::snprintf (
-        buf,
-        sizeof buf,
-        "EuclideanClusterExtraction on the features, tolerance %g m, min size 1",
-        p.ec_tolerance);
-  else if (m == "conditional")
-    std::snprintf (buf,
-                   sizeof buf,
-                   "ConditionalEuclideanClustering on the features, tolerance %g m, "
-                   "|patch-mean RGB difference| < %g",
-                   p.cec_tolerance,
-                   p.cec_colour);
-  else if (m == "plane-euclidean")
-    std::snprintf (buf,
-                   sizeof buf,
-                   "SACSegmentation plane RANSAC %g m, then EuclideanClusterExtraction "
-                   "%g m (min size %d) on the rest",
-                   p.pe_plane,
-                   p.pe_tolerance,
-                   p.pe_min_size);
-  else if (m == "region-growing")
-    std::snprintf (buf,
-                   sizeof buf,
-                   "RegionGrowingRGB, distance %g m, point colour %g, region colour "
-                   "%g, min size %d, %d neighbours, "
-                   "normal test %g deg (0: off; IntegralImageNormalEstimation, "
-                   "smoothing %g px, depth change %g), "
-                   "curvature %g; a feature outside every region takes the majority "
-                   "region of its 7x7 pixels",
-                   p.rg_distance,
-                   p.rg_point_colour,
-                   p.rg_region_colour,
-                   p.rg_min_size,
-                   p.rg_neighbours,
-                   p.rg_smoothness,
-                   p.rg_normal_smoothing,
-                   p.rg_depth_change,
-                   p.rg_curvature);
-  else if (m == "lccp")
-    std::snprintf (buf,
-                   sizeof buf,
-                   "SupervoxelClustering voxel %g m, seed %g m, single camera "
-                   "transform + LCCPSegmentation "
-                   "concavity %g deg, smoothness %g, sanity check, min segment %d",
-                   p.lccp_voxel,
-                   p.lccp_seed,
-                   p.lccp_concavity,
-                   p.lccp_smoothness,
-                   p.lccp_min_size);
-  else
-    buf[0] = '\0';
   return buf;
 }
 
@@ -591,7 +420,944 @@ toCloudIndices (const std::vector<pcl::PointIndices>& clusters,
       out[c].indices.push_back (features[static_cast<std::size_t> (i)]);
   return out;
 }
-} // namespace
+
+// ---------------------------------------------------------------- methods
+// The registry: one entry per method (a row or two of the tables), holding
+// what it runs and parsing its own flags. Every entry parses its flags even
+// when -methods leaves it out, so a bad flag fails whatever -methods says.
+
+/** The KeyframeClustering parameters of the paper rows (-alpha ... -bins),
+ * which the other keyframe-stage rows share (patch, bins) and the JSON lists. */
+struct SharedParameters {
+  float alpha = 0.0f, sigma = 0.0f;
+  double beta = 0.0;
+  int patch = 0, bins = 0;
+};
+
+/** One scene as every method sees it: the organized cloud, its features
+ * (detected once, for all methods) and each feature's object. */
+struct SceneInput {
+  std::string name;
+  Cloud::Ptr cloud;
+  pcl::IndicesPtr features, finite;
+  std::map<pcl::index_t, std::int64_t> truth;
+  double detect_ms = 0.0; ///< every row's time includes the feature detection
+};
+
+/** -per_point: per method and scene, the ARI over every labelled point. */
+using PointAri = std::map<std::string, std::vector<double>>;
+
+class Method {
+public:
+  virtual ~Method() = default;
+  /** The rows it adds (the first is its name in -methods; one run gives all). */
+  virtual std::vector<std::string>
+  rows () const = 0;
+  /** Its flags; false after printing why. */
+  virtual bool
+  parse (int /*argc*/, char** /*argv*/, const SharedParameters& /*shared*/)
+  {
+    return true;
+  }
+  /** What \a row runs, with its parameters (the header and the JSON). */
+  virtual std::string
+  describe (const std::string& row) const = 0;
+  /** Clusters the features of \a scene and adds its rows' scores to \a r;
+   * \a point_ari: null without -per_point. */
+  virtual void
+  run (const SceneInput& scene, SceneResult& r, PointAri* point_ari) = 0;
+};
+
+/** The best level of a merge hierarchy, picked with the ground truth: how much
+ * the level choice costs. */
+Score
+bestLevel (const plc::KeyframeClustering<PointT>& kc, const SceneInput& s)
+{
+  Score best;
+  best.ari = -1.0;
+  for (std::size_t l = 0; l < kc.getAgglomeration().levels.size(); ++l) {
+    const Score level = score (kc.getClustersAtLevel (l), *s.features, s.truth, 0.0);
+    if (level.ari > best.ari)
+      best = level;
+  }
+  return best;
+}
+
+/** paper, paper-best-level: KeyframeClustering with the paper's parameters. */
+class PaperMethod : public Method {
+public:
+  std::vector<std::string>
+  rows () const override
+  {
+    return {"paper", "paper-best-level"};
+  }
+  bool
+  parse (int, char**, const SharedParameters& shared) override
+  {
+    shared_ = shared;
+    kc_.setAlpha (shared.alpha);
+    kc_.setBeta (shared.beta);
+    kc_.setSigmaFraction (shared.sigma);
+    kc_.setPatchSize (shared.patch);
+    kc_.setBinsPerChannel (shared.bins);
+    return true;
+  }
+  std::string
+  describe (const std::string& row) const override
+  {
+    char buf[768];
+    std::snprintf (buf,
+                   sizeof buf,
+                   "alpha %g, beta %g, sigma %g, patch %d, bins %d%s",
+                   shared_.alpha,
+                   shared_.beta,
+                   shared_.sigma,
+                   shared_.patch,
+                   shared_.bins,
+                   row == "paper"
+                       ? ""
+                       : "; level of the merge hierarchy picked with the ground truth");
+    return buf;
+  }
+  void
+  run (const SceneInput& s, SceneResult& r, PointAri*) override
+  {
+    kc_.setInputCloud (s.cloud);
+    kc_.setIndices (s.features);
+    std::vector<pcl::PointIndices> clusters;
+    kc_.extract (clusters);
+    r.scores["paper"] =
+        score (clusters, *s.features, s.truth, s.detect_ms + kc_.getTimings().total_ms);
+    Score best = bestLevel (kc_, s);
+    best.ms = r.scores["paper"].ms;
+    r.scores["paper-best-level"] = best;
+  }
+
+private:
+  SharedParameters shared_;
+  plc::KeyframeClustering<PointT> kc_;
+};
+
+/** sparse: KeyframeClustering::useSparseMode (features and image only). */
+class SparseMethod : public Method {
+public:
+  std::vector<std::string>
+  rows () const override
+  {
+    return {"sparse"};
+  }
+  bool
+  parse (int argc, char** argv, const SharedParameters& shared) override
+  {
+    kc_.useSparseMode();
+    kc_.setPatchSize (shared.patch);
+    kc_.setBinsPerChannel (shared.bins);
+    float alpha = kc_.getAlpha(), sigma = kc_.getSigmaFraction();
+    double beta = kc_.getBeta(), threshold = -1.0,
+           small = kc_.getSmallClusterFraction();
+    std::string select;
+    parse_argument (argc, argv, "-sparse_alpha", alpha);
+    parse_argument (argc, argv, "-sparse_sigma", sigma);
+    parse_argument (argc, argv, "-sparse_beta", beta);
+    parse_argument (argc, argv, "-sparse_select", select);
+    parse_argument (argc, argv, "-sparse_threshold", threshold);
+    parse_argument (argc, argv, "-sparse_small", small);
+    kc_.setAlpha (alpha);
+    kc_.setSigmaFraction (sigma);
+    kc_.setBeta (beta);
+    kc_.setSmallClusterFraction (small);
+    if (!select.empty() && !setLevel (select))
+      return false;
+    const plc::LevelSelection level = kc_.getLevelSelection();
+    if (threshold >= 0.0 && level == plc::LevelSelection::MergeCost)
+      kc_.setMergeCostFraction (threshold);
+    else if (threshold >= 0.0 && (level == plc::LevelSelection::Association ||
+                                  level == plc::LevelSelection::CostliestMerge))
+      kc_.setMinAssociation (threshold);
+    else if (threshold >= 0.0 && level == plc::LevelSelection::PointCost)
+      kc_.setPointCost (threshold);
+    std::string levels_path;
+    parse_argument (argc, argv, "-sparse_dump_levels", levels_path);
+    if (!levels_path.empty()) {
+      levels_out_.open (levels_path);
+      levels_out_ << "scene level k residual aic linkage association chosen ari\n";
+    }
+    return true;
+  }
+  std::string
+  describe (const std::string&) const override
+  {
+    const plc::LevelSelection level = kc_.getLevelSelection();
+    const double merge_cost = level == plc::LevelSelection::PointCost
+                                  ? kc_.getPointCost()
+                                  : kc_.getMergeCostFraction();
+    char buf[768];
+    std::snprintf (buf,
+                   sizeof buf,
+                   "KeyframeClustering sparse mode: alpha %g, sigma %g, level: %s (no "
+                   "depth between features)",
+                   kc_.getAlpha(),
+                   kc_.getSigmaFraction(),
+                   describeLevel (level,
+                                  kc_.getBeta(),
+                                  merge_cost,
+                                  kc_.getMinAssociation(),
+                                  kc_.getSmallClusterFraction())
+                       .c_str());
+    return buf;
+  }
+  void
+  run (const SceneInput& s, SceneResult& r, PointAri* point_ari) override
+  {
+    kc_.setInputCloud (s.cloud);
+    kc_.setIndices (s.features);
+    std::vector<pcl::PointIndices> clusters;
+    kc_.extract (clusters);
+    r.scores["sparse"] =
+        score (clusters, *s.features, s.truth, s.detect_ms + kc_.getTimings().total_ms);
+    if (point_ari)
+      (*point_ari)["sparse"].push_back (
+          perPointAri (*s.cloud, plc::labelEveryPoint (*s.cloud, clusters)));
+    if (!levels_out_.is_open())
+      return;
+    const auto& agglomeration = kc_.getAgglomeration();
+    for (std::size_t l = 0; l < agglomeration.levels.size(); ++l) {
+      const auto& level = agglomeration.levels[l];
+      levels_out_ << r.name << ' ' << l << ' ' << level.num_clusters << ' '
+                  << level.residual << ' ' << level.aic << ' ' << level.linkage << ' '
+                  << level.association << ' ' << (l == agglomeration.chosen_level)
+                  << ' '
+                  << score (kc_.getClustersAtLevel (l), *s.features, s.truth, 0.0).ari
+                  << '\n';
+    }
+  }
+
+private:
+  /** -sparse_select. */
+  bool
+  setLevel (const std::string& select)
+  {
+    static const std::map<std::string, plc::LevelSelection> choices = {
+        {"aic", plc::LevelSelection::Aic},
+        {"cost", plc::LevelSelection::MergeCost},
+        {"assoc", plc::LevelSelection::Association},
+        {"costliest", plc::LevelSelection::CostliestMerge},
+        {"pointcost", plc::LevelSelection::PointCost}};
+    const auto it = choices.find (select);
+    if (it == choices.end()) {
+      print_error ("-sparse_select: unknown level choice '%s' (aic, cost, assoc, "
+                   "costliest, pointcost)\n",
+                   select.c_str());
+      return false;
+    }
+    kc_.setLevelSelection (it->second);
+    return true;
+  }
+
+  plc::KeyframeClustering<PointT> kc_;
+  std::ofstream levels_out_; ///< -sparse_dump_levels
+};
+
+/** dense, dense-best-level: KeyframeClustering + DepthEdgeTerm. */
+class DenseMethod : public Method {
+public:
+  std::vector<std::string>
+  rows () const override
+  {
+    return {"dense", "dense-best-level"};
+  }
+  bool
+  parse (int argc, char** argv, const SharedParameters& shared) override
+  {
+    // Dense mode: the parameters chosen on learn (depth_edge_term.h).
+    const plc::DenseModeParameters defaults;
+    alpha_ = defaults.alpha;
+    sigma_ = defaults.sigma_fraction;
+    beta_ = defaults.beta;
+    parse_argument (argc, argv, "-dense_alpha", alpha_);
+    parse_argument (argc, argv, "-dense_beta", beta_);
+    parse_argument (argc, argv, "-dense_sigma", sigma_);
+    parseEdgeOptions (argc, argv);
+    kc_.setAlpha (alpha_);
+    kc_.setBeta (beta_);
+    kc_.setSigmaFraction (sigma_);
+    kc_.setPatchSize (shared.patch);
+    kc_.setBinsPerChannel (shared.bins);
+    kc_.setPairwiseTerm (
+        [this] (const Cloud& c, const pcl::Indices& f, Eigen::Ref<Eigen::MatrixXf> d) {
+          edges_.apply (c, f, d);
+        });
+    // Level choice of dense mode (DenseModeParameters): MinMaxCut merges while
+    // the merged clusters' association is at least -dense_assoc; -dense_aic
+    // brings back the AIC with -dense_beta (the previous dense mode).
+    kc_.setLevelSelection (defaults.level_selection);
+    kc_.setMinAssociation (defaults.min_association);
+    kc_.setSmallClusterFraction (defaults.small_cluster_fraction);
+    double merge_cost = -1.0, association = -1.0, small = -1.0;
+    parse_argument (argc, argv, "-dense_merge_cost", merge_cost);
+    parse_argument (argc, argv, "-dense_assoc", association);
+    parse_argument (argc, argv, "-dense_small", small);
+    if (find_switch (argc, argv, "-dense_aic"))
+      kc_.setLevelSelection (plc::LevelSelection::Aic);
+    if (merge_cost >= 0.0) {
+      kc_.setLevelSelection (plc::LevelSelection::MergeCost);
+      kc_.setMergeCostFraction (merge_cost);
+    }
+    if (association >= 0.0) {
+      kc_.setLevelSelection (plc::LevelSelection::Association);
+      kc_.setMinAssociation (association);
+    }
+    if (small >= 0.0)
+      kc_.setSmallClusterFraction (small);
+    // Diagnostics: every level of each dense hierarchy, to study level choices.
+    std::string levels_path;
+    parse_argument (argc, argv, "-dump_levels", levels_path);
+    if (!levels_path.empty()) {
+      levels_out_.open (levels_path);
+      levels_out_ << "scene level k residual aic linkage association uncut ari\n";
+    }
+    return true;
+  }
+  std::string
+  describe (const std::string& row) const override
+  {
+    if (row == "dense-best-level")
+      return "dense, level of the merge hierarchy picked with the ground truth";
+    char level[160];
+    if (kc_.getLevelSelection() == plc::LevelSelection::Association)
+      std::snprintf (level,
+                     sizeof level,
+                     "merges of association >= %g (clusters < %g of the features: any)",
+                     kc_.getMinAssociation(),
+                     kc_.getSmallClusterFraction());
+    else if (kc_.getLevelSelection() == plc::LevelSelection::Aic)
+      std::snprintf (level, sizeof level, "AIC beta %g", beta_);
+    else
+      std::snprintf (level, sizeof level, "merge cost");
+    char buf[768];
+    std::snprintf (
+        buf,
+        sizeof buf,
+        "alpha %g, sigma %g, level: %s + DepthEdgeTerm (penalty %g, step %g px, <= %d "
+        "samples, fold %g, "
+        "jump %g (far side %g behind chord), invalid <= %d, max %g px, concavity %g "
+        "deg, occluder bridge %g deg, normal radius %d px, fold noise factor %g)",
+        alpha_,
+        sigma_,
+        level,
+        edges_.getPenalty(),
+        edges_.getSampleStep(),
+        edges_.getMaxSamples(),
+        edges_.getFoldTolerance(),
+        edges_.getDepthJumpRatio(),
+        edges_.getJumpChordTolerance(),
+        edges_.getMaxInvalidSamples(),
+        edges_.getMaxPixelDistance(),
+        edges_.getConcavityAngle(),
+        edges_.getOccluderBridgeAngle(),
+        edges_.getNormalRadius(),
+        edges_.getFoldNoiseFactor());
+    return buf;
+  }
+  void
+  run (const SceneInput& s, SceneResult& r, PointAri* point_ari) override
+  {
+    kc_.setInputCloud (s.cloud);
+    kc_.setIndices (s.features);
+    std::vector<pcl::PointIndices> clusters;
+    kc_.extract (clusters);
+    r.scores["dense"] =
+        score (clusters, *s.features, s.truth, s.detect_ms + kc_.getTimings().total_ms);
+    if (point_ari) {
+      (*point_ari)["dense"].push_back (
+          perPointAri (*s.cloud, plc::labelEveryPoint (*s.cloud, clusters)));
+      print_info (
+          "%s: dense per point %.3f\n", r.name.c_str(), (*point_ari)["dense"].back());
+    }
+    Score best = bestLevel (kc_, s);
+    if (levels_out_.is_open())
+      dumpLevels (s, r.name);
+    best.ms = r.scores["dense"].ms;
+    r.scores["dense-best-level"] = best;
+  }
+
+private:
+  /** -dense_penalty ... -dense_convex_bridge: the DepthEdgeTerm. */
+  void
+  parseEdgeOptions (int argc, char** argv)
+  {
+    float penalty = edges_.getPenalty(), step = edges_.getSampleStep(),
+          fold = edges_.getFoldTolerance(), jump = edges_.getDepthJumpRatio(),
+          maxpx = edges_.getMaxPixelDistance(),
+          jump_chord = edges_.getJumpChordTolerance();
+    int samples = edges_.getMaxSamples(), invalid = edges_.getMaxInvalidSamples();
+    float concavity = edges_.getConcavityAngle();
+    int normal_radius = edges_.getNormalRadius();
+    float bridge = edges_.getOccluderBridgeAngle(),
+          fold_noise = edges_.getFoldNoiseFactor();
+    parse_argument (argc, argv, "-dense_fold_noise", fold_noise);
+    float convex_bridge = edges_.getConvexBridgeAngle();
+    parse_argument (argc, argv, "-dense_convex_bridge", convex_bridge);
+    edges_.setConvexBridgeAngle (convex_bridge);
+    edges_.setFoldNoiseFactor (fold_noise);
+    parse_argument (argc, argv, "-dense_bridge", bridge);
+    edges_.setOccluderBridgeAngle (bridge);
+    parse_argument (argc, argv, "-dense_concavity", concavity);
+    parse_argument (argc, argv, "-dense_normal_radius", normal_radius);
+    edges_.setConcavityAngle (concavity);
+    edges_.setNormalRadius (normal_radius);
+    parse_argument (argc, argv, "-dense_penalty", penalty);
+    parse_argument (argc, argv, "-dense_step", step);
+    parse_argument (argc, argv, "-dense_samples", samples);
+    parse_argument (argc, argv, "-dense_fold", fold);
+    parse_argument (argc, argv, "-dense_jump", jump);
+    parse_argument (argc, argv, "-dense_jump_chord", jump_chord);
+    parse_argument (argc, argv, "-dense_invalid", invalid);
+    parse_argument (argc, argv, "-dense_maxpx", maxpx);
+    int fill = edges_.getFillHoles() ? 1 : 0, smooth = edges_.getSmoothDepth() ? 1 : 0;
+    parse_argument (argc, argv, "-dense_fill", fill);
+    parse_argument (argc, argv, "-dense_smooth", smooth);
+    edges_.setFillHoles (fill != 0);
+    edges_.setSmoothDepth (smooth != 0);
+    edges_.setPenalty (penalty);
+    edges_.setSampleStep (step);
+    edges_.setMaxSamples (samples);
+    edges_.setFoldTolerance (fold);
+    edges_.setDepthJumpRatio (jump);
+    edges_.setJumpChordTolerance (jump_chord);
+    edges_.setMaxInvalidSamples (invalid);
+    edges_.setMaxPixelDistance (maxpx);
+  }
+
+  /** -dump_levels: every level of the hierarchy, with the share of the pairs
+   * between the two clusters merged into it that the depth-edge term left uncut. */
+  void
+  dumpLevels (const SceneInput& s, const std::string& name)
+  {
+    const auto& agglomeration = kc_.getAgglomeration();
+    const auto d = kc_.getDistanceMatrix();
+    const auto& initial = agglomeration.initial_labels;
+    std::vector<int> parent (
+        agglomeration.levels.empty()
+            ? 0u
+            : static_cast<std::size_t> (agglomeration.levels.front().num_clusters));
+    for (std::size_t c = 0; c < parent.size(); ++c)
+      parent[c] = static_cast<int> (c);
+    for (std::size_t l = 0; l < agglomeration.levels.size(); ++l) {
+      const Score level_score =
+          score (kc_.getClustersAtLevel (l), *s.features, s.truth, 0.0);
+      double uncut = 0.0;
+      if (l > 0) {
+        const auto [a, b] = agglomeration.merges[l - 1];
+        std::size_t pairs = 0, kept = 0;
+        for (std::size_t i = 0; i < initial.size(); ++i)
+          if (parent[static_cast<std::size_t> (initial[i])] == a)
+            for (std::size_t j = 0; j < initial.size(); ++j)
+              if (parent[static_cast<std::size_t> (initial[j])] == b) {
+                ++pairs;
+                kept += d (static_cast<Eigen::Index> (i),
+                           static_cast<Eigen::Index> (j)) < edges_.getPenalty();
+              }
+        uncut =
+            pairs > 0 ? static_cast<double> (kept) / static_cast<double> (pairs) : 0.0;
+        for (int& q : parent)
+          if (q == b)
+            q = a;
+      }
+      const auto& level = agglomeration.levels[l];
+      levels_out_ << name << ' ' << l << ' ' << level.num_clusters << ' '
+                  << level.residual << ' ' << level.aic << ' ' << level.linkage << ' '
+                  << level.association << ' ' << uncut << ' ' << level_score.ari
+                  << '\n';
+    }
+  }
+
+  float alpha_ = 0.0f, sigma_ = 0.0f; ///< as given (the description)
+  double beta_ = 0.0;
+  plc::DepthEdgeTerm<PointT> edges_;
+  plc::KeyframeClustering<PointT> kc_;
+  std::ofstream levels_out_; ///< -dump_levels
+};
+
+/** euclidean: EuclideanClusterExtraction on the features alone. */
+class EuclideanMethod : public Method {
+public:
+  std::vector<std::string>
+  rows () const override
+  {
+    return {"euclidean"};
+  }
+  bool
+  parse (int argc, char** argv, const SharedParameters&) override
+  {
+    parse_argument (argc, argv, "-ec_tol", tolerance_);
+    return true;
+  }
+  std::string
+  describe (const std::string&) const override
+  {
+    char buf[256];
+    std::snprintf (
+        buf,
+        sizeof buf,
+        "EuclideanClusterExtraction on the features, tolerance %g m, min size 1",
+        tolerance_);
+    return buf;
+  }
+  void
+  run (const SceneInput& s, SceneResult& r, PointAri*) override
+  {
+    pcl::StopWatch sw;
+    // On a cloud of the features alone: the kd-tree then holds 300 points.
+    Cloud::Ptr fc (new Cloud);
+    pcl::copyPointCloud (*s.cloud, *s.features, *fc);
+    pcl::EuclideanClusterExtraction<PointT> ec;
+    ec.setClusterTolerance (tolerance_);
+    ec.setMinClusterSize (1);
+    ec.setMaxClusterSize (std::numeric_limits<int>::max());
+    ec.setInputCloud (fc);
+    std::vector<pcl::PointIndices> clusters;
+    ec.extract (clusters);
+    r.scores["euclidean"] = score (toCloudIndices (clusters, *s.features),
+                                   *s.features,
+                                   s.truth,
+                                   s.detect_ms + sw.getTime());
+  }
+
+private:
+  float tolerance_ = 0.05f;
+};
+
+/** conditional: ConditionalEuclideanClustering on the features, with a
+ * condition on their patches' mean colours. */
+class ConditionalMethod : public Method {
+public:
+  std::vector<std::string>
+  rows () const override
+  {
+    return {"conditional"};
+  }
+  bool
+  parse (int argc, char** argv, const SharedParameters& shared) override
+  {
+    patch_ = shared.patch;
+    parse_argument (argc, argv, "-cec_tol", tolerance_);
+    parse_argument (argc, argv, "-cec_colour", colour_);
+    return true;
+  }
+  std::string
+  describe (const std::string&) const override
+  {
+    char buf[256];
+    std::snprintf (buf,
+                   sizeof buf,
+                   "ConditionalEuclideanClustering on the features, tolerance %g m, "
+                   "|patch-mean RGB difference| < %g",
+                   tolerance_,
+                   colour_);
+    return buf;
+  }
+  void
+  run (const SceneInput& s, SceneResult& r, PointAri*) override
+  {
+    pcl::StopWatch sw;
+    const auto fc = patchMeanColours (*s.cloud, *s.features, patch_);
+    const float colour_sq = colour_ * colour_;
+    pcl::ConditionalEuclideanClustering<pcl::PointXYZRGB> cec;
+    cec.setInputCloud (fc);
+    cec.setClusterTolerance (tolerance_);
+    cec.setMinClusterSize (1);
+    cec.setMaxClusterSize (std::numeric_limits<int>::max());
+    cec.setConditionFunction (
+        [colour_sq] (const pcl::PointXYZRGB& a, const pcl::PointXYZRGB& b, float) {
+          const float dr = static_cast<float> (a.r) - b.r,
+                      dg = static_cast<float> (a.g) - b.g,
+                      db = static_cast<float> (a.b) - b.b;
+          return dr * dr + dg * dg + db * db < colour_sq;
+        });
+    std::vector<pcl::PointIndices> clusters;
+    cec.segment (clusters);
+    r.scores["conditional"] = score (toCloudIndices (clusters, *s.features),
+                                     *s.features,
+                                     s.truth,
+                                     s.detect_ms + sw.getTime());
+  }
+
+private:
+  int patch_ = 0;
+  float tolerance_ = 0.05f, colour_ = 60.0f;
+};
+
+/** plane-euclidean: the table plane by RANSAC, Euclidean clusters of the rest;
+ * each feature takes its point's segment. */
+class PlaneEuclideanMethod : public Method {
+public:
+  std::vector<std::string>
+  rows () const override
+  {
+    return {"plane-euclidean"};
+  }
+  bool
+  parse (int argc, char** argv, const SharedParameters&) override
+  {
+    parse_argument (argc, argv, "-pe_plane", plane_);
+    parse_argument (argc, argv, "-pe_tol", tolerance_);
+    parse_argument (argc, argv, "-pe_min", min_size_);
+    return true;
+  }
+  std::string
+  describe (const std::string&) const override
+  {
+    char buf[256];
+    std::snprintf (buf,
+                   sizeof buf,
+                   "SACSegmentation plane RANSAC %g m, then EuclideanClusterExtraction "
+                   "%g m (min size %d) on the rest",
+                   plane_,
+                   tolerance_,
+                   min_size_);
+    return buf;
+  }
+  void
+  run (const SceneInput& s, SceneResult& r, PointAri*) override
+  {
+    pcl::StopWatch sw;
+    pcl::SACSegmentation<PointT> sac;
+    sac.setOptimizeCoefficients (true);
+    sac.setModelType (pcl::SACMODEL_PLANE);
+    sac.setMethodType (pcl::SAC_RANSAC);
+    sac.setDistanceThreshold (plane_);
+    sac.setInputCloud (s.cloud);
+    sac.setIndices (s.finite);
+    pcl::PointIndices plane;
+    pcl::ModelCoefficients coefficients;
+    sac.segment (plane, coefficients);
+    std::vector<int> label (s.cloud->size(), -1);
+    for (const auto idx : plane.indices)
+      label[static_cast<std::size_t> (idx)] = 0; // the table
+    pcl::IndicesPtr rest (new pcl::Indices);
+    for (const auto idx : *s.finite)
+      if (label[static_cast<std::size_t> (idx)] != 0)
+        rest->push_back (idx);
+    pcl::EuclideanClusterExtraction<PointT> ec;
+    ec.setClusterTolerance (tolerance_);
+    ec.setMinClusterSize (min_size_);
+    ec.setMaxClusterSize (std::numeric_limits<int>::max());
+    ec.setInputCloud (s.cloud);
+    ec.setIndices (rest);
+    std::vector<pcl::PointIndices> objects_found;
+    ec.extract (objects_found);
+    for (std::size_t c = 0; c < objects_found.size(); ++c)
+      for (const auto idx : objects_found[c].indices)
+        label[static_cast<std::size_t> (idx)] = 1 + static_cast<int> (c);
+    r.scores["plane-euclidean"] = score (featuresBySegment (*s.features, label),
+                                         *s.features,
+                                         s.truth,
+                                         s.detect_ms + sw.getTime());
+  }
+
+private:
+  float plane_ = 0.01f, tolerance_ = 0.01f;
+  int min_size_ = 1;
+};
+
+/** region-growing: RegionGrowingRGB on the dense cloud; each feature takes its
+ * point's region (or its neighbourhood's majority). */
+class RegionGrowingMethod : public Method {
+public:
+  std::vector<std::string>
+  rows () const override
+  {
+    return {"region-growing"};
+  }
+  bool
+  parse (int argc, char** argv, const SharedParameters&) override
+  {
+    parse_argument (argc, argv, "-rg_dist", distance_);
+    parse_argument (argc, argv, "-rg_pcol", point_colour_);
+    parse_argument (argc, argv, "-rg_rcol", region_colour_);
+    parse_argument (argc, argv, "-rg_min", min_size_);
+    parse_argument (argc, argv, "-rg_k", neighbours_);
+    parse_argument (argc, argv, "-rg_smooth", smoothness_);
+    parse_argument (argc, argv, "-rg_curv", curvature_);
+    parse_argument (argc, argv, "-rg_nsmooth", normal_smoothing_);
+    parse_argument (argc, argv, "-rg_depth_change", depth_change_);
+    return true;
+  }
+  std::string
+  describe (const std::string&) const override
+  {
+    char buf[768];
+    std::snprintf (buf,
+                   sizeof buf,
+                   "RegionGrowingRGB, distance %g m, point colour %g, region colour "
+                   "%g, min size %d, %d neighbours, "
+                   "normal test %g deg (0: off; IntegralImageNormalEstimation, "
+                   "smoothing %g px, depth change %g), "
+                   "curvature %g; a feature outside every region takes the majority "
+                   "region of its 7x7 pixels",
+                   distance_,
+                   point_colour_,
+                   region_colour_,
+                   min_size_,
+                   neighbours_,
+                   smoothness_,
+                   normal_smoothing_,
+                   depth_change_,
+                   curvature_);
+    return buf;
+  }
+  void
+  run (const SceneInput& s, SceneResult& r, PointAri*) override
+  {
+    pcl::StopWatch sw;
+    pcl::search::KdTree<PointT>::Ptr tree (new pcl::search::KdTree<PointT>);
+    pcl::RegionGrowingRGB<PointT> rg;
+    rg.setInputCloud (s.cloud);
+    rg.setIndices (s.finite);
+    rg.setSearchMethod (tree);
+    rg.setDistanceThreshold (distance_);
+    rg.setPointColorThreshold (point_colour_);
+    rg.setRegionColorThreshold (region_colour_);
+    rg.setMinClusterSize (min_size_);
+    rg.setNumberOfNeighbours (static_cast<unsigned int> (neighbours_));
+    pcl::PointCloud<pcl::Normal>::Ptr normals (new pcl::PointCloud<pcl::Normal>);
+    pcl::IndicesPtr with_normal (new pcl::Indices);
+    if (smoothness_ > 0.0f) {
+      // Organized normals (integral images): fast, and region growing then
+      // also stops at folds, not only at colour changes.
+      pcl::IntegralImageNormalEstimation<PointT, pcl::Normal> ne;
+      ne.setNormalEstimationMethod (ne.AVERAGE_3D_GRADIENT);
+      ne.setMaxDepthChangeFactor (depth_change_);
+      ne.setNormalSmoothingSize (normal_smoothing_);
+      ne.setInputCloud (s.cloud);
+      ne.compute (*normals);
+      for (const auto idx : *s.finite)
+        if (pcl::isNormalFinite ((*normals)[idx]))
+          with_normal->push_back (idx);
+      rg.setIndices (with_normal);
+      rg.setInputNormals (normals);
+      rg.setNormalTestFlag (true);
+      rg.setSmoothnessThreshold (pcl::deg2rad (smoothness_));
+      rg.setCurvatureTestFlag (true);
+      rg.setCurvatureThreshold (curvature_);
+    }
+    std::vector<pcl::PointIndices> regions;
+    rg.extract (regions);
+    r.scores["region-growing"] =
+        score (featuresBySegment (*s.features,
+                                  labelsFromClusters (s.cloud->size(), regions),
+                                  static_cast<int> (s.cloud->width)),
+               *s.features,
+               s.truth,
+               s.detect_ms + sw.getTime());
+  }
+
+private:
+  float distance_ = 0.01f;
+  // Chosen on 9 learn scenes (every fifth): the normal test at 3 degrees is
+  // what separates objects from the table; colour (10/10 before) alone leaks
+  // across blurred borders and splits textured boxes. Then on 9 others
+  // (learn2, 7, ..., 42): the colour tests (40/40 before: 0.65 on all 45)
+  // cost more than they give, so 255 turns them off (0.715); the normal test
+  // stays sharp (2.75 / 3.25 degrees: 0.59 / 0.70 on those 9 against 0.74 at 3).
+  float point_colour_ = 255.0f, region_colour_ = 255.0f;
+  int min_size_ = 600, neighbours_ = 30;
+  float smoothness_ = 3.0f; // degrees; 0: no normal test
+  float curvature_ = 10.0f; // high: no point is kept from seeding by its curvature
+  float normal_smoothing_ = 10.0f,
+        depth_change_ = 0.02f; // IntegralImageNormalEstimation
+};
+
+/** lccp: LccpKeyframeSegmenter (supervoxels + LCCP) on the dense cloud. */
+class LccpMethod : public Method {
+public:
+  std::vector<std::string>
+  rows () const override
+  {
+    return {"lccp"};
+  }
+  bool
+  parse (int argc, char** argv, const SharedParameters&) override
+  {
+    parse_argument (argc, argv, "-lccp_voxel", voxel_);
+    parse_argument (argc, argv, "-lccp_seed", seed_);
+    parse_argument (argc, argv, "-lccp_concavity", concavity_);
+    parse_argument (argc, argv, "-lccp_smooth", smoothness_);
+    parse_argument (argc, argv, "-lccp_min", min_size_);
+    return true;
+  }
+  std::string
+  describe (const std::string&) const override
+  {
+    char buf[512];
+    std::snprintf (buf,
+                   sizeof buf,
+                   "SupervoxelClustering voxel %g m, seed %g m, single camera "
+                   "transform + LCCPSegmentation "
+                   "concavity %g deg, smoothness %g, sanity check, min segment %d",
+                   voxel_,
+                   seed_,
+                   concavity_,
+                   smoothness_,
+                   min_size_);
+    return buf;
+  }
+  void
+  run (const SceneInput& s, SceneResult& r, PointAri* point_ari) override
+  {
+    plc::LccpKeyframeSegmenter<PointT> lccp;
+    lccp.setVoxelResolution (voxel_);
+    lccp.setSeedResolution (seed_);
+    lccp.setConcavityTolerance (concavity_);
+    lccp.setSmoothnessThreshold (smoothness_);
+    lccp.setMinSegmentSize (static_cast<std::uint32_t> (min_size_));
+    lccp.setInputCloud (s.cloud);
+    lccp.setIndices (s.features);
+    std::vector<pcl::PointIndices> clusters;
+    lccp.extract (clusters);
+    r.scores["lccp"] = score (
+        clusters, *s.features, s.truth, s.detect_ms + lccp.getTimings().total_ms);
+    if (point_ari) {
+      std::vector<int> segment (lccp.getPointLabels().begin(),
+                                lccp.getPointLabels().end());
+      for (auto& l : segment)
+        l = l == 0 ? -1 : l;
+      (*point_ari)["lccp"].push_back (perPointAri (*s.cloud, segment));
+    }
+  }
+
+private:
+  float voxel_ = 0.0075f, seed_ = 0.03f, concavity_ = 20.0f, smoothness_ = 0.1f;
+  int min_size_ = 3;
+};
+
+/** Every method, in the order of the tables' rows (and of the runs per scene). */
+std::vector<std::unique_ptr<Method>>
+makeRegistry ()
+{
+  std::vector<std::unique_ptr<Method>> registry;
+  registry.push_back (std::make_unique<PaperMethod>());
+  registry.push_back (std::make_unique<SparseMethod>());
+  registry.push_back (std::make_unique<DenseMethod>());
+  registry.push_back (std::make_unique<EuclideanMethod>());
+  registry.push_back (std::make_unique<ConditionalMethod>());
+  registry.push_back (std::make_unique<PlaneEuclideanMethod>());
+  registry.push_back (std::make_unique<RegionGrowingMethod>());
+  registry.push_back (std::make_unique<LccpMethod>());
+  return registry;
+}
+
+/** The registry's entries that -methods selects (any of an entry's rows
+ * selects it: one run gives all its rows; empty: all). False after printing
+ * why on an unknown name. */
+bool
+selectMethods (const std::string& methods_arg,
+               const std::vector<std::unique_ptr<Method>>& registry,
+               std::vector<Method*>& selected)
+{
+  std::set<std::string> asked;
+  std::stringstream ss (methods_arg);
+  for (std::string m; std::getline (ss, m, ',');) {
+    const bool known = std::any_of (registry.begin(), registry.end(), [&m] (auto& e) {
+      const auto rows = e->rows();
+      return std::find (rows.begin(), rows.end(), m) != rows.end();
+    });
+    if (!known) {
+      print_error ("-methods: unknown method '%s'\n", m.c_str());
+      return false;
+    }
+    asked.insert (m);
+  }
+  for (const auto& e : registry) {
+    const auto rows = e->rows();
+    if (methods_arg.empty() || std::any_of (rows.begin(), rows.end(), [&] (auto& r) {
+          return asked.count (r) > 0;
+        }))
+      selected.push_back (e.get());
+  }
+  return true;
+}
+
+// ---------------------------------------------------------------- sequence
+
+/** `sequence RESULT_DIR ... TRUTH`'s command line. */
+struct SequenceOptions {
+  std::vector<std::string> runs; ///< RESULT_DIRs
+  fs::path truth_dir;
+  std::string json_path;
+  double tolerance = 0.01; ///< -match
+};
+
+bool
+parseSequenceOptions (int argc, char** argv, SequenceOptions& o)
+{
+  parse_argument (argc, argv, "-json", o.json_path);
+  parse_argument (argc, argv, "-match", o.tolerance);
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "-json" || a == "-match")
+      ++i;
+    else
+      o.runs.push_back (a);
+  }
+  if (o.runs.size() < 2) {
+    print_error ("Syntax is: %s sequence RESULT_DIR [RESULT_DIR ...] TRUTH [-json f] "
+                 "[-match metres]\n",
+                 argv[0]);
+    return false;
+  }
+  o.truth_dir = o.runs.back();
+  o.runs.pop_back();
+  if (!fs::exists (o.truth_dir / "scene.txt")) {
+    print_error ("%s: no scene.txt: TRUTH must be a sequence written by "
+                 "pcl_live_cluster_synthetic\n",
+                 o.truth_dir.c_str());
+    return false;
+  }
+  return true;
+}
+
+/** Two runs' agreement on their shared features. */
+struct RunAgreement {
+  std::size_t a = 0, b = 0;
+  double ari = 0.0;
+  std::size_t shared = 0;
+};
+
+bool
+writeSequenceJson (const SequenceOptions& o,
+                   const std::vector<plc::SequenceScore>& scores,
+                   const std::vector<RunAgreement>& agreement)
+{
+  std::ofstream json (o.json_path);
+  json << "{\n  \"runs\": [\n";
+  for (std::size_t r = 0; r < scores.size(); ++r) {
+    const auto& s = scores[r];
+    json << "    {\"dir\": \"" << o.runs[r] << "\", \"features\": " << s.features
+         << ", \"ari\": " << s.ari << ", \"nmi\": " << s.nmi
+         << ", \"clusters\": " << s.clusters << ", \"objects\": " << s.objects
+         << ", \"keyframe_ari\": " << s.keyframe_ari
+         << ", \"stability\": " << s.mean_stability
+         << ", \"mean_best_iou\": " << s.mean_best_iou
+         << ", \"objects_scored\": " << s.objects_scored
+         << ", \"objects_recovered\": " << s.objects_recovered << "}"
+         << (r + 1 < scores.size() ? "," : "") << "\n";
+  }
+  json << "  ],\n  \"agreement\": [\n";
+  for (std::size_t i = 0; i < agreement.size(); ++i) {
+    const auto& g = agreement[i];
+    json << "    {\"a\": " << g.a << ", \"b\": " << g.b << ", \"ari\": " << g.ari
+         << ", \"shared\": " << g.shared << "}" << (i + 1 < agreement.size() ? "," : "")
+         << "\n";
+  }
+  json << "  ]\n}\n";
+  if (!json) {
+    print_error ("%s: cannot write\n", o.json_path.c_str());
+    return false;
+  }
+  return true;
+}
 
 /** `sequence RESULT_DIR [RESULT_DIR ...] TRUTH`: scores finished runs of
  * pcl_live_cluster_sequence against a synthetic scene's objects, their id
@@ -600,39 +1366,16 @@ toCloudIndices (const std::vector<pcl::PointIndices>& clusters,
 int
 evaluateSequences (int argc, char** argv)
 {
-  std::vector<std::string> positional;
-  std::string json_path;
-  double tolerance = 0.01;
-  parse_argument (argc, argv, "-json", json_path);
-  parse_argument (argc, argv, "-match", tolerance);
-  for (int i = 2; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "-json" || a == "-match")
-      ++i;
-    else
-      positional.push_back (a);
-  }
-  if (positional.size() < 2) {
-    print_error ("Syntax is: %s sequence RESULT_DIR [RESULT_DIR ...] TRUTH [-json f] "
-                 "[-match metres]\n",
-                 argv[0]);
+  SequenceOptions o;
+  if (!parseSequenceOptions (argc, argv, o))
     return -1;
-  }
-  const fs::path truth_dir = positional.back();
-  positional.pop_back();
-  if (!fs::exists (truth_dir / "scene.txt")) {
-    print_error ("%s: no scene.txt: TRUTH must be a sequence written by "
-                 "pcl_live_cluster_synthetic\n",
-                 truth_dir.c_str());
-    return -1;
-  }
   // The synthetic scene's geometry does not depend on its texture seed, so the
   // default scene gives the object at any 3D point.
   const plc::SyntheticScene scene;
   const plc::TruthFunction truth = [&scene] (const Eigen::Vector3d& p) {
     return scene.objectAt (p, 0.02);
   };
-  std::vector<plc::SequenceRunResult> runs (positional.size());
+  std::vector<plc::SequenceRunResult> runs (o.runs.size());
   std::vector<plc::SequenceScore> scores;
   print_info ("%-28s %6s %7s %6s %9s %8s %9s %9s\n",
               "run",
@@ -643,16 +1386,16 @@ evaluateSequences (int argc, char** argv)
               "kf ARI",
               "stability",
               "IoU>=0.8");
-  for (std::size_t r = 0; r < positional.size(); ++r) {
+  for (std::size_t r = 0; r < o.runs.size(); ++r) {
     std::string error;
-    if (!plc::loadSequenceRun (positional[r], runs[r], &error)) {
+    if (!plc::loadSequenceRun (o.runs[r], runs[r], &error)) {
       print_error ("%s\n", error.c_str());
       return -1;
     }
     scores.push_back (plc::scoreSequenceRun (runs[r], truth));
     const auto& s = scores.back();
     print_info ("%-28s %6zu %7.3f %6.3f %4zu / %-3zu %8.3f %9.3f %5zu / %zu\n",
-                positional[r].c_str(),
+                o.runs[r].c_str(),
                 s.features,
                 s.ari,
                 s.nmi,
@@ -663,65 +1406,57 @@ evaluateSequences (int argc, char** argv)
                 s.objects_recovered,
                 s.objects_scored);
   }
-  std::vector<std::tuple<std::size_t, std::size_t, double, std::size_t>> agreement;
+  std::vector<RunAgreement> agreement;
   for (std::size_t a = 0; a < runs.size(); ++a)
     for (std::size_t b = a + 1; b < runs.size(); ++b) {
-      std::size_t shared = 0;
-      const double ari = plc::crossRunAgreement (runs[a], runs[b], tolerance, &shared);
-      agreement.emplace_back (a, b, ari, shared);
+      RunAgreement g{a, b, 0.0, 0};
+      g.ari = plc::crossRunAgreement (runs[a], runs[b], o.tolerance, &g.shared);
+      agreement.push_back (g);
       print_info ("agreement %s ~ %s: ARI %.3f on %zu shared features\n",
-                  positional[a].c_str(),
-                  positional[b].c_str(),
-                  ari,
-                  shared);
+                  o.runs[a].c_str(),
+                  o.runs[b].c_str(),
+                  g.ari,
+                  g.shared);
     }
-  if (!json_path.empty()) {
-    std::ofstream json (json_path);
-    json << "{\n  \"runs\": [\n";
-    for (std::size_t r = 0; r < runs.size(); ++r) {
-      const auto& s = scores[r];
-      json << "    {\"dir\": \"" << positional[r] << "\", \"features\": " << s.features
-           << ", \"ari\": " << s.ari << ", \"nmi\": " << s.nmi
-           << ", \"clusters\": " << s.clusters << ", \"objects\": " << s.objects
-           << ", \"keyframe_ari\": " << s.keyframe_ari
-           << ", \"stability\": " << s.mean_stability
-           << ", \"mean_best_iou\": " << s.mean_best_iou
-           << ", \"objects_scored\": " << s.objects_scored
-           << ", \"objects_recovered\": " << s.objects_recovered << "}"
-           << (r + 1 < runs.size() ? "," : "") << "\n";
-    }
-    json << "  ],\n  \"agreement\": [\n";
-    for (std::size_t i = 0; i < agreement.size(); ++i) {
-      const auto& [a, b, ari, shared] = agreement[i];
-      json << "    {\"a\": " << a << ", \"b\": " << b << ", \"ari\": " << ari
-           << ", \"shared\": " << shared << "}" << (i + 1 < agreement.size() ? "," : "")
-           << "\n";
-    }
-    json << "  ]\n}\n";
-    if (!json) {
-      print_error ("%s: cannot write\n", json_path.c_str());
-      return -1;
-    }
-  }
+  if (!o.json_path.empty() && !writeSequenceJson (o, scores, agreement))
+    return -1;
   return 0;
 }
 
-int
-main (int argc, char** argv)
+// ---------------------------------------------------------------- mosd
+
+/** A scene to score: an mOSD file, or a generated hard tabletop. */
+struct SceneSource {
+  std::string name;
+  bool synthetic = false;
+  fs::path file;
+  int kind = 0; // synthetic: its plc::HardTabletopKind
+  std::uint32_t seed = 0;
+};
+
+/** `mosd DIR`'s command line, but for the methods' own flags. */
+struct MosdOptions {
+  std::vector<SceneSource> sources;
+  std::string categories_arg; ///< -categories
+  std::vector<std::pair<std::regex, std::string>> category_rules;
+  plc::DepthDegradation synthetic_depth;
+  plc::FeatureDetectionParameters detection;
+  plc_apps::ReprojectionOptions reprojection;
+  SharedParameters shared;
+  std::string json_path, methods_arg;
+  bool per_point = false;
+};
+
+/** DIR's PCDs in scene order, then the -synthetic scenes. */
+bool
+listScenes (int argc, char** argv, MosdOptions& o)
 {
-  if (argc >= 2 && std::string (argv[1]) == "sequence" &&
-      !find_switch (argc, argv, "-h"))
-    return evaluateSequences (argc, argv);
-  if (argc < 3 || find_switch (argc, argv, "-h") || std::string (argv[1]) != "mosd") {
-    printHelp (argv[0]);
-    return find_switch (argc, argv, "-h") ? 0 : -1; // help is not an error
-  }
   const fs::path dir = argv[2];
   std::vector<fs::path> files;
   if (dir != "-") {
     if (!fs::is_directory (dir)) {
       print_error ("%s: not a directory\n", dir.c_str());
-      return -1;
+      return false;
     }
     for (const auto& e : fs::directory_iterator (dir))
       if (e.path().extension() == ".pcd")
@@ -733,14 +1468,12 @@ main (int argc, char** argv)
   });
   // Categories of the scenes (-categories FILE | content): per-category rows
   // for any split.
-  std::string categories_arg;
-  parse_argument (argc, argv, "-categories", categories_arg);
-  std::vector<std::pair<std::regex, std::string>> category_rules;
-  if (!categories_arg.empty() && categories_arg != "content") {
+  parse_argument (argc, argv, "-categories", o.categories_arg);
+  if (!o.categories_arg.empty() && o.categories_arg != "content") {
     std::string error;
-    if (!readCategoryRules (categories_arg, category_rules, error)) {
+    if (!readCategoryRules (o.categories_arg, o.category_rules, error)) {
       print_error ("-categories: %s\n", error.c_str());
-      return -1;
+      return false;
     }
   }
   int synthetic_scenes = 0;
@@ -749,332 +1482,165 @@ main (int argc, char** argv)
   parse_argument (argc, argv, "-synthetic", synthetic_scenes);
   parse_argument (argc, argv, "-synthetic_seed", synthetic_seed);
   parse_argument (argc, argv, "-synthetic_depth", synthetic_degradation);
-  plc::DepthDegradation synthetic_depth;
   if (synthetic_scenes > 0 && synthetic_degradation != "none") {
     std::string error;
-    if (!plc::parseDepthDegradation (synthetic_degradation, synthetic_depth, &error)) {
+    if (!plc::parseDepthDegradation (
+            synthetic_degradation, o.synthetic_depth, &error)) {
       print_error ("-synthetic_depth: %s\n", error.c_str());
-      return -1;
+      return false;
     }
   }
   if (files.empty() && synthetic_scenes <= 0) {
     print_error ("%s: no .pcd files\n", dir.c_str());
-    return -1;
+    return false;
   }
-  struct SceneSource {
-    std::string name;
-    bool synthetic = false;
-    fs::path file;
-    int kind = 0; // synthetic: its plc::HardTabletopKind
-    std::uint32_t seed = 0;
-  };
-  std::vector<SceneSource> sources;
   for (const auto& f : files)
-    sources.push_back ({f.stem().string(), false, f, 0, 0});
+    o.sources.push_back ({f.stem().string(), false, f, 0, 0});
+  const auto& kinds = plc::allHardTabletopKinds();
   for (int k = 0; k < synthetic_scenes; ++k) {
-    const auto kind = plc::allHardTabletopKinds()[static_cast<std::size_t> (k) %
-                                                  plc::allHardTabletopKinds().size()];
+    const auto kind = kinds[static_cast<std::size_t> (k) % kinds.size()];
     SceneSource s;
     s.seed = synthetic_seed + static_cast<std::uint32_t> (k);
     s.name = "syn-" + plc::hardTabletopKindName (kind) + "-" + std::to_string (s.seed);
     s.synthetic = true;
     s.kind = static_cast<int> (kind);
-    sources.push_back (s);
+    o.sources.push_back (s);
   }
+  return true;
+}
 
-  plc::FeatureDetectionParameters detection;
-  plc::KeyframeClustering<PointT> kc;
-  float alpha = kc.getAlpha(), sigma = kc.getSigmaFraction();
-  double beta = kc.getBeta();
-  int patch = kc.getPatchSize(), bins = kc.getBinsPerChannel();
-  std::string json_path, methods_arg;
-  parse_argument (argc, argv, "-max_features", detection.max_features);
-  plc_apps::ReprojectionOptions reprojection;
-  if (!plc_apps::parseReprojectionOptions (argc, argv, reprojection))
-    return -1;
-  const plc::PinholeIntrinsics& reproject_K = reprojection.K;
-  const int reproject_width = reprojection.width,
-            reproject_height = reprojection.height;
-  parse_argument (argc, argv, "-alpha", alpha);
-  parse_argument (argc, argv, "-beta", beta);
-  parse_argument (argc, argv, "-sigma", sigma);
-  parse_argument (argc, argv, "-patch", patch);
-  parse_argument (argc, argv, "-bins", bins);
-  parse_argument (argc, argv, "-json", json_path);
-  parse_argument (argc, argv, "-methods", methods_arg);
-  kc.setAlpha (alpha);
-  kc.setBeta (beta);
-  kc.setSigmaFraction (sigma);
-  kc.setPatchSize (patch);
-  kc.setBinsPerChannel (bins);
-  detection.border = patch / 2;
+bool
+parseMosdOptions (int argc, char** argv, MosdOptions& o)
+{
+  if (!listScenes (argc, argv, o))
+    return false;
+  const plc::KeyframeClustering<PointT> paper;
+  SharedParameters& s = o.shared;
+  s.alpha = paper.getAlpha();
+  s.sigma = paper.getSigmaFraction();
+  s.beta = paper.getBeta();
+  s.patch = paper.getPatchSize();
+  s.bins = paper.getBinsPerChannel();
+  parse_argument (argc, argv, "-max_features", o.detection.max_features);
+  if (!plc_apps::parseReprojectionOptions (argc, argv, o.reprojection))
+    return false;
+  parse_argument (argc, argv, "-alpha", s.alpha);
+  parse_argument (argc, argv, "-beta", s.beta);
+  parse_argument (argc, argv, "-sigma", s.sigma);
+  parse_argument (argc, argv, "-patch", s.patch);
+  parse_argument (argc, argv, "-bins", s.bins);
+  parse_argument (argc, argv, "-json", o.json_path);
+  parse_argument (argc, argv, "-methods", o.methods_arg);
+  o.detection.border = s.patch / 2;
+  o.per_point = find_switch (argc, argv, "-per_point");
+  return true;
+}
 
-  // Parameters of the other methods: the defaults are the ones chosen on the
-  // learn scenes (README), the options serve to re-run that choice.
-  Parameters p;
-  // Dense mode: the parameters chosen on learn (depth_edge_term.h).
-  const plc::DenseModeParameters dense_defaults;
-  p.dense_alpha = dense_defaults.alpha;
-  p.dense_beta = dense_defaults.beta;
-  p.dense_sigma = dense_defaults.sigma_fraction;
-  parse_argument (argc, argv, "-ec_tol", p.ec_tolerance);
-  parse_argument (argc, argv, "-cec_tol", p.cec_tolerance);
-  parse_argument (argc, argv, "-cec_colour", p.cec_colour);
-  parse_argument (argc, argv, "-pe_plane", p.pe_plane);
-  parse_argument (argc, argv, "-pe_tol", p.pe_tolerance);
-  parse_argument (argc, argv, "-pe_min", p.pe_min_size);
-  parse_argument (argc, argv, "-rg_dist", p.rg_distance);
-  parse_argument (argc, argv, "-rg_pcol", p.rg_point_colour);
-  parse_argument (argc, argv, "-rg_rcol", p.rg_region_colour);
-  parse_argument (argc, argv, "-rg_min", p.rg_min_size);
-  parse_argument (argc, argv, "-rg_k", p.rg_neighbours);
-  parse_argument (argc, argv, "-rg_smooth", p.rg_smoothness);
-  parse_argument (argc, argv, "-rg_curv", p.rg_curvature);
-  parse_argument (argc, argv, "-rg_nsmooth", p.rg_normal_smoothing);
-  parse_argument (argc, argv, "-rg_depth_change", p.rg_depth_change);
-  parse_argument (argc, argv, "-lccp_voxel", p.lccp_voxel);
-  parse_argument (argc, argv, "-lccp_seed", p.lccp_seed);
-  parse_argument (argc, argv, "-lccp_concavity", p.lccp_concavity);
-  parse_argument (argc, argv, "-lccp_smooth", p.lccp_smoothness);
-  parse_argument (argc, argv, "-lccp_min", p.lccp_min_size);
-  parse_argument (argc, argv, "-dense_alpha", p.dense_alpha);
-  parse_argument (argc, argv, "-dense_beta", p.dense_beta);
-  parse_argument (argc, argv, "-dense_sigma", p.dense_sigma);
-  {
-    float penalty = p.edges.getPenalty(), step = p.edges.getSampleStep(),
-          fold = p.edges.getFoldTolerance(), jump = p.edges.getDepthJumpRatio(),
-          maxpx = p.edges.getMaxPixelDistance(),
-          jump_chord = p.edges.getJumpChordTolerance();
-    int samples = p.edges.getMaxSamples(), invalid = p.edges.getMaxInvalidSamples();
-    float concavity = p.edges.getConcavityAngle();
-    int normal_radius = p.edges.getNormalRadius();
-    float bridge = p.edges.getOccluderBridgeAngle(),
-          fold_noise = p.edges.getFoldNoiseFactor();
-    parse_argument (argc, argv, "-dense_fold_noise", fold_noise);
-    float convex_bridge = p.edges.getConvexBridgeAngle();
-    parse_argument (argc, argv, "-dense_convex_bridge", convex_bridge);
-    p.edges.setConvexBridgeAngle (convex_bridge);
-    p.edges.setFoldNoiseFactor (fold_noise);
-    parse_argument (argc, argv, "-dense_bridge", bridge);
-    p.edges.setOccluderBridgeAngle (bridge);
-    parse_argument (argc, argv, "-dense_concavity", concavity);
-    parse_argument (argc, argv, "-dense_normal_radius", normal_radius);
-    p.edges.setConcavityAngle (concavity);
-    p.edges.setNormalRadius (normal_radius);
-    parse_argument (argc, argv, "-dense_penalty", penalty);
-    parse_argument (argc, argv, "-dense_step", step);
-    parse_argument (argc, argv, "-dense_samples", samples);
-    parse_argument (argc, argv, "-dense_fold", fold);
-    parse_argument (argc, argv, "-dense_jump", jump);
-    parse_argument (argc, argv, "-dense_jump_chord", jump_chord);
-    parse_argument (argc, argv, "-dense_invalid", invalid);
-    parse_argument (argc, argv, "-dense_maxpx", maxpx);
-    int fill = p.edges.getFillHoles() ? 1 : 0,
-        smooth = p.edges.getSmoothDepth() ? 1 : 0;
-    parse_argument (argc, argv, "-dense_fill", fill);
-    parse_argument (argc, argv, "-dense_smooth", smooth);
-    p.edges.setFillHoles (fill != 0);
-    p.edges.setSmoothDepth (smooth != 0);
-    p.edges.setPenalty (penalty);
-    p.edges.setSampleStep (step);
-    p.edges.setMaxSamples (samples);
-    p.edges.setFoldTolerance (fold);
-    p.edges.setDepthJumpRatio (jump);
-    p.edges.setJumpChordTolerance (jump_chord);
-    p.edges.setMaxInvalidSamples (invalid);
-    p.edges.setMaxPixelDistance (maxpx);
+/** Loads (or renders) \a source as an organized labelled cloud; false after
+ * printing why. */
+bool
+loadScene (const SceneSource& source, const MosdOptions& o, Cloud& cloud)
+{
+  plc::KeyframeFileInfo info;
+  std::string error;
+  bool loaded = false;
+  if (source.synthetic) {
+    loaded = plc::renderHardTabletop (static_cast<plc::HardTabletopKind> (source.kind),
+                                      source.seed,
+                                      cloud,
+                                      o.synthetic_depth,
+                                      &error);
+    info.has_label = true;
   }
+  else
+    loaded = plc::loadKeyframePCD (source.file.string(), cloud, info, error);
+  const auto& rp = o.reprojection;
+  if (loaded && info.has_label && cloud.height <= 1 && rp.K.valid()) {
+    // A scene stored without its NaN points: back into its camera's grid.
+    if (plc::reprojectToOrganized (cloud, rp.K, rp.width, rp.height, cloud, &error) < 0)
+      error = source.file.string() + ": " + error;
+  }
+  if (!loaded || !info.has_label || cloud.height <= 1) {
+    print_error (
+        "%s\n",
+        error.empty()
+            ? (source.file.string() + ": not an organized labelled cloud").c_str()
+            : error.c_str());
+    return false;
+  }
+  return true;
+}
 
-  const std::vector<std::string> all = {"paper",
-                                        "paper-best-level",
-                                        "sparse",
-                                        "dense",
-                                        "dense-best-level",
-                                        "euclidean",
-                                        "conditional",
-                                        "plane-euclidean",
-                                        "region-growing",
-                                        "lccp"};
-  std::vector<std::string> methods;
-  if (methods_arg.empty())
-    methods = all;
-  else {
-    std::set<std::string> asked;
-    std::stringstream ss (methods_arg);
-    for (std::string m; std::getline (ss, m, ',');) {
-      if (std::find (all.begin(), all.end(), m) == all.end()) {
-        print_error ("-methods: unknown method '%s'\n", m.c_str());
-        return -1;
-      }
-      asked.insert (m);
-    }
-    if (asked.count ("paper"))
-      asked.insert ("paper-best-level"); // one run gives both rows
-    if (asked.count ("paper-best-level"))
-      asked.insert ("paper");
-    if (asked.count ("dense"))
-      asked.insert ("dense-best-level");
-    if (asked.count ("dense-best-level"))
-      asked.insert ("dense");
-    for (const auto& m : all)
-      if (asked.count (m))
-        methods.push_back (m);
+/** The category a scene is reported under: a -categories rule, the learn
+ * split's documented ranges, else its content. */
+std::string
+sceneCategory (const SceneSource& source, const SceneResult& r, const MosdOptions& o)
+{
+  if (source.synthetic)
+    return "syn " +
+           plc::hardTabletopKindName (static_cast<plc::HardTabletopKind> (source.kind));
+  if (!o.category_rules.empty()) {
+    for (const auto& [re, category] : o.category_rules)
+      if (std::regex_match (r.name, re))
+        return category;
+    return r.content;
   }
-  const auto wants = [&methods] (const std::string& m) {
-    return std::find (methods.begin(), methods.end(), m) != methods.end();
-  };
+  if (o.categories_arg.empty() && r.name.rfind ("learn", 0) == 0 &&
+      plc::mosdLearnCategory (r.index) != "other")
+    return plc::mosdLearnCategory (r.index);
+  return r.content;
+}
 
-  // Sparse mode: features and image only (KeyframeClustering::useSparseMode).
-  plc::KeyframeClustering<PointT> sparse;
-  sparse.useSparseMode();
-  sparse.setPatchSize (patch);
-  sparse.setBinsPerChannel (bins);
-  {
-    float sparse_alpha = sparse.getAlpha(), sparse_sigma = sparse.getSigmaFraction();
-    double sparse_beta = sparse.getBeta(), threshold = -1.0,
-           small = sparse.getSmallClusterFraction();
-    std::string select;
-    parse_argument (argc, argv, "-sparse_alpha", sparse_alpha);
-    parse_argument (argc, argv, "-sparse_sigma", sparse_sigma);
-    parse_argument (argc, argv, "-sparse_beta", sparse_beta);
-    parse_argument (argc, argv, "-sparse_select", select);
-    parse_argument (argc, argv, "-sparse_threshold", threshold);
-    parse_argument (argc, argv, "-sparse_small", small);
-    sparse.setAlpha (sparse_alpha);
-    sparse.setSigmaFraction (sparse_sigma);
-    sparse.setBeta (sparse_beta);
-    sparse.setSmallClusterFraction (small);
-    if (select == "aic")
-      sparse.setLevelSelection (plc::LevelSelection::Aic);
-    else if (select == "cost")
-      sparse.setLevelSelection (plc::LevelSelection::MergeCost);
-    else if (select == "assoc")
-      sparse.setLevelSelection (plc::LevelSelection::Association);
-    else if (select == "costliest")
-      sparse.setLevelSelection (plc::LevelSelection::CostliestMerge);
-    else if (select == "pointcost")
-      sparse.setLevelSelection (plc::LevelSelection::PointCost);
-    else if (!select.empty()) {
-      print_error ("-sparse_select: unknown level choice '%s' (aic, cost, assoc, "
-                   "costliest, pointcost)\n",
-                   select.c_str());
-      return -1;
-    }
-    if (threshold >= 0.0 &&
-        sparse.getLevelSelection() == plc::LevelSelection::MergeCost)
-      sparse.setMergeCostFraction (threshold);
-    else if (threshold >= 0.0 &&
-             (sparse.getLevelSelection() == plc::LevelSelection::Association ||
-              sparse.getLevelSelection() == plc::LevelSelection::CostliestMerge))
-      sparse.setMinAssociation (threshold);
-    else if (threshold >= 0.0 &&
-             sparse.getLevelSelection() == plc::LevelSelection::PointCost)
-      sparse.setPointCost (threshold);
-    p.sparse_alpha = sparse.getAlpha();
-    p.sparse_sigma = sparse.getSigmaFraction();
-    p.sparse_level = sparse.getLevelSelection();
-    p.sparse_beta = sparse.getBeta();
-    p.sparse_merge_cost = sparse.getLevelSelection() == plc::LevelSelection::PointCost
-                              ? sparse.getPointCost()
-                              : sparse.getMergeCostFraction();
-    p.sparse_association = sparse.getMinAssociation();
-    p.sparse_small = sparse.getSmallClusterFraction();
-  }
-  std::string sparse_levels_path;
-  parse_argument (argc, argv, "-sparse_dump_levels", sparse_levels_path);
-  std::ofstream sparse_levels_out;
-  if (!sparse_levels_path.empty()) {
-    sparse_levels_out.open (sparse_levels_path);
-    sparse_levels_out << "scene level k residual aic linkage association chosen ari\n";
-  }
-  plc::KeyframeClustering<PointT> dense;
-  dense.setAlpha (p.dense_alpha);
-  dense.setBeta (p.dense_beta);
-  dense.setSigmaFraction (p.dense_sigma);
-  dense.setPatchSize (patch);
-  dense.setBinsPerChannel (bins);
-  dense.setPairwiseTerm (
-      [&p] (const Cloud& c, const pcl::Indices& f, Eigen::Ref<Eigen::MatrixXf> d) {
-        p.edges.apply (c, f, d);
-      });
-  // Level choice of dense mode (DenseModeParameters): MinMaxCut merges while
-  // the merged clusters' association is at least -dense_assoc; -dense_aic
-  // brings back the AIC with -dense_beta (the previous dense mode).
-  dense.setLevelSelection (dense_defaults.level_selection);
-  dense.setMinAssociation (dense_defaults.min_association);
-  dense.setSmallClusterFraction (dense_defaults.small_cluster_fraction);
-  double dense_merge_cost = -1.0, dense_association = -1.0, dense_small = -1.0;
-  parse_argument (argc, argv, "-dense_merge_cost", dense_merge_cost);
-  parse_argument (argc, argv, "-dense_assoc", dense_association);
-  parse_argument (argc, argv, "-dense_small", dense_small);
-  if (find_switch (argc, argv, "-dense_aic"))
-    dense.setLevelSelection (plc::LevelSelection::Aic);
-  if (dense_merge_cost >= 0.0) {
-    dense.setLevelSelection (plc::LevelSelection::MergeCost);
-    dense.setMergeCostFraction (dense_merge_cost);
-  }
-  if (dense_association >= 0.0) {
-    dense.setLevelSelection (plc::LevelSelection::Association);
-    dense.setMinAssociation (dense_association);
-  }
-  if (dense_small >= 0.0)
-    dense.setSmallClusterFraction (dense_small);
-  p.dense_level = dense.getLevelSelection();
-  p.dense_association = dense.getMinAssociation();
-  p.dense_small = dense.getSmallClusterFraction();
-  // Diagnostics: every level of each dense hierarchy, to study level choices.
-  std::string levels_path;
-  parse_argument (argc, argv, "-dump_levels", levels_path);
-  std::ofstream levels_out;
-  if (!levels_path.empty()) {
-    levels_out.open (levels_path);
-    levels_out << "scene level k residual aic linkage association uncut ari\n";
-  }
+/** The features of a loaded scene, each with its object, and its finite points. */
+SceneInput
+prepareScene (const std::string& name,
+              const Cloud::Ptr& cloud,
+              const plc::FeatureDetectionParameters& detection)
+{
+  SceneInput s;
+  s.name = name;
+  s.cloud = cloud;
+  pcl::StopWatch sw;
+  s.features.reset (
+      new pcl::Indices (plc::detectOrganizedFeatures (*cloud, detection)));
+  s.detect_ms = sw.getTime();
+  for (const auto idx : *s.features)
+    s.truth[idx] = plc::mosdObjectLabel ((*cloud)[idx].label);
+  s.finite.reset (new pcl::Indices);
+  for (std::size_t i = 0; i < cloud->size(); ++i)
+    if (pcl::isXYZFinite ((*cloud)[i]))
+      s.finite->push_back (static_cast<pcl::index_t> (i));
+  return s;
+}
 
-  print_info ("Methods (time = feature detection + method, per scene):\n");
-  for (const auto& m : methods)
-    print_info ("  %-16s %s\n",
-                m.c_str(),
-                describe (m, p, alpha, beta, sigma, patch, bins).c_str());
+/** The selected methods' rows, in table order. */
+std::vector<std::string>
+rowsOf (const std::vector<Method*>& methods)
+{
+  std::vector<std::string> rows;
+  for (const auto* m : methods)
+    for (const auto& r : m->rows())
+      rows.push_back (r);
+  return rows;
+}
 
-  std::vector<SceneResult> results;
+/** Runs every selected method on every scene, printing a row per scene.
+ * \return the scenes that could not be loaded. */
+int
+evaluateScenes (const MosdOptions& o,
+                const std::vector<Method*>& methods,
+                std::vector<SceneResult>& results,
+                PointAri& point_ari)
+{
+  const auto rows = rowsOf (methods);
   int failures = 0;
-  const bool per_point = find_switch (argc, argv, "-per_point");
-  std::map<std::string, std::vector<double>>
-      point_ari; // -per_point, per method and scene
   print_info ("%-12s %5s %4s", "scene", "feat", "obj");
-  for (const auto& m : methods)
+  for (const auto& m : rows)
     print_info (" | %-16s ARI   NMI   k    ms", m.c_str());
   print_info ("\n");
-  for (const auto& source : sources) {
-    const fs::path& file = source.file;
+  for (const auto& source : o.sources) {
     Cloud::Ptr cloud (new Cloud);
-    plc::KeyframeFileInfo info;
-    std::string error;
-    bool loaded = false;
-    if (source.synthetic) {
-      loaded =
-          plc::renderHardTabletop (static_cast<plc::HardTabletopKind> (source.kind),
-                                   source.seed,
-                                   *cloud,
-                                   synthetic_depth,
-                                   &error);
-      info.has_label = true;
-    }
-    else
-      loaded = plc::loadKeyframePCD (file.string(), *cloud, info, error);
-    if (loaded && info.has_label && cloud->height <= 1 && reproject_K.valid()) {
-      // A scene stored without its NaN points: back into its camera's grid.
-      if (plc::reprojectToOrganized (
-              *cloud, reproject_K, reproject_width, reproject_height, *cloud, &error) <
-          0)
-        error = file.string() + ": " + error;
-    }
-    if (!loaded || !info.has_label || cloud->height <= 1) {
-      print_error ("%s\n",
-                   error.empty()
-                       ? (file.string() + ": not an organized labelled cloud").c_str()
-                       : error.c_str());
+    if (!loadScene (source, o, *cloud)) {
       ++failures;
       continue;
     }
@@ -1083,280 +1649,17 @@ main (int argc, char** argv)
     r.index = sceneIndex (r.name);
     r.synthetic = source.synthetic;
     r.content = plc::mosdContentCategory (plc::mosdSceneContent (*cloud));
-    r.category = r.content;
-    if (source.synthetic)
-      r.category = "syn " + plc::hardTabletopKindName (
-                                static_cast<plc::HardTabletopKind> (source.kind));
-    else if (!category_rules.empty()) {
-      for (const auto& [re, category] : category_rules)
-        if (std::regex_match (r.name, re)) {
-          r.category = category;
-          break;
-        }
-    }
-    else if (categories_arg.empty() && r.name.rfind ("learn", 0) == 0 &&
-             plc::mosdLearnCategory (r.index) != "other")
-      r.category =
-          plc::mosdLearnCategory (r.index); // the learn split's documented ranges
-    pcl::StopWatch sw;
-    pcl::IndicesPtr features (
-        new pcl::Indices (plc::detectOrganizedFeatures (*cloud, detection)));
-    const double detect_ms = sw.getTime();
-    std::map<pcl::index_t, std::int64_t> truth;
+    r.category = sceneCategory (source, r, o);
+    const SceneInput scene = prepareScene (r.name, cloud, o.detection);
     std::set<std::int64_t> objects;
-    for (const auto idx : *features) {
-      truth[idx] = plc::mosdObjectLabel ((*cloud)[idx].label);
-      objects.insert (truth[idx]);
-    }
-    r.features = features->size();
+    for (const auto& e : scene.truth)
+      objects.insert (e.second);
+    r.features = scene.features->size();
     r.objects = static_cast<int> (objects.size());
-    pcl::IndicesPtr finite (new pcl::Indices);
-    for (std::size_t i = 0; i < cloud->size(); ++i)
-      if (pcl::isXYZFinite ((*cloud)[i]))
-        finite->push_back (static_cast<pcl::index_t> (i));
-
-    if (wants ("paper")) {
-      kc.setInputCloud (cloud);
-      kc.setIndices (features);
-      std::vector<pcl::PointIndices> clusters;
-      kc.extract (clusters);
-      r.scores["paper"] =
-          score (clusters, *features, truth, detect_ms + kc.getTimings().total_ms);
-      // The best level of the same merge hierarchy, picked with the ground
-      // truth: how much the AIC's level choice costs.
-      Score best;
-      best.ari = -1.0;
-      for (std::size_t l = 0; l < kc.getAgglomeration().levels.size(); ++l) {
-        const Score s = score (kc.getClustersAtLevel (l), *features, truth, 0.0);
-        if (s.ari > best.ari)
-          best = s;
-      }
-      best.ms = r.scores["paper"].ms;
-      r.scores["paper-best-level"] = best;
-    }
-    if (wants ("sparse")) {
-      sparse.setInputCloud (cloud);
-      sparse.setIndices (features);
-      std::vector<pcl::PointIndices> clusters;
-      sparse.extract (clusters);
-      r.scores["sparse"] =
-          score (clusters, *features, truth, detect_ms + sparse.getTimings().total_ms);
-      if (per_point)
-        point_ari["sparse"].push_back (
-            perPointAri (*cloud, plc::labelEveryPoint (*cloud, clusters)));
-      if (sparse_levels_out.is_open()) {
-        const auto& agglomeration = sparse.getAgglomeration();
-        for (std::size_t l = 0; l < agglomeration.levels.size(); ++l) {
-          const auto& level = agglomeration.levels[l];
-          sparse_levels_out
-              << r.name << ' ' << l << ' ' << level.num_clusters << ' '
-              << level.residual << ' ' << level.aic << ' ' << level.linkage << ' '
-              << level.association << ' ' << (l == agglomeration.chosen_level) << ' '
-              << score (sparse.getClustersAtLevel (l), *features, truth, 0.0).ari
-              << '\n';
-        }
-      }
-    }
-    if (wants ("dense")) {
-      dense.setInputCloud (cloud);
-      dense.setIndices (features);
-      std::vector<pcl::PointIndices> clusters;
-      dense.extract (clusters);
-      r.scores["dense"] =
-          score (clusters, *features, truth, detect_ms + dense.getTimings().total_ms);
-      if (per_point) {
-        point_ari["dense"].push_back (
-            perPointAri (*cloud, plc::labelEveryPoint (*cloud, clusters)));
-        print_info (
-            "%s: dense per point %.3f\n", r.name.c_str(), point_ari["dense"].back());
-      }
-      Score best;
-      best.ari = -1.0;
-      const auto& agglomeration = dense.getAgglomeration();
-      const auto d = dense.getDistanceMatrix();
-      std::vector<int> parent (
-          agglomeration.levels.empty()
-              ? 0u
-              : static_cast<std::size_t> (agglomeration.levels.front().num_clusters));
-      for (std::size_t c = 0; c < parent.size(); ++c)
-        parent[c] = static_cast<int> (c);
-      for (std::size_t l = 0; l < agglomeration.levels.size(); ++l) {
-        const Score s = score (dense.getClustersAtLevel (l), *features, truth, 0.0);
-        if (s.ari > best.ari)
-          best = s;
-        if (!levels_out.is_open())
-          continue;
-        // Share of the pairs between the two clusters merged into level l
-        // that the depth-edge term left uncut.
-        double uncut = 0.0;
-        if (l > 0) {
-          const auto [a, b] = agglomeration.merges[l - 1];
-          std::size_t pairs = 0, kept = 0;
-          for (std::size_t i = 0; i < agglomeration.initial_labels.size(); ++i)
-            if (parent[static_cast<std::size_t> (agglomeration.initial_labels[i])] == a)
-              for (std::size_t j = 0; j < agglomeration.initial_labels.size(); ++j)
-                if (parent[static_cast<std::size_t> (
-                        agglomeration.initial_labels[j])] == b) {
-                  ++pairs;
-                  kept += d (static_cast<Eigen::Index> (i),
-                             static_cast<Eigen::Index> (j)) < p.edges.getPenalty();
-                }
-          uncut = pairs > 0 ? static_cast<double> (kept) / static_cast<double> (pairs)
-                            : 0.0;
-          for (int& q : parent)
-            if (q == b)
-              q = a;
-        }
-        const auto& level = agglomeration.levels[l];
-        levels_out << r.name << ' ' << l << ' ' << level.num_clusters << ' '
-                   << level.residual << ' ' << level.aic << ' ' << level.linkage << ' '
-                   << level.association << ' ' << uncut << ' ' << s.ari << '\n';
-      }
-      best.ms = r.scores["dense"].ms;
-      r.scores["dense-best-level"] = best;
-    }
-    if (wants ("euclidean")) {
-      sw.reset();
-      // On a cloud of the features alone: the kd-tree then holds 300 points.
-      Cloud::Ptr fc (new Cloud);
-      pcl::copyPointCloud (*cloud, *features, *fc);
-      pcl::EuclideanClusterExtraction<PointT> ec;
-      ec.setClusterTolerance (p.ec_tolerance);
-      ec.setMinClusterSize (1);
-      ec.setMaxClusterSize (std::numeric_limits<int>::max());
-      ec.setInputCloud (fc);
-      std::vector<pcl::PointIndices> clusters;
-      ec.extract (clusters);
-      r.scores["euclidean"] = score (toCloudIndices (clusters, *features),
-                                     *features,
-                                     truth,
-                                     detect_ms + sw.getTime());
-    }
-    if (wants ("conditional")) {
-      sw.reset();
-      const auto fc = patchMeanColours (*cloud, *features, patch);
-      const float colour_sq = p.cec_colour * p.cec_colour;
-      pcl::ConditionalEuclideanClustering<pcl::PointXYZRGB> cec;
-      cec.setInputCloud (fc);
-      cec.setClusterTolerance (p.cec_tolerance);
-      cec.setMinClusterSize (1);
-      cec.setMaxClusterSize (std::numeric_limits<int>::max());
-      cec.setConditionFunction (
-          [colour_sq] (const pcl::PointXYZRGB& a, const pcl::PointXYZRGB& b, float) {
-            const float dr = static_cast<float> (a.r) - b.r,
-                        dg = static_cast<float> (a.g) - b.g,
-                        db = static_cast<float> (a.b) - b.b;
-            return dr * dr + dg * dg + db * db < colour_sq;
-          });
-      std::vector<pcl::PointIndices> clusters;
-      cec.segment (clusters);
-      r.scores["conditional"] = score (toCloudIndices (clusters, *features),
-                                       *features,
-                                       truth,
-                                       detect_ms + sw.getTime());
-    }
-    if (wants ("plane-euclidean")) {
-      sw.reset();
-      pcl::SACSegmentation<PointT> sac;
-      sac.setOptimizeCoefficients (true);
-      sac.setModelType (pcl::SACMODEL_PLANE);
-      sac.setMethodType (pcl::SAC_RANSAC);
-      sac.setDistanceThreshold (p.pe_plane);
-      sac.setInputCloud (cloud);
-      sac.setIndices (finite);
-      pcl::PointIndices plane;
-      pcl::ModelCoefficients coefficients;
-      sac.segment (plane, coefficients);
-      std::vector<int> label (cloud->size(), -1);
-      for (const auto idx : plane.indices)
-        label[static_cast<std::size_t> (idx)] = 0; // the table
-      pcl::IndicesPtr rest (new pcl::Indices);
-      for (const auto idx : *finite)
-        if (label[static_cast<std::size_t> (idx)] != 0)
-          rest->push_back (idx);
-      pcl::EuclideanClusterExtraction<PointT> ec;
-      ec.setClusterTolerance (p.pe_tolerance);
-      ec.setMinClusterSize (p.pe_min_size);
-      ec.setMaxClusterSize (std::numeric_limits<int>::max());
-      ec.setInputCloud (cloud);
-      ec.setIndices (rest);
-      std::vector<pcl::PointIndices> objects_found;
-      ec.extract (objects_found);
-      for (std::size_t c = 0; c < objects_found.size(); ++c)
-        for (const auto idx : objects_found[c].indices)
-          label[static_cast<std::size_t> (idx)] = 1 + static_cast<int> (c);
-      r.scores["plane-euclidean"] = score (featuresBySegment (*features, label),
-                                           *features,
-                                           truth,
-                                           detect_ms + sw.getTime());
-    }
-    if (wants ("region-growing")) {
-      sw.reset();
-      pcl::search::KdTree<PointT>::Ptr tree (new pcl::search::KdTree<PointT>);
-      pcl::RegionGrowingRGB<PointT> rg;
-      rg.setInputCloud (cloud);
-      rg.setIndices (finite);
-      rg.setSearchMethod (tree);
-      rg.setDistanceThreshold (p.rg_distance);
-      rg.setPointColorThreshold (p.rg_point_colour);
-      rg.setRegionColorThreshold (p.rg_region_colour);
-      rg.setMinClusterSize (p.rg_min_size);
-      rg.setNumberOfNeighbours (static_cast<unsigned int> (p.rg_neighbours));
-      pcl::PointCloud<pcl::Normal>::Ptr normals (new pcl::PointCloud<pcl::Normal>);
-      pcl::IndicesPtr with_normal (new pcl::Indices);
-      if (p.rg_smoothness > 0.0f) {
-        // Organized normals (integral images): fast, and region growing then
-        // also stops at folds, not only at colour changes.
-        pcl::IntegralImageNormalEstimation<PointT, pcl::Normal> ne;
-        ne.setNormalEstimationMethod (ne.AVERAGE_3D_GRADIENT);
-        ne.setMaxDepthChangeFactor (p.rg_depth_change);
-        ne.setNormalSmoothingSize (p.rg_normal_smoothing);
-        ne.setInputCloud (cloud);
-        ne.compute (*normals);
-        for (const auto idx : *finite)
-          if (pcl::isNormalFinite ((*normals)[idx]))
-            with_normal->push_back (idx);
-        rg.setIndices (with_normal);
-        rg.setInputNormals (normals);
-        rg.setNormalTestFlag (true);
-        rg.setSmoothnessThreshold (pcl::deg2rad (p.rg_smoothness));
-        rg.setCurvatureTestFlag (true);
-        rg.setCurvatureThreshold (p.rg_curvature);
-      }
-      std::vector<pcl::PointIndices> regions;
-      rg.extract (regions);
-      r.scores["region-growing"] =
-          score (featuresBySegment (*features,
-                                    labelsFromClusters (cloud->size(), regions),
-                                    static_cast<int> (cloud->width)),
-                 *features,
-                 truth,
-                 detect_ms + sw.getTime());
-    }
-    if (wants ("lccp")) {
-      plc::LccpKeyframeSegmenter<PointT> lccp;
-      lccp.setVoxelResolution (p.lccp_voxel);
-      lccp.setSeedResolution (p.lccp_seed);
-      lccp.setConcavityTolerance (p.lccp_concavity);
-      lccp.setSmoothnessThreshold (p.lccp_smoothness);
-      lccp.setMinSegmentSize (static_cast<std::uint32_t> (p.lccp_min_size));
-      lccp.setInputCloud (cloud);
-      lccp.setIndices (features);
-      std::vector<pcl::PointIndices> clusters;
-      lccp.extract (clusters);
-      r.scores["lccp"] =
-          score (clusters, *features, truth, detect_ms + lccp.getTimings().total_ms);
-      if (per_point) {
-        std::vector<int> segment (lccp.getPointLabels().begin(),
-                                  lccp.getPointLabels().end());
-        for (auto& l : segment)
-          l = l == 0 ? -1 : l;
-        point_ari["lccp"].push_back (perPointAri (*cloud, segment));
-      }
-    }
-
+    for (auto* m : methods)
+      m->run (scene, r, o.per_point ? &point_ari : nullptr);
     print_info ("%-12s %5zu %4d", r.name.c_str(), r.features, r.objects);
-    for (const auto& m : methods) {
+    for (const auto& m : rows) {
       const Score& s = r.scores[m];
       print_info (
           " | %-16s %5.2f %5.2f %3.0f %5.1f", "", s.ari, s.nmi, s.clusters, s.ms);
@@ -1364,137 +1667,176 @@ main (int argc, char** argv)
     print_info ("\n");
     results.push_back (r);
   }
-  if (results.empty())
-    return -1;
+  return failures;
+}
 
-  // Per category and overall means.
+/** The scenes grouped by category (and the means over mOSD and synthetic
+ * scenes), with each group's mean scores per row. */
+struct Summary {
   std::map<std::string, std::vector<const SceneResult*>> groups;
-  for (const auto& r : results) {
-    groups[r.category].push_back (&r);
-    groups[r.synthetic ? "syn mean" : "mean"].push_back (&r);
-  }
-  // Report order: the mOSD categories, their mean, the synthetic ones, theirs.
+  /** Report order: the mOSD categories, their mean, the synthetic ones, theirs. */
   std::vector<std::string> order;
-  for (const bool synthetic : {false, true}) {
-    for (const auto& [name, members] : groups)
-      if (name != "mean" && name != "syn mean" &&
-          members.front()->synthetic == synthetic)
-        order.push_back (name);
-    if (groups.count (synthetic ? "syn mean" : "mean"))
-      order.push_back (synthetic ? "syn mean" : "mean");
-  }
   std::map<std::string, std::map<std::string, Score>> means;
   std::map<std::string, double> mean_objects;
-  for (const auto& [name, members] : groups) {
+};
+
+Summary
+summarise (const std::vector<SceneResult>& results,
+           const std::vector<std::string>& rows)
+{
+  Summary s;
+  for (const auto& r : results) {
+    s.groups[r.category].push_back (&r);
+    s.groups[r.synthetic ? "syn mean" : "mean"].push_back (&r);
+  }
+  for (const bool synthetic : {false, true}) {
+    for (const auto& [name, members] : s.groups)
+      if (name != "mean" && name != "syn mean" &&
+          members.front()->synthetic == synthetic)
+        s.order.push_back (name);
+    if (s.groups.count (synthetic ? "syn mean" : "mean"))
+      s.order.push_back (synthetic ? "syn mean" : "mean");
+  }
+  for (const auto& [name, members] : s.groups) {
     double objects = 0.0;
     for (const auto* r : members)
       objects += r->objects;
-    mean_objects[name] = objects / members.size();
-    for (const auto& m : methods) {
+    s.mean_objects[name] = objects / members.size();
+    for (const auto& m : rows) {
       Score mean;
       for (const auto* r : members) {
-        const Score& s = r->scores.at (m);
-        mean.ari += s.ari / members.size();
-        mean.nmi += s.nmi / members.size();
-        mean.clusters += s.clusters / members.size();
-        mean.ms += s.ms / members.size();
+        const Score& x = r->scores.at (m);
+        mean.ari += x.ari / members.size();
+        mean.nmi += x.nmi / members.size();
+        mean.clusters += x.clusters / members.size();
+        mean.ms += x.ms / members.size();
       }
-      means[name][m] = mean;
+      s.means[name][m] = mean;
     }
   }
+  return s;
+}
 
-  std::ofstream json;
-  if (!json_path.empty()) {
-    json.open (json_path);
-    if (!json) {
-      print_error ("%s: cannot write\n", json_path.c_str());
-      return -1;
-    }
-    json << "{\n  \"parameters\": {\"alpha\": " << alpha << ", \"beta\": " << beta
-         << ", \"sigma\": " << sigma << ", \"patch\": " << patch
-         << ", \"bins\": " << bins << ", \"max_features\": " << detection.max_features
-         << "},\n  \"methods\": {";
-    for (std::size_t i = 0; i < methods.size(); ++i)
-      json << (i ? ", " : "") << "\"" << methods[i] << "\": \""
-           << describe (methods[i], p, alpha, beta, sigma, patch, bins) << "\"";
-    json << "},\n  \"scenes\": [\n";
-    for (std::size_t i = 0; i < results.size(); ++i) {
-      const auto& r = results[i];
-      json << "    {\"scene\": \"" << r.name << "\", \"category\": \"" << r.category
-           << "\", \"content\": \"" << r.content
-           << "\", \"synthetic\": " << (r.synthetic ? "true" : "false")
-           << ", \"features\": " << r.features << ", \"objects\": " << r.objects;
-      for (const auto& m : methods) {
-        const Score& s = r.scores.at (m);
-        json << ", \"" << m << "\": {\"ari\": " << s.ari << ", \"nmi\": " << s.nmi
-             << ", \"clusters\": " << s.clusters << ", \"ms\": " << s.ms << "}";
-      }
-      json << "}" << (i + 1 < results.size() ? "," : "") << "\n";
-    }
-    json << "  ],\n  \"summary\": {\n";
+/** -json: parameters, methods, every scene and the summary. */
+bool
+writeMosdJson (const MosdOptions& o,
+               const std::vector<Method*>& methods,
+               const std::vector<SceneResult>& results,
+               Summary& summary)
+{
+  std::ofstream json (o.json_path);
+  if (!json) {
+    print_error ("%s: cannot write\n", o.json_path.c_str());
+    return false;
   }
+  const SharedParameters& p = o.shared;
+  json << "{\n  \"parameters\": {\"alpha\": " << p.alpha << ", \"beta\": " << p.beta
+       << ", \"sigma\": " << p.sigma << ", \"patch\": " << p.patch
+       << ", \"bins\": " << p.bins << ", \"max_features\": " << o.detection.max_features
+       << "},\n  \"methods\": {";
+  bool first = true;
+  for (const auto* m : methods)
+    for (const auto& row : m->rows()) {
+      json << (first ? "" : ", ") << "\"" << row << "\": \"" << m->describe (row)
+           << "\"";
+      first = false;
+    }
+  const auto rows = rowsOf (methods);
+  json << "},\n  \"scenes\": [\n";
+  for (std::size_t i = 0; i < results.size(); ++i) {
+    const auto& r = results[i];
+    json << "    {\"scene\": \"" << r.name << "\", \"category\": \"" << r.category
+         << "\", \"content\": \"" << r.content
+         << "\", \"synthetic\": " << (r.synthetic ? "true" : "false")
+         << ", \"features\": " << r.features << ", \"objects\": " << r.objects;
+    for (const auto& m : rows) {
+      const Score& s = r.scores.at (m);
+      json << ", \"" << m << "\": {\"ari\": " << s.ari << ", \"nmi\": " << s.nmi
+           << ", \"clusters\": " << s.clusters << ", \"ms\": " << s.ms << "}";
+    }
+    json << "}" << (i + 1 < results.size() ? "," : "") << "\n";
+  }
+  json << "  ],\n  \"summary\": {\n";
+  std::size_t g = 0;
+  for (const auto& name : summary.order) {
+    json << "    \"" << name << "\": {\"scenes\": " << summary.groups[name].size()
+         << ", \"objects\": " << summary.mean_objects[name];
+    for (const auto& m : rows) {
+      const Score& mean = summary.means[name][m];
+      json << ", \"" << m << "\": {\"ari\": " << mean.ari << ", \"nmi\": " << mean.nmi
+           << ", \"clusters\": " << mean.clusters << ", \"ms\": " << mean.ms << "}";
+    }
+    json << "}" << (++g < summary.groups.size() ? "," : "") << "\n";
+  }
+  json << "  }\n}\n";
+  return true;
+}
+
+/** The per-category means, and README-ready tables of the means. */
+void
+printSummary (const std::vector<std::string>& rows, Summary& s)
+{
   print_info ("\n%-18s %3s %5s", "category", "n", "obj");
-  for (const auto& m : methods)
+  for (const auto& m : rows)
     print_info (" | %-16s ARI   NMI   k     ms", m.c_str());
   print_info ("\n");
-  std::size_t g = 0;
-  for (const auto& name : order) {
-    const auto& members = groups[name];
-    print_info ("%-18s %3zu %5.1f", name.c_str(), members.size(), mean_objects[name]);
-    if (json.is_open())
-      json << "    \"" << name << "\": {\"scenes\": " << members.size()
-           << ", \"objects\": " << mean_objects[name];
-    for (const auto& m : methods) {
-      const Score& mean = means[name][m];
+  for (const auto& name : s.order) {
+    print_info (
+        "%-18s %3zu %5.1f", name.c_str(), s.groups[name].size(), s.mean_objects[name]);
+    for (const auto& m : rows) {
+      const Score& mean = s.means[name][m];
       print_info (" | %-16s %5.2f %5.2f %5.1f %5.1f",
                   "",
                   mean.ari,
                   mean.nmi,
                   mean.clusters,
                   mean.ms);
-      if (json.is_open())
-        json << ", \"" << m << "\": {\"ari\": " << mean.ari << ", \"nmi\": " << mean.nmi
-             << ", \"clusters\": " << mean.clusters << ", \"ms\": " << mean.ms << "}";
     }
     print_info ("\n");
-    if (json.is_open())
-      json << "}" << (++g < groups.size() ? "," : "") << "\n";
   }
-  if (json.is_open())
-    json << "  }\n}\n";
-
   // README-ready tables: one row per method.
   for (const std::string mean : {"mean", "syn mean"}) {
-    if (!groups.count (mean))
+    if (!s.groups.count (mean))
       continue;
     print_info ("\n%s: | method | ARI | NMI | clusters (objects %.1f) | ms "
                 "|\n|---|---|---|---|---|\n",
                 mean == "mean" ? "scenes of DIR" : "synthetic scenes",
-                mean_objects[mean]);
-    for (const auto& m : methods) {
-      const Score& s = means[mean][m];
+                s.mean_objects[mean]);
+    for (const auto& m : rows) {
+      const Score& x = s.means[mean][m];
       print_info ("| %s | %.2f | %.2f | %.1f | %.1f |\n",
                   m.c_str(),
-                  s.ari,
-                  s.nmi,
-                  s.clusters,
-                  s.ms);
+                  x.ari,
+                  x.nmi,
+                  x.clusters,
+                  x.ms);
     }
   }
   print_info ("\nARI per category:\n| method |");
-  for (const auto& name : order)
-    print_info (" %s (%zu) |", name.c_str(), groups[name].size());
+  for (const auto& name : s.order)
+    print_info (" %s (%zu) |", name.c_str(), s.groups[name].size());
   print_info ("\n|---|");
-  for (std::size_t i = 0; i < order.size(); ++i)
+  for (std::size_t i = 0; i < s.order.size(); ++i)
     print_info ("---|");
   print_info ("\n");
-  for (const auto& m : methods) {
+  for (const auto& m : rows) {
     print_info ("| %s |", m.c_str());
-    for (const auto& name : order)
-      print_info (" %.3f |", means[name][m].ari);
+    for (const auto& name : s.order)
+      print_info (" %.3f |", s.means[name][m].ari);
     print_info ("\n");
   }
-  if (per_point) {
+}
+
+/** -per_point's table, dense against lccp time, and the categories read from
+ * the labels (any split) against the reported ones. */
+void
+printDiagnostics (const MosdOptions& o,
+                  const std::vector<std::string>& rows,
+                  const std::vector<SceneResult>& results,
+                  const PointAri& point_ari,
+                  Summary& s)
+{
+  if (o.per_point) {
     print_info ("\nPer point (-per_point: every point with an mOSD label) vs per "
                 "feature, mean ARI:\n"
                 "| method | per point | per feature |\n|---|---|---|\n");
@@ -1502,23 +1844,25 @@ main (int argc, char** argv)
       double mean = 0.0;
       for (const double v : values)
         mean += v / static_cast<double> (values.size());
-      print_info ("| %s | %.3f | %.3f |\n", m.c_str(), mean, means["mean"][m].ari);
+      print_info ("| %s | %.3f | %.3f |\n", m.c_str(), mean, s.means["mean"][m].ari);
     }
   }
+  const auto wants = [&rows] (const std::string& m) {
+    return std::find (rows.begin(), rows.end(), m) != rows.end();
+  };
   if (wants ("dense") && wants ("lccp"))
     for (const std::string mean : {"mean", "syn mean"})
-      if (groups.count (mean))
+      if (s.groups.count (mean))
         print_info ("%s: dense / lccp time per scene %.1f / %.1f ms = %.3f\n",
                     mean.c_str(),
-                    means[mean]["dense"].ms,
-                    means[mean]["lccp"].ms,
-                    means[mean]["dense"].ms / means[mean]["lccp"].ms);
-  // The categories read from the labels (any split) against the reported ones.
+                    s.means[mean]["dense"].ms,
+                    s.means[mean]["lccp"].ms,
+                    s.means[mean]["dense"].ms / s.means[mean]["lccp"].ms);
   std::map<std::string, std::map<std::string, int>> agreement;
   for (const auto& r : results)
     if (!r.synthetic)
       ++agreement[r.category][r.content];
-  if (!agreement.empty() && categories_arg != "content") {
+  if (!agreement.empty() && o.categories_arg != "content") {
     print_info ("\nScenes per category by content (mosdSceneContent) in each reported "
                 "category:\n");
     for (const auto& [category, contents] : agreement) {
@@ -1528,5 +1872,50 @@ main (int argc, char** argv)
       print_info ("\n");
     }
   }
+}
+
+/** `mosd DIR`: every selected method on every scene, scored per feature. */
+int
+evaluateMosd (int argc, char** argv)
+{
+  MosdOptions o;
+  if (!parseMosdOptions (argc, argv, o))
+    return -1;
+  const auto registry = makeRegistry();
+  std::vector<Method*> methods;
+  if (!selectMethods (o.methods_arg, registry, methods))
+    return -1;
+  for (const auto& m : registry)
+    if (!m->parse (argc, argv, o.shared))
+      return -1;
+  print_info ("Methods (time = feature detection + method, per scene):\n");
+  for (const auto* m : methods)
+    for (const auto& row : m->rows())
+      print_info ("  %-16s %s\n", row.c_str(), m->describe (row).c_str());
+  std::vector<SceneResult> results;
+  PointAri point_ari;
+  const int failures = evaluateScenes (o, methods, results, point_ari);
+  if (results.empty())
+    return -1;
+  const auto rows = rowsOf (methods);
+  Summary summary = summarise (results, rows);
+  if (!o.json_path.empty() && !writeMosdJson (o, methods, results, summary))
+    return -1;
+  printSummary (rows, summary);
+  printDiagnostics (o, rows, results, point_ari, summary);
   return failures == 0 ? 0 : 1;
+}
+} // namespace
+
+int
+main (int argc, char** argv)
+{
+  if (argc >= 2 && std::string (argv[1]) == "sequence" &&
+      !find_switch (argc, argv, "-h"))
+    return evaluateSequences (argc, argv);
+  if (argc < 3 || find_switch (argc, argv, "-h") || std::string (argv[1]) != "mosd") {
+    printHelp (argv[0]);
+    return find_switch (argc, argv, "-h") ? 0 : -1; // help is not an error
+  }
+  return evaluateMosd (argc, argv);
 }

@@ -92,6 +92,73 @@ hasExtension (const std::string& path, const std::string& ext)
          });
 }
 
+/** The overlay's intrinsics: -intrinsics, else <stem>.intrinsics.txt or the
+ * folder's intrinsics.txt. False after printing why. */
+bool
+overlayIntrinsics (int argc,
+                   char** argv,
+                   const std::string& in_path,
+                   const fs::path& stem,
+                   plc::PinholeIntrinsics& K)
+{
+  std::string intrinsics_text, error;
+  parse_argument (argc, argv, "-intrinsics", intrinsics_text);
+  if (!intrinsics_text.empty()) {
+    if (!plc::parseIntrinsics (intrinsics_text, K)) {
+      print_error ("-intrinsics needs fx,fy,cx,cy with positive focal lengths.\n");
+      return false;
+    }
+    return true;
+  }
+  std::error_code ec;
+  const fs::path own = stem.string() + ".intrinsics.txt",
+                 shared = fs::path (in_path).parent_path() / "intrinsics.txt";
+  const fs::path file = fs::exists (own, ec) ? own : shared;
+  if (!fs::exists (file, ec) || !plc::readIntrinsicsFile (file.string(), K, &error)) {
+    print_error ("%s: no usable intrinsics (%s); give -intrinsics fx,fy,cx,cy\n",
+                 in_path.c_str(),
+                 error.empty() ? "no .intrinsics.txt" : error.c_str());
+    return false;
+  }
+  return true;
+}
+
+/** -stages: the keyframe clustered, medoid-shift modes beside merged clusters
+ * (Fig. 1); else the features with the PCD's labels as cluster ids. */
+cv::Mat
+drawOverlay (const pcl::PointCloud<pcl::PointXYZRGBL>::Ptr& cloud,
+             const cv::Mat& image,
+             const plc::PinholeIntrinsics& K,
+             const plc::FeatureOverlayStyle& style,
+             bool stages)
+{
+  const std::vector<cv::Point2f> pixels = plc::projectFeatures (*cloud, K);
+  if (!stages) {
+    std::vector<std::uint32_t> labels (cloud->size());
+    for (std::size_t i = 0; i < cloud->size(); ++i)
+      labels[i] = (*cloud)[i].label;
+    return plc::drawClusteredFeatures (image, pixels, labels, style);
+  }
+  plc::KeyframeClustering<pcl::PointXYZRGBL> kc;
+  kc.setInputCloud (cloud);
+  kc.setImage (image, K);
+  std::vector<pcl::PointIndices> clusters;
+  kc.extract (clusters);
+  const cv::Mat out = plc::drawClusteringStages (
+      image,
+      pixels,
+      plc::labelsFromClusters (kc.getMedoidShiftClusters(), cloud->size()),
+      plc::labelsFromClusters (clusters, cloud->size()),
+      style);
+  print_info ("Medoid-shift modes: ");
+  print_value ("%zu", kc.getMedoidShiftClusters().size());
+  print_info (", merged clusters: ");
+  print_value ("%zu", clusters.size());
+  print_info ("\n");
+  return out;
+}
+
+/** `-overlay` / `-stages`: a keyframe's features drawn on its image. */
 int
 keyframeOverlay (int argc,
                  char** argv,
@@ -112,28 +179,11 @@ keyframeOverlay (int argc,
   for (const auto& w : info.warnings)
     print_warn ("%s\n", w.c_str());
   const fs::path stem = fs::path (in_path).replace_extension();
-  std::string image_path = stem.string() + ".png", intrinsics_text;
+  std::string image_path = stem.string() + ".png";
   parse_argument (argc, argv, "-image", image_path);
-  parse_argument (argc, argv, "-intrinsics", intrinsics_text);
   plc::PinholeIntrinsics K;
-  if (!intrinsics_text.empty()) {
-    if (!plc::parseIntrinsics (intrinsics_text, K)) {
-      print_error ("-intrinsics needs fx,fy,cx,cy with positive focal lengths.\n");
-      return -1;
-    }
-  }
-  else {
-    std::error_code ec;
-    const fs::path own = stem.string() + ".intrinsics.txt",
-                   shared = fs::path (in_path).parent_path() / "intrinsics.txt";
-    const fs::path file = fs::exists (own, ec) ? own : shared;
-    if (!fs::exists (file, ec) || !plc::readIntrinsicsFile (file.string(), K, &error)) {
-      print_error ("%s: no usable intrinsics (%s); give -intrinsics fx,fy,cx,cy\n",
-                   in_path.c_str(),
-                   error.empty() ? "no .intrinsics.txt" : error.c_str());
-      return -1;
-    }
-  }
+  if (!overlayIntrinsics (argc, argv, in_path, stem, K))
+    return -1;
   const cv::Mat image = cv::imread (image_path, cv::IMREAD_COLOR);
   if (image.empty()) {
     print_error ("%s: cannot read the image (give -image)\n", image_path.c_str());
@@ -145,32 +195,7 @@ keyframeOverlay (int argc,
     print_error ("-radius must be >= 0.\n");
     return -1;
   }
-  const std::vector<cv::Point2f> pixels = plc::projectFeatures (*cloud, K);
-  cv::Mat out;
-  if (stages) {
-    plc::KeyframeClustering<pcl::PointXYZRGBL> kc;
-    kc.setInputCloud (cloud);
-    kc.setImage (image, K);
-    std::vector<pcl::PointIndices> clusters;
-    kc.extract (clusters);
-    out = plc::drawClusteringStages (
-        image,
-        pixels,
-        plc::labelsFromClusters (kc.getMedoidShiftClusters(), cloud->size()),
-        plc::labelsFromClusters (clusters, cloud->size()),
-        style);
-    print_info ("Medoid-shift modes: ");
-    print_value ("%zu", kc.getMedoidShiftClusters().size());
-    print_info (", merged clusters: ");
-    print_value ("%zu", clusters.size());
-    print_info ("\n");
-  }
-  else {
-    std::vector<std::uint32_t> labels (cloud->size());
-    for (std::size_t i = 0; i < cloud->size(); ++i)
-      labels[i] = (*cloud)[i].label;
-    out = plc::drawClusteredFeatures (image, pixels, labels, style);
-  }
+  const cv::Mat out = drawOverlay (cloud, image, K, style, stages);
   bool ok = !out.empty();
   try {
     ok = ok && cv::imwrite (out_path, out);
@@ -189,6 +214,7 @@ keyframeOverlay (int argc,
   print_info (" ms]\n");
   return 0;
 }
+
 /** `-labels`: an organized cloud labelled on every point, as an image pair. */
 int
 labelledFrame (const std::string& in_path, const std::string& out_path)
@@ -246,29 +272,11 @@ labelledFrame (const std::string& in_path, const std::string& out_path)
   print_info (" ms]\n");
   return 0;
 }
-} // namespace
-
-int
-main (int argc, char** argv)
+/** The one input (map.pcd, keyframe.pcd or timings.csv): the argument with
+ * such an extension that is no option's value. False after printing why. */
+bool
+findInput (int argc, char** argv, std::string& in_path)
 {
-  print_info ("Render a clustered map, keyframe overlays or timing plots. For more "
-              "information, use: %s -h\n",
-              argv[0]);
-  if (argc < 2 || find_switch (argc, argv, "-h")) {
-    printHelp (argv[0]);
-    return argc < 2 ? -1 : 0;
-  }
-  std::string out_path;
-  parse_argument (argc, argv, "-o", out_path);
-  if (out_path.empty()) {
-    print_error ("Need an output image: -o out.png\n");
-    return -1;
-  }
-  if (!hasExtension (out_path, ".png")) {
-    print_error ("%s: the output must be a .png file\n", out_path.c_str());
-    return -1;
-  }
-  std::string in_path;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const std::string previous = i > 1 ? argv[i - 1] : "";
@@ -280,58 +288,48 @@ main (int argc, char** argv)
                      "got %s and %s\n",
                      in_path.c_str(),
                      a.c_str());
-        return -1;
+        return false;
       }
       in_path = a;
     }
   }
   if (in_path.empty()) {
     print_error ("Need one input: map.pcd, keyframe.pcd or timings.csv\n");
-    return -1;
+    return false;
   }
+  return true;
+}
 
-  std::string size_text;
-  const bool have_size = parse_argument (argc, argv, "-size", size_text) >= 0;
-  int width = 0, height = 0;
-  if (have_size && !plc::parseImageSize (size_text, width, height)) {
-    print_error ("-size must be WxH with 1 <= W, H <= 16384 (got '%s')\n",
-                 size_text.c_str());
-    return -1;
-  }
-
+/** timings.csv: Figure 6, the timing plots. */
+int
+timingPlot (const std::string& in_path,
+            const std::string& out_path,
+            const cv::Size& size)
+{
   TicToc tt;
-  if (hasExtension (in_path, ".csv")) {
-    tt.tic();
-    const cv::Size size = have_size ? cv::Size (width, height) : cv::Size (1400, 560);
-    std::string error;
-    if (!plc::writeTimingPlot (in_path, out_path, size, &error)) {
-      print_error ("%s\n", error.c_str());
-      return -1;
-    }
-    print_info ("Wrote ");
-    print_value ("%s", out_path.c_str());
-    print_info (" [%d x %d, ", size.width, size.height);
-    print_value ("%g", tt.toc());
-    print_info (" ms]\n");
-    return 0;
+  tt.tic();
+  std::string error;
+  if (!plc::writeTimingPlot (in_path, out_path, size, &error)) {
+    print_error ("%s\n", error.c_str());
+    return -1;
   }
+  print_info ("Wrote ");
+  print_value ("%s", out_path.c_str());
+  print_info (" [%d x %d, ", size.width, size.height);
+  print_value ("%g", tt.toc());
+  print_info (" ms]\n");
+  return 0;
+}
 
-  if (find_switch (argc, argv, "-labels"))
-    return labelledFrame (in_path, out_path);
-  const bool stages = find_switch (argc, argv, "-stages");
-  if (stages || find_switch (argc, argv, "-overlay"))
-    return keyframeOverlay (argc, argv, in_path, out_path, stages);
-
-  plc::MapRenderOptions options;
-  if (have_size) {
-    options.width = width;
-    options.height = height;
-  }
+/** The map render's options: -view, -original, -point_size, -frustum, -white. */
+bool
+parseMapOptions (int argc, char** argv, plc::MapRenderOptions& options)
+{
   std::vector<double> view;
   if (parse_x_arguments (argc, argv, "-view", view) >= 0) {
     if (view.size() != 2 || !std::isfinite (view[0]) || !std::isfinite (view[1])) {
       print_error ("-view must be AZ,EL in degrees\n");
-      return -1;
+      return false;
     }
     options.azimuth_deg = view[0];
     options.elevation_deg = view[1];
@@ -341,18 +339,28 @@ main (int argc, char** argv)
   parse_argument (argc, argv, "-frustum", options.frustum_depth);
   if (!(options.point_size >= 0.0) || !(options.frustum_depth >= 0.0)) {
     print_error ("-point_size and -frustum must be >= 0\n");
-    return -1;
+    return false;
   }
   if (find_switch (argc, argv, "-white"))
     options.background[0] = options.background[1] = options.background[2] = 1.0;
+  return true;
+}
 
+/** The clustered map, and (-trajectory) the camera path. */
+bool
+loadMap (int argc,
+         char** argv,
+         const std::string& in_path,
+         pcl::PointCloud<pcl::PointXYZRGBL>& map,
+         std::vector<plc::KeyframePose>& trajectory)
+{
+  TicToc tt;
   tt.tic();
-  pcl::PointCloud<pcl::PointXYZRGBL> map;
   plc::KeyframeFileInfo info;
   std::string error;
   if (!plc::loadKeyframePCD (in_path, map, info, error)) {
     print_error ("%s\n", error.c_str());
-    return -1;
+    return false;
   }
   if (!info.has_label)
     print_warn ("%s: no label field; every point gets cluster 0's colour\n",
@@ -367,28 +375,41 @@ main (int argc, char** argv)
   print_info (" points, ");
   print_value ("%zu", labels.size());
   print_info (" clusters, %g ms]\n", tt.toc());
-
-  std::vector<plc::KeyframePose> trajectory;
   std::string trajectory_dir;
-  if (parse_argument (argc, argv, "-trajectory", trajectory_dir) >= 0) {
-    if (!plc::readTrajectory (trajectory_dir, trajectory, &error)) {
-      print_error ("%s\n", error.c_str());
-      return -1;
-    }
-    print_info ("Trajectory: ");
-    print_value ("%zu", trajectory.size());
-    print_info (" keyframes\n");
+  if (parse_argument (argc, argv, "-trajectory", trajectory_dir) < 0)
+    return true;
+  if (!plc::readTrajectory (trajectory_dir, trajectory, &error)) {
+    print_error ("%s\n", error.c_str());
+    return false;
   }
+  print_info ("Trajectory: ");
+  print_value ("%zu", trajectory.size());
+  print_info (" keyframes\n");
+  return true;
+}
 
+/** map.pcd: the clustered map in VTK (under a private Xvfb without DISPLAY). */
+int
+mapImage (int argc,
+          char** argv,
+          const std::string& in_path,
+          const std::string& out_path,
+          const plc::MapRenderOptions& options)
+{
+  pcl::PointCloud<pcl::PointXYZRGBL> map;
+  std::vector<plc::KeyframePose> trajectory;
+  if (!loadMap (argc, argv, in_path, map, trajectory))
+    return -1;
   // Before any VTK window: VTK aborts the process when X cannot be opened.
   plc::HeadlessDisplay display;
+  std::string error;
   if (!display.ensure (&error)) {
     print_error ("%s\n", error.c_str());
     return 2;
   }
   if (display.startedXvfb())
     print_info ("Started a private Xvfb on %s\n", display.display().c_str());
-
+  TicToc tt;
   tt.tic();
   if (!plc::renderMap (map, trajectory, options, out_path, &error)) {
     print_error ("%s\n", error.c_str());
@@ -400,4 +421,52 @@ main (int argc, char** argv)
   print_value ("%g", tt.toc());
   print_info (" ms]\n");
   return 0;
+}
+} // namespace
+
+int
+main (int argc, char** argv)
+{
+  print_info ("Render a clustered map, keyframe overlays or timing plots. For more "
+              "information, use: %s -h\n",
+              argv[0]);
+  if (argc < 2 || find_switch (argc, argv, "-h")) {
+    printHelp (argv[0]);
+    return argc < 2 ? -1 : 0;
+  }
+  std::string out_path, in_path, size_text;
+  parse_argument (argc, argv, "-o", out_path);
+  if (out_path.empty()) {
+    print_error ("Need an output image: -o out.png\n");
+    return -1;
+  }
+  if (!hasExtension (out_path, ".png")) {
+    print_error ("%s: the output must be a .png file\n", out_path.c_str());
+    return -1;
+  }
+  if (!findInput (argc, argv, in_path))
+    return -1;
+  const bool have_size = parse_argument (argc, argv, "-size", size_text) >= 0;
+  int width = 0, height = 0;
+  if (have_size && !plc::parseImageSize (size_text, width, height)) {
+    print_error ("-size must be WxH with 1 <= W, H <= 16384 (got '%s')\n",
+                 size_text.c_str());
+    return -1;
+  }
+  if (hasExtension (in_path, ".csv"))
+    return timingPlot (
+        in_path, out_path, have_size ? cv::Size (width, height) : cv::Size (1400, 560));
+  if (find_switch (argc, argv, "-labels"))
+    return labelledFrame (in_path, out_path);
+  const bool stages = find_switch (argc, argv, "-stages");
+  if (stages || find_switch (argc, argv, "-overlay"))
+    return keyframeOverlay (argc, argv, in_path, out_path, stages);
+  plc::MapRenderOptions options;
+  if (have_size) {
+    options.width = width;
+    options.height = height;
+  }
+  if (!parseMapOptions (argc, argv, options))
+    return -1;
+  return mapImage (argc, argv, in_path, out_path, options);
 }

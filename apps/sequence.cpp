@@ -42,7 +42,10 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <memory>
+#include <set>
 #include <sstream>
+#include <unordered_map>
 
 using namespace pcl::console;
 namespace plc = pcl::live_cluster;
@@ -284,38 +287,48 @@ public:
       has_ids_ = false;
     }
     kf.cloud = cloud;
+    return attachImage (kf, stem, file, error);
+  }
+
+private:
+  /** <stem>.png with <stem>.intrinsics.txt or intrinsics.txt: the keyframe's
+   * image, which its patches are read from (else its points' colours). */
+  bool
+  attachImage (plc::Keyframe<PointT>& kf,
+               const std::string& stem,
+               const fs::path& file,
+               std::string& error) const
+  {
     const fs::path png = dir_ / (stem + ".png");
-    if (fs::exists (png)) {
-      plc::PinholeIntrinsics K;
-      std::string why;
-      const fs::path own = dir_ / (stem + ".intrinsics.txt"),
-                     shared = dir_ / "intrinsics.txt";
-      const bool have_k =
-          (fs::exists (own) && plc::readIntrinsicsFile (own.string(), K, &why)) ||
-          (fs::exists (shared) && plc::readIntrinsicsFile (shared.string(), K, &why));
-      cv::Mat image = cv::imread (png.string(), cv::IMREAD_COLOR);
-      if (image.empty())
-        print_warn ("%s: unreadable image; using point colours\n", png.c_str());
-      else if (!have_k)
-        print_warn (
-            "%s: no %s.intrinsics.txt or intrinsics.txt%s; using point colours\n",
-            png.c_str(),
-            stem.c_str(),
-            why.empty() ? "" : (" (" + why + ")").c_str());
-      else {
-        std::string problem;
-        if (!plc::checkKeyframeImage (*cloud, image, K, problem)) {
-          error = png.string() + " for " + file.string() + ": " + problem;
-          return false;
-        }
-        kf.image = image;
-        kf.intrinsics = K;
+    if (!fs::exists (png))
+      return true;
+    plc::PinholeIntrinsics K;
+    std::string why;
+    const fs::path own = dir_ / (stem + ".intrinsics.txt"),
+                   shared = dir_ / "intrinsics.txt";
+    const bool have_k =
+        (fs::exists (own) && plc::readIntrinsicsFile (own.string(), K, &why)) ||
+        (fs::exists (shared) && plc::readIntrinsicsFile (shared.string(), K, &why));
+    cv::Mat image = cv::imread (png.string(), cv::IMREAD_COLOR);
+    if (image.empty())
+      print_warn ("%s: unreadable image; using point colours\n", png.c_str());
+    else if (!have_k)
+      print_warn ("%s: no %s.intrinsics.txt or intrinsics.txt%s; using point colours\n",
+                  png.c_str(),
+                  stem.c_str(),
+                  why.empty() ? "" : (" (" + why + ")").c_str());
+    else {
+      std::string problem;
+      if (!plc::checkKeyframeImage (*kf.cloud, image, K, problem)) {
+        error = png.string() + " for " + file.string() + ": " + problem;
+        return false;
       }
+      kf.image = image;
+      kf.intrinsics = K;
     }
     return true;
   }
 
-private:
   fs::path dir_;
   SourceNeeds needs_;
   plc::PinholeIntrinsics reproject_K_;
@@ -386,6 +399,735 @@ firstPcdIsOrganized (const fs::path& dir)
   return plc::loadKeyframePCD (files.front().string(), cloud, info, error) &&
          plc::isOrganizedKeyframeCloud (cloud);
 }
+/** The command line but for the keyframe stage's options (keyframe_options.h)
+ * and the input's (parsed where the input is opened). */
+struct RunOptions {
+  fs::path input;
+  std::string out_text, state, schedule = "ordered", write_dir, abc_path, motion;
+  int min_obs = 2, stop_after = -1, threads = 1;
+  double inflation = 2.0;
+  std::string global_update = "auto";
+  int refresh = 20;
+  bool render = false;
+  int render_every = 1;
+};
+
+bool
+parseRunOptions (int argc, char** argv, RunOptions& o)
+{
+  o.input = argv[1];
+  parse_argument (argc, argv, "-o", o.out_text);
+  parse_argument (argc, argv, "-state", o.state);
+  parse_argument (argc, argv, "-schedule", o.schedule);
+  parse_argument (argc, argv, "-write_keyframes", o.write_dir);
+  parse_argument (argc, argv, "-export_abc", o.abc_path);
+  parse_argument (argc, argv, "-keyframe_motion", o.motion);
+  if (o.out_text.empty()) {
+    print_error ("Need -o OUTDIR.\n");
+    return false;
+  }
+  if (o.schedule != "ordered" && o.schedule != "latest") {
+    print_error ("-schedule must be ordered or latest, not %s\n", o.schedule.c_str());
+    return false;
+  }
+  parse_argument (argc, argv, "-min_obs", o.min_obs);
+  parse_argument (argc, argv, "-stop_after", o.stop_after);
+  parse_argument (argc, argv, "-I", o.inflation);
+  parse_argument (argc, argv, "-te", o.threads);
+  parse_argument (argc, argv, "-global", o.global_update);
+  parse_argument (argc, argv, "-refresh", o.refresh);
+  if (o.global_update != "auto" && o.global_update != "full" &&
+      o.global_update != "incremental") {
+    print_error ("-global must be auto, full or incremental, not %s\n",
+                 o.global_update.c_str());
+    return false;
+  }
+  if (o.refresh < 0) {
+    print_error ("-refresh must be >= 0, not %d\n", o.refresh);
+    return false;
+  }
+  if (o.threads < 1 || o.threads > 64) {
+    print_error ("-te must be in [1, 64].\n");
+    return false;
+  }
+  if (o.min_obs < 0 || !(o.inflation > 1.0) || o.inflation > 100.0) {
+    print_error ("Invalid -min_obs (>= 0) or -I (in (1, 100]).\n");
+    return false;
+  }
+  return true;
+}
+
+/** Counters of a run, for the progress lines, the summary and the reason an
+ * empty map gives. */
+struct RunStats {
+  std::size_t index = 0, added = 0, features_in_keyframes = 0;
+  double keyframe_ms = 0.0, organized_ms = 0.0;
+  std::string last_shortfall;
+  bool stopped_early = false; // -stop_after: an empty map may still fill on resume
+  // -method masks: keyframes with a usable mask, skipped ones (the last reason),
+  // and the features left unclustered (instance 0, off the mask, border rule).
+  std::size_t masks_used = 0, masks_skipped = 0, mask_features = 0, mask_unassigned = 0,
+              mask_border = 0;
+  std::string last_mask_problem;
+};
+
+/** Everything a run holds: the pipeline, its input and its output. */
+struct Run {
+  RunOptions o;
+  plc::LiveClustering<PointT> live;
+  std::shared_ptr<plc::MaskKeyframeSegmenter<PointT>> masks; ///< -method masks
+  SourceNeeds needs;
+  plc_apps::ReprojectionOptions reprojection;
+  std::unique_ptr<KeyframeSource> source;
+  const plc::RgbdKeyframeSource* rgbd_source = nullptr; ///< RGB-D input
+  fs::path out;
+  std::size_t resume = 0; ///< keyframes the -state file already has
+  plc::RunOutputWriter output;
+  RunStats stats;
+};
+
+/** The keyframe stage: -method and its options, for the input's kind of
+ * keyframes. */
+bool
+configureKeyframeStage (int argc, char** argv, Run& run)
+{
+  const fs::path& input = run.o.input;
+  if (!fs::is_directory (input)) {
+    print_error ("%s: not a folder\n", input.c_str());
+    return false;
+  }
+  // -method auto: dense on organized keyframes (an RGB-D sequence, a folder of
+  // organized PCDs), sparse on sparse keyframe PCDs.
+  bool has_pcds = false;
+  for (const auto& e : fs::directory_iterator (input))
+    has_pcds = has_pcds || (e.is_regular_file() && e.path().extension() == ".pcd");
+  // -intrinsics: keyframe PCDs that are single views without their NaN
+  // points are re-projected into the organized grid of these intrinsics.
+  if (!plc_apps::parseReprojectionOptions (argc, argv, run.reprojection))
+    return false;
+  const bool organized_keyframes =
+      !has_pcds || run.reprojection.K.valid() || firstPcdIsOrganized (input);
+  plc_apps::KeyframeMethod method = plc_apps::KeyframeMethod::Auto;
+  if (!plc_apps::applyKeyframeOptions (argc,
+                                       argv,
+                                       run.live.keyframeClustering(),
+                                       &method,
+                                       organized_keyframes,
+                                       true))
+    return false;
+  // -method masks: the keyframe's clusters from its frame's instance mask.
+  if (method == plc_apps::KeyframeMethod::Masks) {
+    run.masks = std::make_shared<plc::MaskKeyframeSegmenter<PointT>>();
+    int border = run.masks->getBorderRadius();
+    float agreement = run.masks->getMinAgreement();
+    parse_argument (argc, argv, "-mask_border", border);
+    parse_argument (argc, argv, "-mask_agreement", agreement);
+    if (border < 0 || border > 50 || !(agreement > 0.0f) || agreement > 1.0f) {
+      print_error ("Invalid mask parameters: 0 <= -mask_border <= 50, 0 < "
+                   "-mask_agreement <= 1.\n");
+      return false;
+    }
+    run.masks->setBorderRadius (border);
+    run.masks->setMinAgreement (agreement);
+    run.live.setKeyframeSegmenter (run.masks);
+  }
+  if (method == plc_apps::KeyframeMethod::Lccp) {
+    auto lccp = std::make_shared<plc::LccpKeyframeSegmenter<PointT>>();
+    if (!plc_apps::applyLccpOptions (argc, argv, *lccp))
+      return false;
+    run.live.setKeyframeSegmenter (lccp);
+  }
+  run.needs.organized = plc_apps::needsOrganizedCloud (method);
+  run.needs.method = plc_apps::keyframeMethodName (method);
+  return true;
+}
+
+/** The global stage: co-occurrence over -min_obs keyframes, MCL, its schedule. */
+void
+configureGlobalStage (Run& run)
+{
+  const RunOptions& o = run.o;
+  auto& live = run.live;
+  live.setMinObservations (static_cast<unsigned int> (o.min_obs));
+  plc::MarkovClusteringParameters mcl;
+  mcl.inflation = o.inflation;
+  mcl.num_threads = o.threads;
+  live.setMarkovParameters (mcl);
+  live.setSchedule (o.schedule == "latest"
+                        ? plc::LiveClustering<PointT>::Schedule::Latest
+                        : plc::LiveClustering<PointT>::Schedule::EveryKeyframe);
+  using GlobalUpdate = typename plc::LiveClustering<PointT>::GlobalUpdate;
+  live.setGlobalUpdate (o.global_update == "full"          ? GlobalUpdate::Full
+                        : o.global_update == "incremental" ? GlobalUpdate::Incremental
+                                                           : GlobalUpdate::Automatic);
+  live.setFullRefreshInterval (static_cast<std::size_t> (o.refresh));
+}
+
+/** The front end over a posed RGB-D sequence: -max_features,
+ * -keyframe_motion, -write_keyframes, -degrade. */
+std::unique_ptr<RgbdSource>
+openRgbdSource (int argc, char** argv, const Run& run)
+{
+  const RunOptions& o = run.o;
+  std::string error;
+  auto seq = plc::RgbdSequence::open (o.input.string(), &error);
+  if (!seq) {
+    print_error ("%s: neither keyframe PCDs nor an RGB-D sequence (%s)\n",
+                 o.input.c_str(),
+                 error.c_str());
+    return nullptr;
+  }
+  plc::FeatureTrackerParameters params;
+  parse_argument (argc, argv, "-max_features", params.max_features);
+  if (!o.motion.empty()) {
+    double t = 0.0, r = 0.0;
+    char comma = 0;
+    std::stringstream ss (o.motion);
+    if (!(ss >> t >> comma >> r) || comma != ',' || !(t >= 0.0) || !(r >= 0.0)) {
+      print_error ("-keyframe_motion needs T,R (metres, degrees), not %s\n",
+                   o.motion.c_str());
+      return nullptr;
+    }
+    params.keyframe_translation = t;
+    params.keyframe_rotation_deg = r;
+  }
+  if (!o.write_dir.empty())
+    fs::create_directories (o.write_dir);
+  plc::DepthDegradation degradation;
+  std::string degrade;
+  parse_argument (argc, argv, "-degrade", degrade);
+  if (!degrade.empty() && !plc::parseDepthDegradation (degrade, degradation, &error)) {
+    print_error ("-degrade: %s\n", error.c_str());
+    return nullptr;
+  }
+  if (!degradation.empty())
+    print_info ("Depth degraded as %s (a sensor-realism test)\n",
+                degradation.describe().c_str());
+  return std::make_unique<RgbdSource> (
+      std::move (seq), params, o.write_dir, run.needs, degradation);
+}
+
+/** The input: a folder of keyframe PCDs, else an RGB-D sequence. */
+bool
+openSource (int argc, char** argv, Run& run)
+{
+  plc::FeatureDetectionParameters detection; // organized PCD frames
+  parse_argument (argc, argv, "-max_features", detection.max_features);
+  detection.border = run.live.keyframeClustering().getPatchSize() / 2;
+  const auto& rp = run.reprojection;
+  auto pcds = std::make_unique<PcdFolderSource> (
+      run.o.input, run.needs, rp.K, rp.width, rp.height, detection);
+  if (!pcds->empty()) {
+    if (find_argument (argc, argv, "-degrade") >= 0) {
+      print_error (
+          "-degrade applies to RGB-D sequences; %s is a folder of keyframe PCDs\n",
+          run.o.input.c_str());
+      return false;
+    }
+    run.source = std::move (pcds);
+    return true;
+  }
+  auto rgbd = openRgbdSource (argc, argv, run);
+  if (!rgbd)
+    return false;
+  run.rgbd_source = &rgbd->frontEnd();
+  run.source = std::move (rgbd);
+  return true;
+}
+
+/** OUTDIR (and OUTDIR/render), then the -state file if there is one. */
+bool
+prepareOutput (Run& run)
+{
+  run.out = run.o.out_text;
+  std::error_code ec;
+  fs::create_directories (run.out / "keyframes", ec);
+  if (run.o.render && !ec)
+    fs::create_directories (run.out / "render", ec);
+  if (ec) {
+    print_error ("%s: cannot create the output folder (%s)\n",
+                 run.out.c_str(),
+                 ec.message().c_str());
+    return false;
+  }
+  const std::string& state = run.o.state;
+  if (!state.empty() && fs::exists (state)) {
+    std::string error;
+    if (!run.live.loadState (state, &error)) {
+      print_error ("%s\n", error.c_str());
+      return false;
+    }
+    run.resume = run.live.keyframesAdded();
+    print_info ("Resuming from ");
+    print_value ("%s", state.c_str());
+    print_info (": %zu keyframes already done\n", run.resume);
+  }
+  std::string why;
+  if (!run.output.open (run.out.string(), run.resume > 0, run.rgbd_source, &why)) {
+    print_error ("%s\n", why.c_str());
+    return false;
+  }
+  plc::RunOutputWriter& output = run.output;
+  run.live.setResultCallback ([&output] (const plc::SequenceClusteringResult& r) {
+    plc::TimingRow row;
+    row.type = plc::TimingRow::Type::Global;
+    row.keyframes = r.keyframes;
+    row.features = r.features;
+    row.edges = r.edges;
+    row.clusters = r.clusters;
+    row.ms = r.mcl_ms;
+    row.graph_ms = r.graph_ms;
+    row.stability = r.stability;
+    output.addGlobal (row);
+  });
+  return true;
+}
+
+/** -method masks: gives the segmenter the instance mask of \a kf's frame (an
+ * all-zero one when it has none usable). \a skipped: it had none. False after
+ * printing why when the keyframe has no pixel for its features. */
+bool
+setKeyframeMask (Run& run,
+                 const plc::Keyframe<PointT>& kf,
+                 const std::string& stem,
+                 bool& skipped)
+{
+  // The mask must have the frame's size: the organized grid, else the image.
+  int width = -1, height = -1;
+  if (plc::isOrganizedKeyframeCloud (*kf.cloud)) {
+    width = static_cast<int> (kf.cloud->width);
+    height = static_cast<int> (kf.cloud->height);
+  }
+  else if (!kf.image.empty()) {
+    width = kf.image.cols;
+    height = kf.image.rows;
+  }
+  else if (!kf.intrinsics.valid()) {
+    print_error ("keyframe %s: -method masks needs each feature's pixel: an organized "
+                 "keyframe, or a sparse one "
+                 "with its image and intrinsics (<stem>.png + <stem>.intrinsics.txt)\n",
+                 stem.c_str());
+    return false;
+  }
+  cv::Mat mask;
+  std::string problem;
+  const std::string file = run.source->maskFile();
+  skipped = false;
+  if (!plc::readInstanceMask (file, width, height, mask, problem)) {
+    // A frame without a usable mask adds nothing: all its features unclustered.
+    print_warn (
+        "[keyframe %zu] %s: %s; keyframe skipped (its features left unclustered)\n",
+        run.stats.index,
+        stem.c_str(),
+        problem.c_str());
+    run.stats.last_mask_problem = problem;
+    ++run.stats.masks_skipped;
+    skipped = true;
+    mask = cv::Mat::zeros (std::max (height, 1), std::max (width, 1), CV_16UC1);
+  }
+  else
+    ++run.stats.masks_used;
+  run.masks->setMask (mask, file);
+  return true;
+}
+
+/** RGB-D input: the keyframe's row of frontend.csv, and a warning when it has
+ * few features (the paper's keyframes have ~300). */
+void
+recordFrontEnd (Run& run, const plc::KeyframeReport& report)
+{
+  constexpr std::size_t kFewFeatures = 100;
+  const plc::RgbdKeyframeSource& rgbd = *run.rgbd_source;
+  run.stats.organized_ms += rgbd.organizedMs();
+  const plc::FrameStatistics& fs_ = rgbd.keyframeStatistics();
+  const std::size_t n = report.features.size();
+  plc::FrontendRow row;
+  row.keyframe = run.stats.index;
+  row.frame = rgbd.keyframeFrameName();
+  row.features = n;
+  row.depth_valid_pct = std::lround (100.0 * fs_.depth_valid_fraction);
+  row.tracks_in = fs_.tracks_in;
+  row.lost_flow = fs_.lost_flow;
+  row.lost_border = fs_.lost_border;
+  row.lost_depth = fs_.lost_depth;
+  row.lost_reprojection = fs_.lost_reprojection;
+  row.lost_3d = fs_.lost_3d;
+  row.detection_wanted = fs_.detection_wanted;
+  row.detected = fs_.detected;
+  row.corners = fs_.corners;
+  row.corners_no_depth = fs_.corners_no_depth;
+  row.corners_depth_step = fs_.corners_depth_step;
+  row.corners_near_tracks = fs_.corners_near_tracks;
+  run.output.addFrontend (row);
+  if (n < kFewFeatures) {
+    const std::string why = fs_.shortfallReason();
+    print_warn ("[keyframe %zu] %s: only %zu features%s%s\n",
+                run.stats.index,
+                rgbd.keyframeFrameName().c_str(),
+                n,
+                why.empty() ? "" : ": ",
+                why.c_str());
+    run.stats.last_shortfall = rgbd.keyframeFrameName() + ": " + std::to_string (n) +
+                               " features" + (why.empty() ? "" : ": " + why);
+  }
+}
+
+/** -render: Figure 1 for one keyframe, its features in their clusters, and the
+ * medoid-shift modes beside the merged clusters. */
+bool
+renderKeyframe (Run& run,
+                const plc::Keyframe<PointT>& kf,
+                const std::string& stem,
+                const plc::KeyframeReport& report)
+{
+  pcl::PointCloud<PointT> features;
+  pcl::copyPointCloud (*kf.cloud, report.features, features);
+  features.sensor_origin_ = kf.cloud->sensor_origin_;
+  features.sensor_orientation_ = kf.cloud->sensor_orientation_;
+  const auto pixels = plc::projectFeatures (features, kf.intrinsics);
+  std::vector<std::uint32_t> merged (report.labels.size(), plc::kUnlabelled);
+  for (std::size_t k = 0; k < report.labels.size(); ++k)
+    if (report.labels[k] >= 0)
+      merged[k] = static_cast<std::uint32_t> (report.labels[k]);
+  std::unordered_map<pcl::index_t, std::uint32_t> mode_of;
+  // Without medoid-shift (lccp), the left panel shows the segments too.
+  const auto& modes = run.live.getKeyframeSegmenter()
+                          ? report.clusters
+                          : run.live.keyframeClustering().getMedoidShiftClusters();
+  for (std::size_t c = 0; c < modes.size(); ++c)
+    for (const auto i : modes[c].indices)
+      mode_of[i] = static_cast<std::uint32_t> (c);
+  std::vector<std::uint32_t> mode_labels (report.features.size(), plc::kUnlabelled);
+  for (std::size_t k = 0; k < report.features.size(); ++k) {
+    const auto it = mode_of.find (report.features[k]);
+    if (it != mode_of.end())
+      mode_labels[k] = it->second;
+  }
+  const std::string overlay =
+      (run.out / "render" / ("overlay-" + stem + ".png")).string();
+  const std::string stages =
+      (run.out / "render" / ("stages-" + stem + ".png")).string();
+  if (!cv::imwrite (overlay, plc::drawClusteredFeatures (kf.image, pixels, merged)) ||
+      !cv::imwrite (
+          stages, plc::drawClusteringStages (kf.image, pixels, mode_labels, merged))) {
+    print_error ("%s: cannot write\n", overlay.c_str());
+    return false;
+  }
+  return true;
+}
+
+/** A keyframe's rows: its camera, its features' clusters, its timing. */
+bool
+recordKeyframe (Run& run,
+                const plc::Keyframe<PointT>& kf,
+                const std::string& stem,
+                const plc::KeyframeReport& report)
+{
+  plc::TrajectoryRow pose;
+  pose.keyframe = run.stats.index;
+  pose.centre = kf.cloud->sensor_origin_.head<3>();
+  pose.orientation = kf.cloud->sensor_orientation_;
+  run.output.addTrajectory (pose);
+  const std::string csv = (run.out / "keyframes" / (stem + ".csv")).string();
+  std::string why;
+  if (!plc::writeKeyframeLabels (csv, {report.ids, report.labels}, &why)) {
+    print_error ("%s\n", why.c_str());
+    return false;
+  }
+  run.output.addKeyframe (run.stats.index,
+                          report.features.size(),
+                          report.clusters.size(),
+                          report.timings.total_ms);
+  return true;
+}
+
+/** One keyframe through the pipeline, its files and its progress line. */
+bool
+processKeyframe (Run& run, const plc::Keyframe<PointT>& kf, const std::string& stem)
+{
+  RunStats& st = run.stats;
+  if (!run.source->hasIds())
+    run.live.setIdSource (plc::LiveClustering<PointT>::IdSource::Association);
+  bool mask_skipped = false;
+  if (run.masks && !setKeyframeMask (run, kf, stem, mask_skipped))
+    return false;
+  plc::KeyframeReport report;
+  if (!run.live.addKeyframe (kf, &report)) {
+    print_error ("keyframe %s: refused\n", stem.c_str());
+    return false;
+  }
+  st.keyframe_ms += report.timings.total_ms;
+  if (run.masks && !mask_skipped) {
+    st.mask_features += report.features.size();
+    st.mask_unassigned += run.masks->getUnassignedCount();
+    st.mask_border += run.masks->getBorderSkippedCount();
+  }
+  if (run.rgbd_source)
+    recordFrontEnd (run, report);
+  st.features_in_keyframes += report.features.size();
+  if (!recordKeyframe (run, kf, stem, report))
+    return false;
+  if (run.o.render && !kf.image.empty() && kf.intrinsics.valid() &&
+      st.index % static_cast<std::size_t> (run.o.render_every) == 0 &&
+      !renderKeyframe (run, kf, stem, report))
+    return false;
+  const auto latest = run.live.clusterLabels();
+  print_info ("[keyframe %zu] %s: ", st.index, stem.c_str());
+  print_value ("%zu", report.features.size());
+  print_info (" features, ");
+  print_value ("%zu", report.clusters.size());
+  print_info (
+      " clusters, %.1f ms | global (%zu keyframes): %zu features, %zu clusters\n",
+      report.timings.total_ms,
+      latest->keyframes,
+      latest->features,
+      latest->clusters);
+  return true;
+}
+
+/** Every keyframe of the input (those the -state file has: skipped), a
+ * checkpoint after each. False after printing why. */
+bool
+processKeyframes (Run& run)
+{
+  RunStats& st = run.stats;
+  for (;;) {
+    plc::Keyframe<PointT> kf;
+    std::string stem, error;
+    const bool skip = st.index < run.resume;
+    if (!run.source->next (kf, stem, skip, error)) {
+      if (!error.empty()) {
+        print_error ("%s\n", error.c_str());
+        return false;
+      }
+      break;
+    }
+    if (skip) {
+      ++st.index;
+      continue;
+    }
+    if (!processKeyframe (run, kf, stem))
+      return false;
+    ++st.index;
+    ++st.added;
+    if (!run.o.state.empty()) {
+      std::string why;
+      if (!run.live.saveState (run.o.state, &why)) {
+        print_error ("%s\n", why.c_str());
+        return false;
+      }
+    }
+    if (run.o.stop_after >= 0 &&
+        st.added >= static_cast<std::size_t> (run.o.stop_after)) {
+      print_info ("Stopping after %zu keyframes (-stop_after)\n", st.added);
+      st.stopped_early = true;
+      break;
+    }
+  }
+  if (st.index < run.resume) {
+    print_error ("%s: the state has %zu keyframes but the input only %zu\n",
+                 run.o.state.c_str(),
+                 run.resume,
+                 st.index);
+    return false;
+  }
+  return true;
+}
+
+/** The global stage's map: one point per feature with its persistent cluster
+ * id (map.pcd), the same with feature ids (map_features.csv), and -export_abc. */
+bool
+writeMap (Run& run,
+          const plc::SequenceClusteringResult& result,
+          const std::unordered_map<std::uint64_t, plc::MapFeature>& map,
+          pcl::PointCloud<PointT>& cloud)
+{
+  std::vector<std::uint64_t> ids;
+  for (const auto& e : result.labels)
+    ids.push_back (e.first);
+  std::sort (ids.begin(), ids.end());
+  std::vector<plc::MapFeatureRow> rows;
+  for (const auto id : ids) {
+    const auto it = map.find (id);
+    if (it == map.end())
+      continue;
+    PointT p;
+    p.getVector3fMap() = it->second.position().cast<float>();
+    p.r = it->second.r;
+    p.g = it->second.g;
+    p.b = it->second.b;
+    p.a = 255;
+    p.label = result.labels.at (id);
+    cloud.push_back (p);
+    rows.push_back ({id, it->second.position(), result.labels.at (id)});
+  }
+  std::string why;
+  if (!plc::writeMapFeatures ((run.out / "map_features.csv").string(), rows, &why)) {
+    print_error ("%s\n", why.c_str());
+    return false;
+  }
+  const std::string map_path = (run.out / "map.pcd").string();
+  if ((cloud.empty() ? pcl::io::savePCDFileASCII (map_path, cloud)
+                     : pcl::io::savePCDFileBinary (map_path, cloud)) < 0) {
+    print_error ("%s: cannot write\n", map_path.c_str());
+    return false;
+  }
+  if (!run.o.abc_path.empty()) {
+    std::ofstream abc (run.o.abc_path);
+    if (!abc || !plc::writeAbc (run.live.graph(), abc)) {
+      print_error ("%s: cannot write\n", run.o.abc_path.c_str());
+      return false;
+    }
+  }
+  return true;
+}
+
+/** -render: the map with the camera path, and the timing plot. */
+bool
+renderRun (Run& run, const pcl::PointCloud<PointT>& cloud)
+{
+  pcl::StopWatch sw;
+  run.output.flush();
+  std::vector<plc::KeyframePose> poses;
+  std::string why;
+  if (!plc::readTrajectory (run.out.string(), poses, &why))
+    print_warn ("%s; rendering the map without the camera path\n", why.c_str());
+  const std::string map_png = (run.out / "render" / "map.png").string();
+  if (!plc::renderMap (cloud, poses, plc::MapRenderOptions(), map_png, &why) ||
+      !plc::writeTimingPlot ((run.out / "timings.csv").string(),
+                             (run.out / "render" / "timings.png").string(),
+                             cv::Size (1400, 560),
+                             &why)) {
+    print_error ("render: %s\n", why.c_str());
+    return false;
+  }
+  print_info ("Rendered ");
+  print_value ("%s", (run.out / "render").c_str());
+  print_info (" (map, timing plot%s) in %.0f ms\n",
+              run.stats.added ? ", keyframe overlays" : "",
+              sw.getTime());
+  return true;
+}
+
+/** Why no feature reached the global stage. */
+std::string
+emptyMapReason (const Run& run, std::size_t features_seen)
+{
+  const RunStats& st = run.stats;
+  const plc::RgbdKeyframeSource* rgbd = run.rgbd_source;
+  if (st.index == 0 && rgbd && rgbd->framesRefused() == rgbd->framesRead())
+    return "every frame was refused by the front end (last: " + rgbd->lastRefusal() +
+           ")";
+  if (st.index == 0)
+    return "the input gave no keyframe";
+  if (st.added > 0 && st.features_in_keyframes == 0) {
+    std::string why = "no keyframe has a feature";
+    if (rgbd &&
+        rgbd->framesWithoutDepth() == rgbd->framesRead() - rgbd->framesRefused())
+      why += ": no frame has valid depth (every depth pixel is 0 or outside the "
+             "depth range)";
+    else if (!st.last_shortfall.empty())
+      why += " (" + st.last_shortfall + ")";
+    return why;
+  }
+  return std::to_string (features_seen) + " features seen, none in at least " +
+         std::to_string (run.o.min_obs) +
+         " keyframes (-min_obs): " + std::to_string (st.index) + " keyframe(s) in all" +
+         (st.last_shortfall.empty() ? "" : "; " + st.last_shortfall);
+}
+
+/** The run's last line(s): what it did and where it wrote it. */
+void
+printSummary (const Run& run,
+              std::size_t features_seen,
+              std::size_t in_global_stage,
+              std::size_t clusters,
+              double flush_ms,
+              double total_ms)
+{
+  const RunStats& st = run.stats;
+  print_info ("Done: ");
+  print_value ("%zu", st.added);
+  print_info (" keyframes this run (%.1f ms keyframe stage on average",
+              st.added ? st.keyframe_ms / st.added : 0.0);
+  if (run.needs.organized)
+    print_info (", %s, + %.1f ms to build each organized frame",
+                run.needs.method.c_str(),
+                st.added ? st.organized_ms / st.added : 0.0);
+  print_info ("), ");
+  print_value ("%zu", features_seen);
+  print_info (" features seen, ");
+  print_value ("%zu", in_global_stage);
+  print_info (" in the global stage, ");
+  print_value ("%zu", clusters);
+  print_info (" persistent clusters; waited %.1f ms for the last global run; total ",
+              flush_ms);
+  print_value ("%.1f", total_ms);
+  print_info (" ms\nWrote ");
+  print_value ("%s", (run.out / "map.pcd").c_str());
+  print_info (
+      ", %s, %s\n", (run.out / "keyframes").c_str(), (run.out / "timings.csv").c_str());
+  if (!run.masks)
+    return;
+  // Skipped keyframes are counted here, each was named in a warning.
+  print_info ("Masks: ");
+  print_value ("%zu", st.masks_used);
+  print_info (" keyframes with a usable mask, ");
+  print_value ("%zu", st.masks_skipped);
+  print_info (" skipped (mask missing or bad%s%s); of the %zu features with a mask, "
+              "%zu on no instance and %zu on "
+              "a mask border (-mask_border %d) left unclustered\n",
+              st.masks_skipped ? "; last: " : "",
+              st.masks_skipped ? st.last_mask_problem.c_str() : "",
+              st.mask_features,
+              st.mask_unassigned,
+              st.mask_border,
+              run.masks->getBorderRadius());
+}
+
+/** After the last keyframe: the last global run, the map, the renders, the
+ * summary. \return the exit status. */
+int
+finishRun (Run& run, const pcl::StopWatch& total)
+{
+  const RunStats& st = run.stats;
+  // -stop_after with -state: the map may still fill when the run resumes.
+  const bool will_resume = st.stopped_early && !run.o.state.empty();
+  if (run.masks && st.masks_used == 0 && st.added > 0 && !will_resume) {
+    run.live.flush();
+    print_error ("%s: -method masks: no keyframe has a usable instance mask (%zu "
+                 "keyframes skipped; last: %s)\n",
+                 run.o.input.c_str(),
+                 st.masks_skipped,
+                 st.last_mask_problem.c_str());
+    return 3;
+  }
+  pcl::StopWatch flush_watch;
+  run.live.flush();
+  const double flush_ms = flush_watch.getTime();
+  const auto result = run.live.clusterLabels();
+  const auto map = run.live.mapFeatures();
+  pcl::PointCloud<PointT> cloud;
+  if (!writeMap (run, *result, map, cloud))
+    return -1;
+  if (run.o.render && !renderRun (run, cloud))
+    return -1;
+  std::set<std::uint32_t> labels;
+  for (const auto& e : result->labels)
+    labels.insert (e.second);
+  if (cloud.empty() && !will_resume) {
+    // An empty map is a failure, not a result: say why and exit non-zero.
+    print_error ("%s: no feature reached the global stage, no persistent cluster: %s. "
+                 "Wrote %s (empty)\n",
+                 run.o.input.c_str(),
+                 emptyMapReason (run, map.size()).c_str(),
+                 (run.out / "map.pcd").c_str());
+    return 3;
+  }
+  printSummary (
+      run, map.size(), cloud.size(), labels.size(), flush_ms, total.getTime());
+  return 0;
+}
 } // namespace
 
 int
@@ -398,609 +1140,34 @@ main (int argc, char** argv)
     printHelp (argv[0]);
     return argc < 2 ? -1 : 0;
   }
-  const fs::path input = argv[1];
-  std::string out_text, state, schedule = "ordered", write_dir, abc_path, motion;
-  parse_argument (argc, argv, "-o", out_text);
-  parse_argument (argc, argv, "-state", state);
-  parse_argument (argc, argv, "-schedule", schedule);
-  parse_argument (argc, argv, "-write_keyframes", write_dir);
-  parse_argument (argc, argv, "-export_abc", abc_path);
-  parse_argument (argc, argv, "-keyframe_motion", motion);
-  if (out_text.empty()) {
-    print_error ("Need -o OUTDIR.\n");
+  Run run;
+  if (!parseRunOptions (argc, argv, run.o) || !configureKeyframeStage (argc, argv, run))
     return -1;
-  }
-  if (schedule != "ordered" && schedule != "latest") {
-    print_error ("-schedule must be ordered or latest, not %s\n", schedule.c_str());
+  configureGlobalStage (run);
+  if (!openSource (argc, argv, run))
     return -1;
-  }
-  int min_obs = 2, stop_after = -1, threads = 1;
-  double inflation = 2.0;
-  parse_argument (argc, argv, "-min_obs", min_obs);
-  parse_argument (argc, argv, "-stop_after", stop_after);
-  parse_argument (argc, argv, "-I", inflation);
-  parse_argument (argc, argv, "-te", threads);
-  std::string global_update = "auto";
-  int refresh = 20;
-  parse_argument (argc, argv, "-global", global_update);
-  parse_argument (argc, argv, "-refresh", refresh);
-  if (global_update != "auto" && global_update != "full" &&
-      global_update != "incremental") {
-    print_error ("-global must be auto, full or incremental, not %s\n",
-                 global_update.c_str());
-    return -1;
-  }
-  if (refresh < 0) {
-    print_error ("-refresh must be >= 0, not %d\n", refresh);
-    return -1;
-  }
-  if (threads < 1 || threads > 64) {
-    print_error ("-te must be in [1, 64].\n");
-    return -1;
-  }
-  if (min_obs < 0 || !(inflation > 1.0) || inflation > 100.0) {
-    print_error ("Invalid -min_obs (>= 0) or -I (in (1, 100]).\n");
-    return -1;
-  }
-
-  if (!fs::is_directory (input)) {
-    print_error ("%s: not a folder\n", input.c_str());
-    return -1;
-  }
-  // -method auto: dense on organized keyframes (an RGB-D sequence, a folder of
-  // organized PCDs), sparse on sparse keyframe PCDs.
-  bool has_pcds = false;
-  for (const auto& e : fs::directory_iterator (input))
-    has_pcds = has_pcds || (e.is_regular_file() && e.path().extension() == ".pcd");
-  // -intrinsics: keyframe PCDs that are single views without their NaN
-  // points are re-projected into the organized grid of these intrinsics.
-  plc_apps::ReprojectionOptions reprojection;
-  if (!plc_apps::parseReprojectionOptions (argc, argv, reprojection))
-    return -1;
-  const plc::PinholeIntrinsics& reproject_K = reprojection.K;
-  const int reproject_width = reprojection.width,
-            reproject_height = reprojection.height;
-  const bool organized_keyframes =
-      !has_pcds || reproject_K.valid() || firstPcdIsOrganized (input);
-  plc::LiveClustering<PointT> live;
-  plc_apps::KeyframeMethod method = plc_apps::KeyframeMethod::Auto;
-  if (!plc_apps::applyKeyframeOptions (
-          argc, argv, live.keyframeClustering(), &method, organized_keyframes, true))
-    return -1;
-  // -method masks: the keyframe's clusters from its frame's instance mask.
-  std::shared_ptr<plc::MaskKeyframeSegmenter<PointT>> masks;
-  if (method == plc_apps::KeyframeMethod::Masks) {
-    masks = std::make_shared<plc::MaskKeyframeSegmenter<PointT>>();
-    int border = masks->getBorderRadius();
-    float agreement = masks->getMinAgreement();
-    parse_argument (argc, argv, "-mask_border", border);
-    parse_argument (argc, argv, "-mask_agreement", agreement);
-    if (border < 0 || border > 50 || !(agreement > 0.0f) || agreement > 1.0f) {
-      print_error ("Invalid mask parameters: 0 <= -mask_border <= 50, 0 < "
-                   "-mask_agreement <= 1.\n");
-      return -1;
-    }
-    masks->setBorderRadius (border);
-    masks->setMinAgreement (agreement);
-    live.setKeyframeSegmenter (masks);
-  }
-  if (method == plc_apps::KeyframeMethod::Lccp) {
-    auto lccp = std::make_shared<plc::LccpKeyframeSegmenter<PointT>>();
-    if (!plc_apps::applyLccpOptions (argc, argv, *lccp))
-      return -1;
-    live.setKeyframeSegmenter (lccp);
-  }
-  SourceNeeds needs;
-  needs.organized = plc_apps::needsOrganizedCloud (method);
-  needs.method = plc_apps::keyframeMethodName (method);
-  live.setMinObservations (static_cast<unsigned int> (min_obs));
-  plc::MarkovClusteringParameters mcl;
-  mcl.inflation = inflation;
-  mcl.num_threads = threads;
-  live.setMarkovParameters (mcl);
-  live.setSchedule (schedule == "latest"
-                        ? plc::LiveClustering<PointT>::Schedule::Latest
-                        : plc::LiveClustering<PointT>::Schedule::EveryKeyframe);
-  using GlobalUpdate = typename plc::LiveClustering<PointT>::GlobalUpdate;
-  live.setGlobalUpdate (global_update == "full"          ? GlobalUpdate::Full
-                        : global_update == "incremental" ? GlobalUpdate::Incremental
-                                                         : GlobalUpdate::Automatic);
-  live.setFullRefreshInterval (static_cast<std::size_t> (refresh));
-
-  // The input.
-  std::unique_ptr<KeyframeSource> source;
-  std::unique_ptr<RgbdSource> rgbd;
-  {
-    plc::FeatureDetectionParameters detection; // organized PCD frames
-    parse_argument (argc, argv, "-max_features", detection.max_features);
-    detection.border = live.keyframeClustering().getPatchSize() / 2;
-    auto pcds = std::make_unique<PcdFolderSource> (
-        input, needs, reproject_K, reproject_width, reproject_height, detection);
-    if (!pcds->empty()) {
-      if (find_argument (argc, argv, "-degrade") >= 0) {
-        print_error (
-            "-degrade applies to RGB-D sequences; %s is a folder of keyframe PCDs\n",
-            input.c_str());
-        return -1;
-      }
-      source = std::move (pcds);
-    }
-    else {
-      std::string error;
-      auto seq = plc::RgbdSequence::open (input.string(), &error);
-      if (!seq) {
-        print_error ("%s: neither keyframe PCDs nor an RGB-D sequence (%s)\n",
-                     input.c_str(),
-                     error.c_str());
-        return -1;
-      }
-      plc::FeatureTrackerParameters params;
-      parse_argument (argc, argv, "-max_features", params.max_features);
-      if (!motion.empty()) {
-        double t = 0.0, r = 0.0;
-        char comma = 0;
-        std::stringstream ss (motion);
-        if (!(ss >> t >> comma >> r) || comma != ',' || !(t >= 0.0) || !(r >= 0.0)) {
-          print_error ("-keyframe_motion needs T,R (metres, degrees), not %s\n",
-                       motion.c_str());
-          return -1;
-        }
-        params.keyframe_translation = t;
-        params.keyframe_rotation_deg = r;
-      }
-      if (!write_dir.empty())
-        fs::create_directories (write_dir);
-      plc::DepthDegradation degradation;
-      std::string degrade;
-      parse_argument (argc, argv, "-degrade", degrade);
-      if (!degrade.empty() &&
-          !plc::parseDepthDegradation (degrade, degradation, &error)) {
-        print_error ("-degrade: %s\n", error.c_str());
-        return -1;
-      }
-      if (!degradation.empty())
-        print_info ("Depth degraded as %s (a sensor-realism test)\n",
-                    degradation.describe().c_str());
-      rgbd = std::make_unique<RgbdSource> (
-          std::move (seq), params, write_dir, needs, degradation);
-    }
-  }
-
-  const plc::RgbdKeyframeSource* rgbd_source = rgbd ? &rgbd->frontEnd() : nullptr;
-  if (rgbd)
-    source = std::move (rgbd);
-
-  const bool render = find_switch (argc, argv, "-render");
-  int render_every = 1;
-  parse_argument (argc, argv, "-render_every", render_every);
-  if (render_every < 1) {
+  run.o.render = find_switch (argc, argv, "-render");
+  parse_argument (argc, argv, "-render_every", run.o.render_every);
+  if (run.o.render_every < 1) {
     print_error ("-render_every must be >= 1.\n");
     return -1;
   }
   // Secure a display before the run, so that a machine without one fails at
   // once with advice rather than after the whole sequence.
   plc::HeadlessDisplay display;
-  if (render) {
-    std::string why;
-    if (!display.ensure (&why)) {
-      print_error ("%s\n", why.c_str());
-      return 2;
-    }
+  std::string why;
+  if (run.o.render && !display.ensure (&why)) {
+    print_error ("%s\n", why.c_str());
+    return 2;
   }
-
-  const fs::path out = out_text;
-  std::error_code ec;
-  fs::create_directories (out / "keyframes", ec);
-  if (render && !ec)
-    fs::create_directories (out / "render", ec);
-  if (ec) {
-    print_error ("%s: cannot create the output folder (%s)\n",
-                 out.c_str(),
-                 ec.message().c_str());
+  if (!prepareOutput (run))
     return -1;
-  }
-
-  // Resume.
-  std::size_t resume = 0;
-  if (!state.empty() && fs::exists (state)) {
-    std::string error;
-    if (!live.loadState (state, &error)) {
-      print_error ("%s\n", error.c_str());
-      return -1;
-    }
-    resume = live.keyframesAdded();
-    print_info ("Resuming from ");
-    print_value ("%s", state.c_str());
-    print_info (": %zu keyframes already done\n", resume);
-  }
-
-  plc::RunOutputWriter output;
-  {
-    std::string why;
-    if (!output.open (out.string(), resume > 0, rgbd_source != nullptr, &why)) {
-      print_error ("%s\n", why.c_str());
-      return -1;
-    }
-  }
-  live.setResultCallback ([&output] (const plc::SequenceClusteringResult& r) {
-    plc::TimingRow row;
-    row.type = plc::TimingRow::Type::Global;
-    row.keyframes = r.keyframes;
-    row.features = r.features;
-    row.edges = r.edges;
-    row.clusters = r.clusters;
-    row.ms = r.mcl_ms;
-    row.graph_ms = r.graph_ms;
-    row.stability = r.stability;
-    output.addGlobal (row);
-  });
-
   print_info ("Input: %s, %s; keyframe stage: %s\n",
-              input.c_str(),
-              source->describe().c_str(),
-              needs.method.c_str());
+              run.o.input.c_str(),
+              run.source->describe().c_str(),
+              run.needs.method.c_str());
   pcl::StopWatch total;
-  std::size_t index = 0, added = 0, features_in_keyframes = 0;
-  double keyframe_ms = 0.0, organized_ms = 0.0;
-  // A keyframe with fewer features says why (the paper's keyframes have ~300).
-  constexpr std::size_t kFewFeatures = 100;
-  std::string last_shortfall;
-  bool stopped_early = false; // -stop_after: an empty map may still fill on resume
-  // -method masks: keyframes with a usable mask, skipped ones (the last reason),
-  // and the features left unclustered (instance 0, off the mask, border rule).
-  std::size_t masks_used = 0, masks_skipped = 0, mask_features = 0, mask_unassigned = 0,
-              mask_border = 0;
-  std::string last_mask_problem;
-  for (;;) {
-    plc::Keyframe<PointT> kf;
-    std::string stem, error;
-    const bool skip = index < resume;
-    if (!source->next (kf, stem, skip, error)) {
-      if (!error.empty()) {
-        print_error ("%s\n", error.c_str());
-        return -1;
-      }
-      break;
-    }
-    if (skip) {
-      ++index;
-      continue;
-    }
-    if (!source->hasIds())
-      live.setIdSource (plc::LiveClustering<PointT>::IdSource::Association);
-    bool mask_skipped = false;
-    if (masks) {
-      // The mask must have the frame's size: the organized grid, else the image.
-      int width = -1, height = -1;
-      if (plc::isOrganizedKeyframeCloud (*kf.cloud)) {
-        width = static_cast<int> (kf.cloud->width);
-        height = static_cast<int> (kf.cloud->height);
-      }
-      else if (!kf.image.empty()) {
-        width = kf.image.cols;
-        height = kf.image.rows;
-      }
-      else if (!kf.intrinsics.valid()) {
-        print_error (
-            "keyframe %s: -method masks needs each feature's pixel: an organized "
-            "keyframe, or a sparse one "
-            "with its image and intrinsics (<stem>.png + <stem>.intrinsics.txt)\n",
-            stem.c_str());
-        return -1;
-      }
-      cv::Mat mask;
-      std::string problem;
-      const std::string file = source->maskFile();
-      if (!plc::readInstanceMask (file, width, height, mask, problem)) {
-        // A frame without a usable mask adds nothing: all its features unclustered.
-        print_warn (
-            "[keyframe %zu] %s: %s; keyframe skipped (its features left unclustered)\n",
-            index,
-            stem.c_str(),
-            problem.c_str());
-        last_mask_problem = problem;
-        ++masks_skipped;
-        mask_skipped = true;
-        mask = cv::Mat::zeros (std::max (height, 1), std::max (width, 1), CV_16UC1);
-      }
-      else
-        ++masks_used;
-      masks->setMask (mask, file);
-    }
-    plc::KeyframeReport report;
-    if (!live.addKeyframe (kf, &report)) {
-      print_error ("keyframe %s: refused\n", stem.c_str());
-      return -1;
-    }
-    keyframe_ms += report.timings.total_ms;
-    if (masks && !mask_skipped) {
-      mask_features += report.features.size();
-      mask_unassigned += masks->getUnassignedCount();
-      mask_border += masks->getBorderSkippedCount();
-    }
-    if (rgbd_source) {
-      organized_ms += rgbd_source->organizedMs();
-      const plc::FrameStatistics& fs_ = rgbd_source->keyframeStatistics();
-      const std::size_t n = report.features.size();
-      plc::FrontendRow row;
-      row.keyframe = index;
-      row.frame = rgbd_source->keyframeFrameName();
-      row.features = n;
-      row.depth_valid_pct = std::lround (100.0 * fs_.depth_valid_fraction);
-      row.tracks_in = fs_.tracks_in;
-      row.lost_flow = fs_.lost_flow;
-      row.lost_border = fs_.lost_border;
-      row.lost_depth = fs_.lost_depth;
-      row.lost_reprojection = fs_.lost_reprojection;
-      row.lost_3d = fs_.lost_3d;
-      row.detection_wanted = fs_.detection_wanted;
-      row.detected = fs_.detected;
-      row.corners = fs_.corners;
-      row.corners_no_depth = fs_.corners_no_depth;
-      row.corners_depth_step = fs_.corners_depth_step;
-      row.corners_near_tracks = fs_.corners_near_tracks;
-      output.addFrontend (row);
-      if (n < kFewFeatures) {
-        const std::string why = fs_.shortfallReason();
-        print_warn ("[keyframe %zu] %s: only %zu features%s%s\n",
-                    index,
-                    rgbd_source->keyframeFrameName().c_str(),
-                    n,
-                    why.empty() ? "" : ": ",
-                    why.c_str());
-        last_shortfall = rgbd_source->keyframeFrameName() + ": " + std::to_string (n) +
-                         " features" + (why.empty() ? "" : ": " + why);
-      }
-    }
-    features_in_keyframes += report.features.size();
-    {
-      plc::TrajectoryRow row;
-      row.keyframe = index;
-      row.centre = kf.cloud->sensor_origin_.head<3>();
-      row.orientation = kf.cloud->sensor_orientation_;
-      output.addTrajectory (row);
-    }
-    {
-      const std::string csv = (out / "keyframes" / (stem + ".csv")).string();
-      std::string why;
-      if (!plc::writeKeyframeLabels (csv, {report.ids, report.labels}, &why)) {
-        print_error ("%s\n", why.c_str());
-        return -1;
-      }
-    }
-    output.addKeyframe (
-        index, report.features.size(), report.clusters.size(), report.timings.total_ms);
-    if (render && !kf.image.empty() && kf.intrinsics.valid() &&
-        index % static_cast<std::size_t> (render_every) == 0) {
-      // Figure 1: the keyframe's features in their clusters, and the
-      // medoid-shift modes beside the merged clusters.
-      pcl::PointCloud<PointT> features;
-      pcl::copyPointCloud (*kf.cloud, report.features, features);
-      features.sensor_origin_ = kf.cloud->sensor_origin_;
-      features.sensor_orientation_ = kf.cloud->sensor_orientation_;
-      const auto pixels = plc::projectFeatures (features, kf.intrinsics);
-      std::vector<std::uint32_t> merged (report.labels.size(), plc::kUnlabelled);
-      for (std::size_t k = 0; k < report.labels.size(); ++k)
-        if (report.labels[k] >= 0)
-          merged[k] = static_cast<std::uint32_t> (report.labels[k]);
-      std::unordered_map<pcl::index_t, std::uint32_t> mode_of;
-      // Without medoid-shift (lccp), the left panel shows the segments too.
-      const auto& modes = live.getKeyframeSegmenter()
-                              ? report.clusters
-                              : live.keyframeClustering().getMedoidShiftClusters();
-      for (std::size_t c = 0; c < modes.size(); ++c)
-        for (const auto i : modes[c].indices)
-          mode_of[i] = static_cast<std::uint32_t> (c);
-      std::vector<std::uint32_t> mode_labels (report.features.size(), plc::kUnlabelled);
-      for (std::size_t k = 0; k < report.features.size(); ++k) {
-        const auto it = mode_of.find (report.features[k]);
-        if (it != mode_of.end())
-          mode_labels[k] = it->second;
-      }
-      const std::string overlay =
-          (out / "render" / ("overlay-" + stem + ".png")).string();
-      const std::string stages =
-          (out / "render" / ("stages-" + stem + ".png")).string();
-      if (!cv::imwrite (overlay,
-                        plc::drawClusteredFeatures (kf.image, pixels, merged)) ||
-          !cv::imwrite (
-              stages,
-              plc::drawClusteringStages (kf.image, pixels, mode_labels, merged))) {
-        print_error ("%s: cannot write\n", overlay.c_str());
-        return -1;
-      }
-    }
-    const auto latest = live.clusterLabels();
-    print_info ("[keyframe %zu] %s: ", index, stem.c_str());
-    print_value ("%zu", report.features.size());
-    print_info (" features, ");
-    print_value ("%zu", report.clusters.size());
-    print_info (
-        " clusters, %.1f ms | global (%zu keyframes): %zu features, %zu clusters\n",
-        report.timings.total_ms,
-        latest->keyframes,
-        latest->features,
-        latest->clusters);
-    ++index;
-    ++added;
-    if (!state.empty()) {
-      std::string why;
-      if (!live.saveState (state, &why)) {
-        print_error ("%s\n", why.c_str());
-        return -1;
-      }
-    }
-    if (stop_after >= 0 && added >= static_cast<std::size_t> (stop_after)) {
-      print_info ("Stopping after %zu keyframes (-stop_after)\n", added);
-      stopped_early = true;
-      break;
-    }
-  }
-  if (index < resume) {
-    print_error ("%s: the state has %zu keyframes but the input only %zu\n",
-                 state.c_str(),
-                 resume,
-                 index);
+  if (!processKeyframes (run))
     return -1;
-  }
-
-  if (masks && masks_used == 0 && added > 0 && !(stopped_early && !state.empty())) {
-    live.flush();
-    print_error ("%s: -method masks: no keyframe has a usable instance mask (%zu "
-                 "keyframes skipped; last: %s)\n",
-                 input.c_str(),
-                 masks_skipped,
-                 last_mask_problem.c_str());
-    return 3;
-  }
-  pcl::StopWatch flush_watch;
-  live.flush();
-  const double flush_ms = flush_watch.getTime();
-  const auto result = live.clusterLabels();
-  const auto map = live.mapFeatures();
-  std::vector<std::uint64_t> ids;
-  for (const auto& e : result->labels)
-    ids.push_back (e.first);
-  std::sort (ids.begin(), ids.end());
-  pcl::PointCloud<PointT> cloud;
-  for (const auto id : ids) {
-    const auto it = map.find (id);
-    if (it == map.end())
-      continue;
-    PointT p;
-    p.getVector3fMap() = it->second.position().cast<float>();
-    p.r = it->second.r;
-    p.g = it->second.g;
-    p.b = it->second.b;
-    p.a = 255;
-    p.label = result->labels.at (id);
-    cloud.push_back (p);
-  }
-  {
-    // The same map with feature ids, for evaluation and for other tools.
-    std::vector<plc::MapFeatureRow> rows;
-    for (const auto id : ids) {
-      const auto it = map.find (id);
-      if (it == map.end())
-        continue;
-      rows.push_back ({id, it->second.position(), result->labels.at (id)});
-    }
-    std::string why;
-    if (!plc::writeMapFeatures ((out / "map_features.csv").string(), rows, &why)) {
-      print_error ("%s\n", why.c_str());
-      return -1;
-    }
-  }
-  const std::string map_path = (out / "map.pcd").string();
-  if ((cloud.empty() ? pcl::io::savePCDFileASCII (map_path, cloud)
-                     : pcl::io::savePCDFileBinary (map_path, cloud)) < 0) {
-    print_error ("%s: cannot write\n", map_path.c_str());
-    return -1;
-  }
-  if (!abc_path.empty()) {
-    std::ofstream abc (abc_path);
-    if (!abc || !plc::writeAbc (live.graph(), abc)) {
-      print_error ("%s: cannot write\n", abc_path.c_str());
-      return -1;
-    }
-  }
-  if (render) {
-    pcl::StopWatch sw;
-    output.flush();
-    std::vector<plc::KeyframePose> poses;
-    std::string why;
-    if (!plc::readTrajectory (out.string(), poses, &why))
-      print_warn ("%s; rendering the map without the camera path\n", why.c_str());
-    const std::string map_png = (out / "render" / "map.png").string();
-    if (!plc::renderMap (cloud, poses, plc::MapRenderOptions(), map_png, &why) ||
-        !plc::writeTimingPlot ((out / "timings.csv").string(),
-                               (out / "render" / "timings.png").string(),
-                               cv::Size (1400, 560),
-                               &why)) {
-      print_error ("render: %s\n", why.c_str());
-      return -1;
-    }
-    print_info ("Rendered ");
-    print_value ("%s", (out / "render").c_str());
-    print_info (" (map, timing plot%s) in %.0f ms\n",
-                added ? ", keyframe overlays" : "",
-                sw.getTime());
-  }
-  std::size_t clusters = 0;
-  {
-    std::vector<std::uint32_t> labels;
-    for (const auto& e : result->labels)
-      labels.push_back (e.second);
-    std::sort (labels.begin(), labels.end());
-    clusters = static_cast<std::size_t> (std::unique (labels.begin(), labels.end()) -
-                                         labels.begin());
-  }
-  // -stop_after with -state: the map may still fill when the run resumes.
-  if (cloud.empty() && !(stopped_early && !state.empty())) {
-    // An empty map is a failure, not a result: say why and exit non-zero.
-    std::string why;
-    if (index == 0 && rgbd_source &&
-        rgbd_source->framesRefused() == rgbd_source->framesRead())
-      why = "every frame was refused by the front end (last: " +
-            rgbd_source->lastRefusal() + ")";
-    else if (index == 0)
-      why = "the input gave no keyframe";
-    else if (added > 0 && features_in_keyframes == 0) {
-      why = "no keyframe has a feature";
-      if (rgbd_source && rgbd_source->framesWithoutDepth() ==
-                             rgbd_source->framesRead() - rgbd_source->framesRefused())
-        why += ": no frame has valid depth (every depth pixel is 0 or outside the "
-               "depth range)";
-      else if (!last_shortfall.empty())
-        why += " (" + last_shortfall + ")";
-    }
-    else
-      why = std::to_string (map.size()) + " features seen, none in at least " +
-            std::to_string (min_obs) +
-            " keyframes (-min_obs): " + std::to_string (index) + " keyframe(s) in all" +
-            (last_shortfall.empty() ? "" : "; " + last_shortfall);
-    print_error ("%s: no feature reached the global stage, no persistent cluster: %s. "
-                 "Wrote %s (empty)\n",
-                 input.c_str(),
-                 why.c_str(),
-                 map_path.c_str());
-    return 3;
-  }
-  print_info ("Done: ");
-  print_value ("%zu", added);
-  print_info (" keyframes this run (%.1f ms keyframe stage on average",
-              added ? keyframe_ms / added : 0.0);
-  if (needs.organized)
-    print_info (", %s, + %.1f ms to build each organized frame",
-                needs.method.c_str(),
-                added ? organized_ms / added : 0.0);
-  print_info ("), ");
-  print_value ("%zu", map.size());
-  print_info (" features seen, ");
-  print_value ("%zu", cloud.size());
-  print_info (" in the global stage, ");
-  print_value ("%zu", clusters);
-  print_info (" persistent clusters; waited %.1f ms for the last global run; total ",
-              flush_ms);
-  print_value ("%.1f", total.getTime());
-  print_info (" ms\nWrote ");
-  print_value ("%s", map_path.c_str());
-  print_info (", %s, %s\n", (out / "keyframes").c_str(), (out / "timings.csv").c_str());
-  if (masks) {
-    // Skipped keyframes are counted here, each was named in a warning.
-    print_info ("Masks: ");
-    print_value ("%zu", masks_used);
-    print_info (" keyframes with a usable mask, ");
-    print_value ("%zu", masks_skipped);
-    print_info (" skipped (mask missing or bad%s%s); of the %zu features with a mask, "
-                "%zu on no instance and %zu on "
-                "a mask border (-mask_border %d) left unclustered\n",
-                masks_skipped ? "; last: " : "",
-                masks_skipped ? last_mask_problem.c_str() : "",
-                mask_features,
-                mask_unassigned,
-                mask_border,
-                masks->getBorderRadius());
-  }
-  return 0;
+  return finishRun (run, total);
 }
