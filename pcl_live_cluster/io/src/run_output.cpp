@@ -345,7 +345,8 @@ RunOutputWriter::addKeyframe (std::size_t index,
 {
   std::lock_guard<std::mutex> lock (timings_mutex_);
   timings_ << "keyframe," << index << ",1," << features << ",," << clusters << "," << ms
-           << ",,\n";
+           << ",,\n"
+           << std::flush;
 }
 
 void
@@ -354,7 +355,8 @@ RunOutputWriter::addGlobal (const TimingRow& r)
   std::lock_guard<std::mutex> lock (timings_mutex_);
   timings_ << "global," << global_runs_++ << "," << r.keyframes << "," << r.features
            << "," << r.edges << "," << r.clusters << "," << r.ms << "," << r.graph_ms
-           << "," << r.stability << "\n";
+           << "," << r.stability << "\n"
+           << std::flush;
 }
 
 void

@@ -134,8 +134,9 @@ readFrontend (const std::string& path,
               std::string* error = nullptr);
 
 /** \brief The row-by-row files of a run as it goes: timings.csv,
- * trajectory.csv and (RGB-D input) frontend.csv, each row flushed or written
- * as the sequence app always has (a resumed run appends to them). */
+ * trajectory.csv and (RGB-D input) frontend.csv (a resumed run appends to
+ * them). Each row is flushed as it is written, so that a run killed between
+ * keyframes leaves whole rows for the one that resumes it. */
 class RunOutputWriter {
 public:
   /** \brief Opens the files in \a dir (which must exist): truncated and given
