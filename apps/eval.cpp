@@ -813,7 +813,7 @@ main (int argc, char** argv)
   // learn scenes (README), the options serve to re-run that choice.
   Parameters p;
   // Dense mode: the parameters chosen on learn (depth_edge_term.h).
-  const plc::DenseModeParameters dense_defaults;
+  const auto dense_defaults = plc::KeyframeClusteringParameters::dense();
   p.dense_alpha = dense_defaults.alpha;
   p.dense_beta = dense_defaults.beta;
   p.dense_sigma = dense_defaults.sigma_fraction;
@@ -926,7 +926,7 @@ main (int argc, char** argv)
 
   // Sparse mode: features and image only (KeyframeClustering::useSparseMode).
   plc::KeyframeClustering<PointT> sparse;
-  sparse.useSparseMode();
+  sparse.setParameters (plc::KeyframeClusteringParameters::sparse());
   sparse.setPatchSize (patch);
   sparse.setBinsPerChannel (bins);
   {

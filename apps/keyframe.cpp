@@ -186,7 +186,7 @@ main (int argc, char** argv)
       return -1;
     }
     std::string problem;
-    if (!plc::checkKeyframeImage (*cloud, image, intrinsics, problem)) {
+    if (!plc::checkKeyframeImage (*cloud, image, intrinsics, &problem)) {
       print_error (
           "%s for %s: %s\n", image_path.c_str(), in_path.c_str(), problem.c_str());
       return -1;

@@ -22,9 +22,8 @@ enum class KeyframeMethod {
   Auto, ///< the best the project has for the input: Dense on organized RGB-D keyframes,
         ///< else Sparse
   Paper,  ///< KeyframeClustering with the paper's defaults (section 2.1)
-  Sparse, ///< KeyframeClustering::useSparseMode
-  Dense,  ///< KeyframeClustering with setDenseMode (DepthEdgeTerm): organized keyframes
-          ///< only
+  Sparse, ///< KeyframeClusteringParameters::sparse ()
+  Dense,  ///< KeyframeClusteringParameters::dense (): organized keyframes only
   Lccp,   ///< LccpKeyframeSegmenter (supervoxels + LCCP): organized keyframes only
   Masks ///< MaskKeyframeSegmenter (per-frame instance masks): pcl_live_cluster_sequence
         ///< only
@@ -134,8 +133,8 @@ keyframeOptionsHelp ()
 }
 
 /** Reads -method, -alpha, -beta, -sigma, -min_association, -patch and -bins into
- * \a kc (-method first, the others override it; dense: setDenseMode with a
- * default DepthEdgeTerm). -method auto becomes dense or sparse by
+ * \a kc (-method first, the others override it; sparse and dense: the
+ * presets of KeyframeClusteringParameters). -method auto becomes dense or sparse by
  * \a organized_keyframes (resolveKeyframeMethod). \a method (optional)
  * receives the method applied. \return false, after printing why, on an
  * invalid value. \a allow_masks: -method masks is accepted (the caller
@@ -157,9 +156,9 @@ applyKeyframeOptions (int argc,
   if (method_out)
     *method_out = method;
   if (method == KeyframeMethod::Sparse)
-    kc.useSparseMode();
+    kc.setParameters (pcl::live_cluster::KeyframeClusteringParameters::sparse());
   else if (method == KeyframeMethod::Dense)
-    pcl::live_cluster::setDenseMode (kc, pcl::live_cluster::DepthEdgeTerm<PointT>());
+    kc.setParameters (pcl::live_cluster::KeyframeClusteringParameters::dense());
   float alpha = kc.getAlpha(), sigma = kc.getSigmaFraction();
   double beta = kc.getBeta(), min_association = kc.getMinAssociation();
   int patch = kc.getPatchSize(), bins = kc.getBinsPerChannel();

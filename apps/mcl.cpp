@@ -101,7 +101,7 @@ run (int argc, char** argv)
   std::vector<std::vector<int>> clusters;
   step.tic();
   if (!mcl.cluster (graph.adjacency, clusters))
-    return fail (input + ": " + mcl.getLastError());
+    return fail (input + ": MCL refused the graph (see the error above)");
   const double cluster_ms = step.toc();
   if (!quiet)
     print_info (

@@ -304,7 +304,7 @@ public:
             why.empty() ? "" : (" (" + why + ")").c_str());
       else {
         std::string problem;
-        if (!plc::checkKeyframeImage (*cloud, image, K, problem)) {
+        if (!plc::checkKeyframeImage (*cloud, image, K, &problem)) {
           error = png.string() + " for " + file.string() + ": " + problem;
           return false;
         }
@@ -354,7 +354,7 @@ public:
         bool /*skip: tracking must run anyway*/,
         std::string& error) override
   {
-    return source_.next (kf, stem, error);
+    return source_.next (kf, stem, &error);
   }
   /** Its counters: frames read and refused, timings of the last keyframe. */
   const plc::RgbdKeyframeSource&
@@ -711,7 +711,7 @@ main (int argc, char** argv)
       cv::Mat mask;
       std::string problem;
       const std::string file = source->maskFile();
-      if (!plc::readInstanceMask (file, width, height, mask, problem)) {
+      if (!plc::readInstanceMask (file, width, height, mask, &problem)) {
         // A frame without a usable mask adds nothing: all its features unclustered.
         print_warn (
             "[keyframe %zu] %s: %s; keyframe skipped (its features left unclustered)\n",

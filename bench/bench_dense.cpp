@@ -77,8 +77,7 @@ BM_DenseKeyframeStage (benchmark::State& state)
 {
   const Frames& f = frames();
   plc::KeyframeClustering<PointT> kc;
-  plc::DepthEdgeTerm<PointT> edges;
-  plc::setDenseMode (kc, edges);
+  kc.setParameters (plc::KeyframeClusteringParameters::dense());
   plc::FeatureDetectionParameters detection;
   double detect = 0, hist = 0, dist = 0, ms = 0, agg = 0;
   std::size_t clusters_found = 0;

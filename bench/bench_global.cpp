@@ -86,7 +86,7 @@ runStream (const std::vector<StreamKeyframe>& stream, int refresh, int check)
     const bool ok =
         refresh_now ? inc.clusterAll (g, &rep) : inc.update (g, changed, &rep);
     if (!ok) {
-      std::fprintf (stderr, "keyframe %zu: %s\n", k, inc.getLastError().c_str());
+      std::fprintf (stderr, "keyframe %zu: MCL failed (see the error above)\n", k);
       return 1;
     }
     if (!rep.full) {

@@ -250,7 +250,7 @@ BM_MarkovClustering (benchmark::State& state)
   std::vector<std::vector<int>> clusters;
   for (auto _ : state) {
     if (!mcl.cluster (adjacency, clusters))
-      state.SkipWithError (mcl.getLastError().c_str());
+      state.SkipWithError ("MarkovClustering::cluster failed (see PCL_ERROR)");
     benchmark::DoNotOptimize (clusters.data());
   }
   state.counters["edges"] = static_cast<double> (edges.size());

@@ -247,7 +247,7 @@ TEST (DenseMode, BeatsThePaperDefaultsOnRealScenes)
   // One scene of each category: boxes, stacked boxes, occluded, cylindric.
   const std::vector<std::string> scenes = {"learn3", "learn20", "learn26", "learn38"};
   plc::KeyframeClustering<pcl::PointXYZRGBL> paper, dense;
-  plc::setDenseMode (dense, plc::DepthEdgeTerm<pcl::PointXYZRGBL>());
+  dense.setParameters (plc::KeyframeClusteringParameters::dense());
   double paper_ari = 0.0, dense_ari = 0.0;
   for (const auto& name : scenes) {
     pcl::PointCloud<pcl::PointXYZRGBL>::Ptr cloud (

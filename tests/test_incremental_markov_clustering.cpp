@@ -175,8 +175,9 @@ TEST (IncrementalMarkovClustering, AGraphWhoseIdsDoNotMatchItsMatrixIsRefused)
   ASSERT_TRUE (inc.clusterAll (g));
   auto bad = g;
   bad.ids.pop_back();
+  testing::internal::CaptureStderr();
   EXPECT_FALSE (inc.update (bad, {0}));
-  EXPECT_FALSE (inc.getLastError().empty());
+  EXPECT_FALSE (testing::internal::GetCapturedStderr().empty());
   EXPECT_EQ (asSet (inc.clusters()),
              (std::set<std::vector<std::uint64_t>>{range (0, 8), range (8, 8)}));
 }

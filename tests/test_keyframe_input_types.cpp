@@ -120,31 +120,31 @@ TEST (KeyframeImageCheck, SizesTypesAndIntrinsics)
   const auto cloud = organizedFrame();
   const plc::PinholeIntrinsics k{60.0, 60.0, 31.5, 23.5};
   std::string problem;
-  EXPECT_TRUE (plc::checkKeyframeImage (*cloud, cv::Mat(), k, problem))
+  EXPECT_TRUE (plc::checkKeyframeImage (*cloud, cv::Mat(), k, &problem))
       << "no image is fine";
   EXPECT_TRUE (plc::checkKeyframeImage (
-      *cloud, cv::Mat (48, 64, CV_8UC3, cv::Scalar::all (9)), k, problem));
+      *cloud, cv::Mat (48, 64, CV_8UC3, cv::Scalar::all (9)), k, &problem));
   EXPECT_TRUE (problem.empty());
 
   EXPECT_FALSE (
-      plc::checkKeyframeImage (*cloud, cv::Mat (24, 32, CV_8UC3), k, problem));
+      plc::checkKeyframeImage (*cloud, cv::Mat (24, 32, CV_8UC3), k, &problem));
   EXPECT_NE (problem.find ("32x24"), std::string::npos) << problem;
   EXPECT_NE (problem.find ("64x48"), std::string::npos) << problem;
 
   EXPECT_FALSE (
-      plc::checkKeyframeImage (*cloud, cv::Mat (48, 64, CV_8UC1), k, problem));
+      plc::checkKeyframeImage (*cloud, cv::Mat (48, 64, CV_8UC1), k, &problem));
   EXPECT_NE (problem.find ("not 8-bit BGR"), std::string::npos) << problem;
   EXPECT_FALSE (
-      plc::checkKeyframeImage (*cloud, cv::Mat (48, 64, CV_16UC3), k, problem));
+      plc::checkKeyframeImage (*cloud, cv::Mat (48, 64, CV_16UC3), k, &problem));
 
   EXPECT_FALSE (plc::checkKeyframeImage (
-      *cloud, cv::Mat (48, 64, CV_8UC3), plc::PinholeIntrinsics(), problem));
+      *cloud, cv::Mat (48, 64, CV_8UC3), plc::PinholeIntrinsics(), &problem));
   EXPECT_NE (problem.find ("intrinsics"), std::string::npos) << problem;
 
   // A sparse cloud has no pixel grid: any image size goes with it.
   pcl::PointCloud<pcl::PointXYZRGBL> sparse;
   sparse.push_back (cloud->at (10, 10));
-  EXPECT_TRUE (plc::checkKeyframeImage (sparse, cv::Mat (24, 32, CV_8UC3), k, problem))
+  EXPECT_TRUE (plc::checkKeyframeImage (sparse, cv::Mat (24, 32, CV_8UC3), k, &problem))
       << problem;
 }
 

@@ -393,6 +393,43 @@ TEST (LiveClustering, WithheldIdsAreRecoveredByAssociation)
       << "most observations must find their map feature";
 }
 
+TEST (LiveClustering, DefaultKeyframeStageEqualsAnExplicitKeyframeClusteringSegmenter)
+{
+  // One code path: the default stage and the same KeyframeClustering given
+  // as a KeyframeSegmenter give the same keyframe clusters, timings fields
+  // and persistent clusters, keyframe by keyframe.
+  const SparseSequence s = makeSequence (8, 11);
+  using Live = plc::LiveClustering<pcl::PointXYZRGBL>;
+  Live by_default, explicit_stage;
+  by_default.setSchedule (Live::Schedule::EveryKeyframe);
+  explicit_stage.setSchedule (Live::Schedule::EveryKeyframe);
+  by_default.keyframeClustering().setParameters (
+      plc::KeyframeClusteringParameters::sparse());
+  const auto segmenter = std::make_shared<plc::KeyframeClustering<pcl::PointXYZRGBL>> (
+      plc::KeyframeClusteringParameters::sparse());
+  explicit_stage.setKeyframeSegmenter (segmenter);
+  EXPECT_EQ (by_default.getKeyframeSegmenter(), nullptr);
+  EXPECT_EQ (explicit_stage.getKeyframeSegmenter(), segmenter);
+  for (const auto& kf : s.keyframes) {
+    plc::KeyframeReport a, b;
+    ASSERT_TRUE (by_default.addKeyframe (keyframeOf (kf), &a));
+    ASSERT_TRUE (explicit_stage.addKeyframe (keyframeOf (kf), &b));
+    ASSERT_EQ (a.clusters.size(), b.clusters.size());
+    for (std::size_t c = 0; c < a.clusters.size(); ++c)
+      EXPECT_EQ (a.clusters[c].indices, b.clusters[c].indices);
+    EXPECT_EQ (a.labels, b.labels);
+    EXPECT_EQ (a.ids, b.ids);
+    EXPECT_GT (b.timings.histograms_ms + b.timings.distances_ms, 0.0)
+        << "the explicit KeyframeClustering reports every step";
+  }
+  by_default.flush();
+  explicit_stage.flush();
+  EXPECT_EQ (by_default.clusterLabels()->labels,
+             explicit_stage.clusterLabels()->labels);
+  EXPECT_EQ (by_default.keyframeClustering().getMedoidShiftClusters().size(),
+             segmenter->getMedoidShiftClusters().size());
+}
+
 TEST (LiveClustering, RefusesBadKeyframes)
 {
   plc::LiveClustering<pcl::PointXYZRGBL> live;

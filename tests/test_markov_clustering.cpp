@@ -181,7 +181,7 @@ runLibrary (const std::string& abc, int threads, int* iterations = nullptr)
   p.num_threads = threads;
   mcl.setParameters (p);
   std::vector<std::vector<int>> clusters;
-  EXPECT_TRUE (mcl.cluster (g.adjacency, clusters)) << mcl.getLastError();
+  EXPECT_TRUE (mcl.cluster (g.adjacency, clusters)); // PCL_ERROR says why
   if (iterations)
     *iterations = mcl.getIterations();
   // Every node exactly once.
@@ -421,10 +421,13 @@ TEST (MarkovClustering, InvalidInput)
 {
   MarkovClustering mcl;
   std::vector<std::vector<int>> clusters;
+  testing::internal::CaptureStderr();
   EXPECT_FALSE (mcl.cluster (Eigen::SparseMatrix<double> (3, 4), clusters));
-  EXPECT_NE (mcl.getLastError().find ("square"), std::string::npos);
+  EXPECT_NE (testing::internal::GetCapturedStderr().find ("square"), std::string::npos);
+  testing::internal::CaptureStderr();
   EXPECT_FALSE (mcl.cluster (fromEdges (3, {{0, 1, -1.0}}), clusters));
-  EXPECT_NE (mcl.getLastError().find ("non-negative"), std::string::npos);
+  EXPECT_NE (testing::internal::GetCapturedStderr().find ("non-negative"),
+             std::string::npos);
   EXPECT_FALSE (mcl.cluster (fromEdges (3, {{0, 1, std::nan ("")}}), clusters));
   EXPECT_FALSE (mcl.cluster (
       fromEdges (3, {{0, 1, std::numeric_limits<double>::infinity()}}), clusters));

@@ -215,19 +215,19 @@ TEST (MaskKeyframeSegmenter, MaskOfAnotherSizeOrTypeIsRejectedWithTheReason)
   cv::Mat mask;
   std::string problem;
   const auto bad = [&] (const fs::path& file, const std::string& expected) {
-    EXPECT_FALSE (plc::readInstanceMask (file.string(), 20, 10, mask, problem));
+    EXPECT_FALSE (plc::readInstanceMask (file.string(), 20, 10, mask, &problem));
     EXPECT_EQ (problem.rfind (file.string(), 0), 0u) << problem;
     EXPECT_NE (problem.find (expected), std::string::npos) << problem;
     EXPECT_TRUE (mask.empty());
   };
   ASSERT_TRUE (cv::imwrite ((dir / "good.mask.png").string(), threeBandMask()));
   EXPECT_TRUE (
-      plc::readInstanceMask ((dir / "good.mask.png").string(), 20, 10, mask, problem))
+      plc::readInstanceMask ((dir / "good.mask.png").string(), 20, 10, mask, &problem))
       << problem;
   EXPECT_EQ (mask.type(), CV_16UC1);
   EXPECT_EQ (cv::countNonZero (mask != threeBandMask()), 0);
   EXPECT_FALSE (
-      plc::readInstanceMask ((dir / "good.mask.png").string(), 40, 20, mask, problem));
+      plc::readInstanceMask ((dir / "good.mask.png").string(), 40, 20, mask, &problem));
   EXPECT_NE (problem.find ("the mask is 20x10 but the frame is 40x20"),
              std::string::npos)
       << problem;

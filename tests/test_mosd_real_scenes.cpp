@@ -26,7 +26,7 @@ void
 run (const std::string& file, SceneRun& r, bool dense = false)
 {
   if (dense)
-    plc::setDenseMode (r.kc, plc::DepthEdgeTerm<pcl::PointXYZRGBL>());
+    r.kc.setParameters (plc::KeyframeClusteringParameters::dense());
   plc::KeyframeFileInfo info;
   std::string error;
   ASSERT_TRUE (plc::loadKeyframePCD (file, *r.cloud, info, error)) << error;
@@ -221,7 +221,7 @@ TEST (MosdRealScenes, SparseModeBeatsTheFeatureOnlyBaselines)
   int scenes = 0;
   for (int i = 0; i < 45; ++i) {
     SceneRun r;
-    r.kc.useSparseMode();
+    r.kc.setParameters (plc::KeyframeClusteringParameters::sparse());
     run (dir + "/learn" + std::to_string (i) + ".pcd", r);
     EXPECT_EQ (r.kc.getLevelSelection(), plc::LevelSelection::CostliestMerge);
     // The stop is never past the costliest merge: at least two clusters

@@ -72,7 +72,7 @@ TEST (RgbdKeyframeSource, GivesTheTrackersKeyframes)
   std::size_t k = 0;
   plc::Keyframe<pcl::PointXYZRGBL> kf;
   std::string stem, error;
-  while (source.next (kf, stem, error)) {
+  while (source.next (kf, stem, &error)) {
     ASSERT_LT (k, expected.size());
     EXPECT_EQ (stem, plc::keyframeStem (expected[k].keyframe_index));
     EXPECT_EQ (kf.ids, expected[k].ids);
@@ -98,7 +98,7 @@ TEST (RgbdKeyframeSource, OrganizedFrameForTheDenseStages)
       openSequence (dir), plc::FeatureTrackerParameters(), "", true);
   plc::Keyframe<pcl::PointXYZRGBL> kf;
   std::string stem, error;
-  ASSERT_TRUE (source.next (kf, stem, error)) << error;
+  ASSERT_TRUE (source.next (kf, stem, &error)) << error;
   ASSERT_TRUE (kf.cloud);
   EXPECT_EQ (kf.cloud->width, 320u);
   EXPECT_EQ (kf.cloud->height, 240u);

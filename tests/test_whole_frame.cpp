@@ -437,9 +437,9 @@ TEST (WholeFrame, BackgroundAndStereoNoiseOnMosdScenes)
       for (const std::string method : {"dense", "sparse"}) {
         plc::KeyframeClustering<PointT> kc;
         if (method == "dense")
-          plc::setDenseMode (kc, plc::DepthEdgeTerm<PointT>());
+          kc.setParameters (plc::KeyframeClusteringParameters::dense());
         else
-          kc.useSparseMode();
+          kc.setParameters (plc::KeyframeClusteringParameters::sparse());
         kc.setInputCloud (cloud);
         kc.setIndices (features);
         std::vector<pcl::PointIndices> clusters;
@@ -500,7 +500,7 @@ TEST (DenseMode, EveryPointLabelledOnRealScenes)
     pcl::IndicesPtr features (
         new pcl::Indices (plc::detectOrganizedFeatures (*cloud, detection)));
     plc::KeyframeClustering<PointT> kc;
-    plc::setDenseMode (kc, plc::DepthEdgeTerm<PointT>());
+    kc.setParameters (plc::KeyframeClusteringParameters::dense());
     kc.setInputCloud (cloud);
     kc.setIndices (features);
     std::vector<pcl::PointIndices> clusters;

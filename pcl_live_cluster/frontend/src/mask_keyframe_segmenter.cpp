@@ -15,9 +15,8 @@
 namespace pcl {
 namespace live_cluster {
 bool
-checkInstanceMask (const cv::Mat& mask, int width, int height, std::string& problem)
+checkInstanceMask (const cv::Mat& mask, int width, int height, std::string* problem)
 {
-  problem.clear();
   std::ostringstream s;
   if (mask.empty())
     s << "the mask is empty";
@@ -35,24 +34,28 @@ checkInstanceMask (const cv::Mat& mask, int width, int height, std::string& prob
   else if (width > 0 && height > 0 && (mask.cols != width || mask.rows != height))
     s << "the mask is " << mask.cols << "x" << mask.rows << " but the frame is "
       << width << "x" << height;
-  problem = s.str();
-  return problem.empty();
+  if (problem)
+    *problem = s.str();
+  return s.str().empty();
 }
 
 bool
 readInstanceMask (
-    const std::string& path, int width, int height, cv::Mat& mask, std::string& problem)
+    const std::string& path, int width, int height, cv::Mat& mask, std::string* error)
 {
   mask.release();
+  const auto fail = [error] (const std::string& message) {
+    if (error)
+      *error = message;
+    return false;
+  };
   std::error_code ec;
   if (!std::filesystem::exists (path, ec)) {
-    problem = path + ": no instance mask for this frame (file missing)";
-    return false;
+    return fail (path + ": no instance mask for this frame (file missing)");
   }
   std::string why;
   if (!detail::imageFitsFile (path, why)) {
-    problem = path + ": unreadable instance mask (" + why + ")";
-    return false;
+    return fail (path + ": unreadable instance mask (" + why + ")");
   }
   cv::Mat m;
   try {
@@ -62,15 +65,13 @@ readInstanceMask (
     m.release();
   }
   if (m.empty()) {
-    problem = path + ": unreadable instance mask (not an image OpenCV can decode)";
-    return false;
+    return fail (path + ": unreadable instance mask (not an image OpenCV can decode)");
   }
-  if (!checkInstanceMask (m, width, height, why)) {
-    problem = path + ": " + why;
-    return false;
-  }
+  if (!checkInstanceMask (m, width, height, &why))
+    return fail (path + ": " + why);
   mask = m;
-  problem.clear();
+  if (error)
+    error->clear();
   return true;
 }
 } // namespace live_cluster

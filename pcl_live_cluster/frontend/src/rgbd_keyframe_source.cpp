@@ -32,11 +32,11 @@ RgbdKeyframeSource::describe() const
 }
 
 bool
-RgbdKeyframeSource::next (Keyframe<PointT>& kf, std::string& stem, std::string& error)
+RgbdKeyframeSource::next (Keyframe<PointT>& kf, std::string& stem, std::string* error)
 {
   while (frame_ < seq_->size()) {
     RgbdFrame frame;
-    if (!seq_->read (frame_++, frame, &error))
+    if (!seq_->read (frame_++, frame, error))
       return false;
     if (!degradation_.empty())
       degradeDepth (frame.depth_m, degradation_, frame_ - 1);
@@ -85,7 +85,8 @@ RgbdKeyframeSource::next (Keyframe<PointT>& kf, std::string& stem, std::string& 
       if (!rgbdFrameToCloud (frame, *organized, p.min_depth, p.max_depth, &why) ||
           !placeFeaturesInOrganizedCloud (
               *tkf.cloud, tkf.pixels, *organized, *indices, &why)) {
-        error = frame.name + ": cannot build the organized keyframe (" + why + ")";
+        if (error)
+          *error = frame.name + ": cannot build the organized keyframe (" + why + ")";
         return false;
       }
       kf.cloud = organized;
@@ -93,7 +94,7 @@ RgbdKeyframeSource::next (Keyframe<PointT>& kf, std::string& stem, std::string& 
       organized_ms_ = sw.getTime();
     }
     // The sparse feature keyframe, whatever the keyframe stage.
-    if (!write_dir_.empty() && !saveKeyframe (tkf, write_dir_, stem, &error))
+    if (!write_dir_.empty() && !saveKeyframe (tkf, write_dir_, stem, error))
       return false;
     return true;
   }

@@ -61,7 +61,7 @@ AssociationMap::associate (const std::vector<Eigen::Vector3d>& points,
     for (std::size_t q = 0; q < n; ++q) {
       if (!valid[q])
         continue;
-      const double radius = tolerance_ * (points[q] - camera_centre).norm();
+      const double radius = params_.tolerance * (points[q] - camera_centre).norm();
       // search a little wider in float, then decide exactly in double
       search_radius[q] = radius * (1.0 + 1e-5) + 1e-6 * (1.0 + points[q].norm());
       max_radius = std::max (max_radius, search_radius[q]);
@@ -92,7 +92,7 @@ AssociationMap::associate (const std::vector<Eigen::Vector3d>& points,
     for (std::size_t q = 0; q < n && !local.empty(); ++q) {
       if (!valid[q])
         continue;
-      const double radius = tolerance_ * (points[q] - camera_centre).norm();
+      const double radius = params_.tolerance * (points[q] - camera_centre).norm();
       pcl::PointXYZ query;
       query.getVector3fMap() = points[q].cast<float>();
       if (tree.radiusSearch (query, search_radius[q], found, found_d2) <= 0)

@@ -67,10 +67,8 @@ IncrementalMarkovClustering::clusterAll (const CooccurrenceGraph& graph,
   MarkovClustering mcl;
   mcl.setParameters (params_.mcl);
   std::vector<std::vector<int>> clusters;
-  if (!mcl.cluster (graph.probabilities, clusters)) {
-    last_error_ = mcl.getLastError();
+  if (!mcl.cluster (graph.probabilities, clusters)) // prints why
     return false;
-  }
   std::vector<std::vector<std::uint64_t>> by_id (clusters.size());
   for (std::size_t c = 0; c < clusters.size(); ++c)
     for (const int node : clusters[c])
@@ -99,11 +97,11 @@ IncrementalMarkovClustering::update (const CooccurrenceGraph& graph,
   const std::size_t n = graph.ids.size();
   if (P.rows() != static_cast<Eigen::Index> (n) ||
       P.cols() != static_cast<Eigen::Index> (n)) {
-    last_error_ = "graph of " + std::to_string (n) + " ids but a " +
-                  std::to_string (P.rows()) + " x " + std::to_string (P.cols()) +
-                  " matrix";
-    PCL_ERROR ("[pcl::live_cluster::IncrementalMarkovClustering::update] %s!\n",
-               last_error_.c_str());
+    PCL_ERROR ("[pcl::live_cluster::IncrementalMarkovClustering::update] graph of %zu "
+               "ids but a %lld x %lld matrix!\n",
+               n,
+               static_cast<long long> (P.rows()),
+               static_cast<long long> (P.cols()));
     return false;
   }
 
@@ -224,10 +222,8 @@ IncrementalMarkovClustering::update (const CooccurrenceGraph& graph,
   MarkovClustering mcl;
   mcl.setParameters (params_.mcl);
   std::vector<std::vector<int>> sub_clusters;
-  if (!mcl.cluster (sub, sub_clusters)) {
-    last_error_ = mcl.getLastError();
+  if (!mcl.cluster (sub, sub_clusters)) // prints why
     return false;
-  }
 
   // Clusters outside the region stay; the region's are replaced.
   std::vector<std::vector<std::uint64_t>> next;

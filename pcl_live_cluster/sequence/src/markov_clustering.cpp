@@ -1359,7 +1359,6 @@ sortClusters (std::vector<std::vector<int>>& clusters)
 bool
 MarkovClustering::fail (const std::string& message)
 {
-  last_error_ = message;
   PCL_ERROR ("[pcl::live_cluster::MarkovClustering::cluster] %s\n", message.c_str());
   return false;
 }
@@ -1369,7 +1368,6 @@ MarkovClustering::cluster (const Eigen::SparseMatrix<double>& adjacency,
                            std::vector<std::vector<int>>& clusters)
 {
   clusters.clear();
-  last_error_.clear();
   iterations_ = 0;
   final_chaos_ = 0.0;
   setup_seconds_ = iteration_seconds_ = interpret_seconds_ = 0.0;

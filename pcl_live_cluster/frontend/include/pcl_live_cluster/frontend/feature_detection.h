@@ -18,11 +18,13 @@ namespace live_cluster {
 struct FeatureDetectionParameters {
   /** Largest number of features (default 300, the paper's typical keyframe). */
   int max_features = 300;
-  /** Minimal accepted corner quality relative to the best one. */
+  /** Minimal accepted corner quality relative to the best one (default
+   * 0.01, unitless; the paper does not give its detector's settings). */
   double quality_level = 0.01;
-  /** Minimal distance between features, pixels. */
+  /** Minimal distance between features (default 7, pixels). */
   double min_distance = 7.0;
-  /** Margin to the image border, pixels: 7 keeps a 15x15 patch inside. */
+  /** Margin to the image border (default 7, pixels: keeps the paper's
+   * 15x15 patch inside). */
   int border = 7;
 };
 

@@ -77,8 +77,9 @@ struct FeatureTrackerParameters {
   double refill_ratio = 0.6;
 
   // --- depth
-  /** Depth outside [min_depth, max_depth] (m) is treated as invalid. */
+  /** Depth below this is treated as invalid (default 0.1, metres). */
   float min_depth = 0.1f;
+  /** Depth above this is treated as invalid (default 10, metres). */
   float max_depth = 10.0f;
   /** Side of the depth window, px (odd, <= 15). A feature's depth is the
    * median of the valid depths in it; the pixel itself need not have depth.
@@ -104,12 +105,17 @@ struct FeatureTrackerParameters {
    * scale, 2-4 m) is not taken for an edge. */
   double detection_depth_noise = 0.0028;
 
-  // --- tracking (cv::calcOpticalFlowPyrLK)
+  // --- tracking (cv::calcOpticalFlowPyrLK; not in the paper, whose tracks
+  // come from the SLAM system)
+  /** Side of the LK search window (default 21, pixels). */
   int lk_window = 21;
+  /** Pyramid levels above the image (default 3). */
   int lk_levels = 3;
+  /** Iterations per level (default 30). */
   int lk_max_iterations = 30;
+  /** Convergence threshold of an iteration (default 0.01, pixels). */
   double lk_epsilon = 0.01;
-  /** Forward-backward error limit, px. */
+  /** Forward-backward error limit (default 1, pixels). */
   double max_forward_backward_error = 1.0;
   /** Which observation anchors the geometric checks. */
   enum class Reference {
@@ -122,8 +128,10 @@ struct FeatureTrackerParameters {
     /** The previous frame (frame-to-frame consistency only). */
     PreviousFrame
   };
+  /** Anchor of the geometric checks (default FirstObservation). */
   Reference reference = Reference::FirstObservation;
-  /** Limit on |tracked pixel - projection of the reference world point|, px. */
+  /** Limit on |tracked pixel - projection of the reference world point|
+   * (default 5, pixels). */
   double max_reprojection_error = 5.0;
   /** Adds this fraction of the predicted image motion since the reference
    * observation to max_reprojection_error (tolerates errors proportional to

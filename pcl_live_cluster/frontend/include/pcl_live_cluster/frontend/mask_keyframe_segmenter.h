@@ -28,23 +28,38 @@ namespace live_cluster {
  * \param[in] path the mask file, e.g. frame-000042.mask.png.
  * \param[in] width, height the frame's size; <= 0 skips the size check.
  * \param[out] mask CV_16UC1 on success.
- * \param[out] problem on failure, why, starting with \a path: missing,
+ * \param[out] error (optional) on failure, why, starting with \a path: missing,
  *   unreadable (not an image, or a header announcing more pixels than the
  *   file holds), 8-bit or colour instead of 16-bit single-channel, or of
  *   another size than the frame.
- * \return true when the mask is usable. */
+ * \return true when the mask is usable; never throws (OpenCV's exceptions
+ *   become false with the message). */
 bool
 readInstanceMask (const std::string& path,
                   int width,
                   int height,
                   cv::Mat& mask,
-                  std::string& problem);
+                  std::string* error = nullptr);
 
 /** \brief Checks that \a mask is an instance mask of a \a width x \a height
  * frame: CV_16UC1 of that size (<= 0: any size). \return false with the
- * reason (both sizes, or the type found) in \a problem. */
+ * reason (both sizes, or the type found) in \a problem (optional). */
 bool
-checkInstanceMask (const cv::Mat& mask, int width, int height, std::string& problem);
+checkInstanceMask (const cv::Mat& mask,
+                   int width,
+                   int height,
+                   std::string* problem = nullptr);
+
+/** \brief Parameters of MaskKeyframeSegmenter (the border rule; the masks come from an
+ * external 2D segmenter, not from the paper). */
+struct MaskKeyframeSegmenterParameters {
+  /** Border rule's window radius (default 0, pixels: the pixel's instance as it is; not
+   * in the paper). */
+  int border_radius = 0;
+  /** Share of the window that must have the pixel's instance, in (0, 1] (default 1:
+   * erosion). */
+  float min_agreement = 1.0f;
+};
 
 /** \brief A KeyframeSegmenter that takes the keyframe's clusters from a
  * per-frame instance mask given by an external 2D segmenter.
@@ -88,9 +103,9 @@ checkInstanceMask (const cv::Mat& mask, int width, int height, std::string& prob
  * auto masks =
  * std::make_shared<pcl::live_cluster::MaskKeyframeSegmenter<pcl::PointXYZRGBL>> ();
  * live.setKeyframeSegmenter (masks);
- * cv::Mat mask; std::string problem;
+ * cv::Mat mask; std::string error;
  * if (pcl::live_cluster::readInstanceMask ("frame-000042.mask.png", 640, 480, mask,
- * problem))
+ * &error))
  * {
  *   masks->setMask (mask, "frame-000042.mask.png");
  *   live.addKeyframe (keyframe);
@@ -103,6 +118,19 @@ public:
   using Ptr = std::shared_ptr<MaskKeyframeSegmenter<PointT>>;
 
   MaskKeyframeSegmenter() = default;
+
+  /** \brief Sets every parameter at once; the setters below change one
+   * field of the same struct. */
+  void
+  setParameters (const MaskKeyframeSegmenterParameters& params)
+  {
+    params_ = params;
+  }
+  const MaskKeyframeSegmenterParameters&
+  getParameters () const
+  {
+    return params_;
+  }
 
   /** \brief Gives the instance mask of the next keyframe (CV_16UC1, 0 = no
    * instance; not copied: the caller must not write to it until the next
@@ -131,24 +159,24 @@ public:
   void
   setBorderRadius (int pixels)
   {
-    border_radius_ = pixels;
+    params_.border_radius = pixels;
   }
   int
   getBorderRadius () const
   {
-    return border_radius_;
+    return params_.border_radius;
   }
   /** \brief Sets the share of the window that must have the pixel's instance,
    * in (0, 1] (default 1: erosion). */
   void
   setMinAgreement (float fraction)
   {
-    min_agreement_ = fraction;
+    params_.min_agreement = fraction;
   }
   float
   getMinAgreement () const
   {
-    return min_agreement_;
+    return params_.min_agreement;
   }
 
   /** \brief KeyframeSegmenter: groups \a features by the instance at their
@@ -199,10 +227,9 @@ protected:
   }
 
 private:
+  MaskKeyframeSegmenterParameters params_;
   cv::Mat mask_;
   std::string mask_source_ = "the mask";
-  int border_radius_ = 0;
-  float min_agreement_ = 1.0f;
   double last_ms_ = 0.0;
   std::vector<std::uint16_t> feature_instances_;
   std::size_t unassigned_ = 0, border_skipped_ = 0;

@@ -47,10 +47,10 @@ public:
                       const DepthDegradation& degradation = DepthDegradation());
 
   /** \brief The next keyframe and its stem (keyframeStem of its index);
-   * false at the end of the sequence, or on an error (then \a error says
-   * which frame and why). */
+   * false at the end of the sequence, or on an error (then \a error, when
+   * given, says which frame and why; it is left as it was at the end). */
   bool
-  next (Keyframe<PointT>& kf, std::string& stem, std::string& error);
+  next (Keyframe<PointT>& kf, std::string& stem, std::string* error = nullptr);
 
   /** \brief "N RGB-D frames (TUM layout)" or "(7-Scenes layout)". */
   std::string

@@ -48,7 +48,7 @@ struct Keyframe {
  * valid intrinsics and, when the cloud is organized (an RGB-D frame), the
  * same width and height as the cloud, whose pixels it must be. An empty image
  * means "no image" and passes.
- * \return true when usable; otherwise false and \a problem says why, with
+ * \return true when usable; otherwise false and \a problem (optional) says why, with
  * both sizes (an image of the wrong resolution or the wrong file is the usual
  * cause, and its patches would silently describe the wrong pixels). */
 template <typename PointT>
@@ -56,9 +56,10 @@ bool
 checkKeyframeImage (const pcl::PointCloud<PointT>& cloud,
                     const cv::Mat& image,
                     const PinholeIntrinsics& intrinsics,
-                    std::string& problem)
+                    std::string* problem = nullptr)
 {
-  problem.clear();
+  if (problem)
+    problem->clear();
   if (image.empty())
     return true;
   std::ostringstream s;
@@ -73,8 +74,9 @@ checkKeyframeImage (const pcl::PointCloud<PointT>& cloud,
             static_cast<int> (cloud.height) != image.rows))
     s << "the image is " << image.cols << "x" << image.rows
       << " but the organized cloud is " << cloud.width << "x" << cloud.height;
-  problem = s.str();
-  return problem.empty();
+  if (problem)
+    *problem = s.str();
+  return s.str().empty();
 }
 
 } // namespace live_cluster

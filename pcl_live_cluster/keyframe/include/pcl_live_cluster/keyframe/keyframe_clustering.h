@@ -15,11 +15,15 @@
 #include <pcl_live_cluster/keyframe/appearance.h>
 #include <pcl_live_cluster/keyframe/feature_similarity.h>
 #include <pcl_live_cluster/keyframe/keyframe.h>
+#include <pcl_live_cluster/keyframe/keyframe_clustering_parameters.h>
+#include <pcl_live_cluster/keyframe/keyframe_segmenter.h>
 #include <pcl_live_cluster/keyframe/medoid_shift.h>
 #include <pcl_live_cluster/keyframe/min_max_cut_agglomeration.h>
 #include <pcl_live_cluster/keyframe/pinhole_intrinsics.h>
 
 #include <functional>
+#include <memory>
+#include <string>
 #include <vector>
 
 namespace pcl {
@@ -39,14 +43,8 @@ enum class AppearanceSource {
   PointColour
 };
 
-/** \brief Wall time of each step of the last extract(), in milliseconds. */
-struct KeyframeClusteringTimings {
-  double histograms_ms = 0.0;
-  double distances_ms = 0.0; ///< chi-squared, Eq. 1 and Eq. 2
-  double medoid_shift_ms = 0.0;
-  double agglomeration_ms = 0.0;
-  double total_ms = 0.0;
-};
+template <typename PointT>
+class DepthEdgeTerm;
 
 /** \brief Clusters the features of one keyframe by appearance and 3D geometry
  * (Angeli & Davison, BMVC 2010, section 2.1).
@@ -67,17 +65,25 @@ struct KeyframeClusteringTimings {
  * same clusters bit for bit, also when the points come in another order.
  * The stage runs on the caller's thread only.
  *
+ * Parameters: one KeyframeClusteringParameters (setParameters, with the
+ * presets paper (), the default, sparse () and dense ()), which the
+ * setters below read and write one field at a time. Errors: extract returns
+ * false with a PCL_ERROR and no clusters. As a KeyframeSegmenter it is the
+ * keyframe stage LiveClustering runs by default.
+ *
  * \code
  * pcl::live_cluster::KeyframeClustering<pcl::PointXYZRGB> kc;
  * kc.setInputCloud (cloud);          // viewpoint = camera pose
  * kc.setIndices (features);          // optional
  * kc.setImage (bgr, intrinsics);     // optional
+ * kc.setParameters (pcl::live_cluster::KeyframeClusteringParameters::sparse ());
  * std::vector<pcl::PointIndices> clusters;
  * kc.extract (clusters);             // largest first
  * \endcode
  */
 template <typename PointT>
-class KeyframeClustering : public pcl::PCLBase<PointT> {
+class KeyframeClustering : public pcl::PCLBase<PointT>,
+                           public KeyframeSegmenter<PointT> {
 public:
   /** \brief An extra pairwise cue: adds to D (so S = exp(-D) shrinks) for the
    * features \a features (cloud indices, in the order of the rows of
@@ -101,17 +107,34 @@ public:
   using BasePCLBase::input_;
 
   KeyframeClustering() = default;
+  explicit KeyframeClustering (const KeyframeClusteringParameters& params)
+  : params_ (params)
+  {}
+
+  /** \brief Sets every parameter at once, e.g. to a preset
+   * (KeyframeClusteringParameters::paper (), sparse (), dense ()); the
+   * setters below change one field of the same struct. */
+  void
+  setParameters (const KeyframeClusteringParameters& params)
+  {
+    params_ = params;
+  }
+  const KeyframeClusteringParameters&
+  getParameters () const
+  {
+    return params_;
+  }
 
   /** \brief Sets alpha, the extra weight of geometry in Eq. 2 (paper: 10). */
   void
   setAlpha (float alpha)
   {
-    similarity_.alpha = alpha;
+    params_.alpha = alpha;
   }
   float
   getAlpha () const
   {
-    return similarity_.alpha;
+    return params_.alpha;
   }
 
   /** \brief Sets beta, the weight of the number of clusters in the AIC
@@ -119,12 +142,12 @@ public:
   void
   setBeta (double beta)
   {
-    selection_.beta = beta;
+    params_.beta = beta;
   }
   double
   getBeta () const
   {
-    return selection_.beta;
+    return params_.beta;
   }
 
   /** \brief Sets how the level of the merge hierarchy is chosen (default:
@@ -132,94 +155,61 @@ public:
   void
   setLevelSelection (LevelSelection method)
   {
-    selection_.method = method;
+    params_.level_selection = method;
   }
   LevelSelection
   getLevelSelection () const
   {
-    return selection_.method;
+    return params_.level_selection;
   }
   /** \brief For LevelSelection::MergeCost: largest merge cost accepted, as a
    * fraction of the one-cluster residual (default 0.2). */
   void
   setMergeCostFraction (double fraction)
   {
-    selection_.merge_cost_fraction = fraction;
+    params_.merge_cost_fraction = fraction;
   }
   double
   getMergeCostFraction () const
   {
-    return selection_.merge_cost_fraction;
+    return params_.merge_cost_fraction;
   }
   /** \brief For LevelSelection::Association and CostliestMerge: smallest
    * normalised association sc(A, B) / sqrt (sc(A, A) sc(B, B)) of a merge
-   * that is still made (default 0.1; sparse mode: 1e-5; see LevelSelection). */
+   * that is still made (default 0.1; sparse (): 1e-5; see LevelSelection). */
   void
   setMinAssociation (double association)
   {
-    selection_.min_association = association;
+    params_.min_association = association;
   }
   double
   getMinAssociation () const
   {
-    return selection_.min_association;
+    return params_.min_association;
   }
   /** \brief For LevelSelection::Association: clusters of fewer than this
    * fraction of the features merge whatever their association (default 0). */
   void
   setSmallClusterFraction (double fraction)
   {
-    selection_.small_cluster_fraction = fraction;
+    params_.small_cluster_fraction = fraction;
   }
   double
   getSmallClusterFraction () const
   {
-    return selection_.small_cluster_fraction;
+    return params_.small_cluster_fraction;
   }
   /** \brief For LevelSelection::PointCost: largest rise of the residual per
    * point of the merged cluster that is still merged (default 1). */
   void
   setPointCost (double cost)
   {
-    selection_.point_cost = cost;
+    params_.point_cost = cost;
   }
   double
   getPointCost () const
   {
-    return selection_.point_cost;
-  }
-
-  /** \brief Switches to the project's sparse mode, for features + image
-   * without depth between the features (a monocular SLAM map): alpha 10,
-   * sigma 0.175 of the range, level chosen by LevelSelection::CostliestMerge
-   * with min_association 1e-5 (merge up to the costliest merge of the
-   * hierarchy, or an earlier merge of association < 1e-5).
-   *
-   * Chosen on the 45 mOSD learn scenes (300 GFTT features) over alpha
-   * {3, 5, 10, 20, 30} x sigma {0.1 ... 0.3} x min_association
-   * {1e-9 ... 1e-3}: mean ARI 0.79 with 7.0 clusters per scene (3.5
-   * objects), against 0.13 for the paper's defaults and 0.745 for the
-   * former merge-cost stop (sigma 0.15, 0.2 of the one-cluster residual).
-   * Cross-validated (the grid's best on some scenes, scored on the others):
-   * 0.78 on the odd scenes chosen on the even ones, 0.79 the other way
-   * round, 0.79 over the scenes of each category chosen on the three others;
-   * the former stop gives 0.72 and 0.70 there (README, "Sparse mode").
-   * Neighbouring values (alpha 7 or 14, sigma 0.16 or 0.19, min_association
-   * 5e-6 or 2e-5) stay within 0.025 of it. */
-  void
-  useSparseMode ()
-  {
-    similarity_.alpha = 10.0f;
-    similarity_.sigma_fraction = 0.175f;
-    selection_.method = LevelSelection::CostliestMerge;
-    selection_.min_association = 1e-5;
-  }
-  /** \brief Back to the paper's defaults (alpha 10, sigma 0.4, AIC with beta 5). */
-  void
-  usePaperMode ()
-  {
-    similarity_ = SimilarityParameters();
-    selection_ = LevelSelectionParameters();
+    return params_.point_cost;
   }
 
   /** \brief Sets sigma_RGB and sigma_Geom as a fraction of the range of dRGB and
@@ -227,36 +217,36 @@ public:
   void
   setSigmaFraction (float fraction)
   {
-    similarity_.sigma_fraction = fraction;
+    params_.sigma_fraction = fraction;
   }
   float
   getSigmaFraction () const
   {
-    return similarity_.sigma_fraction;
+    return params_.sigma_fraction;
   }
 
   /** \brief Sets the side of the square patch in pixels (paper: 15). */
   void
   setPatchSize (int pixels)
   {
-    histogram_.patch_size = pixels;
+    params_.patch_size = pixels;
   }
   int
   getPatchSize () const
   {
-    return histogram_.patch_size;
+    return params_.patch_size;
   }
 
   /** \brief Sets the histogram bins per colour channel (paper: 16). */
   void
   setBinsPerChannel (int bins)
   {
-    histogram_.bins_per_channel = bins;
+    params_.bins_per_channel = bins;
   }
   int
   getBinsPerChannel () const
   {
-    return histogram_.bins_per_channel;
+    return params_.bins_per_channel;
   }
 
   /** \brief Sets the largest number of features extract accepts (default
@@ -265,15 +255,16 @@ public:
   void
   setMaxFeatures (std::size_t max_features)
   {
-    max_features_ = max_features;
+    params_.max_features = max_features;
   }
   std::size_t
   getMaxFeatures () const
   {
-    return max_features_;
+    return params_.max_features;
   }
 
-  /** \brief Sets an extra pairwise cue added to D after Eq. 2 (none by default). */
+  /** \brief Sets an extra pairwise cue added to D after Eq. 2 (none by
+   * default), after the DepthEdgeTerm of dense mode when that is on. */
   void
   setPairwiseTerm (PairwiseTerm term)
   {
@@ -299,10 +290,40 @@ public:
   /** \brief Clusters the features; \a clusters sorted largest first (ties: the
    * cluster with the smaller first index first), each sorted by index.
    * Repeated indices count once.
-   * No input: an error and no clusters. No valid feature: no clusters.
-   * One feature: one cluster. */
-  void
+   * No valid feature: no clusters. One feature: one cluster.
+   * \return false, with a PCL_ERROR and no clusters, when there is no input,
+   * a parameter is invalid, an index is outside the cloud, the image is
+   * unusable or there are more than max_features features. */
+  bool
   extract (std::vector<pcl::PointIndices>& clusters);
+
+  /** \brief KeyframeSegmenter: extract on \a keyframe's cloud (its image
+   * too, when it has one) with \a features as indices. */
+  bool
+  segmentKeyframe (const Keyframe<PointT>& keyframe,
+                   const pcl::IndicesPtr& features,
+                   std::vector<pcl::PointIndices>& clusters) override;
+  /** \brief Organized clouds are accepted, not required. */
+  bool
+  requiresOrganizedCloud () const override
+  {
+    return false;
+  }
+  double
+  lastSegmentationMs () const override
+  {
+    return timings_.total_ms;
+  }
+  KeyframeClusteringTimings
+  lastTimings () const override
+  {
+    return timings_;
+  }
+  std::string
+  segmenterName () const override
+  {
+    return "keyframe clustering";
+  }
 
   /** \brief The medoid-shift clusters of the last extract, before merging
    * (same ordering rule as extract's). */
@@ -403,15 +424,15 @@ private:
     return {buf.data(), static_cast<Eigen::Index> (n), static_cast<Eigen::Index> (n)};
   }
   void
-  computeHistograms (HistogramMatrix& hists);
+  computeHistograms (HistogramMatrix& hists, const HistogramParameters& histogram);
   std::vector<pcl::PointIndices>
   toPointIndices (const std::vector<int>& labels) const;
 
-  SimilarityParameters similarity_;
-  HistogramParameters histogram_;
-  LevelSelectionParameters selection_;
-  std::size_t max_features_ = 5000;
+  KeyframeClusteringParameters params_;
   PairwiseTerm pairwise_term_;
+  /** The term of params_.use_depth_edges, made at the first extract that
+   * needs it and kept for its grow-only buffers. */
+  std::shared_ptr<DepthEdgeTerm<PointT>> depth_edge_term_;
   cv::Mat image_;
   PinholeIntrinsics intrinsics_;
 

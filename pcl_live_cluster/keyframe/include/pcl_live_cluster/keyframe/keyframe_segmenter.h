@@ -19,12 +19,22 @@
 
 namespace pcl {
 namespace live_cluster {
+/** \brief Wall time of each step of the last keyframe stage, in milliseconds
+ * (KeyframeClustering fills every field; other segmenters total_ms only). */
+struct KeyframeClusteringTimings {
+  double histograms_ms = 0.0;
+  double distances_ms = 0.0; ///< chi-squared, Eq. 1 and Eq. 2
+  double medoid_shift_ms = 0.0;
+  double agglomeration_ms = 0.0;
+  double total_ms = 0.0;
+};
+
 /** \brief A keyframe stage for LiveClustering::setKeyframeSegmenter: groups
  * the features of one keyframe.
  *
- * The paper's stage (KeyframeClustering, section 2.1) is what LiveClustering
- * runs when no segmenter is set; this interface lets any other one take its
- * place, e.g. LccpKeyframeSegmenter (PCL supervoxels + LCCP on the organized
+ * The paper's stage (KeyframeClustering, section 2.1) implements it and is
+ * what LiveClustering runs when no segmenter is set; any other one can take
+ * its place, e.g. LccpKeyframeSegmenter (PCL supervoxels + LCCP on the organized
  * RGB-D frame, each feature taking its point's segment). The global stage
  * does not depend on where the clusters come from: it counts, per pair of
  * features of the keyframe, a co-observation and, when they share a cluster,
@@ -62,6 +72,15 @@ public:
   /** \brief Wall time of the last segmentKeyframe, ms. */
   virtual double
   lastSegmentationMs () const = 0;
+
+  /** \brief Steps of the last segmentKeyframe (default: total_ms only). */
+  virtual KeyframeClusteringTimings
+  lastTimings () const
+  {
+    KeyframeClusteringTimings t;
+    t.total_ms = lastSegmentationMs();
+    return t;
+  }
 
   /** \brief Short name for messages, e.g. "lccp". */
   virtual std::string

@@ -38,6 +38,14 @@ struct AssociationStats {
   double total_ms = 0.0;      ///< time of the whole association
 };
 
+/** \brief Parameters of FeatureAssociation (the map's matching rule; the
+ * paper assumes ids from the SLAM system and has no such step). */
+struct FeatureAssociationParameters {
+  /** Relative tolerance of a match, dGeom of Eq. 1 (default 0.02,
+   * dimensionless: 2 cm at 1 m; negative values act as 0, exact positions). */
+  double tolerance = 0.02;
+};
+
 /** \brief The map of world-frame feature positions behind FeatureAssociation,
  * independent of the point type (the template only extracts xyz).
  *
@@ -88,13 +96,24 @@ public:
   void
   setTolerance (double tolerance)
   {
-    tolerance_ = tolerance > 0.0 ? tolerance : 0.0;
+    params_.tolerance = tolerance > 0.0 ? tolerance : 0.0;
   }
   /** \brief See setTolerance (). */
   double
   getTolerance () const
   {
-    return tolerance_;
+    return params_.tolerance;
+  }
+  /** \brief Sets every parameter at once (the tolerance clamped as by setTolerance). */
+  void
+  setParameters (const FeatureAssociationParameters& params)
+  {
+    setTolerance (params.tolerance);
+  }
+  const FeatureAssociationParameters&
+  getParameters () const
+  {
+    return params_;
   }
 
   /** \brief Next fresh id is \a id (default 0). Ids already given are kept;
@@ -163,7 +182,7 @@ public:
                std::string* error);
 
 private:
-  double tolerance_ = 0.02;
+  FeatureAssociationParameters params_;
   std::uint64_t next_id_ = 0;
   std::vector<std::uint64_t> ids_;
   std::vector<Eigen::Vector3d> positions_;
@@ -218,6 +237,17 @@ public:
   bool
   associate (std::vector<std::uint64_t>& ids);
 
+  /** \brief Sets every parameter at once (forwarded to the map). */
+  void
+  setParameters (const FeatureAssociationParameters& params)
+  {
+    map_.setParameters (params);
+  }
+  const FeatureAssociationParameters&
+  getParameters () const
+  {
+    return map_.getParameters();
+  }
   /** \brief Relative tolerance (default 0.02, dimensionless; see AssociationMap). */
   void
   setTolerance (double tolerance)

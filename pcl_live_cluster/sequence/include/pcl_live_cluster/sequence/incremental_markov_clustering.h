@@ -79,7 +79,9 @@ public:
     return params_;
   }
 
-  /** \brief Clusters the whole graph (the from-scratch MCL). */
+  /** \brief Clusters the whole graph (the from-scratch MCL).
+   * \return false, with a PCL_ERROR, when MCL refuses the graph or the
+   * parameters (update too; the partition is then left as it was). */
   bool
   clusterAll (const CooccurrenceGraph& graph,
               IncrementalMarkovReport* report = nullptr);
@@ -109,11 +111,6 @@ public:
   {
     return clusters_.empty();
   }
-  const std::string&
-  getLastError () const
-  {
-    return last_error_;
-  }
 
 private:
   void
@@ -122,7 +119,6 @@ private:
   IncrementalMarkovParameters params_;
   std::vector<std::vector<std::uint64_t>> clusters_;
   std::unordered_map<std::uint64_t, std::uint32_t> cluster_of_;
-  std::string last_error_;
 };
 } // namespace live_cluster
 } // namespace pcl

@@ -89,19 +89,89 @@ struct MapFeature {
   }
 };
 
+/** \brief Schedule of LiveClustering's global stage (LiveClustering::Schedule). */
+enum class LiveSchedule {
+  /** At most one MCL run in flight, the graph as it is when one ends (the
+   * live default; results depend on timing). */
+  Latest,
+  /** The graph after each keyframe, clustered in order: results are a
+   * deterministic function of the keyframes. */
+  EveryKeyframe
+};
+/** \brief Where feature ids come from when a keyframe gives none
+ * (LiveClustering::IdSource). */
+enum class LiveIdSource {
+  /** The label field for point types that have one, else association. */
+  Automatic,
+  /** Always by 3D proximity with the map (FeatureAssociation). */
+  Association
+};
+/** \brief How a global run clusters the graph (LiveClustering::GlobalUpdate). */
+enum class LiveGlobalUpdate {
+  /** Incremental with Latest, Full with EveryKeyframe (default). */
+  Automatic,
+  /** MCL on the whole graph every run (the paper's section 2.2). */
+  Full,
+  /** Only the region the new keyframes changed (IncrementalMarkovClustering),
+   * with the whole graph clustered from scratch every
+   * full_refresh_interval keyframes: on a thread of its own under Latest,
+   * so that no run waits for it, in the run itself under EveryKeyframe. */
+  Incremental
+};
+
+/** \brief Parameters of LiveClustering's sequence stage (the keyframe
+ * stage has its own: keyframeClustering ().setParameters, or the segmenter's). */
+struct LiveClusteringParameters {
+  /** Keyframes a feature must be seen in to enter the global stage (paper,
+   * section 4 on unreliable features: 2). */
+  unsigned int min_observations = 2;
+  /** MCL of the global stage (paper: inflation 2, mcl's defaults). */
+  MarkovClusteringParameters mcl;
+  /** Schedule of the global stage (default Latest; not in the paper, whose
+   * MCL runs in the background as it can). */
+  LiveSchedule schedule = LiveSchedule::Latest;
+  /** How global runs cluster the graph (default Automatic). */
+  LiveGlobalUpdate global_update = LiveGlobalUpdate::Automatic;
+  /** Keyframes between two from-scratch runs of the incremental update
+   * (default 20; 0: never after the first). */
+  std::size_t full_refresh_interval = 20;
+  /** Id source for keyframes without ids (default Automatic). */
+  LiveIdSource id_source = LiveIdSource::Automatic;
+  /** Association of keyframes without ids (tolerance 0.02, dimensionless). */
+  FeatureAssociationParameters association;
+
+  /** \brief The live default (the default-constructed struct). */
+  static LiveClusteringParameters
+  live ()
+  {
+    return {};
+  }
+  /** \brief Results independent of timing: every keyframe's graph clustered
+   * in order with full MCL (what the sequence app runs by default). */
+  static LiveClusteringParameters
+  reproducible ()
+  {
+    LiveClusteringParameters p;
+    p.schedule = LiveSchedule::EveryKeyframe;
+    return p;
+  }
+};
+
 /** \brief The live pipeline of the paper: keyframe clustering, co-occurrence
  * accumulation and background MCL with persistent cluster ids.
  *
  * addKeyframe runs the keyframe stage on the caller's thread: by default
  * KeyframeClustering (section 2.1, a few ms for 300 features; configure it
- * through keyframeClustering (), e.g. with setDenseMode for organized RGB-D
+ * through keyframeClustering (), e.g. with
+ * setParameters (KeyframeClusteringParameters::dense ()) for organized RGB-D
  * keyframes), or any KeyframeSegmenter set with setKeyframeSegmenter (e.g.
- * LccpKeyframeSegmenter). It then updates the CooccurrenceAccumulator, and wakes the
- * global stage, which runs MCL on the co-occurrence graph in a background thread. The
- * caller's thread never waits for MCL: it only takes the accumulator's lock for the
- * time of an update, or of copying the graph out. Results get persistent ids
- * (ClusterIdTracker) and are published atomically; clusterLabels() returns the latest
- * one at any time, from any thread.
+ * LccpKeyframeSegmenter). Both run through the one KeyframeSegmenter
+ * interface; a keyframe the stage fails on is refused (addKeyframe false). It then
+ * updates the CooccurrenceAccumulator, and wakes the global stage, which runs MCL on
+ * the co-occurrence graph in a background thread. The caller's thread never waits for
+ * MCL: it only takes the accumulator's lock for the time of an update, or of copying
+ * the graph out. Results get persistent ids (ClusterIdTracker) and are published
+ * atomically; clusterLabels() returns the latest one at any time, from any thread.
  *
  * Schedules of the global stage:
  * - Latest (live default): at most one MCL run in flight; when it ends and
@@ -122,26 +192,9 @@ struct MapFeature {
 template <typename PointT>
 class LiveClustering {
 public:
-  enum class Schedule { Latest, EveryKeyframe };
-  /** \brief Where feature ids come from when a keyframe gives none. */
-  enum class IdSource {
-    /** The label field for point types that have one, else association. */
-    Automatic,
-    /** Always by 3D proximity with the map (FeatureAssociation). */
-    Association
-  };
-  /** \brief How a global run clusters the graph. */
-  enum class GlobalUpdate {
-    /** Incremental with Latest, Full with EveryKeyframe (default). */
-    Automatic,
-    /** MCL on the whole graph every run (the paper's section 2.2). */
-    Full,
-    /** Only the region the new keyframes changed (IncrementalMarkovClustering),
-     * with the whole graph clustered from scratch every
-     * setFullRefreshInterval keyframes: on a thread of its own under Latest,
-     * so that no run waits for it, in the run itself under EveryKeyframe. */
-    Incremental
-  };
+  using Schedule = LiveSchedule;
+  using IdSource = LiveIdSource;
+  using GlobalUpdate = LiveGlobalUpdate;
   using ResultPtr = std::shared_ptr<const SequenceClusteringResult>;
   using ResultCallback = std::function<void (const SequenceClusteringResult&)>;
 
@@ -155,14 +208,14 @@ public:
   KeyframeClustering<PointT>&
   keyframeClustering ()
   {
-    return keyframe_stage_;
+    return *keyframe_stage_;
   }
 
   /** \brief Replaces the keyframe stage by \a segmenter (nullptr: back to
-   * keyframeClustering ()). The accumulator and MCL are the same whatever
-   * the keyframe stage; a segmenter that requiresOrganizedCloud () makes
-   * addKeyframe refuse keyframes whose cloud is not organized. Set it before
-   * addKeyframe, from the thread that adds keyframes. */
+   * keyframeClustering (); getKeyframeSegmenter () is then nullptr). The accumulator
+   * and MCL are the same whatever the keyframe stage; a segmenter that
+   * requiresOrganizedCloud () makes addKeyframe refuse keyframes whose cloud is not
+   * organized. Set it before addKeyframe, from the thread that adds keyframes. */
   void
   setKeyframeSegmenter (typename KeyframeSegmenter<PointT>::Ptr segmenter)
   {
@@ -174,13 +227,31 @@ public:
     return segmenter_;
   }
 
+  /** \brief Sets every parameter of the sequence stage at once (before
+   * addKeyframe); the setters below change one field each. */
+  void
+  setParameters (const LiveClusteringParameters& params);
+  /** \brief The parameters in use. */
+  LiveClusteringParameters
+  getParameters () const;
+
   /** \brief Minimum number of keyframes a feature must be seen in to enter the
    * global stage (default 2: the paper's section 4 on unreliable features). */
   void
   setMinObservations (unsigned int n);
+  unsigned int
+  getMinObservations () const
+  {
+    return getParameters().min_observations;
+  }
   /** \brief MCL parameters (inflation 2, mcl's defaults). */
   void
   setMarkovParameters (const MarkovClusteringParameters& params);
+  MarkovClusteringParameters
+  getMarkovParameters () const
+  {
+    return getParameters().mcl;
+  }
   /** \brief Schedule of the global stage (default Latest). */
   void
   setSchedule (Schedule schedule)
@@ -202,6 +273,12 @@ public:
     std::lock_guard<std::mutex> lock (mutex_);
     global_update_ = update;
   }
+  GlobalUpdate
+  getGlobalUpdate () const
+  {
+    std::lock_guard<std::mutex> lock (mutex_);
+    return global_update_;
+  }
   /** \brief Keyframes between two from-scratch runs of the incremental
    * update (default 20; 0: never after the first). */
   void
@@ -210,11 +287,22 @@ public:
     std::lock_guard<std::mutex> lock (mutex_);
     refresh_interval_ = keyframes;
   }
+  std::size_t
+  getFullRefreshInterval () const
+  {
+    std::lock_guard<std::mutex> lock (mutex_);
+    return refresh_interval_;
+  }
   /** \brief Id source for keyframes without ids (default Automatic). */
   void
   setIdSource (IdSource source)
   {
     id_source_ = source;
+  }
+  IdSource
+  getIdSource () const
+  {
+    return id_source_;
   }
   /** \brief Tolerance of the association (relative, default 0.02; see
    * AssociationMap). */
@@ -222,6 +310,11 @@ public:
   setAssociationTolerance (double tolerance)
   {
     association_.setTolerance (tolerance);
+  }
+  double
+  getAssociationTolerance () const
+  {
+    return association_.getTolerance();
   }
   /** \brief Called on the background thread after each global run. */
   void
@@ -285,7 +378,9 @@ private:
   Snapshot
   takeSnapshot (); // with mutex_ held
 
-  KeyframeClustering<PointT> keyframe_stage_;
+  /** The default keyframe stage, run when segmenter_ is null. */
+  std::shared_ptr<KeyframeClustering<PointT>> keyframe_stage_ =
+      std::make_shared<KeyframeClustering<PointT>>();
   typename KeyframeSegmenter<PointT>::Ptr segmenter_;
   FeatureAssociation<PointT> association_;
   Schedule schedule_ = Schedule::Latest;

@@ -101,7 +101,7 @@ struct MarkovClusteringParameters {
  * pcl::live_cluster::MarkovClustering mcl;
  * std::vector<std::vector<int>> clusters;
  * if (!mcl.cluster (cooccurrence_probabilities, clusters))
- *   PCL_ERROR ("%s\n", mcl.getLastError ().c_str ());
+ *   return false; // cluster has printed why (PCL_ERROR)
  * \endcode
  */
 class MarkovClustering {
@@ -143,8 +143,8 @@ public:
    * \param[out] clusters the clusters, each sorted ascending, largest first,
    *   ties broken by the smallest member; every node is in exactly one
    *   cluster (nodes in no cluster are returned as singletons).
-   * \return false (with getLastError () set and clusters cleared) on invalid
-   *   input or parameters.
+   * \return false (with a PCL_ERROR saying why, and clusters cleared) on
+   *   invalid input or parameters.
    */
   bool
   cluster (const Eigen::SparseMatrix<double>& adjacency,
@@ -162,13 +162,6 @@ public:
   getFinalChaos () const
   {
     return final_chaos_;
-  }
-
-  /** \brief Description of the last error, empty after a successful run. */
-  const std::string&
-  getLastError () const
-  {
-    return last_error_;
   }
 
   /** \brief Seconds spent in the last run: set-up, iterations, interpretation. */
@@ -198,7 +191,6 @@ private:
   double setup_seconds_ = 0.0;
   double iteration_seconds_ = 0.0;
   double interpret_seconds_ = 0.0;
-  std::string last_error_;
 };
 
 /** \brief Sorts each cluster ascending, then the clusters largest first with

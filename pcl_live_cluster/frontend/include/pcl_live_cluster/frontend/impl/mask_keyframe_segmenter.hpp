@@ -42,13 +42,14 @@ MaskKeyframeSegmenter<PointT>::segmentKeyframe (
                getClassName().c_str());
     return false;
   }
-  if (border_radius_ < 0 || !(min_agreement_ > 0.0f) || min_agreement_ > 1.0f) {
+  if (params_.border_radius < 0 || !(params_.min_agreement > 0.0f) ||
+      params_.min_agreement > 1.0f) {
     PCL_ERROR ("[pcl::live_cluster::%s::segmentKeyframe] Invalid parameters (border "
                "radius %d >= 0, agreement %g "
                "in (0, 1])!\n",
                getClassName().c_str(),
-               border_radius_,
-               min_agreement_);
+               params_.border_radius,
+               params_.min_agreement);
     return false;
   }
   const pcl::PointCloud<PointT>& cloud = *keyframe.cloud;
@@ -66,7 +67,7 @@ MaskKeyframeSegmenter<PointT>::segmentKeyframe (
     height = keyframe.image.rows;
   }
   std::string problem;
-  if (!checkInstanceMask (mask, width, height, problem)) {
+  if (!checkInstanceMask (mask, width, height, &problem)) {
     PCL_ERROR ("[pcl::live_cluster::%s::segmentKeyframe] %s: %s!\n",
                getClassName().c_str(),
                source.c_str(),
@@ -87,7 +88,7 @@ MaskKeyframeSegmenter<PointT>::segmentKeyframe (
   const Eigen::Vector3f c = cloud.sensor_origin_.template head<3>();
   const PinholeIntrinsics& K = keyframe.intrinsics;
 
-  const int r = border_radius_;
+  const int r = params_.border_radius;
   std::map<std::uint16_t, pcl::PointIndices> by_instance;
   feature_instances_.assign (features ? features->size() : 0u, 0u);
   for (std::size_t k = 0; features && k < features->size(); ++k) {
@@ -128,7 +129,7 @@ MaskKeyframeSegmenter<PointT>::segmentKeyframe (
         }
       }
       // (the tolerance: 0.6f * 25 is a hair above 15)
-      if (static_cast<double> (same) < static_cast<double> (min_agreement_) *
+      if (static_cast<double> (same) < static_cast<double> (params_.min_agreement) *
                                            static_cast<double> (window) *
                                            (1.0 - 1e-6)) {
         ++border_skipped_;

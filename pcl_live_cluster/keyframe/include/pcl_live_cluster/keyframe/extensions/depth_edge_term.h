@@ -11,9 +11,11 @@
 
 #include <Eigen/Core>
 
+#include <pcl_live_cluster/keyframe/extensions/depth_edge_parameters.h>
 #include <pcl_live_cluster/keyframe/keyframe_clustering.h>
 
 #include <cstddef>
+#include <functional>
 #include <vector>
 
 namespace pcl {
@@ -61,6 +63,9 @@ struct DepthEdgeStatistics {
  * camera-to-world) and the grid is assumed to be its pinhole image, as for
  * Kinect clouds; on an unorganized cloud the term leaves D unchanged.
  *
+ * KeyframeClustering applies it itself in dense mode
+ * (KeyframeClusteringParameters::dense (), whose depth_edge field holds
+ * these parameters); as a stand-alone term:
  * \code
  * pcl::live_cluster::DepthEdgeTerm<pcl::PointXYZRGB> edges;
  * kc.setPairwiseTerm (edges.asPairwiseTerm ());
@@ -70,33 +75,50 @@ template <typename PointT>
 class DepthEdgeTerm {
 public:
   using PointCloud = pcl::PointCloud<PointT>;
-  using PairwiseTerm = typename KeyframeClustering<PointT>::PairwiseTerm;
+  /** \brief KeyframeClustering<PointT>::PairwiseTerm (the same type, spelled
+   * out so that KeyframeClustering can hold a DepthEdgeTerm). */
+  using PairwiseTerm = std::function<void (const PointCloud& cloud,
+                                           const pcl::Indices& features,
+                                           Eigen::Ref<Eigen::MatrixXf> distance)>;
 
   DepthEdgeTerm() = default;
+  explicit DepthEdgeTerm (const DepthEdgeTermParameters& params) : params_ (params) {}
+
+  /** \brief Sets every parameter at once (the setters below set one each). */
+  void
+  setParameters (const DepthEdgeTermParameters& params)
+  {
+    params_ = params;
+  }
+  const DepthEdgeTermParameters&
+  getParameters () const
+  {
+    return params_;
+  }
 
   /** \brief Sets the distance added to D of a cut pair (default 10: S shrinks
    * by e^-10; larger values, e.g. 30, make the AIC of Eq. 3 keep more clusters). */
   void
   setPenalty (float penalty)
   {
-    penalty_ = penalty;
+    params_.penalty = penalty;
   }
   float
   getPenalty () const
   {
-    return penalty_;
+    return params_.penalty;
   }
 
   /** \brief Sets the spacing of the samples along a segment, pixels (default 5). */
   void
   setSampleStep (float pixels)
   {
-    sample_step_ = pixels;
+    params_.sample_step = pixels;
   }
   float
   getSampleStep () const
   {
-    return sample_step_;
+    return params_.sample_step;
   }
 
   /** \brief Sets the largest number of samples per segment (default 48): long
@@ -104,12 +126,12 @@ public:
   void
   setMaxSamples (int samples)
   {
-    max_samples_ = samples;
+    params_.max_samples = samples;
   }
   int
   getMaxSamples () const
   {
-    return max_samples_;
+    return params_.max_samples;
   }
 
   /** \brief Sets how far behind the chord a sample may lie, as a fraction of its
@@ -118,12 +140,12 @@ public:
   void
   setFoldTolerance (float fraction)
   {
-    fold_tolerance_ = fraction;
+    params_.fold_tolerance = fraction;
   }
   float
   getFoldTolerance () const
   {
-    return fold_tolerance_;
+    return params_.fold_tolerance;
   }
 
   /** \brief Sets the largest depth change between consecutive samples, as a
@@ -135,12 +157,12 @@ public:
   void
   setDepthJumpRatio (float ratio)
   {
-    depth_jump_ratio_ = ratio;
+    params_.depth_jump_ratio = ratio;
   }
   float
   getDepthJumpRatio () const
   {
-    return depth_jump_ratio_;
+    return params_.depth_jump_ratio;
   }
 
   /** \brief Sets where the far side of a depth jump must lie for the jump to
@@ -153,12 +175,12 @@ public:
   void
   setJumpChordTolerance (float fraction)
   {
-    jump_chord_tolerance_ = fraction;
+    params_.jump_chord_tolerance = fraction;
   }
   float
   getJumpChordTolerance () const
   {
-    return jump_chord_tolerance_;
+    return params_.jump_chord_tolerance;
   }
 
   /** \brief Sets how many samples of a segment may lack depth before the pair is
@@ -167,12 +189,12 @@ public:
   void
   setMaxInvalidSamples (int samples)
   {
-    max_invalid_samples_ = samples;
+    params_.max_invalid_samples = samples;
   }
   int
   getMaxInvalidSamples () const
   {
-    return max_invalid_samples_;
+    return params_.max_invalid_samples;
   }
 
   /** \brief Sets whether a pixel without depth between two samples of one
@@ -189,24 +211,24 @@ public:
   void
   setFillHoles (bool fill)
   {
-    fill_holes_ = fill;
+    params_.fill_holes = fill;
   }
   bool
   getFillHoles () const
   {
-    return fill_holes_;
+    return params_.fill_holes;
   }
   /** \brief Sets how far two opposite neighbours of a hole may differ, as a
    * fraction of depth, for the hole to be filled (default 0.02). */
   void
   setFillAgreement (float fraction)
   {
-    fill_agreement_ = fraction;
+    params_.fill_agreement = fraction;
   }
   float
   getFillAgreement () const
   {
-    return fill_agreement_;
+    return params_.fill_agreement;
   }
 
   /** \brief Sets whether a pixel with depth takes the median of the valid
@@ -215,12 +237,12 @@ public:
   void
   setSmoothDepth (bool smooth)
   {
-    smooth_depth_ = smooth;
+    params_.smooth_depth = smooth;
   }
   bool
   getSmoothDepth () const
   {
-    return smooth_depth_;
+    return params_.smooth_depth;
   }
 
   /** \brief Sets the longest segment that is tested, pixels (default 0: all
@@ -229,12 +251,12 @@ public:
   void
   setMaxPixelDistance (float pixels)
   {
-    max_pixel_distance_ = pixels;
+    params_.max_pixel_distance = pixels;
   }
   float
   getMaxPixelDistance () const
   {
-    return max_pixel_distance_;
+    return params_.max_pixel_distance;
   }
 
   /** \brief Sets the concavity test between the two features of a pair, degrees
@@ -257,12 +279,12 @@ public:
   void
   setConcavityAngle (float degrees)
   {
-    concavity_angle_ = degrees;
+    params_.concavity_angle = degrees;
   }
   float
   getConcavityAngle () const
   {
-    return concavity_angle_;
+    return params_.concavity_angle;
   }
 
   /** \brief Sets the tolerance of the occluder bridging, degrees (default 10; 0:
@@ -279,12 +301,12 @@ public:
   void
   setOccluderBridgeAngle (float degrees)
   {
-    occluder_bridge_angle_ = degrees;
+    params_.occluder_bridge_angle = degrees;
   }
   float
   getOccluderBridgeAngle () const
   {
-    return occluder_bridge_angle_;
+    return params_.occluder_bridge_angle;
   }
 
   /** \brief Extends the occluder bridging to pairs on one convex surface,
@@ -300,12 +322,12 @@ public:
   void
   setConvexBridgeAngle (float degrees)
   {
-    convex_bridge_angle_ = degrees;
+    params_.convex_bridge_angle = degrees;
   }
   float
   getConvexBridgeAngle () const
   {
-    return convex_bridge_angle_;
+    return params_.convex_bridge_angle;
   }
 
   /** \brief Sets how far behind the chord the far side of a jump may lie for the
@@ -314,12 +336,12 @@ public:
   void
   setOccluderChordTolerance (float fraction)
   {
-    occluder_chord_tolerance_ = fraction;
+    params_.occluder_chord_tolerance = fraction;
   }
   float
   getOccluderChordTolerance () const
   {
-    return occluder_chord_tolerance_;
+    return params_.occluder_chord_tolerance;
   }
 
   /** \brief Sets how the fold tolerance follows the depth noise of the frame
@@ -340,12 +362,12 @@ public:
   void
   setFoldNoiseFactor (float factor)
   {
-    fold_noise_factor_ = factor;
+    params_.fold_noise_factor = factor;
   }
   float
   getFoldNoiseFactor () const
   {
-    return fold_noise_factor_;
+    return params_.fold_noise_factor;
   }
 
   /** \brief Sets the half-size of the pixel window of a feature's normal for
@@ -356,12 +378,12 @@ public:
   void
   setNormalRadius (int pixels)
   {
-    normal_radius_ = pixels;
+    params_.normal_radius = pixels;
   }
   int
   getNormalRadius () const
   {
-    return normal_radius_;
+    return params_.normal_radius;
   }
 
   /** \brief Adds the penalty to \a distance for the cut pairs of \a features
@@ -422,23 +444,7 @@ private:
   bool
   featureNormal (int index, Eigen::Vector3f& normal, float* rms = nullptr);
 
-  float penalty_ = 10.0f;
-  float sample_step_ = 5.0f;
-  int max_samples_ = 48;
-  float fold_tolerance_ = 0.005f;
-  float depth_jump_ratio_ = 0.04f;
-  float jump_chord_tolerance_ = -1.0f;
-  int max_invalid_samples_ = 5;
-  float max_pixel_distance_ = 0.0f;
-  bool fill_holes_ = true;
-  float fill_agreement_ = 0.02f;
-  bool smooth_depth_ = false;
-  float concavity_angle_ = 0.0f;
-  float occluder_bridge_angle_ = 10.0f;
-  float occluder_chord_tolerance_ = 0.002f;
-  int normal_radius_ = 5;
-  float fold_noise_factor_ = 4.0f;
-  float convex_bridge_angle_ = 0.0f;
+  DepthEdgeTermParameters params_;
   /** Per feature of the last apply: camera-facing unit normal and point (world
    * frame), and whether the normal is known. */
   std::vector<Eigen::Vector3f> normals_, positions_;
@@ -476,49 +482,6 @@ private:
   DepthEdgeStatistics stats_;
 };
 
-/** \brief KeyframeClustering parameters of dense mode (Eq. 2 with a
- * DepthEdgeTerm, and the level of the merge hierarchy chosen by the
- * normalised association of each merge instead of the AIC), chosen on the 45
- * mOSD learn scenes. The depth-edge term separates objects that touch in 3D,
- * so geometry and colour weigh less than in the paper (alpha 10, sigma 0.4)
- * and only tie the features of one surface. The merges follow MinMaxCut
- * linkage (section 2.1.2) among the pairs of clusters whose association
- * sc(A, B) / sqrt (sc(A, A) sc(B, B)) is at least min_association, and stop
- * when none is left (LevelSelection::Association): clusters that share
- * mostly cut pairs have an association near e^-penalty, those of one surface
- * near 1, and the ratio does not depend on the residual's units, which made
- * the AIC's choice (beta 40) scene-dependent. Mean ARI on the learn scenes
- * 0.91 (AIC: 0.87); tuned on the even-numbered scenes and scored on the odd
- * ones and vice versa, 0.90 (AIC: 0.83). */
-struct DenseModeParameters {
-  float alpha = 1.0f;          ///< alpha of Eq. 2
-  float sigma_fraction = 1.5f; ///< sigma_RGB, sigma_Geom as a fraction of each range
-  /** How the level is chosen (LevelSelection::Aic with beta 40 is the
-   * previous dense mode: mean ARI 0.87 with alpha 0.3). */
-  LevelSelection level_selection = LevelSelection::Association;
-  double min_association = 0.5; ///< LevelSelection::Association threshold
-  double small_cluster_fraction =
-      0.02; ///< clusters under 2 % of the features merge regardless
-  double beta =
-      40.0; ///< AIC weight of the number of clusters (Eq. 3), for LevelSelection::Aic
-};
-
-/** \brief Configures \a kc for dense (organized RGB-D) keyframes: sets the
- * parameters of \a params and \a term as its pairwise term (a copy). */
-template <typename PointT>
-void
-setDenseMode (KeyframeClustering<PointT>& kc,
-              const DepthEdgeTerm<PointT>& term,
-              const DenseModeParameters& params = DenseModeParameters())
-{
-  kc.setAlpha (params.alpha);
-  kc.setSigmaFraction (params.sigma_fraction);
-  kc.setBeta (params.beta);
-  kc.setLevelSelection (params.level_selection);
-  kc.setMinAssociation (params.min_association);
-  kc.setSmallClusterFraction (params.small_cluster_fraction);
-  kc.setPairwiseTerm (term.asPairwiseTerm());
-}
 } // namespace live_cluster
 } // namespace pcl
 

@@ -25,6 +25,34 @@ struct LccpTimings {
   double total_ms = 0.0;
 };
 
+/** \brief Parameters of LccpKeyframeSegmenter: PCL supervoxels + LCCP (Stein et al.,
+ * CVPR 2014), not part of the paper; defaults of PCL's LCCP example
+ * (pcl/examples/segmentation/example_lccp_segmentation.cpp). */
+struct LccpKeyframeSegmenterParameters {
+  /** Supervoxel voxel resolution (default 0.0075, metres; PCL's LCCP example). */
+  float voxel_resolution = 0.0075f;
+  /** Supervoxel seed resolution (default 0.03, metres). */
+  float seed_resolution = 0.03f;
+  /** Supervoxel colour importance (default 0). */
+  float colour_importance = 0.0f;
+  /** Supervoxel spatial importance (default 1). */
+  float spatial_importance = 1.0f;
+  /** Supervoxel normal importance (default 4). */
+  float normal_importance = 4.0f;
+  /** SupervoxelClustering::setUseSingleCameraTransform (default true). */
+  bool single_camera_transform = true;
+  /** LCCP concavity tolerance (default 20, degrees). */
+  float concavity_tolerance = 20.0f;
+  /** LCCP smoothness threshold (default 0.1; negative: no smoothness check). */
+  float smoothness_threshold = 0.1f;
+  /** LCCP sanity criterion (default on). */
+  bool sanity_check = true;
+  /** LCCP k-factor (default 0; 1 = extended convexity). */
+  std::uint32_t k_factor = 0;
+  /** LCCP minimal segment size (default 3, supervoxels). */
+  std::uint32_t min_segment_size = 3;
+};
+
 /** \brief Segments an organized keyframe with pcl::SupervoxelClustering and
  * pcl::LCCPSegmentation, and returns the features (setIndices) grouped by the
  * segment of their point.
@@ -71,93 +99,108 @@ public:
 
   LccpKeyframeSegmenter() = default;
 
+  /** \brief Sets every parameter at once; the setters below change one
+   * field of the same struct. */
+  void
+  setParameters (const LccpKeyframeSegmenterParameters& params)
+  {
+    params_ = params;
+  }
+  const LccpKeyframeSegmenterParameters&
+  getParameters () const
+  {
+    return params_;
+  }
+
   /** \brief Sets the supervoxel voxel resolution, metres (default 0.0075). */
   void
   setVoxelResolution (float metres)
   {
-    voxel_resolution_ = metres;
+    params_.voxel_resolution = metres;
   }
   float
   getVoxelResolution () const
   {
-    return voxel_resolution_;
+    return params_.voxel_resolution;
   }
   /** \brief Sets the supervoxel seed resolution, metres (default 0.03). */
   void
   setSeedResolution (float metres)
   {
-    seed_resolution_ = metres;
+    params_.seed_resolution = metres;
   }
   float
   getSeedResolution () const
   {
-    return seed_resolution_;
+    return params_.seed_resolution;
   }
   /** \brief Sets the supervoxel colour, spatial and normal importances (default 0, 1,
    * 4). */
   void
   setImportances (float colour, float spatial, float normal)
   {
-    colour_importance_ = colour;
-    spatial_importance_ = spatial;
-    normal_importance_ = normal;
+    params_.colour_importance = colour;
+    params_.spatial_importance = spatial;
+    params_.normal_importance = normal;
   }
   /** \brief Sets SupervoxelClustering::setUseSingleCameraTransform (default true). */
   void
   setUseSingleCameraTransform (bool use)
   {
-    single_camera_transform_ = use;
+    params_.single_camera_transform = use;
   }
   /** \brief Sets the LCCP concavity tolerance, degrees (default 20). */
   void
   setConcavityTolerance (float degrees)
   {
-    concavity_tolerance_ = degrees;
+    params_.concavity_tolerance = degrees;
   }
   float
   getConcavityTolerance () const
   {
-    return concavity_tolerance_;
+    return params_.concavity_tolerance;
   }
   /** \brief Sets the LCCP smoothness threshold (default 0.1; negative: no smoothness
    * check). */
   void
   setSmoothnessThreshold (float threshold)
   {
-    smoothness_threshold_ = threshold;
+    params_.smoothness_threshold = threshold;
   }
   float
   getSmoothnessThreshold () const
   {
-    return smoothness_threshold_;
+    return params_.smoothness_threshold;
   }
   /** \brief Sets the LCCP sanity criterion (default on). */
   void
   setSanityCheck (bool check)
   {
-    sanity_check_ = check;
+    params_.sanity_check = check;
   }
   /** \brief Sets the LCCP k-factor (default 0; 1 = extended convexity). */
   void
   setKFactor (std::uint32_t k)
   {
-    k_factor_ = k;
+    params_.k_factor = k;
   }
   /** \brief Sets the LCCP minimal segment size, supervoxels (default 3). */
   void
   setMinSegmentSize (std::uint32_t supervoxels)
   {
-    min_segment_size_ = supervoxels;
+    params_.min_segment_size = supervoxels;
   }
   std::uint32_t
   getMinSegmentSize () const
   {
-    return min_segment_size_;
+    return params_.min_segment_size;
   }
 
   /** \brief Segments the cloud and groups the features by segment; \a clusters
-   * sorted largest first (ties: smaller first index first), each sorted. */
-  void
+   * sorted largest first (ties: smaller first index first), each sorted.
+   * \return false, with a PCL_ERROR and no clusters, without input or with
+   * invalid parameters. */
+  bool
   extract (std::vector<pcl::PointIndices>& clusters);
 
   /** \brief KeyframeSegmenter: extract on the keyframe's organized cloud and
@@ -210,17 +253,7 @@ protected:
   }
 
 private:
-  float voxel_resolution_ = 0.0075f;
-  float seed_resolution_ = 0.03f;
-  float colour_importance_ = 0.0f;
-  float spatial_importance_ = 1.0f;
-  float normal_importance_ = 4.0f;
-  bool single_camera_transform_ = true;
-  float concavity_tolerance_ = 20.0f;
-  float smoothness_threshold_ = 0.1f;
-  bool sanity_check_ = true;
-  std::uint32_t k_factor_ = 0;
-  std::uint32_t min_segment_size_ = 3;
+  LccpKeyframeSegmenterParameters params_;
 
   std::vector<std::uint32_t> point_labels_;
   std::size_t supervoxels_ = 0;

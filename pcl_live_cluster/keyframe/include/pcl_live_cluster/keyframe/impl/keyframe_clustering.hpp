@@ -8,6 +8,7 @@
 #include <pcl/common/time.h>
 #include <pcl/console/print.h>
 
+#include <pcl_live_cluster/keyframe/extensions/depth_edge_term.h>
 #include <pcl_live_cluster/keyframe/keyframe_clustering.h>
 #include <pcl_live_cluster/keyframe/relative_distance.h>
 
@@ -19,7 +20,7 @@
 namespace pcl {
 namespace live_cluster {
 template <typename PointT>
-void
+bool
 KeyframeClustering<PointT>::extract (std::vector<pcl::PointIndices>& clusters)
 {
   clusters.clear();
@@ -35,29 +36,32 @@ KeyframeClustering<PointT>::extract (std::vector<pcl::PointIndices>& clusters)
   if (!initCompute()) {
     PCL_ERROR ("[pcl::live_cluster::%s::extract] No input cloud given!\n",
                getClassName().c_str());
-    return;
+    return false;
   }
-  if (!histogram_.valid() || !(similarity_.sigma_fraction > 0.0f) ||
-      !(similarity_.alpha >= 0.0f) || !std::isfinite (selection_.beta) ||
-      !(selection_.merge_cost_fraction >= 0.0) ||
-      !std::isfinite (selection_.min_association) ||
-      !(selection_.small_cluster_fraction >= 0.0) ||
-      !(selection_.small_cluster_fraction <= 1.0)) {
+  const HistogramParameters histogram = params_.histogram();
+  const SimilarityParameters similarity_params = params_.similarity();
+  const LevelSelectionParameters selection = params_.selection();
+  if (!histogram.valid() || !(params_.sigma_fraction > 0.0f) ||
+      !(params_.alpha >= 0.0f) || !std::isfinite (params_.beta) ||
+      !(params_.merge_cost_fraction >= 0.0) ||
+      !std::isfinite (params_.min_association) ||
+      !(params_.small_cluster_fraction >= 0.0) ||
+      !(params_.small_cluster_fraction <= 1.0)) {
     PCL_ERROR ("[pcl::live_cluster::%s::extract] Invalid parameters (patch %d, bins "
                "%d, sigma %g, "
                "alpha %g, beta %g, merge cost %g, min association %g, small cluster "
                "fraction %g)!\n",
                getClassName().c_str(),
-               histogram_.patch_size,
-               histogram_.bins_per_channel,
-               similarity_.sigma_fraction,
-               similarity_.alpha,
-               selection_.beta,
-               selection_.merge_cost_fraction,
-               selection_.min_association,
-               selection_.small_cluster_fraction);
+               params_.patch_size,
+               params_.bins_per_channel,
+               params_.sigma_fraction,
+               params_.alpha,
+               params_.beta,
+               params_.merge_cost_fraction,
+               params_.min_association,
+               params_.small_cluster_fraction);
     deinitCompute();
-    return;
+    return false;
   }
   for (const auto idx : *indices_)
     if (idx < 0 || static_cast<std::size_t> (idx) >= input_->size()) {
@@ -67,25 +71,25 @@ KeyframeClustering<PointT>::extract (std::vector<pcl::PointIndices>& clusters)
                  static_cast<int> (idx),
                  input_->size());
       deinitCompute();
-      return;
+      return false;
     }
   std::string image_problem;
-  if (!checkKeyframeImage (*input_, image_, intrinsics_, image_problem)) {
+  if (!checkKeyframeImage (*input_, image_, intrinsics_, &image_problem)) {
     PCL_ERROR ("[pcl::live_cluster::%s::extract] Unusable keyframe image: %s!\n",
                getClassName().c_str(),
                image_problem.c_str());
     deinitCompute();
-    return;
+    return false;
   }
-  if (indices_->size() > max_features_) {
+  if (indices_->size() > params_.max_features) {
     PCL_ERROR ("[pcl::live_cluster::%s::extract] %zu features exceed the limit of %zu "
                "(the pairwise "
                "matrices grow with the square); raise setMaxFeatures or subsample!\n",
                getClassName().c_str(),
                indices_->size(),
-               max_features_);
+               params_.max_features);
     deinitCompute();
-    return;
+    return false;
   }
 
   pcl::StopWatch total;
@@ -106,11 +110,11 @@ KeyframeClustering<PointT>::extract (std::vector<pcl::PointIndices>& clusters)
   const std::size_t n = features_.size();
   if (n == 0) {
     deinitCompute();
-    return;
+    return true;
   }
 
   HistogramMatrix hists;
-  computeHistograms (hists);
+  computeHistograms (hists, histogram);
   timings_.histograms_ms = step.getTime();
 
   step.reset();
@@ -124,12 +128,19 @@ KeyframeClustering<PointT>::extract (std::vector<pcl::PointIndices>& clusters)
   auto similarity = squareView (similarity_buf_, n);
   chiSquaredDistanceMatrix (hists, scratch);
   relativeSquaredDistanceMatrix (points, centre, distance);
-  scales_ =
-      computePairwiseSimilarity (scratch, distance, similarity_, distance, similarity);
-  if (pairwise_term_) {
-    pairwise_term_ (*input_, features_, distance);
-    similarityFromDistance (distance, similarity);
+  scales_ = computePairwiseSimilarity (
+      scratch, distance, similarity_params, distance, similarity);
+  if (params_.use_depth_edges) {
+    // Not shared with a copy of this object: the term keeps per-cloud buffers.
+    if (!depth_edge_term_ || depth_edge_term_.use_count() > 1)
+      depth_edge_term_ = std::make_shared<DepthEdgeTerm<PointT>>();
+    depth_edge_term_->setParameters (params_.depth_edge);
+    depth_edge_term_->apply (*input_, features_, distance);
   }
+  if (pairwise_term_)
+    pairwise_term_ (*input_, features_, distance);
+  if (params_.use_depth_edges || pairwise_term_)
+    similarityFromDistance (distance, similarity);
   timings_.distances_ms = step.getTime();
 
   step.reset();
@@ -142,19 +153,21 @@ KeyframeClustering<PointT>::extract (std::vector<pcl::PointIndices>& clusters)
                                          distance,
                                          medoid_shift_.labels,
                                          static_cast<int> (medoid_shift_.modes.size()),
-                                         selection_);
+                                         selection);
   clusters = toPointIndices (agglomeration_.labels);
   timings_.agglomeration_ms = step.getTime();
   timings_.total_ms = total.getTime();
   deinitCompute();
+  return true;
 }
 
 template <typename PointT>
 void
-KeyframeClustering<PointT>::computeHistograms (HistogramMatrix& hists)
+KeyframeClustering<PointT>::computeHistograms (HistogramMatrix& hists,
+                                               const HistogramParameters& histogram)
 {
   const std::size_t n = features_.size();
-  hists = HistogramMatrix::Zero (static_cast<Eigen::Index> (n), histogram_.size());
+  hists = HistogramMatrix::Zero (static_cast<Eigen::Index> (n), histogram.size());
   const bool organized =
       input_->height > 1 && input_->width * input_->height == input_->size();
   if (!image_.empty() && image_.type() == CV_8UC3 && intrinsics_.valid())
@@ -184,7 +197,7 @@ KeyframeClustering<PointT>::computeHistograms (HistogramMatrix& hists)
           counted = accumulateImagePatch (image_,
                                           static_cast<int> (std::lround (u)),
                                           static_cast<int> (std::lround (v)),
-                                          histogram_,
+                                          histogram,
                                           h);
       }
       if (counted == 0)
@@ -197,7 +210,7 @@ KeyframeClustering<PointT>::computeHistograms (HistogramMatrix& hists)
           idx / width,
           width,
           height,
-          histogram_,
+          histogram,
           [this,
            width] (int x, int y, std::uint8_t& r, std::uint8_t& g, std::uint8_t& b) {
             const PointT& q = (*input_)[static_cast<std::size_t> (y) * width + x];
@@ -208,9 +221,24 @@ KeyframeClustering<PointT>::computeHistograms (HistogramMatrix& hists)
           h);
     }
     if (counted == 0)
-      accumulateColour (p.r, p.g, p.b, histogram_, h);
+      accumulateColour (p.r, p.g, p.b, histogram, h);
   }
   normalizeHistograms (hists);
+}
+
+template <typename PointT>
+bool
+KeyframeClustering<PointT>::segmentKeyframe (const Keyframe<PointT>& keyframe,
+                                             const pcl::IndicesPtr& features,
+                                             std::vector<pcl::PointIndices>& clusters)
+{
+  this->setInputCloud (keyframe.cloud);
+  this->setIndices (features);
+  if (!keyframe.image.empty())
+    setImage (keyframe.image, keyframe.intrinsics);
+  else
+    clearImage();
+  return extract (clusters);
 }
 
 template <typename PointT>

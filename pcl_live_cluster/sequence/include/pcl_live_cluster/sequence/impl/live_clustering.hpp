@@ -45,6 +45,37 @@ LiveClustering<PointT>::~LiveClustering()
 
 template <typename PointT>
 void
+LiveClustering<PointT>::setParameters (const LiveClusteringParameters& params)
+{
+  setMinObservations (params.min_observations);
+  setMarkovParameters (params.mcl);
+  setSchedule (params.schedule);
+  setGlobalUpdate (params.global_update);
+  setFullRefreshInterval (params.full_refresh_interval);
+  setIdSource (params.id_source);
+  association_.setParameters (params.association);
+}
+
+template <typename PointT>
+LiveClusteringParameters
+LiveClustering<PointT>::getParameters() const
+{
+  LiveClusteringParameters p;
+  {
+    std::lock_guard<std::mutex> lock (mutex_);
+    p.min_observations = accumulator_.getMinObservations();
+    p.mcl = mcl_params_;
+    p.schedule = schedule_;
+    p.global_update = global_update_;
+    p.full_refresh_interval = refresh_interval_;
+  }
+  p.id_source = id_source_;
+  p.association = association_.getParameters();
+  return p;
+}
+
+template <typename PointT>
+void
 LiveClustering<PointT>::setMinObservations (unsigned int n)
 {
   std::lock_guard<std::mutex> lock (mutex_);
@@ -122,44 +153,35 @@ LiveClustering<PointT>::addKeyframe (const Keyframe<PointT>& keyframe,
 
   std::string image_problem;
   if (!checkKeyframeImage (
-          *keyframe.cloud, keyframe.image, keyframe.intrinsics, image_problem)) {
+          *keyframe.cloud, keyframe.image, keyframe.intrinsics, &image_problem)) {
     PCL_ERROR ("[pcl::live_cluster::LiveClustering::addKeyframe] Unusable keyframe "
                "image: %s!\n",
                image_problem.c_str());
     return false;
   }
 
+  // One code path for every keyframe stage: KeyframeClustering (the
+  // paper's, by default) is a KeyframeSegmenter like the others.
+  KeyframeSegmenter<PointT>& stage =
+      segmenter_ ? *segmenter_
+                 : static_cast<KeyframeSegmenter<PointT>&> (*keyframe_stage_);
+  if (stage.requiresOrganizedCloud() && !isOrganizedKeyframeCloud (*keyframe.cloud)) {
+    PCL_ERROR ("[pcl::live_cluster::LiveClustering::addKeyframe] The keyframe "
+               "segmenter %s needs an organized "
+               "cloud, not %u x %u points!\n",
+               stage.segmenterName().c_str(),
+               keyframe.cloud->width,
+               keyframe.cloud->height);
+    return false;
+  }
   std::vector<pcl::PointIndices> clusters;
-  KeyframeClusteringTimings timings;
-  if (segmenter_) {
-    if (segmenter_->requiresOrganizedCloud() &&
-        !isOrganizedKeyframeCloud (*keyframe.cloud)) {
-      PCL_ERROR ("[pcl::live_cluster::LiveClustering::addKeyframe] The keyframe "
-                 "segmenter %s needs an organized "
-                 "cloud, not %u x %u points!\n",
-                 segmenter_->segmenterName().c_str(),
-                 keyframe.cloud->width,
-                 keyframe.cloud->height);
-      return false;
-    }
-    if (!segmenter_->segmentKeyframe (keyframe, features, clusters)) {
-      PCL_ERROR ("[pcl::live_cluster::LiveClustering::addKeyframe] The keyframe "
-                 "segmenter %s failed!\n",
-                 segmenter_->segmenterName().c_str());
-      return false;
-    }
-    timings.total_ms = segmenter_->lastSegmentationMs();
+  if (!stage.segmentKeyframe (keyframe, features, clusters)) {
+    PCL_ERROR ("[pcl::live_cluster::LiveClustering::addKeyframe] The keyframe "
+               "segmenter %s failed!\n",
+               stage.segmenterName().c_str());
+    return false;
   }
-  else {
-    keyframe_stage_.setInputCloud (keyframe.cloud);
-    keyframe_stage_.setIndices (features);
-    if (!keyframe.image.empty())
-      keyframe_stage_.setImage (keyframe.image, keyframe.intrinsics);
-    else
-      keyframe_stage_.clearImage();
-    keyframe_stage_.extract (clusters);
-    timings = keyframe_stage_.getTimings();
-  }
+  const KeyframeClusteringTimings timings = stage.lastTimings();
 
   const std::vector<std::uint64_t> ids = featureIds (keyframe, *features);
   std::unordered_map<pcl::index_t, int> cluster_of;
@@ -271,9 +293,8 @@ LiveClustering<PointT>::refresher()
     }
     else
       PCL_ERROR ("[pcl::live_cluster::LiveClustering::refresher] MCL refused the graph "
-                 "of %zu keyframes: %s\n",
-                 refresh_keyframes_,
-                 full.getLastError().c_str());
+                 "of %zu keyframes (see the error above)\n",
+                 refresh_keyframes_);
     refresh_running_ = false;
   }
 }

@@ -138,8 +138,8 @@ DepthEdgeTerm<PointT>::prepare (const PointCloud& cloud, const char* caller)
   filled_.clear();
 
   const int extent = std::max (width_, height_);
-  if (extent != table_extent_ || sample_step_ != table_step_ ||
-      max_samples_ != table_max_samples_) {
+  if (extent != table_extent_ || params_.sample_step != table_step_ ||
+      params_.max_samples != table_max_samples_) {
     table_extent_ = 0; // incomplete until the end
     intervals_.resize (static_cast<std::size_t> (extent));
     fraction_row_.resize (static_cast<std::size_t> (extent));
@@ -147,9 +147,9 @@ DepthEdgeTerm<PointT>::prepare (const PointCloud& cloud, const char* caller)
     for (int length = 0; length < extent; ++length) {
       const int intervals =
           std::min (std::max (static_cast<int> (std::ceil (static_cast<float> (length) /
-                                                           sample_step_)),
+                                                           params_.sample_step)),
                               2),
-                    max_samples_);
+                    params_.max_samples);
       intervals_[length] = intervals;
       fraction_row_[length] = length >= 2 && intervals <= detail::kMaxTabledIntervals
                                   ? fractionRow (intervals)
@@ -158,8 +158,8 @@ DepthEdgeTerm<PointT>::prepare (const PointCloud& cloud, const char* caller)
     for (int d = 1 - extent; d < extent; ++d)
       reciprocal_[d + extent - 1] = 1.0f / static_cast<float> (d);
     table_extent_ = extent;
-    table_step_ = sample_step_;
-    table_max_samples_ = max_samples_;
+    table_step_ = params_.sample_step;
+    table_max_samples_ = params_.max_samples;
   }
   return true;
 }
@@ -187,7 +187,7 @@ DepthEdgeTerm<PointT>::fillDepthBlock (int index)
                  ? std::numeric_limits<float>::quiet_NaN()
                  : pointDepth ((*cloud_)[(v + dv) * width_ + u + du]);
     };
-    if (!(depth > 0.0f) && fill_holes_) {
+    if (!(depth > 0.0f) && params_.fill_holes) {
       // A one-pixel hole between two samples of one surface takes their
       // mean: depth registered to colour by forward warping leaves rows and
       // columns of such holes over two thirds of the pixels, which are not
@@ -201,13 +201,13 @@ DepthEdgeTerm<PointT>::fillDepthBlock (int index)
         if (!(a > 0.0f) || !(b > 0.0f))
           continue;
         const float spread = std::abs (a - b);
-        if (spread <= fill_agreement_ * std::min (a, b) && spread < best) {
+        if (spread <= params_.fill_agreement * std::min (a, b) && spread < best) {
           best = spread;
           depth = 0.5f * (a + b);
         }
       }
     }
-    else if (depth > 0.0f && smooth_depth_) {
+    else if (depth > 0.0f && params_.smooth_depth) {
       // The median of the valid depths of the 3x3 window: removes the noise
       // of single samples, keeps edges.
       float z[9];
@@ -288,9 +288,9 @@ DepthEdgeTerm<PointT>::cutsSegment (const Endpoint& a, const Endpoint& b)
   const int w0 = along_u ? a.u : a.v;
   const float inv_dw =
       reciprocal_[(along_u ? du_pixels : dv_pixels) + table_extent_ - 1];
-  const float fold_limit = 1.0f + fold_tolerance_,
-              jump_limit = 1.0f + jump_chord_tolerance_;
-  const float jump_ratio = depth_jump_ratio_;
+  const float fold_limit = 1.0f + params_.fold_tolerance,
+              jump_limit = 1.0f + params_.jump_chord_tolerance;
+  const float jump_ratio = params_.depth_jump_ratio;
   const bool jumps = jump_ratio > 0.0f;
   const float* const depth = depth_.data();
   int invalid = 0;
@@ -357,7 +357,7 @@ DepthEdgeTerm<PointT>::cutsSegment (const Endpoint& a, const Endpoint& b)
       // with depth.
       for (int c = 0; c < std::min (chunk, intervals - k0); ++c) {
         if (!(z[c] > 0.0f)) {
-          if (++invalid > max_invalid_samples_)
+          if (++invalid > params_.max_invalid_samples)
             return true;
           continue;
         }
@@ -428,13 +428,14 @@ DepthEdgeTerm<PointT>::featureNormal (int index, Eigen::Vector3f& normal, float*
   const float z0 = depthAt (index);
   if (!(z0 > 0.0f))
     return false;
-  const float tolerance = (depth_jump_ratio_ > 0.0f ? depth_jump_ratio_ : 0.04f) * z0;
+  const float tolerance =
+      (params_.depth_jump_ratio > 0.0f ? params_.depth_jump_ratio : 0.04f) * z0;
   window_.clear();
-  for (int v = std::max (v0 - normal_radius_, 0);
-       v <= std::min (v0 + normal_radius_, height_ - 1);
+  for (int v = std::max (v0 - params_.normal_radius, 0);
+       v <= std::min (v0 + params_.normal_radius, height_ - 1);
        ++v)
-    for (int u = std::max (u0 - normal_radius_, 0);
-         u <= std::min (u0 + normal_radius_, width_ - 1);
+    for (int u = std::max (u0 - params_.normal_radius, 0);
+         u <= std::min (u0 + params_.normal_radius, width_ - 1);
          ++u) {
       const int i = v * width_ + u;
       if (pcl::isXYZFinite ((*cloud_)[i]) &&
@@ -478,15 +479,16 @@ DepthEdgeTerm<PointT>::apply (const PointCloud& cloud,
                static_cast<long> (distance.cols()));
     return;
   }
-  if (!(sample_step_ > 0.0f) || max_samples_ < 2 || !(fold_tolerance_ >= 0.0f) ||
-      !(penalty_ >= 0.0f) || !std::isfinite (penalty_)) {
+  if (!(params_.sample_step > 0.0f) || params_.max_samples < 2 ||
+      !(params_.fold_tolerance >= 0.0f) || !(params_.penalty >= 0.0f) ||
+      !std::isfinite (params_.penalty)) {
     PCL_ERROR ("[pcl::live_cluster::DepthEdgeTerm::apply] Invalid parameters (step %g, "
                "samples %d, fold %g, "
                "penalty %g)!\n",
-               sample_step_,
-               max_samples_,
-               fold_tolerance_,
-               penalty_);
+               params_.sample_step,
+               params_.max_samples,
+               params_.fold_tolerance,
+               params_.penalty);
     return;
   }
   if (!prepare (cloud, "apply"))
@@ -505,12 +507,12 @@ DepthEdgeTerm<PointT>::apply (const PointCloud& cloud,
     const float z = depthAt (index);
     ends[i] = {index % width_, index / width_, z, 1.0f / z};
   }
-  const float max_sq = max_pixel_distance_ > 0.0f
-                           ? max_pixel_distance_ * max_pixel_distance_
+  const float max_sq = params_.max_pixel_distance > 0.0f
+                           ? params_.max_pixel_distance * params_.max_pixel_distance
                            : std::numeric_limits<float>::infinity();
-  const bool concavity = concavity_angle_ > 0.0f,
-             bridging = occluder_bridge_angle_ > 0.0f;
-  const bool follow_noise = fold_noise_factor_ > 0.0f;
+  const bool concavity = params_.concavity_angle > 0.0f,
+             bridging = params_.occluder_bridge_angle > 0.0f;
+  const bool follow_noise = params_.fold_noise_factor > 0.0f;
   if (concavity || bridging || follow_noise) {
     normals_.resize (features.size());
     positions_.resize (features.size());
@@ -531,12 +533,12 @@ DepthEdgeTerm<PointT>::apply (const PointCloud& cloud,
       stats_.noise_coefficient = *quartile;
     }
   }
-  const float fold_tolerance = fold_tolerance_,
-              noise_fold = fold_noise_factor_ * stats_.noise_coefficient;
-  const float sin_concavity = std::sin (pcl::deg2rad (concavity_angle_));
-  const float sin_bridge = std::sin (pcl::deg2rad (occluder_bridge_angle_));
-  const float cos_bridge = std::cos (pcl::deg2rad (occluder_bridge_angle_));
-  const float cos_convex = std::cos (pcl::deg2rad (convex_bridge_angle_));
+  const float fold_tolerance = params_.fold_tolerance,
+              noise_fold = params_.fold_noise_factor * stats_.noise_coefficient;
+  const float sin_concavity = std::sin (pcl::deg2rad (params_.concavity_angle));
+  const float sin_bridge = std::sin (pcl::deg2rad (params_.occluder_bridge_angle));
+  const float cos_bridge = std::cos (pcl::deg2rad (params_.occluder_bridge_angle));
+  const float cos_convex = std::cos (pcl::deg2rad (params_.convex_bridge_angle));
   for (Eigen::Index i = 0; i < n; ++i)
     for (Eigen::Index j = i + 1; j < n; ++j) {
       ++stats_.pairs;
@@ -548,7 +550,7 @@ DepthEdgeTerm<PointT>::apply (const PointCloud& cloud,
         continue;
       ++stats_.sampled;
       if (noise_fold > 0.0f)
-        fold_tolerance_ =
+        params_.fold_tolerance =
             std::max (fold_tolerance, noise_fold * std::max (ends[i].z, ends[j].z));
       bool cut = cutsSegment (ends[i], ends[j]);
       const bool normals = (concavity || bridging) && has_normal_[i] && has_normal_[j];
@@ -560,14 +562,15 @@ DepthEdgeTerm<PointT>::apply (const PointCloud& cloud,
         const bool coplanar = normals_[i].dot (normals_[j]) > cos_bridge &&
                               std::abs (normals_[i].dot (d)) < limit &&
                               std::abs (normals_[j].dot (d)) < limit;
-        const bool convex = convex_bridge_angle_ > 0.0f &&
+        const bool convex = params_.convex_bridge_angle > 0.0f &&
                             normals_[i].dot (normals_[j]) > cos_convex &&
                             normals_[i].dot (d) < limit && -normals_[j].dot (d) < limit;
         if (coplanar || convex) {
-          const float saved = jump_chord_tolerance_;
-          jump_chord_tolerance_ = std::max (saved, occluder_chord_tolerance_);
+          const float saved = params_.jump_chord_tolerance;
+          params_.jump_chord_tolerance =
+              std::max (saved, params_.occluder_chord_tolerance);
           cut = cutsSegment (ends[i], ends[j]);
-          jump_chord_tolerance_ = saved;
+          params_.jump_chord_tolerance = saved;
           stats_.bridged += cut ? 0 : 1;
         }
       }
@@ -581,11 +584,11 @@ DepthEdgeTerm<PointT>::apply (const PointCloud& cloud,
       }
       if (cut) {
         ++stats_.cut;
-        distance (i, j) += penalty_;
-        distance (j, i) += penalty_;
+        distance (i, j) += params_.penalty;
+        distance (j, i) += params_.penalty;
       }
     }
-  fold_tolerance_ = fold_tolerance;
+  params_.fold_tolerance = fold_tolerance;
   cloud_ = nullptr;
   stats_.ms = sw.getTime();
 }

@@ -19,7 +19,7 @@
 namespace pcl {
 namespace live_cluster {
 template <typename PointT>
-void
+bool
 LccpKeyframeSegmenter<PointT>::extract (std::vector<pcl::PointIndices>& clusters)
 {
   clusters.clear();
@@ -30,18 +30,19 @@ LccpKeyframeSegmenter<PointT>::extract (std::vector<pcl::PointIndices>& clusters
   if (!initCompute()) {
     PCL_ERROR ("[pcl::live_cluster::%s::extract] No input cloud given!\n",
                getClassName().c_str());
-    return;
+    return false;
   }
-  if (!(voxel_resolution_ > 0.0f) || !(seed_resolution_ > voxel_resolution_) ||
-      !(concavity_tolerance_ >= 0.0f)) {
+  if (!(params_.voxel_resolution > 0.0f) ||
+      !(params_.seed_resolution > params_.voxel_resolution) ||
+      !(params_.concavity_tolerance >= 0.0f)) {
     PCL_ERROR ("[pcl::live_cluster::%s::extract] Invalid parameters (voxel %g, seed "
                "%g, concavity %g)!\n",
                getClassName().c_str(),
-               voxel_resolution_,
-               seed_resolution_,
-               concavity_tolerance_);
+               params_.voxel_resolution,
+               params_.seed_resolution,
+               params_.concavity_tolerance);
     deinitCompute();
-    return;
+    return false;
   }
   pcl::StopWatch total, step;
   // Both PCL classes are precompiled for PointXYZRGBA; the copy keeps the
@@ -53,15 +54,15 @@ LccpKeyframeSegmenter<PointT>::extract (std::vector<pcl::PointIndices>& clusters
   const Eigen::Affine3f camera_to_world =
       Eigen::Translation3f (input_->sensor_origin_.template head<3>()) *
       input_->sensor_orientation_;
-  if (single_camera_transform_ && !camera_to_world.matrix().isIdentity (1e-6f))
+  if (params_.single_camera_transform && !camera_to_world.matrix().isIdentity (1e-6f))
     pcl::transformPointCloud (*rgba, *rgba, camera_to_world.inverse());
-  pcl::SupervoxelClustering<pcl::PointXYZRGBA> super (voxel_resolution_,
-                                                      seed_resolution_);
-  super.setUseSingleCameraTransform (single_camera_transform_);
+  pcl::SupervoxelClustering<pcl::PointXYZRGBA> super (params_.voxel_resolution,
+                                                      params_.seed_resolution);
+  super.setUseSingleCameraTransform (params_.single_camera_transform);
   super.setInputCloud (rgba);
-  super.setColorImportance (colour_importance_);
-  super.setSpatialImportance (spatial_importance_);
-  super.setNormalImportance (normal_importance_);
+  super.setColorImportance (params_.colour_importance);
+  super.setSpatialImportance (params_.spatial_importance);
+  super.setNormalImportance (params_.normal_importance);
   std::map<std::uint32_t, pcl::Supervoxel<pcl::PointXYZRGBA>::Ptr> supervoxel_clusters;
   super.extract (supervoxel_clusters);
   supervoxels_ = supervoxel_clusters.size();
@@ -73,15 +74,15 @@ LccpKeyframeSegmenter<PointT>::extract (std::vector<pcl::PointIndices>& clusters
   pcl::PointCloud<pcl::PointXYZL>::Ptr labelled = super.getLabeledCloud();
   if (!supervoxel_clusters.empty()) {
     pcl::LCCPSegmentation<pcl::PointXYZRGBA> lccp;
-    lccp.setConcavityToleranceThreshold (concavity_tolerance_);
-    lccp.setSanityCheck (sanity_check_);
-    lccp.setSmoothnessCheck (smoothness_threshold_ >= 0.0f,
-                             voxel_resolution_,
-                             seed_resolution_,
-                             std::max (smoothness_threshold_, 0.0f));
-    lccp.setKFactor (k_factor_);
+    lccp.setConcavityToleranceThreshold (params_.concavity_tolerance);
+    lccp.setSanityCheck (params_.sanity_check);
+    lccp.setSmoothnessCheck (params_.smoothness_threshold >= 0.0f,
+                             params_.voxel_resolution,
+                             params_.seed_resolution,
+                             std::max (params_.smoothness_threshold, 0.0f));
+    lccp.setKFactor (params_.k_factor);
     lccp.setInputSupervoxels (supervoxel_clusters, adjacency);
-    lccp.setMinSegmentSize (min_segment_size_);
+    lccp.setMinSegmentSize (params_.min_segment_size);
     lccp.segment();
     lccp.relabelCloud (*labelled);
   }
@@ -125,6 +126,7 @@ LccpKeyframeSegmenter<PointT>::extract (std::vector<pcl::PointIndices>& clusters
   timings_.total_ms = total.getTime();
   extracted_ = true;
   deinitCompute();
+  return true;
 }
 
 template <typename PointT>
