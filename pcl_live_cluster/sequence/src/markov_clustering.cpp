@@ -1367,6 +1367,21 @@ bool
 MarkovClustering::cluster (const Eigen::SparseMatrix<double>& adjacency,
                            std::vector<std::vector<int>>& clusters)
 {
+  // No exception crosses the API: running out of memory (the grow-only
+  // buffers, std::vector) is reported like any other refusal.
+  try {
+    return run (adjacency, clusters);
+  }
+  catch (const std::bad_alloc&) {
+    clusters.clear();
+    return fail ("out of memory");
+  }
+}
+
+bool
+MarkovClustering::run (const Eigen::SparseMatrix<double>& adjacency,
+                       std::vector<std::vector<int>>& clusters)
+{
   clusters.clear();
   iterations_ = 0;
   final_chaos_ = 0.0;

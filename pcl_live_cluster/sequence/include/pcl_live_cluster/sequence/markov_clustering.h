@@ -144,7 +144,8 @@ public:
    *   ties broken by the smallest member; every node is in exactly one
    *   cluster (nodes in no cluster are returned as singletons).
    * \return false (with a PCL_ERROR saying why, and clusters cleared) on
-   *   invalid input or parameters.
+   *   invalid input or parameters, or when memory runs out on the caller's
+   *   thread; never throws.
    */
   bool
   cluster (const Eigen::SparseMatrix<double>& adjacency,
@@ -182,6 +183,9 @@ public:
   }
 
 private:
+  bool
+  run (const Eigen::SparseMatrix<double>& adjacency,
+       std::vector<std::vector<int>>& clusters);
   bool
   fail (const std::string& message);
 
