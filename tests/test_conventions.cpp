@@ -8,6 +8,7 @@
 #include "test_support.h"
 #include <pcl_live_cluster/evaluation/synthetic_scene.h>
 #include <pcl_live_cluster/frontend/feature_detection.h>
+#include <pcl_live_cluster/frontend/feature_tracker.h>
 #include <pcl_live_cluster/frontend/mask_keyframe_segmenter.h>
 #include <pcl_live_cluster/keyframe/extensions/depth_edge_term.h>
 #include <pcl_live_cluster/keyframe/extensions/lccp_keyframe_segmenter.h>
@@ -414,4 +415,41 @@ TEST (ErrorConvention, ReadersAndChecksReturnFalseWithTheReasonAndNeverThrow)
   EXPECT_NE (problem.find ("8-bit BGR"), std::string::npos) << problem;
   EXPECT_FALSE (plc::checkKeyframeImage (
       *f.cloud, cv::Mat (4, 4, CV_8UC1), plc::syntheticDefaultIntrinsics()));
+}
+
+TEST (ErrorConvention, KeyframeFilesWithACorruptImageAreRefusedWithoutThrowing)
+{
+  const auto dir = plc_test::tempDir ("conventions_keyframe");
+  plc::TrackerKeyframe kf;
+  kf.cloud.reset (new Cloud);
+  PointT p;
+  p.x = p.y = 0.0f;
+  p.z = 1.0f;
+  p.label = 7;
+  kf.cloud->push_back (p);
+  kf.ids = {7};
+  kf.pixels = {cv::Point2f (1.0f, 1.0f)};
+  kf.bgr = cv::Mat (4, 4, CV_8UC3, cv::Scalar::all (100));
+  std::string error;
+  ASSERT_TRUE (plc::saveKeyframe (kf, dir.string(), "kf", &error)) << error;
+  plc::TrackerKeyframe back;
+  ASSERT_TRUE (plc::loadKeyframe ((dir / "kf.pcd").string(), back, &error)) << error;
+  {
+    std::ofstream garbage (dir / "kf.png", std::ios::binary | std::ios::trunc);
+    garbage << "\x89PNG\r\n\x1a\n not really a png";
+  }
+  bool ok = true;
+  const std::string err = stderrOf (
+      [&] { ok = plc::loadKeyframe ((dir / "kf.pcd").string(), back, &error); });
+  EXPECT_FALSE (ok);
+  EXPECT_NE (error.find ("kf.png: cannot decode image"), std::string::npos) << error;
+  EXPECT_NE (err.find ("[pcl::live_cluster::loadKeyframe]"), std::string::npos) << err;
+  // A PCD that is not one: refused, no pcl::IOException escapes.
+  {
+    std::ofstream garbage (dir / "bad.pcd", std::ios::binary);
+    garbage << "VERSION .7\nFIELDS x y z\nSIZE 4 4\nDATA binary\n";
+  }
+  stderrOf ([&] { ok = plc::loadKeyframe ((dir / "bad.pcd").string(), back, &error); });
+  EXPECT_FALSE (ok);
+  EXPECT_NE (error.find ("cannot read PCD"), std::string::npos) << error;
 }

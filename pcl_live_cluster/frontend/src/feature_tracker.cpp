@@ -3,11 +3,13 @@
  */
 #include <pcl/console/print.h>
 #include <pcl/io/pcd_io.h>
+#include <pcl/exceptions.h>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 
+#include "image_file_check.h"
 #include <pcl_live_cluster/frontend/feature_detection.h>
 #include <pcl_live_cluster/frontend/feature_tracker.h>
 
@@ -566,11 +568,18 @@ saveKeyframe (const TrackerKeyframe& kf,
   const std::string pcd = base.string() + ".pcd";
   // savePCDFileBinaryCompressed refuses empty clouds; write ASCII then (the
   // viewpoint is kept either way).
-  int rc = kf.cloud->empty() ? pcl::io::savePCDFileASCII (pcd, *kf.cloud)
-                             : pcl::io::savePCDFileBinaryCompressed (pcd, *kf.cloud);
+  // PCL's writers also throw (pcl::IOException): no exception crosses the API.
+  int rc = -1;
+  try {
+    rc = kf.cloud->empty() ? pcl::io::savePCDFileASCII (pcd, *kf.cloud)
+                           : pcl::io::savePCDFileBinaryCompressed (pcd, *kf.cloud);
+  }
+  catch (const pcl::PCLException&) {
+    rc = -1;
+  }
   if (rc != 0)
     return fail (error, method, pcd + ": cannot write PCD");
-  if (!kf.bgr.empty() && !cv::imwrite (base.string() + ".png", kf.bgr))
+  if (!kf.bgr.empty() && !detail::writeImageNoThrow (base.string() + ".png", kf.bgr))
     return fail (error, method, base.string() + ".png: cannot write image");
   if (kf.K.valid() &&
       !writeIntrinsicsFile (base.string() + ".intrinsics.txt", kf.K, error))
@@ -598,7 +607,14 @@ loadKeyframe (const std::string& pcd_path, TrackerKeyframe& kf, std::string* err
     return fail (error, method, pcd_path + ": file does not exist");
   TrackerKeyframe out;
   out.cloud.reset (new pcl::PointCloud<pcl::PointXYZRGBL>);
-  if (pcl::io::loadPCDFile (pcd_path, *out.cloud) != 0)
+  int rc = -1;
+  try {
+    rc = pcl::io::loadPCDFile (pcd_path, *out.cloud);
+  }
+  catch (const pcl::PCLException&) {
+    rc = -1;
+  }
+  if (rc != 0)
     return fail (error, method, pcd_path + ": cannot read PCD");
   std::string base = pcd_path;
   if (base.size() > 4 && base.compare (base.size() - 4, 4, ".pcd") == 0)
@@ -610,7 +626,7 @@ loadKeyframe (const std::string& pcd_path, TrackerKeyframe& kf, std::string* err
   out.camera_to_world.translation() =
       out.cloud->sensor_origin_.head<3>().cast<double>();
   if (fs::exists (base + ".png", ec)) {
-    out.bgr = cv::imread (base + ".png", cv::IMREAD_COLOR);
+    out.bgr = detail::readImageNoThrow (base + ".png", cv::IMREAD_COLOR);
     if (out.bgr.empty())
       return fail (error, method, base + ".png: cannot decode image");
   }

@@ -1,5 +1,7 @@
 #include "image_file_check.h"
 
+#include <opencv2/imgcodecs.hpp>
+
 #include <cstdint>
 #include <cstring>
 #include <fstream>
@@ -7,6 +9,28 @@
 namespace pcl {
 namespace live_cluster {
 namespace detail {
+cv::Mat
+readImageNoThrow (const std::string& path, int flags)
+{
+  try {
+    return cv::imread (path, flags);
+  }
+  catch (const cv::Exception&) {
+    return cv::Mat();
+  }
+}
+
+bool
+writeImageNoThrow (const std::string& path, const cv::Mat& image)
+{
+  try {
+    return cv::imwrite (path, image);
+  }
+  catch (const cv::Exception&) {
+    return false;
+  }
+}
+
 bool
 imageFitsFile (const std::string& path, std::string& problem)
 {

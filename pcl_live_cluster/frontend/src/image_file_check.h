@@ -4,6 +4,8 @@
  */
 #pragma once
 
+#include <opencv2/core.hpp>
+
 #include <string>
 
 namespace pcl {
@@ -16,6 +18,17 @@ namespace detail {
  * pass (OpenCV's own limit of 2^30 pixels then applies). */
 bool
 imageFitsFile (const std::string& path, std::string& problem);
+
+/** \brief cv::imread that never throws: an image OpenCV throws on (a
+ * corrupt file, too many pixels) reads as empty, as an undecodable one does.
+ * No exception crosses the library's API. */
+cv::Mat
+readImageNoThrow (const std::string& path, int flags);
+
+/** \brief cv::imwrite that never throws: false where OpenCV throws (no
+ * encoder for the extension, an image it cannot encode). */
+bool
+writeImageNoThrow (const std::string& path, const cv::Mat& image);
 } // namespace detail
 } // namespace live_cluster
 } // namespace pcl

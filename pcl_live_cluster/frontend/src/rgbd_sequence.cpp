@@ -99,7 +99,7 @@ loadImages (const std::string& color_path,
     return fail (error, method, color_path + ": " + problem);
   if (!detail::imageFitsFile (depth_path, problem))
     return fail (error, method, depth_path + ": " + problem);
-  cv::Mat color = cv::imread (color_path, cv::IMREAD_UNCHANGED);
+  cv::Mat color = detail::readImageNoThrow (color_path, cv::IMREAD_UNCHANGED);
   if (color.empty())
     return fail (error, method, color_path + ": cannot decode colour image");
   if (color.depth() != CV_8U)
@@ -115,7 +115,7 @@ loadImages (const std::string& color_path,
                  method,
                  color_path + ": colour image has an unsupported number of channels");
 
-  cv::Mat depth = cv::imread (depth_path, cv::IMREAD_UNCHANGED);
+  cv::Mat depth = detail::readImageNoThrow (depth_path, cv::IMREAD_UNCHANGED);
   if (depth.empty())
     return fail (error, method, depth_path + ": cannot decode depth image");
   if (depth.type() != CV_16UC1)
