@@ -271,7 +271,7 @@ printHelp (const char* name)
       "(default 40) instead\n"
       "    -sparse_alpha A -sparse_sigma F : KeyframeClustering parameters of the "
       "sparse row (default:\n"
-      "                        useSparseMode)\n"
+      "                        KeyframeClusteringParameters::sparse ())\n"
       "    -sparse_select aic|cost|assoc|costliest|pointcost -sparse_threshold F "
       "-sparse_small F -sparse_beta B :\n"
       "                        level choice of the sparse row (threshold: merge cost "
@@ -538,7 +538,7 @@ private:
   plc::KeyframeClustering<PointT> kc_;
 };
 
-/** sparse: KeyframeClustering::useSparseMode (features and image only). */
+/** sparse: KeyframeClusteringParameters::sparse () (features and image only). */
 class SparseMethod : public Method {
 public:
   std::vector<std::string>
@@ -549,7 +549,7 @@ public:
   bool
   parse (int argc, char** argv, const SharedParameters& shared) override
   {
-    kc_.useSparseMode();
+    kc_.setParameters (plc::KeyframeClusteringParameters::sparse());
     kc_.setPatchSize (shared.patch);
     kc_.setBinsPerChannel (shared.bins);
     float alpha = kc_.getAlpha(), sigma = kc_.getSigmaFraction();
@@ -670,7 +670,7 @@ public:
   parse (int argc, char** argv, const SharedParameters& shared) override
   {
     // Dense mode: the parameters chosen on learn (depth_edge_term.h).
-    const plc::DenseModeParameters defaults;
+    const auto defaults = plc::KeyframeClusteringParameters::dense();
     alpha_ = defaults.alpha;
     sigma_ = defaults.sigma_fraction;
     beta_ = defaults.beta;
@@ -687,7 +687,7 @@ public:
         [this] (const Cloud& c, const pcl::Indices& f, Eigen::Ref<Eigen::MatrixXf> d) {
           edges_.apply (c, f, d);
         });
-    // Level choice of dense mode (DenseModeParameters): MinMaxCut merges while
+    // Level choice of dense mode (KeyframeClusteringParameters::dense ()): MinMaxCut merges while
     // the merged clusters' association is at least -dense_assoc; -dense_aic
     // brings back the AIC with -dense_beta (the previous dense mode).
     kc_.setLevelSelection (defaults.level_selection);

@@ -207,7 +207,7 @@ readKeyframeImage (KeyframeRun& run,
     return false;
   }
   std::string problem;
-  if (!plc::checkKeyframeImage (*run.cloud, image, intrinsics, problem)) {
+  if (!plc::checkKeyframeImage (*run.cloud, image, intrinsics, &problem)) {
     print_error (
         "%s for %s: %s\n", image_path.c_str(), run.in_path.c_str(), problem.c_str());
     return false;

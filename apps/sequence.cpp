@@ -319,7 +319,7 @@ private:
                   why.empty() ? "" : (" (" + why + ")").c_str());
     else {
       std::string problem;
-      if (!plc::checkKeyframeImage (*kf.cloud, image, K, problem)) {
+      if (!plc::checkKeyframeImage (*kf.cloud, image, K, &problem)) {
         error = png.string() + " for " + file.string() + ": " + problem;
         return false;
       }
@@ -367,7 +367,7 @@ public:
         bool /*skip: tracking must run anyway*/,
         std::string& error) override
   {
-    return source_.next (kf, stem, error);
+    return source_.next (kf, stem, &error);
   }
   /** Its counters: frames read and refused, timings of the last keyframe. */
   const plc::RgbdKeyframeSource&
@@ -713,7 +713,7 @@ setKeyframeMask (Run& run,
   std::string problem;
   const std::string file = run.source->maskFile();
   skipped = false;
-  if (!plc::readInstanceMask (file, width, height, mask, problem)) {
+  if (!plc::readInstanceMask (file, width, height, mask, &problem)) {
     // A frame without a usable mask adds nothing: all its features unclustered.
     print_warn (
         "[keyframe %zu] %s: %s; keyframe skipped (its features left unclustered)\n",
