@@ -25,7 +25,7 @@ include(CMakePackageConfigHelpers)
 set(PCL_LIVE_CLUSTER_PCL_COMPONENTS common io search kdtree octree features filters sample_consensus segmentation)
 # visualization: only the visualization component uses it, linked privately.
 find_package(PCL 1.13 REQUIRED COMPONENTS ${PCL_LIVE_CLUSTER_PCL_COMPONENTS} visualization)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs video features2d)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs video videoio features2d)
 find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED) # the checkpoint's CRC-32 (sequence component)
 # The D * S product of medoid-shift dominates the keyframe stage. Debian's
@@ -158,7 +158,7 @@ target_link_libraries(plc_visualization PUBLIC plc_io plc_keyframe)
 # Off-screen map renders (map_render.cpp registers its VTK modules itself;
 # libX11 is opened at run time by headless_display.cpp).
 target_link_libraries(plc_visualization PRIVATE
-  opencv_imgcodecs pcl_visualization ${VTK_LIBRARIES} ${CMAKE_DL_LIBS})
+  opencv_imgcodecs opencv_videoio pcl_visualization ${VTK_LIBRARIES} ${CMAKE_DL_LIBS})
 
 file(GLOB PLC_EVALUATION_SOURCES CONFIGURE_DEPENDS ${PLC_SRC}/evaluation/src/*.cpp)
 plc_add_library(plc_evaluation evaluation evaluation ${PLC_EVALUATION_SOURCES})

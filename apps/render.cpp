@@ -5,6 +5,7 @@
  * (Figure 6). Map renders need an X display; without one a private Xvfb is
  * started when installed.
  */
+#include <pcl/common/io.h>
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
 #include <pcl/console/time.h>
@@ -63,6 +64,10 @@ printHelp (const char* name)
       "    -frustum D             : frustum depth, metres (default: twice the median "
       "keyframe step)\n"
       "    -white                 : white background (default: dark)\n"
+      "    -surroundings S.pcd    : the scene around the features, drawn faint "
+      "(OUTDIR/render/surroundings.pcd\n"
+      "                             of a sequence run with -render)\n"
+      "    -no_outlines           : no box and id around each cluster\n"
       "  keyframe overlays (no display needed):\n"
       "    -overlay               : draw the features with the PCD's labels as cluster "
       "ids\n"
@@ -282,7 +287,8 @@ findInput (int argc, char** argv, std::string& in_path)
     const std::string previous = i > 1 ? argv[i - 1] : "";
     // Values of options are not the input (-trajectory may name a .csv).
     if ((hasExtension (a, ".pcd") || hasExtension (a, ".csv")) && previous != "-o" &&
-        previous != "-trajectory" && previous != "-image") {
+        previous != "-trajectory" && previous != "-image" &&
+        previous != "-surroundings") {
       if (!in_path.empty()) {
         print_error ("Need exactly one input (map.pcd, keyframe.pcd or timings.csv), "
                      "got %s and %s\n",
@@ -343,6 +349,20 @@ parseMapOptions (int argc, char** argv, plc::MapRenderOptions& options)
   }
   if (find_switch (argc, argv, "-white"))
     options.background[0] = options.background[1] = options.background[2] = 1.0;
+  options.outlines = !find_switch (argc, argv, "-no_outlines");
+  std::string around;
+  if (parse_argument (argc, argv, "-surroundings", around) >= 0) {
+    pcl::PointCloud<pcl::PointXYZRGBL> points;
+    plc::KeyframeFileInfo info;
+    std::string error;
+    if (!plc::loadKeyframePCD (around, points, info, error)) {
+      print_error ("-surroundings: %s\n", error.c_str());
+      return false;
+    }
+    pcl::PointCloud<pcl::PointXYZRGB>::Ptr rgb (new pcl::PointCloud<pcl::PointXYZRGB>);
+    pcl::copyPointCloud (points, *rgb);
+    options.surroundings = rgb;
+  }
   return true;
 }
 

@@ -38,6 +38,8 @@
 #include <pcl_live_cluster/visualization/headless_display.h>
 #include <pcl_live_cluster/visualization/keyframe_overlay.h>
 #include <pcl_live_cluster/visualization/map_render.h>
+#include <pcl_live_cluster/visualization/map_surroundings.h>
+#include <pcl_live_cluster/visualization/overlay_video.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -146,7 +148,9 @@ printHelp (const char* name)
       "image overlay-<stem>.png\n"
       "                           and stages-<stem>.png (medoid-shift modes beside "
       "merged clusters)\n"
-      "    -render_every N      : overlays for every Nth keyframe only (default 1)\n",
+      "    -render_every N      : overlays for every Nth keyframe only (default 1)\n"
+      "    -video FILE.avi      : also write the keyframe overlays as a video (MJPG, "
+      "5 frames/s)\n",
       plc_apps::keyframeOptionsHelp());
 }
 
@@ -410,6 +414,7 @@ struct RunOptions {
   int refresh = 20;
   bool render = false;
   int render_every = 1;
+  std::string video; ///< -video FILE.avi
 };
 
 bool
@@ -484,6 +489,8 @@ struct Run {
   std::size_t resume = 0; ///< keyframes the -state file already has
   plc::RunOutputWriter output;
   RunStats stats;
+  plc::MapSurroundings surroundings; ///< -render: the keyframes' points
+  plc::OverlayVideo video;           ///< -video
 };
 
 /** The keyframe stage: -method and its options, for the input's kind of
@@ -803,11 +810,19 @@ renderKeyframe (Run& run,
     if (it != mode_of.end())
       mode_labels[k] = it->second;
   }
+  const cv::Mat drawn = plc::drawClusteredFeatures (kf.image, pixels, merged);
+  std::string why;
+  if (!run.o.video.empty() && !run.video.addFrame (drawn, &why)) {
+    print_error ("%s\n", why.c_str());
+    return false;
+  }
+  if (!run.o.render)
+    return true;
   const std::string overlay =
       (run.out / "render" / ("overlay-" + stem + ".png")).string();
   const std::string stages =
       (run.out / "render" / ("stages-" + stem + ".png")).string();
-  if (!cv::imwrite (overlay, plc::drawClusteredFeatures (kf.image, pixels, merged)) ||
+  if (!cv::imwrite (overlay, drawn) ||
       !cv::imwrite (
           stages, plc::drawClusteringStages (kf.image, pixels, mode_labels, merged))) {
     print_error ("%s: cannot write\n", overlay.c_str());
@@ -867,10 +882,13 @@ processKeyframe (Run& run, const plc::Keyframe<PointT>& kf, const std::string& s
   st.features_in_keyframes += report.features.size();
   if (!recordKeyframe (run, kf, stem, report))
     return false;
-  if (run.o.render && !kf.image.empty() && kf.intrinsics.valid() &&
+  if ((run.o.render || !run.o.video.empty()) && !kf.image.empty() &&
+      kf.intrinsics.valid() &&
       st.index % static_cast<std::size_t> (run.o.render_every) == 0 &&
       !renderKeyframe (run, kf, stem, report))
     return false;
+  if (run.o.render)
+    run.surroundings.add (*kf.cloud);
   const auto latest = run.live.clusterLabels();
   print_info ("[keyframe %zu] %s: ", st.index, stem.c_str());
   print_value ("%zu", report.features.size());
@@ -993,7 +1011,16 @@ renderRun (Run& run, const pcl::PointCloud<PointT>& cloud)
   if (!plc::readTrajectory (run.out.string(), poses, &why))
     print_warn ("%s; rendering the map without the camera path\n", why.c_str());
   const std::string map_png = (run.out / "render" / "map.png").string();
-  if (!plc::renderMap (cloud, poses, plc::MapRenderOptions(), map_png, &why) ||
+  // The keyframes' points around the clusters, kept for pcl_live_cluster_render.
+  plc::MapRenderOptions options;
+  options.surroundings = run.surroundings.cloud();
+  const std::string around = (run.out / "render" / "surroundings.pcd").string();
+  if (!options.surroundings->empty() &&
+      pcl::io::savePCDFileBinaryCompressed (around, *options.surroundings) != 0) {
+    print_error ("%s: cannot write\n", around.c_str());
+    return false;
+  }
+  if (!plc::renderMap (cloud, poses, options, map_png, &why) ||
       !plc::writeTimingPlot ((run.out / "timings.csv").string(),
                              (run.out / "render" / "timings.png").string(),
                              cv::Size (1400, 560),
@@ -1112,6 +1139,18 @@ finishRun (Run& run, const pcl::StopWatch& total)
     return -1;
   if (run.o.render && !renderRun (run, cloud))
     return -1;
+  if (!run.o.video.empty()) {
+    run.video.close();
+    if (run.video.frames() == 0 && !will_resume) {
+      print_error ("%s: -video: no keyframe has an image with intrinsics to draw on; "
+                   "no video written\n",
+                   run.o.video.c_str());
+      return 3;
+    }
+    print_info ("Wrote ");
+    print_value ("%s", run.o.video.c_str());
+    print_info (" (%zu keyframe overlays)\n", run.video.frames());
+  }
   std::set<std::uint32_t> labels;
   for (const auto& e : result->labels)
     labels.insert (e.second);
@@ -1147,15 +1186,20 @@ main (int argc, char** argv)
   if (!openSource (argc, argv, run))
     return -1;
   run.o.render = find_switch (argc, argv, "-render");
+  std::string why;
   parse_argument (argc, argv, "-render_every", run.o.render_every);
   if (run.o.render_every < 1) {
     print_error ("-render_every must be >= 1.\n");
     return -1;
   }
+  parse_argument (argc, argv, "-video", run.o.video);
+  if (!run.o.video.empty() && !run.video.open (run.o.video, 5.0, &why)) {
+    print_error ("%s\n", why.c_str());
+    return -1;
+  }
   // Secure a display before the run, so that a machine without one fails at
   // once with advice rather than after the whole sequence.
   plc::HeadlessDisplay display;
-  std::string why;
   if (run.o.render && !display.ensure (&why)) {
     print_error ("%s\n", why.c_str());
     return 2;

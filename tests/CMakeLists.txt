@@ -93,6 +93,8 @@ endforeach()
 # fuzz/fuzz_targets.h: the checkpoint CRC is zlib's crc32_z.
 target_link_libraries(test_fuzz_regressions PRIVATE ZLIB::ZLIB)
 target_link_libraries(test_input_bounds PRIVATE ZLIB::ZLIB)
+# The kitchen run's overlay video is read back with cv::VideoCapture.
+target_link_libraries(test_live_clustering PRIVATE opencv_videoio)
 if(PLC_WITH_MPI)
   target_compile_definitions(test_mcl_mpi PRIVATE PLC_MPIEXEC="${PLC_MPIEXEC}")
   target_compile_definitions(test_docs PRIVATE PLC_HAVE_MCL_MPI=1)

@@ -3,6 +3,7 @@
 #include <pcl/io/pcd_io.h>
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
 
 #include "test_support.h"
 #include <pcl_live_cluster/evaluation/clustering_metrics.h>
@@ -495,6 +496,18 @@ TEST (SequenceApp, RunsAFolderOfKeyframesAndWritesTheMap)
   const std::string timings = plc_test::readFile (out / "timings.csv");
   EXPECT_NE (timings.find ("keyframe,9,"), std::string::npos);
   EXPECT_NE (timings.find ("global,9,10,"), std::string::npos) << timings;
+
+  // -video on keyframes without images: nothing to draw on, said, exit 3.
+  const fs::path video = out.string() + ".avi";
+  EXPECT_EQ (plc_test::runApp ("pcl_live_cluster_sequence",
+                               in.string() + " -o " + out.string() + "2 -video " +
+                                   video.string(),
+                               log),
+             3)
+      << plc_test::readFile (log);
+  EXPECT_NE (plc_test::readFile (log).find (video.string() + ": -video: no keyframe"),
+             std::string::npos)
+      << plc_test::readFile (log);
 }
 
 TEST (SequenceApp, ResumeFromStateEqualsAnUninterruptedRun)
@@ -676,8 +689,9 @@ TEST (SequenceApp, RealKitchenSequenceEndToEnd)
   const std::string no_display = "env -u DISPLAY ";
   const int rc =
       std::system ((no_display + plc_test::appDir() + "/pcl_live_cluster_sequence " +
-                    kitchen + " -o " + (dir / "pictures").string() + " -render > " +
-                    (dir / "log3").string() + " 2>&1")
+                    kitchen + " -o " + (dir / "pictures").string() +
+                    " -render -video " + (dir / "pictures" / "overlays.avi").string() +
+                    " > " + (dir / "log3").string() + " 2>&1")
                        .c_str());
   if (std::system ("command -v Xvfb > /dev/null 2>&1") == 0) {
     ASSERT_EQ (rc, 0) << plc_test::readFile (dir / "log3");
@@ -687,6 +701,17 @@ TEST (SequenceApp, RealKitchenSequenceEndToEnd)
                           "overlay-keyframe-000000.png",
                           "stages-keyframe-000000.png"})
       EXPECT_GT (fs::file_size (render / f), 1000u) << f;
+    // The scene around the map, and the overlays as one video of 7 frames.
+    pcl::PointCloud<pcl::PointXYZRGB> around;
+    ASSERT_EQ (pcl::io::loadPCDFile ((render / "surroundings.pcd").string(), around),
+               0);
+    EXPECT_GT (around.size(), 10000u);
+    cv::VideoCapture video ((dir / "pictures" / "overlays.avi").string());
+    ASSERT_TRUE (video.isOpened());
+    int frames = 0;
+    for (cv::Mat f; video.read (f); ++frames)
+      EXPECT_EQ (f.cols, 640);
+    EXPECT_EQ (frames, 7);
     for (int k = 0; k < 7; ++k) {
       char name[48];
       std::snprintf (name, sizeof (name), "overlay-keyframe-%06d.png", k);

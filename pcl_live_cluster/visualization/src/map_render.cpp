@@ -562,7 +562,13 @@ renderMap (const pcl::PointCloud<pcl::PointXYZRGBL>& map,
     const double a = o.surroundings_colour;
     pcl::PointCloud<pcl::PointXYZRGB>::Ptr faint (
         new pcl::PointCloud<pcl::PointXYZRGB> (*o.surroundings));
+    // Pushed back from the eye by 1 % of the scene's radius, so the features,
+    // which lie on these same surfaces, are drawn in front of them.
+    const float back = 0.01f * radius;
     for (auto& p : *faint) {
+      const Eigen::Vector3f v = p.getVector3fMap() - eye;
+      if (v.norm() > 0.0f)
+        p.getVector3fMap() += back * v.normalized();
       p.r = static_cast<std::uint8_t> (a * p.r + (1.0 - a) * grey);
       p.g = static_cast<std::uint8_t> (a * p.g + (1.0 - a) * grey);
       p.b = static_cast<std::uint8_t> (a * p.b + (1.0 - a) * grey);
