@@ -429,7 +429,10 @@ printHelp (const char* name)
       "    -dense_invalid N -dense_maxpx PX -dense_fill 0|1 -dense_smooth 0|1 "
       "-dense_concavity DEG\n"
       "    -dense_bridge DEG -dense_normal_radius PX -dense_fold_noise K "
-      "-dense_convex_bridge DEG :\n"
+      "-dense_convex_bridge DEG\n"
+      "    -dense_plane F    : (0: off, default 0.9) features on one large plane are "
+      "not cut\n"
+      "                        (DepthEdgeTerm::setPlaneJoinFraction) :\n"
       "                        DepthEdgeTerm parameters of the\n"
       "                        dense row\n"
       "    -dense_merge_cost F : dense row: choose the level by merge cost F instead "
@@ -443,6 +446,10 @@ printHelp (const char* name)
       "    -sparse_alpha A -sparse_sigma F : KeyframeClustering parameters of the "
       "sparse row (default:\n"
       "                        useSparseMode)\n"
+      "    -sparse_sigma_geom G : sparse row: sigma_Geom itself, a fraction of depth "
+      "(default 0.1;\n"
+      "                        0: -sparse_sigma of the range of dGeom, as before "
+      "2026-12-17)\n"
       "    -sparse_select aic|cost|assoc|costliest|pointcost -sparse_threshold F "
       "-sparse_small F -sparse_beta B :\n"
       "                        level choice of the sparse row (threshold: merge cost "
@@ -851,6 +858,9 @@ main (int argc, char** argv)
     float bridge = p.edges.getOccluderBridgeAngle(),
           fold_noise = p.edges.getFoldNoiseFactor();
     parse_argument (argc, argv, "-dense_fold_noise", fold_noise);
+    float plane_join = p.edges.getPlaneJoinFraction();
+    parse_argument (argc, argv, "-dense_plane", plane_join);
+    p.edges.setPlaneJoinFraction (plane_join);
     float convex_bridge = p.edges.getConvexBridgeAngle();
     parse_argument (argc, argv, "-dense_convex_bridge", convex_bridge);
     p.edges.setConvexBridgeAngle (convex_bridge);
@@ -930,18 +940,21 @@ main (int argc, char** argv)
   sparse.setPatchSize (patch);
   sparse.setBinsPerChannel (bins);
   {
-    float sparse_alpha = sparse.getAlpha(), sparse_sigma = sparse.getSigmaFraction();
+    float sparse_alpha = sparse.getAlpha(), sparse_sigma = sparse.getSigmaFraction(),
+          sparse_sigma_geom = sparse.getGeometrySigma();
     double sparse_beta = sparse.getBeta(), threshold = -1.0,
            small = sparse.getSmallClusterFraction();
     std::string select;
     parse_argument (argc, argv, "-sparse_alpha", sparse_alpha);
     parse_argument (argc, argv, "-sparse_sigma", sparse_sigma);
+    parse_argument (argc, argv, "-sparse_sigma_geom", sparse_sigma_geom);
     parse_argument (argc, argv, "-sparse_beta", sparse_beta);
     parse_argument (argc, argv, "-sparse_select", select);
     parse_argument (argc, argv, "-sparse_threshold", threshold);
     parse_argument (argc, argv, "-sparse_small", small);
     sparse.setAlpha (sparse_alpha);
     sparse.setSigmaFraction (sparse_sigma);
+    sparse.setGeometrySigma (sparse_sigma_geom);
     sparse.setBeta (sparse_beta);
     sparse.setSmallClusterFraction (small);
     if (select == "aic")

@@ -126,6 +126,10 @@ keyframeOptionsHelp ()
          "    -sigma F         : sigma as a fraction of each distance's range (by "
          "-method: paper 0.4,\n"
          "                       sparse 0.175, dense 1.5)\n"
+         "    -sigma_geom G    : sigma of dGeom itself, a fraction of depth, instead "
+         "of "
+         "-sigma of its\n"
+         "                       range (by -method: sparse 0.1, others 0: the range)\n"
          "    -min_association F: sparse and dense: association below which merging "
          "stops (by -method:\n"
          "                       sparse 1e-5, dense 0.5)\n"
@@ -160,18 +164,21 @@ applyKeyframeOptions (int argc,
     kc.useSparseMode();
   else if (method == KeyframeMethod::Dense)
     pcl::live_cluster::setDenseMode (kc, pcl::live_cluster::DepthEdgeTerm<PointT>());
-  float alpha = kc.getAlpha(), sigma = kc.getSigmaFraction();
+  float alpha = kc.getAlpha(), sigma = kc.getSigmaFraction(),
+        sigma_geom = kc.getGeometrySigma();
   double beta = kc.getBeta(), min_association = kc.getMinAssociation();
   int patch = kc.getPatchSize(), bins = kc.getBinsPerChannel();
   parse_argument (argc, argv, "-alpha", alpha);
   parse_argument (argc, argv, "-beta", beta);
   parse_argument (argc, argv, "-sigma", sigma);
+  parse_argument (argc, argv, "-sigma_geom", sigma_geom);
   parse_argument (argc, argv, "-min_association", min_association);
   parse_argument (argc, argv, "-patch", patch);
   parse_argument (argc, argv, "-bins", bins);
-  if (!(alpha >= 0.0f) || !(beta >= 0.0) || !(sigma > 0.0f) ||
+  if (!(alpha >= 0.0f) || !(beta >= 0.0) || !(sigma > 0.0f) || !(sigma_geom >= 0.0f) ||
       !(min_association >= 0.0) || patch < 1 || bins < 1 || bins > 256) {
     print_error ("Invalid keyframe parameters: alpha >= 0, beta >= 0, sigma > 0, "
+                 "sigma_geom >= 0, "
                  "min_association >= 0, patch >= 1, "
                  "1 <= bins <= 256.\n");
     return false;
@@ -179,6 +186,7 @@ applyKeyframeOptions (int argc,
   kc.setAlpha (alpha);
   kc.setBeta (beta);
   kc.setSigmaFraction (sigma);
+  kc.setGeometrySigma (sigma_geom);
   kc.setMinAssociation (min_association);
   kc.setPatchSize (patch);
   kc.setBinsPerChannel (bins);

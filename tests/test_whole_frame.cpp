@@ -434,12 +434,17 @@ TEST (WholeFrame, BackgroundAndStereoNoiseOnMosdScenes)
             cropped, plc::FixtureConvention::Keep, 3.5f, v == 2 ? 0.004f : 0.0f);
       pcl::IndicesPtr features (
           new pcl::Indices (plc::detectOrganizedFeatures (*cloud, detection)));
-      for (const std::string method : {"dense", "sparse"}) {
+      for (const std::string method : {"dense", "sparse", "dense, no plane join"}) {
+        if (method == "dense, no plane join" && v == 2)
+          continue;
         plc::KeyframeClustering<PointT> kc;
-        if (method == "dense")
-          plc::setDenseMode (kc, plc::DepthEdgeTerm<PointT>());
-        else
+        plc::DepthEdgeTerm<PointT> term;
+        if (method == "dense, no plane join")
+          term.setPlaneJoinFraction (0.0f);
+        if (method == "sparse")
           kc.useSparseMode();
+        else
+          plc::setDenseMode (kc, term);
         kc.setInputCloud (cloud);
         kc.setIndices (features);
         std::vector<pcl::PointIndices> clusters;
@@ -457,6 +462,14 @@ TEST (WholeFrame, BackgroundAndStereoNoiseOnMosdScenes)
           b.push_back (found[i]);
         }
         ari[method + " " + variants[v]].push_back (plc::adjustedRandIndex (a, b));
+        // Clusters holding 3 or more of the table's features: the table in pieces.
+        std::map<std::int64_t, int> table;
+        for (std::size_t k = 0; k < a.size(); ++k)
+          table[b[k]] += a[k] == 1 ? 1 : 0;
+        double pieces = 0.0;
+        for (const auto& [c, count] : table)
+          pieces += count >= 3 ? 1.0 : 0.0;
+        ari["table pieces (count), " + method + " " + variants[v]].push_back (pieces);
         if (method == "dense")
           ari[std::string ("scored features (count), ") + variants[v]].push_back (
               static_cast<double> (a.size()));
@@ -471,15 +484,26 @@ TEST (WholeFrame, BackgroundAndStereoNoiseOnMosdScenes)
     std::cout << key << ": mean ARI on the scene's objects " << mean[key] << " over "
               << values.size() << " scenes" << std::endl;
   }
-  // Issue 17's target, within 0.02 of cropped, is NOT met (all 45 scenes in
-  // docs/experiments.md, 2026-12-17): these bounds guard what was measured
-  // on every 5th scene (dense 0.88 / 0.84 / 0.86, sparse 0.81 / 0.62 / 0.62):
-  // sparse mode's level choice (the costliest merge) now falls between the
-  // background and the objects and merges the objects.
-  EXPECT_GT (mean["dense walls"], mean["dense cropped"] - 0.1);
-  EXPECT_GT (mean["dense walls+stereo"], mean["dense cropped"] - 0.1);
-  EXPECT_GT (mean["sparse walls"], mean["sparse cropped"] - 0.25);
-  EXPECT_GT (mean["sparse walls+stereo"], mean["sparse cropped"] - 0.25);
+  // Issue 17's target, within 0.02 of cropped (all 45 scenes in
+  // docs/experiments.md, 2026-12-17, "whole frames: the table's plane ..."):
+  // met by dense mode (0.931 / 0.933 / 0.916), not by sparse mode (0.796 /
+  // 0.757 / 0.747). Measured on every 5th scene: dense 0.937 / 0.932 / 0.947,
+  // sparse 0.823 / 0.706 / 0.711 (before: dense 0.88 / 0.84 / 0.86, sparse
+  // 0.81 / 0.62 / 0.62).
+  EXPECT_GT (mean["dense walls"], mean["dense cropped"] - 0.03);
+  EXPECT_GT (mean["dense walls+stereo"], mean["dense cropped"] - 0.03);
+  EXPECT_GT (mean["dense walls"], 0.9);
+  EXPECT_GT (mean["dense walls+stereo"], 0.9);
+  EXPECT_GT (mean["sparse walls"], mean["sparse cropped"] - 0.15);
+  EXPECT_GT (mean["sparse walls+stereo"], mean["sparse cropped"] - 0.15);
+  EXPECT_GT (mean["sparse walls"], 0.66);
+  EXPECT_GT (mean["sparse walls+stereo"], 0.66);
+  // Why dense mode lost: the whole table fell into pieces (its far edge is a
+  // depth jump to the floor and walls); the large-plane test keeps it whole.
+  EXPECT_LT (mean["table pieces (count), dense walls"], 1.6);
+  EXPECT_GT (mean["table pieces (count), dense, no plane join walls"],
+             mean["table pieces (count), dense walls"] + 1.0);
+  EXPECT_GT (mean["dense walls"], mean["dense, no plane join walls"] + 0.03);
 }
 
 // -label_all on mOSD learn: every point with a label scored against the

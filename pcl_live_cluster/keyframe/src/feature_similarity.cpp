@@ -53,7 +53,9 @@ computePairwiseSimilarity (const Eigen::Ref<const Eigen::MatrixXf>& d_rgb,
   // sqrt is monotonic: the range of dGeom comes from the extremes of dGeom^2.
   const auto geom = pairExtremes (d_geom2);
   out.sigma_geom =
-      params.sigma_fraction * (std::sqrt (geom.second) - std::sqrt (geom.first));
+      params.sigma_geom > 0.0f
+          ? params.sigma_geom
+          : params.sigma_fraction * (std::sqrt (geom.second) - std::sqrt (geom.first));
   const float w_rgb =
       out.sigma_rgb > 0.0f ? 1.0f / (out.sigma_rgb * out.sigma_rgb) : 0.0f;
   const float w_geom =

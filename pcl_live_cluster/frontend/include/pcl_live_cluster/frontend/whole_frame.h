@@ -18,6 +18,7 @@
 #include <Eigen/Geometry>
 
 #include <pcl_live_cluster/keyframe/extensions/depth_edge_term.h>
+#include <pcl_live_cluster/keyframe/extensions/large_planes.h>
 
 #include <algorithm>
 #include <cmath>
@@ -395,118 +396,6 @@ uniformSubsample (const pcl::PointCloud<PointT>& cloud,
     out.push_back (finite[static_cast<std::size_t> (i)]);
   std::sort (out.begin(), out.end());
   return out;
-}
-
-/** \brief The large planes of an organized \a cloud (a table, a floor, walls),
- * each as the points of its grid components: RANSAC (fixed seed, 300
- * iterations on about 20000 points) for a plane whose inliers, within
- * \a tolerance x their distance to the camera centre, hold at least
- * \a min_fraction of the finite points; its inliers, split into 4-connected
- * components on the grid, keep the components of at least 2 % of the finite
- * points; repeated on the rest, up to \a max_planes planes. */
-template <typename PointT>
-std::vector<std::vector<std::size_t>>
-findLargePlanes (const pcl::PointCloud<PointT>& cloud,
-                 float tolerance = 0.01f,
-                 double min_fraction = 0.1,
-                 int max_planes = 4)
-{
-  std::vector<std::vector<std::size_t>> planes;
-  if (cloud.height <= 1 || cloud.width * cloud.height != cloud.size())
-    return planes;
-  const Eigen::Vector3f centre = cloud.sensor_origin_.template head<3>();
-  std::vector<char> taken (cloud.size(), 0);
-  std::vector<std::size_t> finite;
-  for (std::size_t i = 0; i < cloud.size(); ++i)
-    if (pcl::isXYZFinite (cloud[i]))
-      finite.push_back (i);
-  if (finite.size() < 100)
-    return planes;
-  const std::size_t min_points =
-      static_cast<std::size_t> (min_fraction * static_cast<double> (finite.size()));
-  const std::size_t min_component = std::max<std::size_t> (1, finite.size() / 50);
-  std::mt19937 rng (1);
-  const std::size_t w = cloud.width, h = cloud.height;
-  for (int plane = 0; plane < max_planes; ++plane) {
-    std::vector<std::size_t> rest;
-    for (const auto i : finite)
-      if (!taken[i])
-        rest.push_back (i);
-    if (rest.size() < min_points)
-      break;
-    std::vector<std::size_t> sample;
-    const std::size_t stride = std::max<std::size_t> (1, rest.size() / 20000);
-    for (std::size_t k = 0; k < rest.size(); k += stride)
-      sample.push_back (rest[k]);
-    std::uniform_int_distribution<std::size_t> pick (0, sample.size() - 1);
-    Eigen::Vector3f best_n = Eigen::Vector3f::Zero();
-    float best_d = 0.0f;
-    std::size_t best_count = 0;
-    const auto inlier = [&] (std::size_t i, const Eigen::Vector3f& n, float d) {
-      const Eigen::Vector3f p = cloud[i].getVector3fMap();
-      return std::abs (n.dot (p) + d) <= tolerance * (p - centre).norm();
-    };
-    for (int it = 0; it < 300; ++it) {
-      const Eigen::Vector3f a = cloud[sample[pick (rng)]].getVector3fMap(),
-                            b = cloud[sample[pick (rng)]].getVector3fMap(),
-                            c = cloud[sample[pick (rng)]].getVector3fMap();
-      Eigen::Vector3f n = (b - a).cross (c - a);
-      if (!(n.norm() > 1e-9f))
-        continue;
-      n.normalize();
-      const float d = -n.dot (a);
-      std::size_t count = 0;
-      for (const auto i : sample)
-        count += inlier (i, n, d) ? 1u : 0u;
-      if (count > best_count) {
-        best_count = count;
-        best_n = n;
-        best_d = d;
-      }
-    }
-    if (best_count * stride < min_points)
-      break;
-    std::vector<char> in (cloud.size(), 0);
-    std::size_t total = 0;
-    for (const auto i : rest)
-      if (inlier (i, best_n, best_d)) {
-        in[i] = 1;
-        ++total;
-      }
-    if (total < min_points)
-      break;
-    std::vector<std::size_t> kept, stack, members;
-    for (const auto seed : rest) {
-      if (in[seed] != 1)
-        continue;
-      members.clear();
-      stack.assign (1, seed);
-      in[seed] = 2;
-      while (!stack.empty()) {
-        const std::size_t i = stack.back();
-        stack.pop_back();
-        members.push_back (i);
-        const std::size_t u = i % w, v = i / w;
-        const std::size_t next[4] = {u > 0 ? i - 1 : i,
-                                     u + 1 < w ? i + 1 : i,
-                                     v > 0 ? i - w : i,
-                                     v + 1 < h ? i + w : i};
-        for (const std::size_t j : next)
-          if (j != i && in[j] == 1) {
-            in[j] = 2;
-            stack.push_back (j);
-          }
-      }
-      if (members.size() >= min_component)
-        kept.insert (kept.end(), members.begin(), members.end());
-    }
-    for (const auto i : rest)
-      if (in[i])
-        taken[i] = 1; // the whole plane leaves the search, its small pieces too
-    if (!kept.empty())
-      planes.push_back (std::move (kept));
-  }
-  return planes;
 }
 
 /** \brief How labelEveryPoint labelled the points. */

@@ -15,6 +15,13 @@ struct SimilarityParameters {
   /** sigma_RGB and sigma_Geom as a fraction of the range (max - min over the
    * keyframe's pairs) of dRGB and of dGeom respectively (paper: 0.4). */
   float sigma_fraction = 0.4f;
+  /** When positive, sigma_Geom itself (dGeom of Eq. 1 is already relative to
+   * the features' distance from the camera, so this is a fraction of depth)
+   * instead of sigma_fraction x the range of dGeom (default 0: the range, as
+   * the paper). The range grows with the angular extent of the features in
+   * the image: a frame cropped to a table and the same frame with walls and
+   * a floor around it get different sigmas for the same objects. */
+  float sigma_geom = 0.0f;
 };
 
 /** \brief The pairwise matrices of one keyframe, computed once. */

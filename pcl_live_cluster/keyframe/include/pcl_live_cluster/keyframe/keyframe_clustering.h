@@ -205,12 +205,21 @@ public:
    * round, 0.79 over the scenes of each category chosen on the three others;
    * the former stop gives 0.72 and 0.70 there (README, "Sparse mode").
    * Neighbouring values (alpha 7 or 14, sigma 0.16 or 0.19, min_association
-   * 5e-6 or 2e-5) stay within 0.025 of it. */
+   * 5e-6 or 2e-5) stay within 0.025 of it.
+   *
+   * sigma_Geom is 0.1 itself (setGeometrySigma), not 0.175 of the range of
+   * dGeom: the range follows the angular extent of the features, so walls and
+   * a floor around a table (a whole frame) raised sigma_Geom by about half and
+   * merged the objects, mean ARI on the scene's own objects 0.79 -> 0.61
+   * (docs/experiments.md, 2026-12-17, whole frames). Chosen (0.08 ... 0.14)
+   * on the even mOSD learn scenes with and without walls; the odd ones: 0.78
+   * cropped (0.78 before), 0.73 with walls (0.60 before). */
   void
   useSparseMode ()
   {
     similarity_.alpha = 10.0f;
     similarity_.sigma_fraction = 0.175f;
+    similarity_.sigma_geom = 0.1f;
     selection_.method = LevelSelection::CostliestMerge;
     selection_.min_association = 1e-5;
   }
@@ -233,6 +242,20 @@ public:
   getSigmaFraction () const
   {
     return similarity_.sigma_fraction;
+  }
+
+  /** \brief Sets sigma_Geom itself, a fraction of depth (dGeom of Eq. 1 is
+   * relative), instead of a fraction of the range of dGeom (0, the default
+   * and the paper's: from the range; see SimilarityParameters::sigma_geom). */
+  void
+  setGeometrySigma (float sigma)
+  {
+    similarity_.sigma_geom = sigma;
+  }
+  float
+  getGeometrySigma () const
+  {
+    return similarity_.sigma_geom;
   }
 
   /** \brief Sets the side of the square patch in pixels (paper: 15). */

@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 
+#include <pcl_live_cluster/keyframe/extensions/large_planes.h>
 #include <pcl_live_cluster/keyframe/keyframe_clustering.h>
 
 #include <cstddef>
@@ -27,6 +28,9 @@ struct DepthEdgeStatistics {
       0; ///< pairs not cut because the occluder bridging exempted their jumps
   std::size_t concave =
       0; ///< of those, pairs cut by the concavity test (getConcavityAngle()) alone
+  std::size_t coplanar = 0; ///< pairs not tested: both on one large plane
+  std::size_t planes = 0;   ///< large planes found (getPlaneJoinFraction())
+  std::size_t on_plane = 0; ///< features on a large plane
   /** Depth noise of the frame, sigma = noise_coefficient x z^2 (1/m), estimated
    * from the features' windows when getFoldNoiseFactor() > 0 (else 0). */
   float noise_coefficient = 0.0f;
@@ -348,6 +352,32 @@ public:
     return fold_noise_factor_;
   }
 
+  /** \brief Sets the test that keeps the features of one large plane together
+   * (default 0.9; 0: off). The large planes of the frame (findLargePlanes:
+   * a table, a floor, a wall; inliers within 1 % of their distance to the
+   * camera, at least 10 % of the frame) are found first; a feature is on a
+   * plane when its pixel is, and so are at least this fraction of the pixels
+   * of its window (as for setConcavityAngle()) whose depth is within
+   * getDepthJumpRatio() of its own, i.e. the surface it sits on is the plane,
+   * not an object standing on it. Pairs of features on one plane are never
+   * cut. Without it, a table seen whole (its far edge against a floor or a
+   * wall metres behind) fell into pieces: the features along that edge sit
+   * on a depth jump, and every segment between them crossed one. On mOSD
+   * learn with walls and a floor at 2-4 m (docs/experiments.md, 2026-12-17),
+   * chosen (0, 0.5, 0.7, 0.8, 0.9, 1) on the even scenes; on the odd ones
+   * 0.912 -> 0.920 cropped, 0.839 -> 0.909 with walls, 0.833 -> 0.909 with
+   * walls and stereo-like noise. */
+  void
+  setPlaneJoinFraction (float fraction)
+  {
+    plane_join_fraction_ = fraction;
+  }
+  float
+  getPlaneJoinFraction () const
+  {
+    return plane_join_fraction_;
+  }
+
   /** \brief Sets the half-size of the pixel window of a feature's normal for
    * the concavity test, the occluder bridging and the noise estimate of
    * setFoldNoiseFactor(), pixels (default 5: an 11 x 11 window; 3 gave the
@@ -439,6 +469,9 @@ private:
   int normal_radius_ = 5;
   float fold_noise_factor_ = 4.0f;
   float convex_bridge_angle_ = 0.0f;
+  float plane_join_fraction_ = 0.9f;
+  /** Per feature of the last apply: index of its large plane, -1 for none. */
+  std::vector<int> feature_plane_;
   /** Per feature of the last apply: camera-facing unit normal and point (world
    * frame), and whether the normal is known. */
   std::vector<Eigen::Vector3f> normals_, positions_;

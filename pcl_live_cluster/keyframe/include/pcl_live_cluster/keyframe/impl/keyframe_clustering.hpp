@@ -38,19 +38,21 @@ KeyframeClustering<PointT>::extract (std::vector<pcl::PointIndices>& clusters)
     return;
   }
   if (!histogram_.valid() || !(similarity_.sigma_fraction > 0.0f) ||
+      !(similarity_.sigma_geom >= 0.0f) || !std::isfinite (similarity_.sigma_geom) ||
       !(similarity_.alpha >= 0.0f) || !std::isfinite (selection_.beta) ||
       !(selection_.merge_cost_fraction >= 0.0) ||
       !std::isfinite (selection_.min_association) ||
       !(selection_.small_cluster_fraction >= 0.0) ||
       !(selection_.small_cluster_fraction <= 1.0)) {
     PCL_ERROR ("[pcl::live_cluster::%s::extract] Invalid parameters (patch %d, bins "
-               "%d, sigma %g, "
+               "%d, sigma %g, sigma_geom %g, "
                "alpha %g, beta %g, merge cost %g, min association %g, small cluster "
                "fraction %g)!\n",
                getClassName().c_str(),
                histogram_.patch_size,
                histogram_.bins_per_channel,
                similarity_.sigma_fraction,
+               similarity_.sigma_geom,
                similarity_.alpha,
                selection_.beta,
                selection_.merge_cost_fraction,

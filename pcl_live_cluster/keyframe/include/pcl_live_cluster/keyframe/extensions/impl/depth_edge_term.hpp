@@ -531,6 +531,45 @@ DepthEdgeTerm<PointT>::apply (const PointCloud& cloud,
       stats_.noise_coefficient = *quartile;
     }
   }
+  // Features on one large plane (a table seen whole, a floor, a wall) stay
+  // together: see setPlaneJoinFraction().
+  feature_plane_.assign (features.size(), -1);
+  if (plane_join_fraction_ > 0.0f) {
+    // RANSAC scores on 4000 points, not 20000 as for the every-point
+    // labelling: a plane of 10 % of the frame still holds about 400 of
+    // them, and the term stays a few ms.
+    const auto planes = findLargePlanes (cloud, 0.01f, 0.1, 4, 4000);
+    stats_.planes = planes.size();
+    std::vector<int> plane_of (cloud.size(), -1);
+    for (std::size_t p = 0; p < planes.size(); ++p)
+      for (const auto i : planes[p])
+        plane_of[i] = static_cast<int> (p);
+    const int r = normal_radius_;
+    for (std::size_t k = 0; k < features.size(); ++k) {
+      const int index = static_cast<int> (features[k]);
+      const int plane = plane_of[static_cast<std::size_t> (index)];
+      const float z = ends[k].z;
+      if (plane < 0 || !std::isfinite (z))
+        continue;
+      const int u = ends[k].u, v = ends[k].v;
+      int in = 0, all = 0;
+      for (int y = std::max (0, v - r); y <= std::min (height_ - 1, v + r); ++y)
+        for (int x = std::max (0, u - r); x <= std::min (width_ - 1, u + r); ++x) {
+          const int i = y * width_ + x;
+          const float zi = depthAt (i);
+          if (!std::isfinite (zi) ||
+              std::abs (zi - z) >
+                  (depth_jump_ratio_ > 0.0f ? depth_jump_ratio_ : 0.04f) * z)
+            continue; // another surface than the feature's
+          ++all;
+          in += plane_of[static_cast<std::size_t> (i)] == plane ? 1 : 0;
+        }
+      if (all > 0 && in >= plane_join_fraction_ * all) {
+        feature_plane_[k] = plane;
+        ++stats_.on_plane;
+      }
+    }
+  }
   const float fold_tolerance = fold_tolerance_,
               noise_fold = fold_noise_factor_ * stats_.noise_coefficient;
   const float sin_concavity = std::sin (pcl::deg2rad (concavity_angle_));
@@ -546,6 +585,10 @@ DepthEdgeTerm<PointT>::apply (const PointCloud& cloud,
                   dv = static_cast<float> (ends[j].v - ends[i].v);
       if (du * du + dv * dv > max_sq)
         continue;
+      if (feature_plane_[i] >= 0 && feature_plane_[i] == feature_plane_[j]) {
+        ++stats_.coplanar;
+        continue;
+      }
       ++stats_.sampled;
       if (noise_fold > 0.0f)
         fold_tolerance_ =
