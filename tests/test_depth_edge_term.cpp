@@ -174,6 +174,7 @@ expectSameCuts (plc::DepthEdgeTerm<PointT>& term,
   term.setOccluderBridgeAngle (0.0f);
   term.setConcavityAngle (0.0f);
   term.setFoldNoiseFactor (0.0f);
+  term.setPlaneJoinFraction (0.0f); // nor planes
   const auto n = static_cast<Eigen::Index> (features.size());
   const Eigen::MatrixXi cut = PlainWalk<PointT> (term).cutPairs (cloud, features);
   Eigen::MatrixXf d0 = (Eigen::MatrixXf::Random (n, n).array() + 2.0f).matrix();
@@ -487,6 +488,9 @@ TEST (DepthEdgeTerm, OccluderBridgingJoinsAPlaneSeenOnBothSidesOfAPole)
       7);
   plc::DepthEdgeTerm<PointT> term;
   ASSERT_EQ (term.getOccluderBridgeAngle(), 10.0f); // the default
+  // The wall is a large plane: the walk is tested without the plane test
+  // (PlaneJoinKeepsTheFeaturesOfOneLargePlaneTogether has it).
+  term.setPlaneJoinFraction (0.0f);
   // Both sides of the pole on one plane: joined.
   EXPECT_FALSE (cutsPair (term, *cloud, 100, 60, 220, 70));
   EXPECT_EQ (term.getStatistics().bridged, 1u);
@@ -500,6 +504,41 @@ TEST (DepthEdgeTerm, OccluderBridgingJoinsAPlaneSeenOnBothSidesOfAPole)
   EXPECT_TRUE (cutsPair (term, *cloud, 157, 100, 220, 100));
   // A pair not crossing the pole is not cut either way.
   EXPECT_FALSE (cutsPair (term, *cloud, 20, 60, 120, 80));
+}
+
+TEST (DepthEdgeTerm, PlaneJoinKeepsTheFeaturesOfOneLargePlaneTogether)
+{
+  // The wall and pole of OccluderBridgingJoinsAPlaneSeenOnBothSidesOfAPole,
+  // the wall's right part 0.3 m farther back over the lower half.
+  const int w = 320, h = 240;
+  const auto cloud = cloudOfDepth (
+      w,
+      h,
+      [w, h] (int u, int v) {
+        const float x = (u - w / 2.0f) / (0.9f * w);
+        if (u >= 150 && u < 166)
+          return 1.2f; // the pole
+        return 2.0f + 0.3f * x + (u > 250 && v > h / 2 ? 0.3f : 0.0f);
+      },
+      0.0005f,
+      7);
+  plc::DepthEdgeTerm<PointT> term;
+  ASSERT_EQ (term.getPlaneJoinFraction(), 0.9f); // the default
+  term.setOccluderBridgeAngle (0.0f);            // the plane test alone
+  // Both sides of the pole on the wall, a large plane: not tested, not cut.
+  EXPECT_FALSE (cutsPair (term, *cloud, 100, 60, 220, 70));
+  EXPECT_GE (term.getStatistics().planes, 1u);
+  EXPECT_EQ (term.getStatistics().on_plane, 2u);
+  EXPECT_EQ (term.getStatistics().coplanar, 1u);
+  // Off: the pole's depth jumps cut the pair.
+  term.setPlaneJoinFraction (0.0f);
+  EXPECT_TRUE (cutsPair (term, *cloud, 100, 60, 220, 70));
+  term.setPlaneJoinFraction (0.9f);
+  // The part 0.3 m behind is not on the wall's plane: cut.
+  EXPECT_TRUE (cutsPair (term, *cloud, 100, 180, 290, 180));
+  // A pole pixel and the wall: the pole is no plane of 10 % of the frame.
+  EXPECT_TRUE (cutsPair (term, *cloud, 157, 100, 220, 100));
+  EXPECT_EQ (term.getStatistics().coplanar, 0u);
 }
 
 TEST (DepthEdgeTerm, ConcavityTestCutsAValleyAndKeepsARidge)

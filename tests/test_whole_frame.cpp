@@ -434,17 +434,20 @@ TEST (WholeFrame, BackgroundAndStereoNoiseOnMosdScenes)
             cropped, plc::FixtureConvention::Keep, 3.5f, v == 2 ? 0.004f : 0.0f);
       pcl::IndicesPtr features (
           new pcl::Indices (plc::detectOrganizedFeatures (*cloud, detection)));
-      for (const std::string method : {"dense", "sparse", "dense, no plane join"}) {
+      for (const std::string method :
+           {"dense", "sparse", "dense, no plane join", "sparse, sigma_Geom 0.1"}) {
         if (method == "dense, no plane join" && v == 2)
           continue;
         plc::KeyframeClustering<PointT> kc;
         plc::DepthEdgeTerm<PointT> term;
         if (method == "dense, no plane join")
           term.setPlaneJoinFraction (0.0f);
-        if (method == "sparse")
+        if (method.rfind ("sparse", 0) == 0)
           kc.useSparseMode();
         else
           plc::setDenseMode (kc, term);
+        if (method == "sparse, sigma_Geom 0.1")
+          kc.setGeometrySigma (0.1f);
         kc.setInputCloud (cloud);
         kc.setIndices (features);
         std::vector<pcl::PointIndices> clusters;
@@ -486,18 +489,23 @@ TEST (WholeFrame, BackgroundAndStereoNoiseOnMosdScenes)
   }
   // Issue 17's target, within 0.02 of cropped (all 45 scenes in
   // docs/experiments.md, 2026-12-17, "whole frames: the table's plane ..."):
-  // met by dense mode (0.931 / 0.933 / 0.916), not by sparse mode (0.796 /
-  // 0.757 / 0.747). Measured on every 5th scene: dense 0.937 / 0.932 / 0.947,
-  // sparse 0.823 / 0.706 / 0.711 (before: dense 0.88 / 0.84 / 0.86, sparse
-  // 0.81 / 0.62 / 0.62).
+  // met by dense mode (0.931 / 0.932 / 0.916), not by sparse mode (0.794 /
+  // 0.605 / 0.610; with setGeometrySigma (0.1), an option: 0.796 / 0.757 /
+  // 0.747). Measured on every 5th scene: dense 0.937 / 0.932 / 0.947 (before
+  // the plane test 0.88 / 0.84 / 0.86), sparse 0.81 / 0.62 / 0.62, sparse with
+  // sigma_Geom 0.1 0.823 / 0.706 / 0.711: sparse mode's level choice (the
+  // costliest merge) falls between the background and the objects.
   EXPECT_GT (mean["dense walls"], mean["dense cropped"] - 0.03);
   EXPECT_GT (mean["dense walls+stereo"], mean["dense cropped"] - 0.03);
   EXPECT_GT (mean["dense walls"], 0.9);
   EXPECT_GT (mean["dense walls+stereo"], 0.9);
-  EXPECT_GT (mean["sparse walls"], mean["sparse cropped"] - 0.15);
-  EXPECT_GT (mean["sparse walls+stereo"], mean["sparse cropped"] - 0.15);
-  EXPECT_GT (mean["sparse walls"], 0.66);
-  EXPECT_GT (mean["sparse walls+stereo"], 0.66);
+  EXPECT_GT (mean["sparse walls"], mean["sparse cropped"] - 0.25);
+  EXPECT_GT (mean["sparse walls+stereo"], mean["sparse cropped"] - 0.25);
+  const std::string fixed = "sparse, sigma_Geom 0.1 ";
+  EXPECT_GT (mean[fixed + "walls"], mean[fixed + "cropped"] - 0.15);
+  EXPECT_GT (mean[fixed + "walls+stereo"], mean[fixed + "cropped"] - 0.15);
+  EXPECT_GT (mean[fixed + "walls"], mean["sparse walls"] + 0.05);
+  EXPECT_GT (mean[fixed + "walls+stereo"], mean["sparse walls+stereo"] + 0.05);
   // Why dense mode lost: the whole table fell into pieces (its far edge is a
   // depth jump to the floor and walls); the large-plane test keeps it whole.
   EXPECT_LT (mean["table pieces (count), dense walls"], 1.6);

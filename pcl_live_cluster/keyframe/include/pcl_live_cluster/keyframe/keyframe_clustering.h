@@ -207,19 +207,20 @@ public:
    * Neighbouring values (alpha 7 or 14, sigma 0.16 or 0.19, min_association
    * 5e-6 or 2e-5) stay within 0.025 of it.
    *
-   * sigma_Geom is 0.1 itself (setGeometrySigma), not 0.175 of the range of
-   * dGeom: the range follows the angular extent of the features, so walls and
-   * a floor around a table (a whole frame) raised sigma_Geom by about half and
-   * merged the objects, mean ARI on the scene's own objects 0.79 -> 0.61
-   * (docs/experiments.md, 2026-12-17, whole frames). Chosen (0.08 ... 0.14)
-   * on the even mOSD learn scenes with and without walls; the odd ones: 0.78
-   * cropped (0.78 before), 0.73 with walls (0.60 before). */
+   * sigma_Geom stays 0.175 of the range of dGeom. On whole frames (walls
+   * and a floor around the table) the range grows with the features'
+   * angular extent and merges the objects (mean ARI on the scene's objects
+   * 0.79 -> 0.61); setGeometrySigma (0.1) holds there (0.76) and on the
+   * synthetic hard tabletops (0.58 against 0.49), but splits wide surfaces:
+   * a uniformly sampled unorganized scan of the synthetic keyframe 0.42 ->
+   * 0.10 per point, the 7-Scenes kitchen 14 -> 37 persistent clusters
+   * (docs/experiments.md, 2026-12-17): an option, not the default. */
   void
   useSparseMode ()
   {
     similarity_.alpha = 10.0f;
     similarity_.sigma_fraction = 0.175f;
-    similarity_.sigma_geom = 0.1f;
+    similarity_.sigma_geom = 0.0f;
     selection_.method = LevelSelection::CostliestMerge;
     selection_.min_association = 1e-5;
   }
