@@ -261,6 +261,9 @@ printHelp (const char* name)
       "-dense_convex_bridge DEG :\n"
       "                        DepthEdgeTerm parameters of the\n"
       "                        dense row\n"
+      "    -dense_plane F    : dense row: features on one large plane are not cut "
+      "(default 0.9;\n"
+      "                        0: off; DepthEdgeTerm::setPlaneJoinFraction)\n"
       "    -dense_merge_cost F : dense row: choose the level by merge cost F instead "
       "of the AIC\n"
       "    -dense_assoc F    : dense row: merge while a pair of clusters has "
@@ -272,6 +275,10 @@ printHelp (const char* name)
       "    -sparse_alpha A -sparse_sigma F : KeyframeClustering parameters of the "
       "sparse row (default:\n"
       "                        KeyframeClusteringParameters::sparse ())\n"
+      "    -sparse_sigma_geom G : sparse row: sigma_Geom itself, a fraction of depth, "
+      "instead of\n"
+      "                        -sparse_sigma of the range of dGeom (default 0, the "
+      "range)\n"
       "    -sparse_select aic|cost|assoc|costliest|pointcost -sparse_threshold F "
       "-sparse_small F -sparse_beta B :\n"
       "                        level choice of the sparse row (threshold: merge cost "
@@ -552,12 +559,15 @@ public:
     kc_.setParameters (plc::KeyframeClusteringParameters::sparse());
     kc_.setPatchSize (shared.patch);
     kc_.setBinsPerChannel (shared.bins);
-    float alpha = kc_.getAlpha(), sigma = kc_.getSigmaFraction();
+    float alpha = kc_.getAlpha(), sigma = kc_.getSigmaFraction(),
+          sigma_geom = kc_.getGeometrySigma();
     double beta = kc_.getBeta(), threshold = -1.0,
            small = kc_.getSmallClusterFraction();
     std::string select;
     parse_argument (argc, argv, "-sparse_alpha", alpha);
     parse_argument (argc, argv, "-sparse_sigma", sigma);
+    parse_argument (argc, argv, "-sparse_sigma_geom", sigma_geom);
+    kc_.setGeometrySigma (sigma_geom);
     parse_argument (argc, argv, "-sparse_beta", beta);
     parse_argument (argc, argv, "-sparse_select", select);
     parse_argument (argc, argv, "-sparse_threshold", threshold);
@@ -687,9 +697,9 @@ public:
         [this] (const Cloud& c, const pcl::Indices& f, Eigen::Ref<Eigen::MatrixXf> d) {
           edges_.apply (c, f, d);
         });
-    // Level choice of dense mode (KeyframeClusteringParameters::dense ()): MinMaxCut merges while
-    // the merged clusters' association is at least -dense_assoc; -dense_aic
-    // brings back the AIC with -dense_beta (the previous dense mode).
+    // Level choice of dense mode (KeyframeClusteringParameters::dense ()): MinMaxCut
+    // merges while the merged clusters' association is at least -dense_assoc;
+    // -dense_aic brings back the AIC with -dense_beta (the previous dense mode).
     kc_.setLevelSelection (defaults.level_selection);
     kc_.setMinAssociation (defaults.min_association);
     kc_.setSmallClusterFraction (defaults.small_cluster_fraction);
@@ -796,6 +806,9 @@ private:
     float bridge = edges_.getOccluderBridgeAngle(),
           fold_noise = edges_.getFoldNoiseFactor();
     parse_argument (argc, argv, "-dense_fold_noise", fold_noise);
+    float plane_join = edges_.getPlaneJoinFraction();
+    parse_argument (argc, argv, "-dense_plane", plane_join);
+    edges_.setPlaneJoinFraction (plane_join);
     float convex_bridge = edges_.getConvexBridgeAngle();
     parse_argument (argc, argv, "-dense_convex_bridge", convex_bridge);
     edges_.setConvexBridgeAngle (convex_bridge);

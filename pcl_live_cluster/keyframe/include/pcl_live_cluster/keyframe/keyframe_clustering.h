@@ -225,6 +225,20 @@ public:
     return params_.sigma_fraction;
   }
 
+  /** \brief Sets sigma_Geom itself, a fraction of depth (dGeom of Eq. 1 is
+   * relative), instead of a fraction of the range of dGeom (0, the default
+   * and the paper's: from the range; see SimilarityParameters::sigma_geom). */
+  void
+  setGeometrySigma (float sigma)
+  {
+    params_.sigma_geom = sigma;
+  }
+  float
+  getGeometrySigma () const
+  {
+    return params_.sigma_geom;
+  }
+
   /** \brief Sets the side of the square patch in pixels (paper: 15). */
   void
   setPatchSize (int pixels)

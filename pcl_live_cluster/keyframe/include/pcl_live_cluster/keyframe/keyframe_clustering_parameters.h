@@ -34,6 +34,13 @@ struct KeyframeClusteringParameters {
   /** sigma_RGB and sigma_Geom as a fraction of the range of dRGB and dGeom
    * over the keyframe's pairs (section 3; paper: 0.4). */
   float sigma_fraction = 0.4f;
+  /** When positive, sigma_Geom itself, a fraction of depth (dGeom of Eq. 1 is
+   * relative), instead of sigma_fraction of dGeom's range (not in the paper;
+   * default 0: the range). 0.1 holds sparse mode on whole frames (walls and
+   * a floor around the table: 0.76 against 0.61) but splits wide surfaces (an
+   * unorganized scan 0.42 -> 0.10 per point, the 7-Scenes kitchen 14 -> 37
+   * persistent clusters; docs/experiments.md, 2026-12-17): an option. */
+  float sigma_geom = 0.0f;
   /** How the level of the merge hierarchy is chosen (paper: the AIC of
    * Eqs. 3, 4; the others are the project's, see LevelSelection). */
   LevelSelection level_selection = LevelSelection::Aic;
@@ -124,6 +131,7 @@ struct KeyframeClusteringParameters {
     SimilarityParameters s;
     s.alpha = alpha;
     s.sigma_fraction = sigma_fraction;
+    s.sigma_geom = sigma_geom;
     return s;
   }
   /** \brief The fields of the level choice (min_max_cut_agglomeration.h). */

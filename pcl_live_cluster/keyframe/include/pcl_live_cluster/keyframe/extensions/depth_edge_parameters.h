@@ -53,6 +53,11 @@ struct DepthEdgeTermParameters {
   float fold_noise_factor = 4.0f;
   /** Extends the occluder bridging to convex pairs (default 0, degrees: off). */
   float convex_bridge_angle = 0.0f;
+  /** Features on one large plane (a table seen whole, a floor, a wall) are
+   * never cut from each other: the share of a feature's same-depth window
+   * that must lie on the plane (default 0.9, chosen on the even mOSD learn
+   * scenes with walls; 0: off; DepthEdgeTerm::setPlaneJoinFraction). */
+  float plane_join_fraction = 0.9f;
 };
 } // namespace live_cluster
 } // namespace pcl
