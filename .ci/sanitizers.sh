@@ -45,8 +45,11 @@ export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=${ci_d
 # and links an uninstrumented consumer), no MPI tool (OpenMPI's own runtime
 # is not instrumented and leaks at exit; the tool runs in the Release tree),
 # the sanitizer on every target.
+# Unity builds: each component's sources compiled as one (the instrumented
+# PCL and Eigen templates they share are generated once, not per file); the
+# Release tree keeps one object per file.
 common=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DPCL_LIVE_CLUSTER_BUILD_BENCH=OFF
-        -DPCL_LIVE_CLUSTER_PACKAGE_TEST=OFF -DPLC_WITH_MPI=OFF)
+        -DPCL_LIVE_CLUSTER_PACKAGE_TEST=OFF -DPLC_WITH_MPI=OFF -DCMAKE_UNITY_BUILD=ON)
 
 if [[ " $phases " == *" asan "* ]]; then
   san="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"

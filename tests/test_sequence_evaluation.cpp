@@ -130,10 +130,13 @@ TEST (SequenceEvaluation, GeneratedSceneEndToEnd)
                                    (dir / "sweep").string(),
                                    &error))
       << error;
+  // The paper's keyframe stage (-method paper): over-segmented keyframes that
+  // the co-occurrence statistics join, the paper's claim checked below. The
+  // default method is scored at the end.
   const std::string cmd = plc_test::appDir() + "/pcl_live_cluster_sequence " +
                           (dir / "sweep").string() + " -o " + (dir / "out").string() +
-                          " -export_abc " + (dir / "graph.abc").string() + " > " +
-                          (dir / "log").string() + " 2>&1";
+                          " -method paper -export_abc " + (dir / "graph.abc").string() +
+                          " > " + (dir / "log").string() + " 2>&1";
   ASSERT_EQ (std::system (cmd.c_str()), 0);
   plc::SequenceRunResult run;
   ASSERT_TRUE (plc::loadSequenceRun ((dir / "out").string(), run, &error)) << error;
@@ -180,4 +183,25 @@ TEST (SequenceEvaluation, GeneratedSceneEndToEnd)
       << "a TRUTH without scene.txt must be refused";
   // Its co-occurrence graph: our MCL equals the reference mcl.
   plc_test::expectSameClustersAsMcl ((dir / "graph.abc").string());
+
+  // The default method (dense on RGB-D): keyframes already near the objects,
+  // and the persistent clusters keep that (measured 0.973 against 0.974 per
+  // keyframe, 7 clusters for 8 objects: the table's few features join the
+  // objects they touch).
+  const std::string dense_cmd = plc_test::appDir() + "/pcl_live_cluster_sequence " +
+                                (dir / "sweep").string() + " -o " +
+                                (dir / "dense").string() + " > " +
+                                (dir / "dense.log").string() + " 2>&1";
+  ASSERT_EQ (std::system (dense_cmd.c_str()), 0)
+      << plc_test::readFile (dir / "dense.log");
+  plc::SequenceRunResult dense_run;
+  ASSERT_TRUE (plc::loadSequenceRun ((dir / "dense").string(), dense_run, &error))
+      << error;
+  const auto d = plc::scoreSequenceRun (
+      dense_run, [&] (const Eigen::Vector3d& p) { return scene.objectAt (p, 0.02); });
+  std::cout << "default method: persistent ARI " << d.ari << " (" << d.clusters
+            << " clusters), keyframe ARI " << d.keyframe_ari << std::endl;
+  EXPECT_GE (d.ari, 0.95);
+  EXPECT_GE (d.ari, d.keyframe_ari - 0.01);
+  EXPECT_GT (d.ari, s.ari) << "the default method must beat the paper's";
 }

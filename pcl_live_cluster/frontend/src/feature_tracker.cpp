@@ -10,6 +10,7 @@
 #include <opencv2/video/tracking.hpp>
 
 #include "image_file_check.h"
+#include "report_failure.h"
 #include <pcl_live_cluster/frontend/feature_detection.h>
 #include <pcl_live_cluster/frontend/feature_tracker.h>
 
@@ -26,14 +27,7 @@ namespace fs = std::filesystem;
 namespace pcl {
 namespace live_cluster {
 namespace {
-bool
-fail (std::string* error, const char* method, const std::string& message)
-{
-  PCL_ERROR ("[pcl::live_cluster::%s] %s\n", method, message.c_str());
-  if (error)
-    *error = message;
-  return false;
-}
+using detail::fail;
 } // namespace
 
 FeatureTracker::FeatureTracker (const Parameters& params) : params_ (params) {}

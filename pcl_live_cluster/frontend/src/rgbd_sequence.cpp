@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "image_file_check.h"
+#include "report_failure.h"
 #include <pcl_live_cluster/frontend/rgbd_sequence.h>
 
 #include <algorithm>
@@ -24,14 +25,7 @@ namespace fs = std::filesystem;
 namespace pcl {
 namespace live_cluster {
 namespace {
-bool
-fail (std::string* error, const char* method, const std::string& message)
-{
-  PCL_ERROR ("[pcl::live_cluster::%s] %s\n", method, message.c_str());
-  if (error)
-    *error = message;
-  return false;
-}
+using detail::fail;
 
 /** Reads every whitespace-separated token of a file as a double. A token that
  * does not parse makes the whole read fail (reported as "not a number"). */

@@ -66,7 +66,7 @@ parseInt (const std::string& cell, int& value)
 }
 
 bool
-parseCount (const std::string& cell, std::size_t& value)
+parseCsvCount (const std::string& cell, std::size_t& value)
 {
   std::uint64_t v = 0;
   if (!parseCsvId (cell, v))
@@ -222,15 +222,15 @@ readTimings (const std::string& path, std::vector<TimingRow>& rows, std::string*
           return false;
         r.type = f[0] == "global" ? TimingRow::Type::Global : TimingRow::Type::Keyframe;
         const bool global = r.type == TimingRow::Type::Global;
-        if (!parseCount (f[1], r.index) || !parseCount (f[2], r.keyframes) ||
-            !parseCount (f[3], r.features) || !parseCount (f[5], r.clusters) ||
+        if (!parseCsvCount (f[1], r.index) || !parseCsvCount (f[2], r.keyframes) ||
+            !parseCsvCount (f[3], r.features) || !parseCsvCount (f[5], r.clusters) ||
             !parseCsvNumber (f[6], r.ms))
           return false;
         // Keyframe rows have no graph: their edges, graph_ms, stability are empty.
-        if (global
-                ? !parseCount (f[4], r.edges) || !parseCsvNumber (f[7], r.graph_ms) ||
-                      !parseCsvNumber (f[8], r.stability)
-                : !f[4].empty() || !f[7].empty() || !f[8].empty())
+        if (global ? !parseCsvCount (f[4], r.edges) ||
+                         !parseCsvNumber (f[7], r.graph_ms) ||
+                         !parseCsvNumber (f[8], r.stability)
+                   : !f[4].empty() || !f[7].empty() || !f[8].empty())
           return false;
         rows.push_back (r);
         return true;
@@ -260,7 +260,7 @@ readTrajectoryRows (const std::string& path,
       [&rows] (const std::vector<std::string>& f) {
         TrajectoryRow r;
         float w, x, y, z;
-        if (f.size() != 8 || !parseCount (f[0], r.keyframe) ||
+        if (f.size() != 8 || !parseCsvCount (f[0], r.keyframe) ||
             !parseFloat (f[1], r.centre.x()) || !parseFloat (f[2], r.centre.y()) ||
             !parseFloat (f[3], r.centre.z()) || !parseFloat (f[4], w) ||
             !parseFloat (f[5], x) || !parseFloat (f[6], y) || !parseFloat (f[7], z))
@@ -284,8 +284,8 @@ readFrontend (const std::string& path,
       [&rows] (const std::vector<std::string>& f) {
         FrontendRow r;
         int pct = 0;
-        if (f.size() != 16 || !parseCount (f[0], r.keyframe) || f[1].empty() ||
-            !parseCount (f[2], r.features) || !parseInt (f[3], pct))
+        if (f.size() != 16 || !parseCsvCount (f[0], r.keyframe) || f[1].empty() ||
+            !parseCsvCount (f[2], r.features) || !parseInt (f[3], pct))
           return false;
         r.frame = f[1];
         r.depth_valid_pct = pct;
@@ -302,7 +302,7 @@ readFrontend (const std::string& path,
                                          &r.corners_depth_step,
                                          &r.corners_near_tracks};
         for (std::size_t k = 0; k < 12; ++k)
-          if (!parseCount (f[4 + k], *counters[k]))
+          if (!parseCsvCount (f[4 + k], *counters[k]))
             return false;
         rows.push_back (r);
         return true;
