@@ -413,7 +413,7 @@ TEST (MapRender, SurroundingsAndOutlinesShowTheClustersInTheirScene)
 
   // The scene: a red wall behind the two clusters, given as three overlapping
   // "keyframes" of 1 cm points that MapSurroundings reduces to 2 cm voxels.
-  plc::MapSurroundings surroundings;
+  plc::MapSurroundings surroundings (0.02f);
   for (int k = 0; k < 3; ++k) {
     pcl::PointCloud<pcl::PointXYZRGB> frame;
     for (int i = 0; i < 300; ++i)
@@ -453,9 +453,9 @@ TEST (MapRender, SurroundingsAndOutlinesShowTheClustersInTheirScene)
                 with_wall = cv::imread ((dir / "wall.png").string()),
                 outlined = cv::imread ((dir / "outlined.png").string());
   ASSERT_FALSE (bare.empty() || with_wall.empty() || outlined.empty());
-  // The wall, faint: 45 % of its red, the rest a grey just above the dark
-  // background (255 * (0.085 + 0.25) = 85): about (137, 74, 74).
-  const plc::PaletteColour faint{137, 74, 74};
+  // The wall, faint: 60 % of its red, the rest a grey just above the dark
+  // background (255 * (0.085 + 0.25) = 85): about (154, 70, 70).
+  const plc::PaletteColour faint{154, 70, 70};
   EXPECT_EQ (countColour (bare, faint, 0, 500), 0);
   EXPECT_GT (countColour (with_wall, faint, 0, 500), 500);
   // The clusters stay in front of it, each on its side.

@@ -169,6 +169,7 @@ addClusterOutlines (const pcl::PointCloud<pcl::PointXYZRGBL>& map,
                     double point_size,
                     int image_height,
                     const Eigen::Vector3f& up,
+                    float scene_radius,
                     vtkRenderer* renderer)
 {
   std::map<std::uint32_t, std::vector<Eigen::Vector3f>> members;
@@ -184,6 +185,10 @@ addClusterOutlines (const pcl::PointCloud<pcl::PointXYZRGBL>& map,
     if (pts.size() < static_cast<std::size_t> (min_features))
       continue;
     const auto corners = orientedBox (pts);
+    // A cluster spread over much of the scene (a wall, the floor, stray
+    // features) is no object: a box around it would hide the others.
+    if ((corners[7] - corners[0]).norm() > 0.5f * scene_radius)
+      continue;
     const PaletteColour c = clusterColour (label);
     const int base = static_cast<int> (vertices.size());
     vertices.insert (vertices.end(), corners.begin(), corners.end());
@@ -573,7 +578,7 @@ renderMap (const pcl::PointCloud<pcl::PointXYZRGBL>& map,
       p.g = static_cast<std::uint8_t> (a * p.g + (1.0 - a) * grey);
       p.b = static_cast<std::uint8_t> (a * p.b + (1.0 - a) * grey);
     }
-    const double small = std::max (1.0, 0.5 * point_size);
+    const double small = std::max (2.0, 0.75 * point_size);
     pcl::visualization::PointCloudColorHandlerRGBField<pcl::PointXYZRGB> hs (faint);
     viz.addPointCloud<pcl::PointXYZRGB> (faint, hs, "surroundings", v_clusters);
     viz.setPointCloudRenderingProperties (
@@ -680,7 +685,7 @@ renderMap (const pcl::PointCloud<pcl::PointXYZRGBL>& map,
 
   if (o.outlines && !shown.empty())
     addClusterOutlines (
-        map, o.outline_min_features, point_size, o.height, up, shown[0]);
+        map, o.outline_min_features, point_size, o.height, up, radius, shown[0]);
 
   // One camera for all viewports, so both show the same view.
   auto camera = vtkSmartPointer<vtkCamera>::New();

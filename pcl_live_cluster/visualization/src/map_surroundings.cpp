@@ -10,7 +10,7 @@
 namespace pcl {
 namespace live_cluster {
 MapSurroundings::MapSurroundings (float leaf, std::size_t max_points)
-: leaf_ (leaf > 0.0f && std::isfinite (leaf) ? leaf : 0.02f)
+: leaf_ (leaf > 0.0f && std::isfinite (leaf) ? leaf : 0.01f)
 , max_points_ (max_points > 0 ? max_points : 1000000)
 , points_ (new pcl::PointCloud<pcl::PointXYZRGB>)
 {}

@@ -45,11 +45,13 @@ struct MapRenderOptions {
    * a cluster shows as the object it covers; null or empty: the features alone. */
   pcl::PointCloud<pcl::PointXYZRGB>::ConstPtr surroundings;
   /** Share of the surroundings' own colour, the rest the background's grey
-   * (default 0.45: the scene recognisable, the clusters still what stands out). */
-  double surroundings_colour = 0.45;
+   * (default 0.6: the scene recognisable, the clusters still what stands out). */
+  double surroundings_colour = 0.6;
   /** An oriented box (principal axes, the central 90 % of the features along
    * each) in the cluster's colour around each cluster of at least
-   * outline_min_features features, labelled with its persistent id. */
+   * outline_min_features features, labelled with its persistent id; none
+   * around a cluster whose box spans over half the scene's radius (a wall,
+   * a floor). */
   bool outlines = true;
   int outline_min_features = 8; ///< smallest cluster outlined, features
 };

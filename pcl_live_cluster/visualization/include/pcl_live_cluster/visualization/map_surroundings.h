@@ -22,9 +22,9 @@ namespace live_cluster {
  */
 class MapSurroundings {
 public:
-  /** \param leaf voxel side, metres (default 0.02: a room in ~10^5 points)
+  /** \param leaf voxel side, metres (default 0.01: a tabletop in ~10^5 points)
    * \param max_points beyond this the leaf doubles (default 10^6) */
-  explicit MapSurroundings (float leaf = 0.02f, std::size_t max_points = 1000000);
+  explicit MapSurroundings (float leaf = 0.01f, std::size_t max_points = 1000000);
 
   /** \brief Adds the finite points of a keyframe cloud in the world frame. */
   template <typename PointT>
