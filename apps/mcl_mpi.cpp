@@ -890,6 +890,182 @@ private:
 };
 
 // ------------------------------------------------------------ the program
+/** Rank 0 reads and checks the graph into the start matrix (outer, inner,
+ * values0: whole columns); every rank learns n, or that it failed. */
+bool
+readGraph (const std::string& input,
+           pcl::live_cluster::AbcGraph& graph,
+           std::vector<Index>& outer,
+           std::vector<int>& inner,
+           std::vector<float>& values0,
+           Index& n,
+           std::string& error)
+{
+  bool ok = true;
+  if (g_rank == 0) {
+    ok = pcl::live_cluster::readAbcGraph (input, graph, error);
+    if (ok && graph.adjacency.rows() >= std::numeric_limits<int>::max() / 2) {
+      ok = false;
+      error = input + ": too many nodes";
+    }
+    if (ok) {
+      n = graph.adjacency.rows();
+      buildStart (graph.adjacency, outer, inner, values0);
+      graph.adjacency = Eigen::SparseMatrix<double>();
+    }
+  }
+  if (!allOk (ok))
+    return false;
+  MPI_Bcast (&n, 1, MPI_INT64_T, 0, MPI_COMM_WORLD);
+  return true;
+}
+
+/** Rank 0's start matrix scattered as whole columns to their owners
+ * (cols1d); rank 0's copy is freed. */
+bool
+scatterColumns (const std::string& input,
+                const Blocks& cols1d,
+                Index n,
+                std::vector<Index>& outer,
+                std::vector<int>& inner,
+                std::vector<float>& values0,
+                LocalColumns& m,
+                std::string& error)
+{
+  m.first = cols1d.start (g_rank);
+  const Index my_cols = cols1d.size (g_rank);
+  std::vector<int> col_counts (g_size), col_displ (g_size), nz_counts (g_size),
+      nz_displ (g_size);
+  std::vector<Index> lengths;
+  bool fits = true;
+  if (g_rank == 0) {
+    lengths.resize (n);
+    for (Index j = 0; j < n; ++j)
+      lengths[j] = outer[j + 1] - outer[j];
+    for (int r = 0; r < g_size; ++r) {
+      col_counts[r] = static_cast<int> (cols1d.size (r));
+      col_displ[r] = static_cast<int> (cols1d.start (r));
+      const Index nz =
+          outer[cols1d.start (r) + cols1d.size (r)] - outer[cols1d.start (r)];
+      fits = fits && outer[n] < std::numeric_limits<int>::max();
+      nz_counts[r] = static_cast<int> (nz);
+      nz_displ[r] = static_cast<int> (outer[cols1d.start (r)]);
+    }
+  }
+  if (!allOk (fits)) {
+    error = input + ": more than 2^31 matrix entries: too large for this tool";
+    return false;
+  }
+  std::vector<Index> my_lengths (my_cols);
+  MPI_Scatterv (lengths.data(),
+                col_counts.data(),
+                col_displ.data(),
+                MPI_INT64_T,
+                my_lengths.data(),
+                static_cast<int> (my_cols),
+                MPI_INT64_T,
+                0,
+                MPI_COMM_WORLD);
+  m.ptr.assign (my_cols + 1, 0);
+  for (Index c = 0; c < my_cols; ++c)
+    m.ptr[c + 1] = m.ptr[c] + my_lengths[c];
+  m.rows.resize (m.ptr[my_cols]);
+  m.vals.resize (m.ptr[my_cols]);
+  MPI_Scatterv (inner.data(),
+                nz_counts.data(),
+                nz_displ.data(),
+                MPI_INT,
+                m.rows.data(),
+                static_cast<int> (m.rows.size()),
+                MPI_INT,
+                0,
+                MPI_COMM_WORLD);
+  MPI_Scatterv (values0.data(),
+                nz_counts.data(),
+                nz_displ.data(),
+                MPI_FLOAT,
+                m.vals.data(),
+                static_cast<int> (m.vals.size()),
+                MPI_FLOAT,
+                0,
+                MPI_COMM_WORLD);
+  std::vector<Index>().swap (outer);
+  std::vector<int>().swap (inner);
+  std::vector<float>().swap (values0);
+  return true;
+}
+
+/** The limit matrix gathered on rank 0 and its clusters read off (largest
+ * first); empty on the other ranks. */
+std::vector<std::vector<int>>
+gatherClusters (const Blocks& cols1d, Index n, const LocalColumns& m)
+{
+  const Index my_cols = cols1d.size (g_rank);
+  std::vector<std::vector<int>> clusters;
+  std::vector<Index> lengths (my_cols);
+  for (Index c = 0; c < my_cols; ++c)
+    lengths[c] = m.ptr[c + 1] - m.ptr[c];
+  int my_nz = static_cast<int> (m.rows.size());
+  std::vector<int> col_counts (g_size), col_displ (g_size), nz_counts (g_size),
+      nz_displ (g_size + 1, 0);
+  for (int r = 0; r < g_size; ++r) {
+    col_counts[r] = static_cast<int> (cols1d.size (r));
+    col_displ[r] = static_cast<int> (cols1d.start (r));
+  }
+  MPI_Gather (&my_nz, 1, MPI_INT, nz_counts.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
+  for (int r = 0; r < g_size; ++r)
+    nz_displ[r + 1] = nz_displ[r] + nz_counts[r];
+  std::vector<Index> all_lengths (g_rank == 0 ? n : 0);
+  std::vector<int> rows (g_rank == 0 ? nz_displ[g_size] : 0);
+  std::vector<float> vals (rows.size());
+  MPI_Gatherv (lengths.data(),
+               static_cast<int> (my_cols),
+               MPI_INT64_T,
+               all_lengths.data(),
+               col_counts.data(),
+               col_displ.data(),
+               MPI_INT64_T,
+               0,
+               MPI_COMM_WORLD);
+  MPI_Gatherv (m.rows.data(),
+               my_nz,
+               MPI_INT,
+               rows.data(),
+               nz_counts.data(),
+               nz_displ.data(),
+               MPI_INT,
+               0,
+               MPI_COMM_WORLD);
+  MPI_Gatherv (m.vals.data(),
+               my_nz,
+               MPI_FLOAT,
+               vals.data(),
+               nz_counts.data(),
+               nz_displ.data(),
+               MPI_FLOAT,
+               0,
+               MPI_COMM_WORLD);
+  if (g_rank == 0) {
+    std::vector<Index> all_outer (n + 1, 0);
+    for (Index j = 0; j < n; ++j)
+      all_outer[j + 1] = all_outer[j] + all_lengths[j];
+    clusters = interpret (static_cast<int> (n), all_outer, rows, vals);
+    pcl::live_cluster::sortClusters (clusters);
+  }
+  return clusters;
+}
+
+/** Peak memory over the ranks, KiB (on rank 0). */
+void
+peakRss (long& min_rss, long& max_rss)
+{
+  struct rusage usage;
+  getrusage (RUSAGE_SELF, &usage);
+  long my_rss = usage.ru_maxrss;
+  MPI_Reduce (&my_rss, &min_rss, 1, MPI_LONG, MPI_MIN, 0, MPI_COMM_WORLD);
+  MPI_Reduce (&my_rss, &max_rss, 1, MPI_LONG, MPI_MAX, 0, MPI_COMM_WORLD);
+}
+
 int
 run (int argc, char** argv)
 {
@@ -917,31 +1093,14 @@ run (int argc, char** argv)
         std::to_string (g_size));
 
   const double t_start = MPI_Wtime();
-  // Rank 0 reads and checks the graph; the others learn whether it worked.
   pcl::live_cluster::AbcGraph graph;
   std::vector<Index> outer;
   std::vector<int> inner;
   std::vector<float> values0;
   Index n = 0;
-  {
-    std::string error;
-    bool ok = true;
-    if (g_rank == 0) {
-      ok = pcl::live_cluster::readAbcGraph (input, graph, error);
-      if (ok && graph.adjacency.rows() >= std::numeric_limits<int>::max() / 2) {
-        ok = false;
-        error = input + ": too many nodes";
-      }
-      if (ok) {
-        n = graph.adjacency.rows();
-        buildStart (graph.adjacency, outer, inner, values0);
-        graph.adjacency = Eigen::SparseMatrix<double>();
-      }
-    }
-    if (!allOk (ok))
-      return fail (error);
-  }
-  MPI_Bcast (&n, 1, MPI_INT64_T, 0, MPI_COMM_WORLD);
+  std::string error;
+  if (!readGraph (input, graph, outer, inner, values0, n, error))
+    return fail (error);
   const double t_read = MPI_Wtime();
   if (g_rank == 0 && !quiet)
     print_info (
@@ -956,71 +1115,11 @@ run (int argc, char** argv)
         side,
         1e3 * (t_read - t_start));
 
-  // Scatter whole columns to their owners.
   const Blocks cols1d (n, g_size);
   LocalColumns m;
-  m.first = cols1d.start (g_rank);
-  const Index my_cols = cols1d.size (g_rank);
-  {
-    std::vector<int> col_counts (g_size), col_displ (g_size), nz_counts (g_size),
-        nz_displ (g_size);
-    std::vector<Index> lengths;
-    bool fits = true;
-    if (g_rank == 0) {
-      lengths.resize (n);
-      for (Index j = 0; j < n; ++j)
-        lengths[j] = outer[j + 1] - outer[j];
-      for (int r = 0; r < g_size; ++r) {
-        col_counts[r] = static_cast<int> (cols1d.size (r));
-        col_displ[r] = static_cast<int> (cols1d.start (r));
-        const Index nz =
-            outer[cols1d.start (r) + cols1d.size (r)] - outer[cols1d.start (r)];
-        fits = fits && outer[n] < std::numeric_limits<int>::max();
-        nz_counts[r] = static_cast<int> (nz);
-        nz_displ[r] = static_cast<int> (outer[cols1d.start (r)]);
-      }
-    }
-    if (!allOk (fits))
-      return fail (input + ": more than 2^31 matrix entries: too large for this tool");
-    std::vector<Index> my_lengths (my_cols);
-    MPI_Scatterv (lengths.data(),
-                  col_counts.data(),
-                  col_displ.data(),
-                  MPI_INT64_T,
-                  my_lengths.data(),
-                  static_cast<int> (my_cols),
-                  MPI_INT64_T,
-                  0,
-                  MPI_COMM_WORLD);
-    m.ptr.assign (my_cols + 1, 0);
-    for (Index c = 0; c < my_cols; ++c)
-      m.ptr[c + 1] = m.ptr[c] + my_lengths[c];
-    m.rows.resize (m.ptr[my_cols]);
-    m.vals.resize (m.ptr[my_cols]);
-    MPI_Scatterv (inner.data(),
-                  nz_counts.data(),
-                  nz_displ.data(),
-                  MPI_INT,
-                  m.rows.data(),
-                  static_cast<int> (m.rows.size()),
-                  MPI_INT,
-                  0,
-                  MPI_COMM_WORLD);
-    MPI_Scatterv (values0.data(),
-                  nz_counts.data(),
-                  nz_displ.data(),
-                  MPI_FLOAT,
-                  m.vals.data(),
-                  static_cast<int> (m.vals.size()),
-                  MPI_FLOAT,
-                  0,
-                  MPI_COMM_WORLD);
-    std::vector<Index>().swap (outer);
-    std::vector<int>().swap (inner);
-    std::vector<float>().swap (values0);
-  }
+  if (!scatterColumns (input, cols1d, n, outer, inner, values0, m, error))
+    return fail (error);
 
-  // Iterate.
   const double t_iter = MPI_Wtime();
   Stats stats;
   {
@@ -1029,72 +1128,11 @@ run (int argc, char** argv)
     mcl.run (m, stats);
   }
   const double t_gather = MPI_Wtime();
-
-  // Gather the limit matrix on rank 0 and read the clusters off it.
-  std::vector<std::vector<int>> clusters;
-  {
-    std::vector<Index> lengths (my_cols);
-    for (Index c = 0; c < my_cols; ++c)
-      lengths[c] = m.ptr[c + 1] - m.ptr[c];
-    int my_nz = static_cast<int> (m.rows.size());
-    std::vector<int> col_counts (g_size), col_displ (g_size), nz_counts (g_size),
-        nz_displ (g_size + 1, 0);
-    for (int r = 0; r < g_size; ++r) {
-      col_counts[r] = static_cast<int> (cols1d.size (r));
-      col_displ[r] = static_cast<int> (cols1d.start (r));
-    }
-    MPI_Gather (&my_nz, 1, MPI_INT, nz_counts.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
-    for (int r = 0; r < g_size; ++r)
-      nz_displ[r + 1] = nz_displ[r] + nz_counts[r];
-    std::vector<Index> all_lengths (g_rank == 0 ? n : 0);
-    std::vector<int> rows (g_rank == 0 ? nz_displ[g_size] : 0);
-    std::vector<float> vals (rows.size());
-    MPI_Gatherv (lengths.data(),
-                 static_cast<int> (my_cols),
-                 MPI_INT64_T,
-                 all_lengths.data(),
-                 col_counts.data(),
-                 col_displ.data(),
-                 MPI_INT64_T,
-                 0,
-                 MPI_COMM_WORLD);
-    MPI_Gatherv (m.rows.data(),
-                 my_nz,
-                 MPI_INT,
-                 rows.data(),
-                 nz_counts.data(),
-                 nz_displ.data(),
-                 MPI_INT,
-                 0,
-                 MPI_COMM_WORLD);
-    MPI_Gatherv (m.vals.data(),
-                 my_nz,
-                 MPI_FLOAT,
-                 vals.data(),
-                 nz_counts.data(),
-                 nz_displ.data(),
-                 MPI_FLOAT,
-                 0,
-                 MPI_COMM_WORLD);
-    if (g_rank == 0) {
-      std::vector<Index> all_outer (n + 1, 0);
-      for (Index j = 0; j < n; ++j)
-        all_outer[j + 1] = all_outer[j] + all_lengths[j];
-      clusters = interpret (static_cast<int> (n), all_outer, rows, vals);
-      pcl::live_cluster::sortClusters (clusters);
-    }
-  }
+  const std::vector<std::vector<int>> clusters = gatherClusters (cols1d, n, m);
   const double t_write = MPI_Wtime();
-
-  // Peak memory of every rank.
-  struct rusage usage;
-  getrusage (RUSAGE_SELF, &usage);
-  long my_rss = usage.ru_maxrss, min_rss = 0, max_rss = 0; // KiB
-  MPI_Reduce (&my_rss, &min_rss, 1, MPI_LONG, MPI_MIN, 0, MPI_COMM_WORLD);
-  MPI_Reduce (&my_rss, &max_rss, 1, MPI_LONG, MPI_MAX, 0, MPI_COMM_WORLD);
-
+  long min_rss = 0, max_rss = 0;
+  peakRss (min_rss, max_rss);
   bool ok = true;
-  std::string error;
   if (g_rank == 0) {
     if (!quiet)
       print_info (stderr,

@@ -264,6 +264,118 @@ rewrite (int argc, char** argv)
   return 0;
 }
 
+namespace {
+/** The options of keyframe and sequence modes. */
+struct RenderOptions {
+  std::string mode, target;
+  int frames = 40, seed = 42;
+  std::vector<plc::CameraPath> paths;
+  std::string mask_spec;
+  plc::MaskSpoiling spoiling;
+};
+
+/** -frames, -seed, -path and -masks; false after printing why. */
+bool
+parseRenderOptions (int argc, char** argv, RenderOptions& o)
+{
+  parse_argument (argc, argv, "-frames", o.frames);
+  parse_argument (argc, argv, "-seed", o.seed);
+  if (o.frames < 1) {
+    print_error ("-frames must be at least 1.\n");
+    return false;
+  }
+  if (o.seed < 0) {
+    print_error ("-seed must be non-negative.\n");
+    return false;
+  }
+  std::string path_name = o.mode == "keyframe" ? "sweep" : "all";
+  parse_argument (argc, argv, "-path", path_name);
+  plc::CameraPath one;
+  if (path_name == "all" && o.mode == "sequence")
+    o.paths = plc::allCameraPaths();
+  else if (plc::parseCameraPath (path_name, one))
+    o.paths.push_back (one);
+  else {
+    print_error ("Unknown path '%s': use sweep, orbit, dolly, topdown, approach%s.\n",
+                 path_name.c_str(),
+                 o.mode == "sequence" ? " or all" : "");
+    return false;
+  }
+  parse_argument (argc, argv, "-masks", o.mask_spec);
+  if (!o.mask_spec.empty()) {
+    std::string error;
+    if (o.mode != "sequence") {
+      print_error ("-masks applies to sequence mode.\n");
+      return false;
+    }
+    if (!plc::parseMaskSpoiling (o.mask_spec, o.spoiling, &error)) {
+      print_error ("-masks: %s\n", error.c_str());
+      return false;
+    }
+  }
+  return true;
+}
+
+/** keyframe mode: one frame of the path as a labelled organized PCD. */
+int
+keyframeMode (int argc,
+              char** argv,
+              const RenderOptions& o,
+              const plc::SyntheticScene& scene)
+{
+  if (fs::path (o.target).extension() != ".pcd") {
+    print_error ("keyframe needs an output file ending in .pcd, got '%s'.\n",
+                 o.target.c_str());
+    return -1;
+  }
+  int frame_index = o.frames / 2;
+  parse_argument (argc, argv, "-frame", frame_index);
+  if (frame_index < 0 || frame_index >= o.frames) {
+    print_error (
+        "-frame must be in [0, %d) (the path has %d frames).\n", o.frames, o.frames);
+    return -1;
+  }
+  std::string image_path;
+  parse_argument (argc, argv, "-image", image_path);
+  // Checked before rendering, so a typo in the folder fails at once and clearly.
+  for (const std::string& file : {o.target, image_path}) {
+    const fs::path parent = fs::path (file).parent_path();
+    std::error_code ec;
+    if (!file.empty() && !parent.empty() && !fs::is_directory (parent, ec)) {
+      print_error ("%s: the output folder %s does not exist.\n",
+                   file.c_str(),
+                   parent.string().c_str());
+      return -1;
+    }
+  }
+  return writeKeyframe (
+             scene, o.paths.front(), o.frames, frame_index, o.target, image_path)
+             ? 0
+             : -1;
+}
+
+/** sequence mode: the frames of each path P in OUTDIR/P. */
+int
+sequenceMode (const RenderOptions& o, const plc::SyntheticScene& scene)
+{
+  TicToc total;
+  total.tic();
+  for (plc::CameraPath p : o.paths) {
+    // One rule for one path or all: the frames of path P go to OUTDIR/P.
+    const std::string dir = (fs::path (o.target) / plc::cameraPathName (p)).string();
+    if (!writeSequence (
+            scene, p, o.frames, dir, o.mask_spec.empty() ? nullptr : &o.spoiling))
+      return -1;
+  }
+  if (o.paths.size() > 1) {
+    print_info ("Wrote %zu sequences in ", o.paths.size());
+    print_value ("%g", total.toc());
+    print_info (" ms\n");
+  }
+  return 0;
+}
+} // namespace
+
 int
 main (int argc, char** argv)
 {
@@ -274,97 +386,18 @@ main (int argc, char** argv)
     printHelp (argv[0]);
     return find_switch (argc, argv, "-h") ? 0 : -1; // help is not an error
   }
-  const std::string mode = argv[1], target = argv[2];
-  if (mode == "rewrite")
+  RenderOptions o;
+  o.mode = argv[1];
+  o.target = argv[2];
+  if (o.mode == "rewrite")
     return rewrite (argc, argv);
-  if (mode != "keyframe" && mode != "sequence") {
-    print_error ("Unknown mode '%s': use keyframe or sequence.\n", mode.c_str());
+  if (o.mode != "keyframe" && o.mode != "sequence") {
+    print_error ("Unknown mode '%s': use keyframe or sequence.\n", o.mode.c_str());
     return -1;
   }
-  int frames = 40, seed = 42;
-  parse_argument (argc, argv, "-frames", frames);
-  parse_argument (argc, argv, "-seed", seed);
-  if (frames < 1) {
-    print_error ("-frames must be at least 1.\n");
+  if (!parseRenderOptions (argc, argv, o))
     return -1;
-  }
-  if (seed < 0) {
-    print_error ("-seed must be non-negative.\n");
-    return -1;
-  }
-  std::string path_name = mode == "keyframe" ? "sweep" : "all";
-  parse_argument (argc, argv, "-path", path_name);
-  std::vector<plc::CameraPath> paths;
-  plc::CameraPath one;
-  if (path_name == "all" && mode == "sequence")
-    paths = plc::allCameraPaths();
-  else if (plc::parseCameraPath (path_name, one))
-    paths.push_back (one);
-  else {
-    print_error ("Unknown path '%s': use sweep, orbit, dolly, topdown, approach%s.\n",
-                 path_name.c_str(),
-                 mode == "sequence" ? " or all" : "");
-    return -1;
-  }
-  const plc::SyntheticScene scene (static_cast<std::uint32_t> (seed));
-  std::string mask_spec;
-  plc::MaskSpoiling spoiling;
-  parse_argument (argc, argv, "-masks", mask_spec);
-  if (!mask_spec.empty()) {
-    std::string error;
-    if (mode != "sequence") {
-      print_error ("-masks applies to sequence mode.\n");
-      return -1;
-    }
-    if (!plc::parseMaskSpoiling (mask_spec, spoiling, &error)) {
-      print_error ("-masks: %s\n", error.c_str());
-      return -1;
-    }
-  }
-
-  if (mode == "keyframe") {
-    if (fs::path (target).extension() != ".pcd") {
-      print_error ("keyframe needs an output file ending in .pcd, got '%s'.\n",
-                   target.c_str());
-      return -1;
-    }
-    int frame_index = frames / 2;
-    parse_argument (argc, argv, "-frame", frame_index);
-    if (frame_index < 0 || frame_index >= frames) {
-      print_error (
-          "-frame must be in [0, %d) (the path has %d frames).\n", frames, frames);
-      return -1;
-    }
-    std::string image_path;
-    parse_argument (argc, argv, "-image", image_path);
-    // Checked before rendering, so a typo in the folder fails at once and clearly.
-    for (const std::string& file : {target, image_path}) {
-      const fs::path parent = fs::path (file).parent_path();
-      std::error_code ec;
-      if (!file.empty() && !parent.empty() && !fs::is_directory (parent, ec)) {
-        print_error ("%s: the output folder %s does not exist.\n",
-                     file.c_str(),
-                     parent.string().c_str());
-        return -1;
-      }
-    }
-    return writeKeyframe (scene, paths.front(), frames, frame_index, target, image_path)
-               ? 0
-               : -1;
-  }
-
-  TicToc total;
-  total.tic();
-  for (plc::CameraPath p : paths) {
-    // One rule for one path or all: the frames of path P go to OUTDIR/P.
-    const std::string dir = (fs::path (target) / plc::cameraPathName (p)).string();
-    if (!writeSequence (scene, p, frames, dir, mask_spec.empty() ? nullptr : &spoiling))
-      return -1;
-  }
-  if (paths.size() > 1) {
-    print_info ("Wrote %zu sequences in ", paths.size());
-    print_value ("%g", total.toc());
-    print_info (" ms\n");
-  }
-  return 0;
+  const plc::SyntheticScene scene (static_cast<std::uint32_t> (o.seed));
+  return o.mode == "keyframe" ? keyframeMode (argc, argv, o, scene)
+                              : sequenceMode (o, scene);
 }

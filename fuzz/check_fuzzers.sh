@@ -3,7 +3,7 @@
 #   fuzz/check_fuzzers.sh BUILD_DIR [RUNS] [SEED] [TARGET...]
 # For each target: (1) every input of fuzz/regressions/<target>/ and
 # fuzz/corpus/<target>/ once (libFuzzer given files runs them and stops);
-# (2) RUNS (default 10000) mutations from that corpus with -seed=SEED
+# (2) RUNS (default 10000; fuzz_checkpoint a fifth) mutations from that corpus with -seed=SEED
 # (default 1), the seeds listed in a fixed order (-seed_inputs; libFuzzer
 # would take a directory in readdir order) and no time-based options
 # (-reload=0, no -max_total_time), address-space randomisation off
@@ -72,10 +72,14 @@ for t in "${targets[@]}"; do
   list=$ci/$t.seeds
   (IFS=,; echo "${inputs[*]}") >"$list"
   log=$ci/logs/$t.log
-  "${no_aslr[@]}" "$exe" "$work" -seed_inputs=@"$list" -seed="$seed" -runs="$runs" -reload=0 "${limits[@]}" \
+  # The checkpoint target saves and reloads two checkpoints per input (about
+  # 20 ms under ASan, against well under 1 ms for the others): a fifth of the runs.
+  target_runs=$runs
+  [ "$t" = fuzz_checkpoint ] && target_runs=$(( (runs + 4) / 5 ))
+  "${no_aslr[@]}" "$exe" "$work" -seed_inputs=@"$list" -seed="$seed" -runs="$target_runs" -reload=0 "${limits[@]}" \
     -print_final_stats=1 -artifact_prefix="$crashes/" >"$log" 2>&1
   rc=$?
-  echo "== $t: $runs runs, -seed=$seed (exit $rc, log: $log)"
+  echo "== $t: $target_runs runs, -seed=$seed (exit $rc, log: $log)"
   grep -E '^stat::(number_of_executed_units|new_units_added|peak_rss_mb)' "$log"
   if [ $rc -ne 0 ]; then
     echo "$t: FAILED; inputs in $crashes:" >&2

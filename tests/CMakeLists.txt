@@ -62,19 +62,22 @@ set(PLC_TEST_PCH_HEADERS
   <pcl/console/print.h> <pcl/search/kdtree.h> <Eigen/Core> <Eigen/Geometry> <Eigen/Sparse>
   <opencv2/core.hpp> <opencv2/imgproc.hpp> <filesystem> <fstream> <map> <memory> <sstream>
   <string> <vector>)
-set(plc_test_pch_owner "")
+# The header is built by a program of its own (no test in it): reused from
+# a test, it would make every other test depend on that one, and the TSan
+# tree, which builds three suites, would build and run a fourth.
+if(PLC_PRECOMPILED_TEST_HEADERS)
+  add_executable(plc_test_pch_owner pch_owner.cpp)
+  target_link_libraries(plc_test_pch_owner PRIVATE pcl_live_cluster plc_test_support GTest::gtest_main)
+  target_compile_options(plc_test_pch_owner PRIVATE ${PLC_WARNINGS})
+  target_precompile_headers(plc_test_pch_owner PRIVATE ${PLC_TEST_PCH_HEADERS})
+endif()
 foreach(src ${PLC_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE pcl_live_cluster plc_test_support GTest::gtest_main)
   target_compile_options(${name} PRIVATE ${PLC_WARNINGS})
   if(PLC_PRECOMPILED_TEST_HEADERS AND NOT name STREQUAL "test_header_only")
-    if(plc_test_pch_owner)
-      target_precompile_headers(${name} REUSE_FROM ${plc_test_pch_owner})
-    else()
-      target_precompile_headers(${name} PRIVATE ${PLC_TEST_PCH_HEADERS})
-      set(plc_test_pch_owner ${name})
-    endif()
+    target_precompile_headers(${name} REUSE_FROM plc_test_pch_owner)
   endif()
   gtest_discover_tests(${name} WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
     TEST_LIST ${name}_TESTS

@@ -1,5 +1,6 @@
 // Pictures: the cluster palette, keyframe overlays, timing plots, trajectory
 // readers, the headless display and pcl_live_cluster_render run as a user runs it.
+#include <pcl/common/colors.h>
 #include <pcl/io/pcd_io.h>
 
 #include <opencv2/imgcodecs.hpp>
@@ -90,41 +91,47 @@ checkTwoClusterRender (const fs::path& png, int width, int height)
 
 TEST (ClusterPalette, IsAFixedFunctionOfTheId)
 {
-  // Fixed values: the same id must look the same in every run and build.
-  EXPECT_EQ (plc::clusterColour (0), (plc::PaletteColour{230, 25, 75}));
-  EXPECT_EQ (plc::clusterColour (1), (plc::PaletteColour{60, 180, 75}));
-  // The last table entries (19, 20) and ids beyond the table of 21 (hashed
-  // hue), recorded from this implementation: a change of the palette or of
-  // its hash changes them (the old test compared clusterColour (1000) with
-  // itself).
-  EXPECT_EQ (plc::clusterColour (19), (plc::PaletteColour{200, 80, 40}));
-  EXPECT_EQ (plc::clusterColour (20), (plc::PaletteColour{140, 160, 255}));
-  EXPECT_EQ (plc::clusterColour (21), (plc::PaletteColour{237, 102, 88}));
-  EXPECT_EQ (plc::clusterColour (1000), (plc::PaletteColour{208, 124, 57}));
-  EXPECT_EQ (plc::clusterColour (123456), (plc::PaletteColour{201, 116, 88}));
-  EXPECT_EQ (plc::clusterColour (4000000000u), (plc::PaletteColour{249, 150, 76}));
+  // PCL's Glasbey LUT in its order, the illegible entries left out: its first
+  // two colours, then (index 8, grey) skipped.
+  EXPECT_EQ (plc::clusterColour (0), (plc::PaletteColour{77, 175, 74}));
+  EXPECT_EQ (plc::clusterColour (1), (plc::PaletteColour{228, 26, 28}));
+  EXPECT_EQ (plc::clusterColour (7), (plc::PaletteColour{247, 129, 191}));
+  EXPECT_EQ (plc::clusterColour (8), (plc::PaletteColour{0, 0, 255}));
+  std::size_t legible = 0;
+  for (std::size_t i = 0; i < pcl::GlasbeyLUT::size(); ++i) {
+    const pcl::RGB c = pcl::GlasbeyLUT::at (i);
+    const int high = std::max ({c.r, c.g, c.b}), low = std::min ({c.r, c.g, c.b});
+    legible += high >= 150 && low <= 200 && high - low >= 60;
+  }
+  EXPECT_EQ (plc::clusterPaletteTableSize(), legible);
+  EXPECT_GT (plc::clusterPaletteTableSize(), 100u);
+  // Ids beyond the table wrap around it.
+  const auto n = static_cast<std::uint32_t> (plc::clusterPaletteTableSize());
+  EXPECT_EQ (plc::clusterColour (n + 3), plc::clusterColour (3));
+  EXPECT_EQ (plc::clusterColour (4000000000u), plc::clusterColour (4000000000u % n));
   EXPECT_EQ (plc::unlabelledColour(), (plc::PaletteColour{128, 128, 128}));
   EXPECT_EQ (plc::clusterColour (plc::kUnlabelled), plc::unlabelledColour());
-  EXPECT_EQ (plc::clusterPaletteTableSize(), 21u);
 }
 
-TEST (ClusterPalette, TableColoursAreWellSeparated)
+TEST (ClusterPalette, ColoursAreLegibleAndTheFirstOnesWellSeparated)
 {
-  const std::size_t n = plc::clusterPaletteTableSize();
-  for (std::size_t a = 0; a < n; ++a)
-    for (std::size_t b = a + 1; b < n; ++b) {
-      const auto ca = plc::clusterColour (static_cast<std::uint32_t> (a));
-      const auto cb = plc::clusterColour (static_cast<std::uint32_t> (b));
+  // The low ids are the long-lived, large clusters: the first 20 colours are
+  // more than 40 apart in RGB.
+  for (std::uint32_t a = 0; a < 20; ++a)
+    for (std::uint32_t b = a + 1; b < 20; ++b) {
+      const auto ca = plc::clusterColour (a), cb = plc::clusterColour (b);
       const double d =
           std::sqrt (std::pow (ca.r - cb.r, 2) + std::pow (ca.g - cb.g, 2) +
                      std::pow (ca.b - cb.b, 2));
       EXPECT_GT (d, 40.0) << a << " vs " << b;
     }
-  // Beyond the table: consecutive ids still differ, and none is black.
-  for (std::uint32_t id = static_cast<std::uint32_t> (n); id < 500; ++id) {
+  // Every colour: consecutive ids differ, none dark, none grey like the
+  // unlabelled features.
+  for (std::uint32_t id = 0; id < 500; ++id) {
     const auto c = plc::clusterColour (id), next = plc::clusterColour (id + 1);
     EXPECT_NE (c, next) << id;
-    EXPECT_GT (std::max ({c.r, c.g, c.b}), 150) << id;
+    EXPECT_GE (std::max ({c.r, c.g, c.b}), 150) << id;
+    EXPECT_GE (std::max ({c.r, c.g, c.b}) - std::min ({c.r, c.g, c.b}), 60) << id;
   }
 }
 

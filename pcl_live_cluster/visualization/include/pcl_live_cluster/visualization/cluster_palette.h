@@ -27,18 +27,15 @@ struct PaletteColour {
   }
 };
 
-/** \brief Number of hand-picked colours used for the ids 0 .. size - 1. */
+/** \brief Number of colours of the palette: pcl::GlasbeyLUT without the
+ * entries too dark, too light or too grey to show on the renders. */
 std::size_t
 clusterPaletteTableSize ();
 
-/** \brief The colour of persistent cluster id \a id.
- *
- * A pure function of \a id, so the same id has the same colour in every frame
- * and every run. Ids below clusterPaletteTableSize() come from a fixed table
- * of well-separated, medium-to-light colours (legible on dark and on white
- * backgrounds, none near grey); larger ids step the hue by the golden ratio
- * from a hash of the id, with saturation and value varied by the same hash.
- */
+/** \brief The colour of persistent cluster id \a id: entry id modulo
+ * clusterPaletteTableSize() of the palette, in Glasbey's order (the most
+ * distinct colours first), so the same id has the same colour in every frame,
+ * run and picture. */
 PaletteColour
 clusterColour (std::uint32_t id);
 
