@@ -6,7 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include <pcl_live_cluster/io/csv_line.h>
+#include <pcl_live_cluster/io/run_output.h>
 #include <pcl_live_cluster/visualization/cluster_palette.h>
 #include <pcl_live_cluster/visualization/keyframe_overlay.h>
 
@@ -381,45 +381,21 @@ drawClusteringStages (const cv::Mat& image,
 bool
 readTimingsCsv (const std::string& path, TimingSamples& samples, std::string* error)
 {
-  static const char* method = "readTimingsCsv";
-  std::ifstream in (path);
-  if (!in)
-    return setError (error, method, path + ": cannot read");
+  // The run output's one reader (io/run_output.h), which names file and line.
+  std::vector<TimingRow> rows;
+  std::string why;
+  if (!readTimings (path, rows, &why))
+    return setError (error, "readTimingsCsv", why);
   samples = TimingSamples();
-  std::string line;
-  std::size_t line_no = 0;
-  bool header = false;
-  while (std::getline (in, line)) {
-    ++line_no;
-    if (line.empty() || line == "\r")
-      continue;
-    if (line.rfind ("type,", 0) == 0) {
-      header = true;
-      continue;
-    }
-    auto cells = splitCsvLine (line);
-    cells.resize (std::max<std::size_t> (cells.size(), 9)); // the format has 9 columns
-    const std::string where = path + ":" + std::to_string (line_no);
-    if (cells[0] != "keyframe" && cells[0] != "global")
-      continue;
-    double features = 0.0, ms = 0.0;
-    if (!parseCsvNumber (cells[3], features) || !parseCsvNumber (cells[6], ms))
-      return setError (error,
-                       method,
-                       where +
-                           ": features (column 4) and ms (column 7) must be numbers");
-    if (cells[0] == "keyframe")
-      samples.keyframe.emplace_back (features, ms);
+  for (const auto& r : rows) {
+    const double features = static_cast<double> (r.features);
+    if (r.type == TimingRow::Type::Keyframe)
+      samples.keyframe.emplace_back (features, r.ms);
     else {
-      samples.mcl.emplace_back (features, ms);
-      double graph_ms = 0.0;
-      if (parseCsvNumber (cells[7], graph_ms))
-        samples.graph.emplace_back (features, graph_ms);
+      samples.mcl.emplace_back (features, r.ms);
+      samples.graph.emplace_back (features, r.graph_ms);
     }
   }
-  if (!header)
-    return setError (
-        error, method, path + ": no header 'type,index,keyframes,features,...'");
   return true;
 }
 

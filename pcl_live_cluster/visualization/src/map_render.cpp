@@ -27,7 +27,7 @@
 #include <vtkUnsignedCharArray.h>
 #include <vtkWindowToImageFilter.h>
 
-#include <pcl_live_cluster/io/csv_line.h>
+#include <pcl_live_cluster/io/run_output.h>
 #include <pcl_live_cluster/visualization/cluster_palette.h>
 #include <pcl_live_cluster/visualization/headless_display.h>
 #include <pcl_live_cluster/visualization/map_render.h>
@@ -242,59 +242,26 @@ readTrajectoryCsv (const std::string& path,
                    std::string* error)
 {
   static const std::string method = "readTrajectoryCsv";
-  std::ifstream in (path);
-  if (!in)
-    return setError (error, method, path + ": cannot read");
+  // The run output's one reader (io/run_output.h); the poses checked here.
+  std::vector<TrajectoryRow> rows;
+  std::string why;
+  if (!readTrajectoryRows (path, rows, &why))
+    return setError (error, method, why);
   poses.clear();
-  std::string line;
-  std::size_t line_no = 0;
-  bool header = false;
-  while (std::getline (in, line)) {
-    ++line_no;
-    if (line.empty() || line == "\r")
-      continue;
-    // A resumed run appends; the header may then appear again.
-    if (line.rfind ("keyframe,", 0) == 0) {
-      header = true;
-      continue;
-    }
-    std::vector<double> v;
-    for (const auto& cell : splitCsvLine (line)) {
-      double d = 0.0;
-      if (!parseCsvNumber (cell, d))
-        return setError (error,
-                         method,
-                         path + ":" + std::to_string (line_no) +
-                             ": not a finite number: '" + cell + "'");
-      v.push_back (d);
-    }
-    if (v.size() != 8)
-      return setError (error,
-                       method,
-                       path + ":" + std::to_string (line_no) + ": expected 8 columns " +
-                           "(keyframe,tx,ty,tz,qw,qx,qy,qz), got " +
-                           std::to_string (v.size()));
+  for (const auto& r : rows) {
     KeyframePose p;
-    p.keyframe = static_cast<int> (v[0]);
-    p.centre = Eigen::Vector3f (static_cast<float> (v[1]),
-                                static_cast<float> (v[2]),
-                                static_cast<float> (v[3]));
-    p.orientation = Eigen::Quaternionf (static_cast<float> (v[4]),
-                                        static_cast<float> (v[5]),
-                                        static_cast<float> (v[6]),
-                                        static_cast<float> (v[7]));
+    p.keyframe = static_cast<int> (r.keyframe);
+    p.centre = r.centre;
+    p.orientation = r.orientation;
     const float n = p.orientation.norm();
     if (!finite3 (p.centre) || !std::isfinite (n) || n < 1e-6f)
       return setError (error,
                        method,
-                       path + ":" + std::to_string (line_no) +
+                       path + ": keyframe " + std::to_string (r.keyframe) +
                            ": non-finite pose or zero quaternion");
     p.orientation.normalize();
     poses.push_back (p);
   }
-  if (!header)
-    return setError (
-        error, method, path + ": no header 'keyframe,tx,ty,tz,qw,qx,qy,qz'");
   std::stable_sort (
       poses.begin(), poses.end(), [] (const KeyframePose& a, const KeyframePose& b) {
         return a.keyframe < b.keyframe;

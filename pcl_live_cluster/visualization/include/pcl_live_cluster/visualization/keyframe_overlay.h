@@ -69,9 +69,9 @@ struct TimingSamples {
       graph; ///< (features in the global graph, graph-building ms), when logged
 };
 
-/** \brief Reads `timings.csv` (header `type,index,keyframes,features,edges,
- * clusters,ms,graph_ms,stability`). Unknown row types are skipped; rows with
- * a missing or non-numeric features / ms cell are refused. */
+/** \brief Reads `timings.csv` through the run output's reader
+ * (pcl::live_cluster::readTimings, io/run_output.h: the header first, whole
+ * rows, the file and line named on an error) into the plot's samples. */
 bool
 readTimingsCsv (const std::string& path,
                 TimingSamples& samples,

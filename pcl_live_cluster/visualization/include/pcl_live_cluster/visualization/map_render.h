@@ -73,8 +73,10 @@ renderMap (const pcl::PointCloud<pcl::PointXYZRGBL>& map,
            std::string* error = nullptr);
 
 /** \brief Reads `trajectory.csv` (header `keyframe,tx,ty,tz,qw,qx,qy,qz`,
- * camera-to-world, metres) as written by pcl_live_cluster_sequence.
- * Rows with non-finite values or a zero quaternion are refused. */
+ * camera-to-world, metres) as written by pcl_live_cluster_sequence, through
+ * the run output's reader (readTrajectoryRows, io/run_output.h); a
+ * non-finite pose or a zero quaternion is refused, poses come sorted by
+ * keyframe with unit quaternions. */
 bool
 readTrajectoryCsv (const std::string& path,
                    std::vector<KeyframePose>& poses,
