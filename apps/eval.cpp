@@ -688,15 +688,16 @@ public:
     parse_argument (argc, argv, "-dense_beta", beta_);
     parse_argument (argc, argv, "-dense_sigma", sigma_);
     parseEdgeOptions (argc, argv);
-    kc_.setAlpha (alpha_);
-    kc_.setBeta (beta_);
-    kc_.setSigmaFraction (sigma_);
-    kc_.setPatchSize (shared.patch);
-    kc_.setBinsPerChannel (shared.bins);
-    kc_.setPairwiseTerm (
-        [this] (const Cloud& c, const pcl::Indices& f, Eigen::Ref<Eigen::MatrixXf> d) {
-          edges_.apply (c, f, d);
-        });
+    // The dense preset, its depth-edge term run by KeyframeClustering itself,
+    // with the options read above.
+    plc::KeyframeClusteringParameters p = defaults;
+    p.alpha = alpha_;
+    p.beta = beta_;
+    p.sigma_fraction = sigma_;
+    p.patch_size = shared.patch;
+    p.bins_per_channel = shared.bins;
+    p.depth_edge = edges_.getParameters();
+    kc_.setParameters (p);
     // Level choice of dense mode (KeyframeClusteringParameters::dense ()): MinMaxCut
     // merges while the merged clusters' association is at least -dense_assoc;
     // -dense_aic brings back the AIC with -dense_beta (the previous dense mode).

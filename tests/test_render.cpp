@@ -41,6 +41,15 @@ countColour (
   return n;
 }
 
+/** An X display to render on: Xvfb to start one, or a working DISPLAY. */
+bool
+canRender ()
+{
+  const char* display = std::getenv ("DISPLAY");
+  return !plc::HeadlessDisplay::findXvfb().empty() ||
+         (display && plc::HeadlessDisplay::canOpen (display));
+}
+
 // Two clusters, label 0 at x = -1 and label 1 at x = +1, 3 m in front of
 // cameras that look along +Z (image right = world +X).
 fs::path
@@ -329,9 +338,7 @@ TEST (MapRender, ReadsTrajectoryCsvAndKeyframeViewpoints)
 
 TEST (MapRender, InProcessWithAPrivateDisplay)
 {
-  if (plc::HeadlessDisplay::findXvfb().empty() &&
-      !(std::getenv ("DISPLAY") &&
-        plc::HeadlessDisplay::canOpen (std::getenv ("DISPLAY")))) {
+  if (!canRender()) {
     if (plc_test::inCI())
       FAIL()
           << "CI=true but there is no X display and no Xvfb (setup.sh installs xvfb)";
@@ -403,9 +410,7 @@ TEST (MapRender, InProcessWithAPrivateDisplay)
 
 TEST (MapRender, SurroundingsAndOutlinesShowTheClustersInTheirScene)
 {
-  if (plc::HeadlessDisplay::findXvfb().empty() &&
-      !(std::getenv ("DISPLAY") &&
-        plc::HeadlessDisplay::canOpen (std::getenv ("DISPLAY")))) {
+  if (!canRender()) {
     if (plc_test::inCI())
       FAIL()
           << "CI=true but there is no X display and no Xvfb (setup.sh installs xvfb)";

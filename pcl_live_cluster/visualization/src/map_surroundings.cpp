@@ -16,14 +16,8 @@ MapSurroundings::MapSurroundings (float leaf, std::size_t max_points)
 {}
 
 void
-MapSurroundings::addRgb (const pcl::PointCloud<pcl::PointXYZRGB>& cloud)
+MapSurroundings::addFinite (const pcl::PointCloud<pcl::PointXYZRGB>::Ptr& finite)
 {
-  // Each keyframe filtered on its own first: an RGB-D frame is 3 10^5 points.
-  pcl::PointCloud<pcl::PointXYZRGB>::Ptr finite (new pcl::PointCloud<pcl::PointXYZRGB>);
-  finite->reserve (cloud.size());
-  for (const auto& p : cloud)
-    if (std::isfinite (p.x) && std::isfinite (p.y) && std::isfinite (p.z))
-      finite->push_back (p);
   if (finite->empty())
     return;
   pcl::VoxelGrid<pcl::PointXYZRGB> grid;

@@ -5,7 +5,7 @@
  */
 #pragma once
 
-#include <pcl/common/io.h>
+#include <pcl/common/point_tests.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
@@ -26,14 +26,26 @@ public:
    * \param max_points beyond this the leaf doubles (default 10^6) */
   explicit MapSurroundings (float leaf = 0.01f, std::size_t max_points = 1000000);
 
-  /** \brief Adds the finite points of a keyframe cloud in the world frame. */
+  /** \brief Adds the finite points of a keyframe cloud in the world frame
+   * (a point type with x, y, z and rgb / rgba). */
   template <typename PointT>
   void
   add (const pcl::PointCloud<PointT>& cloud)
   {
-    pcl::PointCloud<pcl::PointXYZRGB> rgb;
-    pcl::copyPointCloud (cloud, rgb);
-    addRgb (rgb);
+    // One copy, of the finite points only (an RGB-D frame is 3 10^5 points).
+    pcl::PointCloud<pcl::PointXYZRGB>::Ptr finite (
+        new pcl::PointCloud<pcl::PointXYZRGB>);
+    finite->reserve (cloud.size());
+    for (const auto& p : cloud)
+      if (pcl::isXYZFinite (p)) {
+        pcl::PointXYZRGB q;
+        q.x = p.x;
+        q.y = p.y;
+        q.z = p.z;
+        q.rgba = p.rgba;
+        finite->push_back (q);
+      }
+    addFinite (finite);
   }
 
   /** \brief The accumulated points, filtered. */
@@ -49,7 +61,7 @@ public:
 
 private:
   void
-  addRgb (const pcl::PointCloud<pcl::PointXYZRGB>& cloud);
+  addFinite (const pcl::PointCloud<pcl::PointXYZRGB>::Ptr& finite);
   void
   filter ();
 
