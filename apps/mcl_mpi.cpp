@@ -910,6 +910,7 @@ readGraph (const std::string& input,
     }
     if (ok) {
       n = graph.adjacency.rows();
+      pcl::live_cluster::fitWeightsToSinglePrecision (graph.adjacency);
       buildStart (graph.adjacency, outer, inner, values0);
       graph.adjacency = Eigen::SparseMatrix<double>();
     }

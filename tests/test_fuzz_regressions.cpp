@@ -108,7 +108,9 @@ TEST (FuzzRegressions, AbcGraph)
       {"nul_byte_in_label.abc",
        Outcome::Accepted}, // a label is any run of non-blank bytes
       {"only_self_loops.abc", Outcome::Accepted}, // two nodes, each its own cluster
-      {"weight_inf.abc", Outcome::Refused},       // not a finite weight
+      {"weight_1e60_beyond_float.abc",
+       Outcome::Accepted}, // infinite in single precision: scaled, a partition
+      {"weight_inf.abc", Outcome::Refused},              // not a finite weight
       {"weight_overflow_1e400.abc", Outcome::Refused},   // out of range
       {"weight_trailing_garbage.abc", Outcome::Refused}, // "1.5x" is not a number
   };

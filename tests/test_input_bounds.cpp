@@ -536,8 +536,10 @@ regressionInputs (const std::string& target, TargetFn fn)
   std::sort (files.begin(), files.end());
   for (const auto& f : files) {
     // Valid inputs that once misled a loader (test_fuzz_regressions.cpp).
-    static const std::set<std::string> valid = {"fuzz_abc_graph/nul_byte_in_label.abc",
-                                                "fuzz_abc_graph/only_self_loops.abc"};
+    static const std::set<std::string> valid = {
+        "fuzz_abc_graph/nul_byte_in_label.abc",
+        "fuzz_abc_graph/only_self_loops.abc",
+        "fuzz_abc_graph/weight_1e60_beyond_float.abc"};
     const std::string name = target + "/" + f.filename().string();
     cases.push_back ({name,
                       valid.count (name) ? Expect::Accepted : Expect::Refused,

@@ -417,6 +417,46 @@ TEST (MarkovClustering, AsymmetricInputIsMirroredWithMax)
   EXPECT_EQ (it1, mcl.getIterations());
 }
 
+TEST (MarkovClustering, WeightsBeyondSinglePrecisionGiveTheUnscaledPartition)
+{
+  // Iterands are floats: 1e60 would be infinite and 1e-50 zero. A common
+  // factor does not change MCL's result, so the scaled graphs must give the
+  // partition of the graph in the usual range (the fuzzer found the first
+  // overflowing the accumulator with NaNs).
+  const std::vector<Edge> edges{{0, 1, 1},
+                                {1, 2, 0.7},
+                                {0, 2, 0.9},
+                                {3, 4, 1},
+                                {4, 5, 0.8},
+                                {3, 5, 1},
+                                {2, 3, 0.1},
+                                {5, 6, 0.05}};
+  auto scaled = [&edges] (double f) {
+    std::vector<Edge> e = edges;
+    for (auto& [a, b, w] : e)
+      w *= f;
+    return fromEdges (7, e);
+  };
+  MarkovClustering mcl;
+  std::vector<std::vector<int>> expected, clusters;
+  ASSERT_TRUE (mcl.cluster (fromEdges (7, edges), expected));
+  ASSERT_GE (expected.size(), 2u);
+  for (const double f : {1e60, 1e300, 1e-50, 1e-300}) {
+    ASSERT_TRUE (mcl.cluster (scaled (f), clusters)) << f;
+    EXPECT_EQ (clusters, expected) << "weights times " << f;
+  }
+  // In the usual range the weights are used exactly as given (as mcl).
+  auto same = fromEdges (7, edges);
+  EXPECT_EQ (pcl::live_cluster::fitWeightsToSinglePrecision (same), 0);
+  EXPECT_EQ ((same - fromEdges (7, edges)).norm(), 0.0);
+  auto big = scaled (1e60);
+  const int shift = pcl::live_cluster::fitWeightsToSinglePrecision (big);
+  EXPECT_LT (shift, 0);
+  EXPECT_EQ (big.coeff (0, 1), std::ldexp (1e60, shift));
+  EXPECT_GE (big.coeff (0, 1), 1.0);
+  EXPECT_LT (big.coeff (0, 1), 2.0);
+}
+
 TEST (MarkovClustering, InvalidInput)
 {
   MarkovClustering mcl;

@@ -1356,6 +1356,36 @@ sortClusters (std::vector<std::vector<int>>& clusters)
              });
 }
 
+namespace {
+/** The shift fitWeightsToSinglePrecision applies (0: none). */
+int
+singlePrecisionShift (const Eigen::SparseMatrix<double>& adjacency)
+{
+  double largest = 0.0;
+  for (int k = 0; k < adjacency.outerSize(); ++k)
+    for (Eigen::SparseMatrix<double>::InnerIterator it (adjacency, k); it; ++it)
+      if (std::isfinite (it.value()))
+        largest = std::max (largest, std::abs (it.value()));
+  if (largest == 0.0 ||
+      (largest >= std::ldexp (1.0, -64) && largest <= std::ldexp (1.0, 64)))
+    return 0;
+  int exponent = 0;
+  std::frexp (largest, &exponent); // largest = f * 2^exponent, f in [0.5, 1)
+  return 1 - exponent;             // largest * 2^shift in [1, 2)
+}
+} // namespace
+
+int
+fitWeightsToSinglePrecision (Eigen::SparseMatrix<double>& adjacency)
+{
+  const int shift = singlePrecisionShift (adjacency);
+  if (shift != 0)
+    for (int k = 0; k < adjacency.outerSize(); ++k)
+      for (Eigen::SparseMatrix<double>::InnerIterator it (adjacency, k); it; ++it)
+        it.valueRef() = std::ldexp (it.value(), shift);
+  return shift;
+}
+
 bool
 MarkovClustering::fail (const std::string& message)
 {
@@ -1424,7 +1454,13 @@ MarkovClustering::run (const Eigen::SparseMatrix<double>& adjacency,
   // on the test corpus, the other candidates (float accumulation, double
   // storage) break the symmetry of uniform graphs differently from mcl.
   Csc<float> start;
-  buildStart (adjacency, start);
+  if (singlePrecisionShift (adjacency) != 0) {
+    Eigen::SparseMatrix<double> scaled = adjacency;
+    fitWeightsToSinglePrecision (scaled);
+    buildStart (scaled, start);
+  }
+  else
+    buildStart (adjacency, start);
   setup_seconds_ = secondsSince (t0);
   iterations_ =
       runMcl (start, p, clusters, final_chaos_, iteration_seconds_, interpret_seconds_);

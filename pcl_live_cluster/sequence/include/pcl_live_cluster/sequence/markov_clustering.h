@@ -203,5 +203,19 @@ private:
 void
 sortClusters (std::vector<std::vector<int>>& clusters);
 
+/** \brief Scales the weights of \a adjacency by a power of two when the
+ * largest lies outside [2^-64, 2^64], into [1, 2); returns the exponent
+ * applied (0: unchanged).
+ *
+ * MCL stores its iterands in single precision (as mcl does), where a weight
+ * of 1e60 is infinite and one of 1e-50 is zero. A common factor does not
+ * change MCL's result (the loops scale with the weights and the column
+ * normalisation cancels it), and a power of two keeps every mantissa, so
+ * weights in the usual range are left exactly as mcl reads them.
+ * MarkovClustering::cluster applies it to a copy when needed.
+ */
+int
+fitWeightsToSinglePrecision (Eigen::SparseMatrix<double>& adjacency);
+
 } // namespace live_cluster
 } // namespace pcl
