@@ -300,16 +300,59 @@ TEST (FeatureTracker, RejectsTracksThatContradictThePose)
     EXPECT_LT (s.lost_reprojection, s.tracks_in / 50);
   }
   {
-    // No depth: tracks are dropped, nothing new can be detected.
-    FeatureTracker tracker;
+    // No depth, no frame without depth allowed: tracks are dropped, nothing
+    // new can be detected.
+    FeatureTracker::Parameters p;
+    p.max_frames_without_depth = 0;
+    FeatureTracker tracker (p);
     tracker.processFrame (f0);
     RgbdFrame bad = f1;
-    bad.depth_m.setTo (0.0f);
+    // A new buffer: assigning a MatExpr would write into f1's shared one.
+    bad.depth_m = cv::Mat (f1.depth_m.size(), CV_32F, cv::Scalar (0.0));
     tracker.processFrame (bad);
     const auto& s = tracker.lastStatistics();
     EXPECT_EQ (s.lost_depth + s.lost_flow + s.lost_border, s.tracks_in);
+    EXPECT_EQ (s.kept_without_depth, 0u);
     EXPECT_EQ (s.detected, 0u);
     EXPECT_TRUE (tracker.tracks().empty());
+  }
+  {
+    // By default a track lives through max_frames_without_depth frames
+    // without depth on its 2D match, keeping its id and its last measured
+    // point (a keyframe takes that point), and is dropped after them.
+    FeatureTracker tracker;
+    const int allowed = tracker.getParameters().max_frames_without_depth;
+    ASSERT_GT (allowed, 0);
+    tracker.processFrame (f0);
+    std::map<std::uint64_t, Eigen::Vector3d> measured;
+    for (const auto& t : tracker.tracks())
+      measured[t.id] = t.world;
+    const std::size_t before = tracker.tracks().size();
+    RgbdFrame bad = f1;
+    // A new buffer: assigning a MatExpr would write into f1's shared one.
+    bad.depth_m = cv::Mat (f1.depth_m.size(), CV_32F, cv::Scalar (0.0));
+    for (int k = 1; k <= allowed; ++k) {
+      tracker.processFrame (bad);
+      const auto& s = tracker.lastStatistics();
+      EXPECT_EQ (s.lost_depth, 0u) << k;
+      EXPECT_GT (s.kept_without_depth, before * 9 / 10) << k;
+      for (const auto& t : tracker.tracks()) {
+        ASSERT_TRUE (measured.count (t.id)) << "a new feature without depth";
+        EXPECT_EQ (t.world, measured[t.id]);
+        EXPECT_EQ (t.frames_without_depth, static_cast<std::uint32_t> (k));
+      }
+    }
+    tracker.processFrame (bad);
+    EXPECT_GT (tracker.lastStatistics().lost_depth, before * 9 / 10);
+    EXPECT_TRUE (tracker.tracks().empty());
+    // Depth back within the allowance: the count starts again.
+    FeatureTracker again;
+    again.processFrame (f0);
+    again.processFrame (bad);
+    again.processFrame (f1);
+    ASSERT_FALSE (again.tracks().empty());
+    for (const auto& t : again.tracks())
+      EXPECT_EQ (t.frames_without_depth, 0u);
   }
 }
 
@@ -482,9 +525,13 @@ TEST (FeatureTracker, KitchenTracksAcrossKeyframes)
     if (status == FeatureTracker::FrameStatus::Keyframe) {
       EXPECT_GE (kf.size(), 150u) << f.name;
       EXPECT_LE (kf.size(), 300u) << f.name;
-      // Each feature has depth within one pixel (its depth is the median of
-      // the valid depths of its 5x5 window; the pixel itself may be a hole).
+      // Each feature measured in this frame has depth within one pixel (its
+      // depth is the median of the valid depths of its 5x5 window; the pixel
+      // itself may be a hole); the others keep their last measured point.
+      ASSERT_EQ (tracker.tracks().size(), kf.size());
       for (std::size_t k = 0; k < kf.size(); ++k) {
+        if (tracker.tracks()[k].frames_without_depth > 0)
+          continue;
         const int x = static_cast<int> (std::lround (kf.pixels[k].x)),
                   y = static_cast<int> (std::lround (kf.pixels[k].y));
         double best = 0.0;

@@ -647,13 +647,14 @@ TEST (SequenceApp, RealKitchenSequenceEndToEnd)
     EXPECT_TRUE (std::isfinite (p.x) && std::isfinite (p.y) && std::isfinite (p.z));
   }
   // The figures of the README's real-sequence table (default method, dense):
-  // 7 keyframes, 580 map features, 24 persistent clusters (29 before the
-  // dense fold tolerance followed the frame's depth noise).
+  // 7 keyframes, 608 map features, 27 persistent clusters (29 before the
+  // dense fold tolerance followed the frame's depth noise; 580 and 24 before
+  // tracks lived through frames without depth).
   const std::string log = plc_test::readFile (dir / "log");
   EXPECT_NE (log.find ("Done: 7 keyframes this run"), std::string::npos) << log;
-  EXPECT_NEAR (static_cast<double> (map.size()), 580.0, 20.0);
-  EXPECT_NEAR (static_cast<double> (clusters.size()), 24.0, 1.0)
-      << "-I 1.6 gives 22, -I 2.6 gives 26";
+  EXPECT_NEAR (static_cast<double> (map.size()), 608.0, 20.0);
+  EXPECT_NEAR (static_cast<double> (clusters.size()), 27.0, 1.0)
+      << "-I 1.6 gives 23, -I 2.6 gives 30";
   const auto dense = mapClusters (out / "map_features.csv");
   EXPECT_EQ (dense.size(), map.size());
   EXPECT_GT (fs::file_size (dir / "graph.abc"), 1000u);

@@ -23,6 +23,7 @@
 #include <iostream>
 #include <map>
 #include <numeric>
+#include <set>
 
 namespace plc = pcl::live_cluster;
 namespace fs = std::filesystem;
@@ -395,24 +396,18 @@ TEST (RgbdSequence7Scenes, JpegColourAndFrameNumbersWithGaps)
   EXPECT_EQ (f.name, "frame-000299");
 }
 
-TEST (RealSenseBox, DefaultMethodGivesTheObjectsTheirOwnClusters)
+namespace {
+/** Four objects of realsense-box, each mostly in one persistent cluster of
+ * the run in \a out and no two in one cluster. */
+void
+expectRealSenseObjectsInTheirOwnClusters (const std::string& box, const fs::path& out)
 {
-  PLC_REQUIRE_SHARED_DATA (box, "realsense-box");
-  const fs::path dir = plc_test::tempDir ("realsense_box");
-  const RunFigures f = runSequence (box, dir / "out", "");
-  std::cout << "realsense-box: " << f.features_per_keyframe
-            << " features per keyframe (min " << f.min_features << "), "
-            << f.map_features << " map features\n";
-  EXPECT_GE (f.min_features, 200u);
-  EXPECT_GE (f.map_features, 400u);
-  EXPECT_TRUE (fs::exists (dir / "out" / "frontend.csv"));
-
   // Four objects marked by hand in the first frame (camera = world there):
   // pixel boxes inside each, features whose projection falls in the box at
   // the depth the first frame has there.
   plc::SequenceRunResult run;
   std::string error;
-  ASSERT_TRUE (plc::loadSequenceRun ((dir / "out").string(), run, &error)) << error;
+  ASSERT_TRUE (plc::loadSequenceRun (out.string(), run, &error)) << error;
   plc::PinholeIntrinsics K;
   ASSERT_TRUE (plc::readIntrinsicsFile (box + "/camera-intrinsics.txt", K, &error))
       << error;
@@ -474,6 +469,48 @@ TEST (RealSenseBox, DefaultMethodGivesTheObjectsTheirOwnClusters)
   std::sort (dominant.begin(), dominant.end());
   EXPECT_EQ (std::unique (dominant.begin(), dominant.end()), dominant.end())
       << "two objects share a cluster";
+}
+} // namespace
+
+TEST (RealSenseBox, DefaultMethodGivesTheObjectsTheirOwnClusters)
+{
+  PLC_REQUIRE_SHARED_DATA (box, "realsense-box");
+  const fs::path dir = plc_test::tempDir ("realsense_box");
+  const RunFigures f = runSequence (box, dir / "out", "");
+  std::cout << "realsense-box: " << f.features_per_keyframe
+            << " features per keyframe (min " << f.min_features << "), "
+            << f.map_features << " map features\n";
+  EXPECT_GE (f.min_features, 200u);
+  EXPECT_GE (f.map_features, 400u);
+  EXPECT_TRUE (fs::exists (dir / "out" / "frontend.csv"));
+  expectRealSenseObjectsInTheirOwnClusters (box, dir / "out");
+}
+
+// Depth already aligned to colour with holes, and a hole grid on top (only a
+// quarter of the pixels keep depth): tracks live through the frames without
+// depth at their pixel (FeatureTracker::Parameters::max_frames_without_depth),
+// so features are still seen in several keyframes. Dropped at once, 205
+// features reached the global stage (52 persistent clusters) instead of 744
+// (23). The objects themselves split more at this depth density (the book
+// 32 % in one cluster, the pipe cleaners 48 %): a keyframe-stage limit.
+TEST (RealSenseBox, AHoleGridOnTopKeepsTheTracks)
+{
+  PLC_REQUIRE_SHARED_DATA (box, "realsense-box");
+  const fs::path dir = plc_test::tempDir ("realsense_box_grid");
+  const RunFigures f = runSequence (box, dir / "out", "-degrade grid:2");
+  std::cout << "realsense-box, grid:2: " << f.features_per_keyframe
+            << " features per keyframe (min " << f.min_features << "), "
+            << f.map_features << " map features\n";
+  EXPECT_GE (f.min_features, 200u);
+  EXPECT_GE (f.map_features, 500u);
+  plc::SequenceRunResult run;
+  std::string error;
+  ASSERT_TRUE (plc::loadSequenceRun ((dir / "out").string(), run, &error)) << error;
+  std::set<std::uint32_t> clusters;
+  for (const auto& e : run.clusters)
+    clusters.insert (e.second);
+  std::cout << clusters.size() << " persistent clusters\n";
+  EXPECT_LE (clusters.size(), 35u);
 }
 
 TEST (OrganizedProjection, AViewWithoutItsNanPointsReturnsToItsGrid)

@@ -402,7 +402,8 @@ FeatureTracker::processFrame (const RgbdFrame& frame,
         continue;
       }
       const float z = depthAt (frame.depth_m, p);
-      if (z <= 0.0f) {
+      if (z <= 0.0f && static_cast<int> (t.frames_without_depth) >=
+                           std::max (0, params_.max_frames_without_depth)) {
         ++stats_.lost_depth;
         continue;
       }
@@ -424,6 +425,16 @@ FeatureTracker::processFrame (const RgbdFrame& frame,
         ++stats_.lost_reprojection;
         continue;
       }
+      if (z <= 0.0f) {
+        // A hole at its pixel: the track lives on its 2D match alone (the
+        // reprojection test above) and keeps its last measured point.
+        t.pixel = p;
+        ++t.frames_without_depth;
+        ++t.frames_tracked;
+        ++stats_.kept_without_depth;
+        tracks_[kept++] = t;
+        continue;
+      }
       const Eigen::Vector3d w = T * backProjectPixel (frame.K, p.x, p.y, z);
       if ((w - t.world_reference).norm() > params_.max_relative_3d_error * z) {
         ++stats_.lost_3d;
@@ -432,6 +443,7 @@ FeatureTracker::processFrame (const RgbdFrame& frame,
       t.pixel = p;
       t.depth = z;
       t.world = w;
+      t.frames_without_depth = 0;
       if (params_.reference == Parameters::Reference::PreviousFrame) {
         t.world_reference = w;
         t.pixel_reference = p;

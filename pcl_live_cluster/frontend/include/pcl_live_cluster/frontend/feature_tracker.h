@@ -17,11 +17,11 @@
  *     max_reprojection_error_ratio x (predicted image motion since the
  *     anchor) from that prediction, or when the world point back-projected
  *     with this frame's depth is further than max_relative_3d_error x depth
- *     from the anchor's; also when it has no valid depth or its patch leaves
- *     the image. The motion-proportional part tolerates calibration errors
- *     that grow with the motion: on the 7-Scenes kitchen frames (colour and
- *     depth unregistered, one K for both) a fixed 5-8 px bound ends most
- *     tracks within 2 keyframes;
+ *     from the anchor's; also when its patch leaves the image or it has had
+ *     no valid depth for more than max_frames_without_depth frames. The
+ * motion-proportional part tolerates calibration errors that grow with the motion: on
+ * the 7-Scenes kitchen frames (colour and depth unregistered, one K for both) a fixed
+ * 5-8 px bound ends most tracks within 2 keyframes;
  *  4. keyframe when the camera moved more than keyframe_translation (m) or
  *     keyframe_rotation_deg since the last keyframe (the first frame is one);
  *  5. refill: at every keyframe, and at any frame where fewer than
@@ -140,6 +140,15 @@ struct FeatureTrackerParameters {
   /** Limit on |world point now - reference world point| as a fraction of
    * the depth now. */
   double max_relative_3d_error = 0.05;
+  /** Consecutive frames a track may go without valid depth at its pixel
+   * and still live (default 5; 0: dropped at once). Real sensors lose
+   * depth for a few frames on dark, shiny or grazing surfaces and in the
+   * holes of depth registered to colour; such a track keeps its id and its
+   * last measured world point (what a keyframe then takes) while its pixel
+   * still matches the projection of its reference world point. Dropping it
+   * instead ended most tracks of the realsense-box sequence with a hole grid
+   * (grid:2): 205 features in the global stage instead of 744. */
+  int max_frames_without_depth = 5;
 
   // --- keyframes
   /** Translation since the last keyframe that triggers a keyframe, m. */
@@ -169,6 +178,9 @@ struct FeatureTrack {
   std::size_t frames_tracked = 1;
   /** Keyframes this track has appeared in so far. */
   std::uint32_t keyframe_count = 0;
+  /** Consecutive frames, up to this one, without valid depth at its pixel
+   * (Parameters::max_frames_without_depth); 0 when this frame measured it. */
+  std::uint32_t frames_without_depth = 0;
 };
 
 /** \brief What the front end hands to the clustering pipeline per keyframe. */
@@ -205,10 +217,12 @@ struct TrackerKeyframe {
 
 /** \brief Counters of the last processFrame call. */
 struct FrameStatistics {
-  std::size_t tracks_in = 0;         ///< tracks before this frame
-  std::size_t lost_flow = 0;         ///< LK failed or forward-backward error too large
-  std::size_t lost_border = 0;       ///< patch left the image
-  std::size_t lost_depth = 0;        ///< no valid depth at the tracked pixel
+  std::size_t tracks_in = 0;   ///< tracks before this frame
+  std::size_t lost_flow = 0;   ///< LK failed or forward-backward error too large
+  std::size_t lost_border = 0; ///< patch left the image
+  std::size_t lost_depth = 0;  ///< no valid depth at the tracked pixel
+  std::size_t kept_without_depth =
+      0; ///< no valid depth, kept (max_frames_without_depth), not in a keyframe
   std::size_t lost_reprojection = 0; ///< too far from the pose prediction
   std::size_t lost_3d = 0;           ///< back-projected point moved too much
   std::size_t detected = 0;          ///< new features
