@@ -146,6 +146,18 @@ target_link_libraries(plc_frontend PUBLIC plc_keyframe
 # The corner detector's per-pixel eigenvalue loop vectorises only when sqrt
 # need not set errno (its argument is a sum of squares, never negative).
 set_source_files_properties(${PLC_SRC}/frontend/src/feature_detection.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+# Live OpenNI2 cameras (OpenNI2FrameStream) through PCL's OpenNI2Grabber,
+# which Debian's pcl_io is built with; its headers include OpenNI.h
+# (libopenni2-dev), needed only by that one source file. Without it the
+# stream reports that this build has no OpenNI2.
+find_path(PLC_OPENNI2_INCLUDE_DIR OpenNI.h PATH_SUFFIXES openni2)
+if(PLC_OPENNI2_INCLUDE_DIR)
+  set_source_files_properties(${PLC_SRC}/frontend/src/openni2_frame_stream.cpp PROPERTIES
+    INCLUDE_DIRECTORIES ${PLC_OPENNI2_INCLUDE_DIR} COMPILE_DEFINITIONS PLC_WITH_OPENNI2)
+  message(STATUS "OpenNI2 cameras: through PCL's OpenNI2Grabber (${PLC_OPENNI2_INCLUDE_DIR})")
+else()
+  message(STATUS "OpenNI2 cameras: not supported (OpenNI.h not found)")
+endif()
 
 file(GLOB PLC_IO_SOURCES CONFIGURE_DEPENDS ${PLC_SRC}/io/src/*.cpp)
 list(REMOVE_ITEM PLC_IO_SOURCES ${PLC_SRC}/io/src/abc_graph_io.cpp)

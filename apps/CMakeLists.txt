@@ -12,6 +12,11 @@ foreach(src ${PLC_APP_SOURCES})
   else()
     target_link_libraries(pcl_live_cluster_${name} PRIVATE pcl_live_cluster)
   endif()
+  if(name STREQUAL "live")
+    # The live overlay's window (cv::imshow).
+    find_package(OpenCV 4 REQUIRED COMPONENTS highgui)
+    target_link_libraries(pcl_live_cluster_${name} PRIVATE opencv_highgui)
+  endif()
   target_compile_options(pcl_live_cluster_${name} PRIVATE ${PLC_WARNINGS})
   # Installed under any prefix, the program finds the libraries next to it.
   set_target_properties(pcl_live_cluster_${name} PROPERTIES INSTALL_RPATH "${PLC_APP_INSTALL_RPATH}")

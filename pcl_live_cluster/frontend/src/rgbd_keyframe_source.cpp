@@ -6,7 +6,6 @@
 
 #include <pcl_live_cluster/frontend/rgbd_keyframe_source.h>
 
-#include <filesystem>
 #include <utility>
 
 namespace pcl {
@@ -23,21 +22,63 @@ RgbdKeyframeSource::RgbdKeyframeSource (std::unique_ptr<RgbdSequence> sequence,
 , degradation_ (degradation)
 {}
 
+RgbdKeyframeSource::RgbdKeyframeSource (std::unique_ptr<RgbdFrameStream> stream,
+                                        const FeatureTrackerParameters& params,
+                                        const std::string& keyframe_dir,
+                                        bool organized,
+                                        const DepthDegradation& degradation)
+: stream_ (std::move (stream))
+, tracker_ (params)
+, write_dir_ (keyframe_dir)
+, organized_ (organized)
+, degradation_ (degradation)
+{}
+
 std::string
 RgbdKeyframeSource::describe() const
 {
-  return std::to_string (seq_->size()) + " RGB-D frames (" +
-         (seq_->layout() == RgbdSequence::Layout::Tum ? "TUM" : "7-Scenes") +
-         " layout)";
+  return stream_ ? stream_->describe() : describeSequence (*seq_);
+}
+
+bool
+RgbdKeyframeSource::readFrame (RgbdFrame& frame, std::string* error)
+{
+  if (!stream_) {
+    if (frame_ >= seq_->size())
+      return false;
+    return seq_->read (frame_++, frame, error);
+  }
+  if (!stream_->next (frame, error))
+    return false;
+  ++frame_;
+  return true;
 }
 
 bool
 RgbdKeyframeSource::next (Keyframe<PointT>& kf, std::string& stem, std::string* error)
 {
-  while (frame_ < seq_->size()) {
+  for (;;) {
     RgbdFrame frame;
-    if (!seq_->read (frame_++, frame, error))
+    if (!readFrame (frame, error))
       return false;
+    if (stream_ && !stream_->hasPoses()) {
+      // Poses are never made up: without an estimator the run stops here.
+      if (!pose_estimator_) {
+        if (error)
+          *error = frame.name + ": no camera pose (" + stream_->describe() +
+                   " gives none) and no pose estimator is set: the front end needs "
+                   "each frame's pose";
+        return false;
+      }
+      std::string why;
+      if (!pose_estimator_ (frame, &why)) {
+        pcl::console::print_warn (
+            "%s: frame skipped (no pose: %s)\n", frame.name.c_str(), why.c_str());
+        ++refused_;
+        last_refusal_ = frame.name + ": no pose: " + why;
+        continue;
+      }
+    }
     if (!degradation_.empty())
       degradeDepth (frame.depth_m, degradation_, frame_ - 1);
     TrackerKeyframe tkf;
@@ -57,15 +98,8 @@ RgbdKeyframeSource::next (Keyframe<PointT>& kf, std::string& stem, std::string* 
     keyframe_stats_ = tracker_.lastStatistics();
     keyframe_frame_ = frame.name;
     // A 2D segmenter's instance mask is expected beside the colour image.
-    if (const auto* tum = dynamic_cast<const TumSequence*> (seq_.get()))
-      keyframe_mask_ = (std::filesystem::path (seq_->directory()) /
-                        std::filesystem::path (tum->association (frame_ - 1).rgb)
-                            .replace_extension (".mask.png"))
-                           .string();
-    else
-      keyframe_mask_ =
-          (std::filesystem::path (seq_->directory()) / (frame.name + ".mask.png"))
-              .string();
+    keyframe_mask_ = stream_ ? stream_->maskFile()
+                             : instanceMaskPath (*seq_, frame_ - 1, frame.name);
     stem = keyframeStem (tkf.keyframe_index);
     kf = Keyframe<PointT>();
     kf.cloud = tkf.cloud;
@@ -98,7 +132,6 @@ RgbdKeyframeSource::next (Keyframe<PointT>& kf, std::string& stem, std::string* 
       return false;
     return true;
   }
-  return false;
 }
 } // namespace live_cluster
 } // namespace pcl

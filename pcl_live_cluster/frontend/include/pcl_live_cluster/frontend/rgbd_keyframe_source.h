@@ -10,12 +10,15 @@
 
 #include <pcl_live_cluster/frontend/depth_degradation.h>
 #include <pcl_live_cluster/frontend/feature_tracker.h>
+#include <pcl_live_cluster/frontend/rgbd_frame_stream.h>
 #include <pcl_live_cluster/frontend/rgbd_sequence.h>
 #include <pcl_live_cluster/keyframe/keyframe.h>
 
 #include <cstddef>
+#include <functional>
 #include <memory>
 #include <string>
+#include <utility>
 
 namespace pcl {
 namespace live_cluster {
@@ -45,6 +48,38 @@ public:
                       const std::string& keyframe_dir = "",
                       bool organized = false,
                       const DepthDegradation& degradation = DepthDegradation());
+
+  /** \brief The same over any stream of frames (a replay, a live camera:
+   * RgbdFrameStream); the other parameters as above. A stream whose frames
+   * have no pose (RgbdFrameStream::hasPoses) needs a pose estimator
+   * (setPoseEstimator): without one, next () refuses the first frame and
+   * says so. */
+  RgbdKeyframeSource (std::unique_ptr<RgbdFrameStream> stream,
+                      const FeatureTrackerParameters& params,
+                      const std::string& keyframe_dir = "",
+                      bool organized = false,
+                      const DepthDegradation& degradation = DepthDegradation());
+
+  /** \brief Sets a frame's camera_to_world from its images (odometry), for
+   * streams without poses; false, with why, refuses the frame (skipped with
+   * a warning and counted in framesRefused, as a frame the tracker refuses). */
+  using PoseEstimator = std::function<bool (RgbdFrame& frame, std::string* why)>;
+
+  /** \brief Plugs in the pose estimator for a stream without poses (called on
+   * every frame of such a stream before tracking; unused otherwise). */
+  void
+  setPoseEstimator (PoseEstimator estimator)
+  {
+    pose_estimator_ = std::move (estimator);
+  }
+
+  /** \brief The stream of the second constructor (nullptr with the first):
+   * its counters of frames received and dropped. */
+  const RgbdFrameStream*
+  stream () const
+  {
+    return stream_.get();
+  }
 
   /** \brief The next keyframe and its stem (keyframeStem of its index);
    * false at the end of the sequence, or on an error (then \a error, when
@@ -107,7 +142,14 @@ public:
   }
 
 private:
+  /** The next frame of the sequence or the stream; false at the end or on an
+   * error (\a error set). */
+  bool
+  readFrame (RgbdFrame& frame, std::string* error);
+
   std::unique_ptr<RgbdSequence> seq_;
+  std::unique_ptr<RgbdFrameStream> stream_;
+  PoseEstimator pose_estimator_;
   FeatureTracker tracker_;
   std::string write_dir_;
   bool organized_ = false;
