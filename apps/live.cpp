@@ -30,8 +30,10 @@
 #include <pcl_live_cluster/visualization/keyframe_overlay.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
@@ -45,6 +47,16 @@ namespace fs = std::filesystem;
 using PointT = pcl::PointXYZRGBL;
 
 namespace {
+/** Ctrl-C: the run stops at the next frame and still writes its map. */
+std::atomic<bool> g_interrupted{false};
+
+extern "C" void
+onInterrupt (int)
+{
+  g_interrupted = true;
+  std::signal (SIGINT, SIG_DFL); // a second Ctrl-C ends the program at once
+}
+
 void
 printHelp (const char* name)
 {
@@ -72,7 +84,8 @@ printHelp (const char* name)
       "                           pipeline goes, waiting for it (no frame dropped)\n"
       "    -max_frames N        : stop after N frames processed (default: the whole "
       "folder, or until\n"
-      "                           q / Esc in the window or Ctrl-C for a camera)\n"
+      "                           q / Esc in the window or Ctrl-C: the map is still "
+      "written)\n"
       "    -png_every N         : write the keyframe overlay every N keyframes "
       "(default 10 where no\n"
       "                           window opens, none beside a window unless given; 0: "
@@ -158,7 +171,8 @@ public:
   bool
   next (plc::RgbdFrame& frame, std::string* error) override
   {
-    if (max_frames_ >= 0 && processed_ >= static_cast<std::size_t> (max_frames_)) {
+    if (g_interrupted ||
+        (max_frames_ >= 0 && processed_ >= static_cast<std::size_t> (max_frames_))) {
       inner_->stop();
       return false;
     }
@@ -588,8 +602,11 @@ main (int argc, char** argv)
               run.source->describe().c_str(),
               run.method.c_str(),
               shown.c_str());
+  std::signal (SIGINT, onInterrupt);
   pcl::StopWatch total;
   const bool ok = processFrames (run);
+  if (run.window)
+    cv::destroyAllWindows();
   std::size_t features = 0, clusters = 0;
   if (!writeMap (run, features, clusters))
     return -1;

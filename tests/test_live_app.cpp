@@ -11,6 +11,7 @@
 #include <pcl_live_cluster/frontend/rgbd_frame_stream.h>
 #include <pcl_live_cluster/frontend/rgbd_keyframe_source.h>
 #include <pcl_live_cluster/io/run_output.h>
+#include <pcl_live_cluster/visualization/headless_display.h>
 
 #include <algorithm>
 #include <atomic>
@@ -393,6 +394,31 @@ TEST (LiveApp, ReplayWithoutDropsWritesTheSequenceAppsRunOutput)
   EXPECT_EQ (png.rows, 240);
 }
 
+// Where a display exists (here: a private Xvfb), the overlay goes to an
+// OpenCV window and no PNG is written unless asked for.
+TEST (LiveApp, ShowsTheOverlayInAWindowWhereADisplayExists)
+{
+  plc::HeadlessDisplay display;
+  std::string why;
+  if (!display.ensure (&why)) {
+    if (plc_test::inCI())
+      FAIL() << why;
+    GTEST_SKIP() << "no display and no Xvfb: " << why;
+  }
+  const fs::path in = sweep() / "sweep", out = sweep() / "window",
+                 log_file = sweep() / "window.log";
+  ASSERT_EQ (plc_test::runApp ("pcl_live_cluster_live",
+                               in.string() + " -o " + out.string() +
+                                   " -fps 0 -max_frames 4 -max_features 150",
+                               log_file),
+             0)
+      << plc_test::readFile (log_file);
+  const std::string log = plc_test::readFile (log_file);
+  EXPECT_NE (log.find ("overlay in a window"), std::string::npos) << log;
+  EXPECT_EQ (countFiles (out / "render", "overlay-"), 0u);
+  EXPECT_TRUE (fs::exists (out / "map_features.csv"));
+}
+
 // A pipeline slower than the camera: frames are dropped, counted, and the
 // run still ends with its map.
 TEST (LiveApp, ASlowPipelineDropsFramesAndCountsThem)
@@ -432,6 +458,28 @@ TEST (LiveApp, MaxFramesStopsTheRun)
       frameCounts (plc_test::readFile (log_file), received, processed, dropped));
   EXPECT_EQ (processed, 5);
   EXPECT_EQ (dropped, 0);
+}
+
+// Ctrl-C (SIGINT) ends a run at the next frame, with its whole run output.
+TEST (LiveApp, AnInterruptedRunStillWritesItsMap)
+{
+  const fs::path in = sweep() / "sweep", out = sweep() / "interrupted",
+                 log_file = sweep() / "interrupted.log";
+  // 12 frames at 2 frames/s take 5.5 s; interrupted after 2.5 s.
+  EXPECT_EQ (plc_test::runApp ("pcl_live_cluster_live",
+                               in.string() + " -o " + out.string() +
+                                   " -fps 2 -max_features 150",
+                               log_file,
+                               "timeout --preserve-status -s INT 2.5 env -u DISPLAY"),
+             0)
+      << plc_test::readFile (log_file);
+  long received = -1, processed = -1, dropped = -1;
+  const std::string log = plc_test::readFile (log_file);
+  ASSERT_TRUE (frameCounts (log, received, processed, dropped)) << log;
+  EXPECT_GE (processed, 3);
+  EXPECT_LT (processed, 12);
+  EXPECT_TRUE (fs::exists (out / "map.pcd"));
+  EXPECT_TRUE (fs::exists (out / "map_features.csv"));
 }
 
 // No OpenNI2 device (this machine, CI): one line on stderr saying so, and a
