@@ -176,7 +176,10 @@ public:
       inner_->stop();
       return false;
     }
-    if (!inner_->next (frame, error))
+    pcl::StopWatch wait;
+    const bool got = inner_->next (frame, error);
+    wait_ms_ += wait.getTime();
+    if (!got)
       return false;
     ++processed_;
     if (delay_ms_ > 0)
@@ -218,11 +221,18 @@ public:
   {
     return processed_;
   }
+  /** Time spent waiting for (or reading) frames, ms. */
+  double
+  waitMs () const
+  {
+    return wait_ms_;
+  }
 
 private:
   std::unique_ptr<plc::RgbdFrameStream> inner_;
   int max_frames_, delay_ms_;
   std::size_t processed_ = 0;
+  double wait_ms_ = 0.0;
 };
 
 /** The device or the replay. nullptr after printing one line. */
@@ -566,8 +576,14 @@ printSummary (const LiveRun& run, std::size_t features, std::size_t clusters, do
   print_info (" features in the global stage, ");
   print_value ("%zu", clusters);
   print_info (" persistent clusters; ");
-  print_value ("%.1f", processed ? ms / processed : 0.0);
-  print_info (" ms/frame, total %.1f ms\nWrote ", ms);
+  // The pipeline's own time per frame: without the time spent waiting for
+  // the camera (or reading the folder).
+  const double wait_ms = run.stream->waitMs();
+  print_value ("%.1f", processed ? (ms - wait_ms) / processed : 0.0);
+  print_info (
+      " ms/frame (+ %.1f ms waiting for or reading frames), total %.1f ms\nWrote ",
+      processed ? wait_ms / processed : 0.0,
+      ms);
   print_value ("%s", run.out.c_str());
   print_info (" (map.pcd, map_features.csv, keyframes/, timings.csv, trajectory.csv, "
               "frontend.csv%s)\n",
@@ -585,6 +601,7 @@ main (int argc, char** argv)
     printHelp (argv[0]);
     return argc < 2 ? -1 : 0;
   }
+  std::signal (SIGINT, onInterrupt);
   LiveRun run;
   if (!parseOptions (argc, argv, run.o) || !configurePipeline (argc, argv, run))
     return -1;
@@ -602,7 +619,6 @@ main (int argc, char** argv)
               run.source->describe().c_str(),
               run.method.c_str(),
               shown.c_str());
-  std::signal (SIGINT, onInterrupt);
   pcl::StopWatch total;
   const bool ok = processFrames (run);
   if (run.window)

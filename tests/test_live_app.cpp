@@ -284,7 +284,7 @@ TEST (ReplayFrameStream, ReplaysEveryFrameInOrderWhenTheConsumerKeepsUp)
 {
   std::string error;
   plc::ReplayFrameStream replay (
-      plc::RgbdSequence::open ((sweep() / "sweep").string(), &error), 100.0);
+      plc::RgbdSequence::open ((sweep() / "sweep").string(), &error), 20.0);
   plc::RgbdFrame frame;
   std::vector<std::string> names;
   const auto start = std::chrono::steady_clock::now();
@@ -298,7 +298,7 @@ TEST (ReplayFrameStream, ReplaysEveryFrameInOrderWhenTheConsumerKeepsUp)
   EXPECT_EQ (names.back(), "frame-000011");
   EXPECT_EQ (replay.framesDropped(), 0u);
   EXPECT_EQ (replay.framesReceived(), 12u);
-  EXPECT_GE (s, 0.10) << "11 frame intervals at 100 frames/s";
+  EXPECT_GE (s, 0.5) << "11 frame intervals at 20 frames/s";
   EXPECT_NE (replay.maskFile().find ("frame-000011.mask.png"), std::string::npos);
 }
 
@@ -465,18 +465,19 @@ TEST (LiveApp, AnInterruptedRunStillWritesItsMap)
 {
   const fs::path in = sweep() / "sweep", out = sweep() / "interrupted",
                  log_file = sweep() / "interrupted.log";
-  // 12 frames at 2 frames/s take 5.5 s; interrupted after 2.5 s.
+  // 12 frames at 1 frame/s take 11 s; interrupted after 4 s (room for a
+  // slow start under the sanitizers).
   EXPECT_EQ (plc_test::runApp ("pcl_live_cluster_live",
                                in.string() + " -o " + out.string() +
-                                   " -fps 2 -max_features 150",
+                                   " -fps 1 -max_features 150",
                                log_file,
-                               "timeout --preserve-status -s INT 2.5 env -u DISPLAY"),
+                               "timeout --preserve-status -s INT 4 env -u DISPLAY"),
              0)
       << plc_test::readFile (log_file);
   long received = -1, processed = -1, dropped = -1;
   const std::string log = plc_test::readFile (log_file);
   ASSERT_TRUE (frameCounts (log, received, processed, dropped)) << log;
-  EXPECT_GE (processed, 3);
+  EXPECT_GE (processed, 2);
   EXPECT_LT (processed, 12);
   EXPECT_TRUE (fs::exists (out / "map.pcd"));
   EXPECT_TRUE (fs::exists (out / "map_features.csv"));

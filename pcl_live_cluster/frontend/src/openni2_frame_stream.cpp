@@ -139,7 +139,14 @@ OpenNI2FrameStream::open (const std::string& device_id, std::string* error)
                  const pcl::io::DepthImage::Ptr& depth,
                  float) { impl.onFrames (image, depth); };
     impl.grabber->registerCallback (callback);
+    // start () turns on the device's depth-to-colour registration where it
+    // has one; without it the depth pixels do not match the colour ones.
     impl.grabber->start();
+    if (!device->isImageRegistrationModeSupported())
+      pcl::console::print_warn (
+          "%s: no depth-to-colour registration: depth and colour "
+          "pixels are offset by the baseline between the sensors\n",
+          impl.name.c_str());
   }
   catch (const pcl::PCLException& e) {
     if (error)
