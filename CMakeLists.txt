@@ -153,7 +153,8 @@ set_source_files_properties(${PLC_SRC}/frontend/src/feature_detection.cpp PROPER
 find_path(PLC_OPENNI2_INCLUDE_DIR OpenNI.h PATH_SUFFIXES openni2)
 if(PLC_OPENNI2_INCLUDE_DIR)
   set_source_files_properties(${PLC_SRC}/frontend/src/openni2_frame_stream.cpp PROPERTIES
-    INCLUDE_DIRECTORIES ${PLC_OPENNI2_INCLUDE_DIR} COMPILE_DEFINITIONS PLC_WITH_OPENNI2)
+    INCLUDE_DIRECTORIES ${PLC_OPENNI2_INCLUDE_DIR} COMPILE_DEFINITIONS PLC_WITH_OPENNI2
+    SKIP_UNITY_BUILD_INCLUSION ON)
   message(STATUS "OpenNI2 cameras: through PCL's OpenNI2Grabber (${PLC_OPENNI2_INCLUDE_DIR})")
 else()
   message(STATUS "OpenNI2 cameras: not supported (OpenNI.h not found)")

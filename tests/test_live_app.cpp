@@ -7,6 +7,7 @@
 #include <pcl_live_cluster/evaluation/sequence_evaluation.h>
 #include <pcl_live_cluster/evaluation/synthetic_scene.h>
 #include <pcl_live_cluster/frontend/latest_frame_slot.h>
+#include <pcl_live_cluster/frontend/openni2_frame_stream.h>
 #include <pcl_live_cluster/frontend/replay_frame_stream.h>
 #include <pcl_live_cluster/frontend/rgbd_frame_stream.h>
 #include <pcl_live_cluster/frontend/rgbd_keyframe_source.h>
@@ -496,9 +497,14 @@ TEST (LiveApp, NoDeviceIsOneLineAndANonZeroExit)
   ASSERT_TRUE (WIFEXITED (rc));
   EXPECT_NE (WEXITSTATUS (rc), 0);
   const std::string text = plc_test::readFile (err);
+  if (text.find ("no camera pose") != std::string::npos)
+    GTEST_SKIP() << "an OpenNI2 device is connected: " << text;
   EXPECT_EQ (std::count (text.begin(), text.end(), '\n'), 1) << text;
   EXPECT_NE (text.find ("OpenNI2"), std::string::npos) << text;
-  EXPECT_NE (text.find ("No devices connected"), std::string::npos) << text;
+  EXPECT_NE (text.find (plc::OpenNI2FrameStream::available() ? "No devices connected"
+                                                             : "no OpenNI2 support"),
+             std::string::npos)
+      << text;
 }
 
 TEST (LiveApp, BadInputIsNamedWithANonZeroExit)
