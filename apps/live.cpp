@@ -35,6 +35,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <memory>
 #include <set>
@@ -47,14 +48,26 @@ namespace fs = std::filesystem;
 using PointT = pcl::PointXYZRGBL;
 
 namespace {
-/** Ctrl-C: the run stops at the next frame and still writes its map. */
+/** Ctrl-C: the run stops at the next frame and still writes its map. A
+ * second one a second later ends the program at once (one press can come
+ * twice: timeout(1) signals the program and then its process group). */
 std::atomic<bool> g_interrupted{false};
+std::atomic<long long> g_interrupted_ns{0};
 
 extern "C" void
 onInterrupt (int)
 {
-  g_interrupted = true;
-  std::signal (SIGINT, SIG_DFL); // a second Ctrl-C ends the program at once
+  timespec ts{};
+  clock_gettime (CLOCK_MONOTONIC, &ts); // async-signal-safe
+  const long long now = ts.tv_sec * 1000000000LL + ts.tv_nsec;
+  if (!g_interrupted.exchange (true)) {
+    g_interrupted_ns = now;
+    return;
+  }
+  if (now - g_interrupted_ns > 1000000000LL) {
+    std::signal (SIGINT, SIG_DFL);
+    std::raise (SIGINT);
+  }
 }
 
 void
