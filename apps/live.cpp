@@ -624,10 +624,12 @@ main (int argc, char** argv)
   if (!openSource (run, std::move (stream)) || !prepareOutput (run))
     return -1;
   chooseDisplay (run);
-  const std::string shown = run.window ? "overlay in a window"
-                                       : "overlay PNGs every " +
-                                             std::to_string (run.o.png_every) +
-                                             " keyframes (no window)";
+  std::string shown = "overlay in a window";
+  if (!run.window)
+    shown = run.o.png_every > 0
+                ? "overlay PNGs every " + std::to_string (run.o.png_every) +
+                      " keyframes (no window)"
+                : "no overlay (no window, -png_every 0)";
   print_info ("Input: %s; keyframe stage: %s; %s\n",
               run.source->describe().c_str(),
               run.method.c_str(),
