@@ -99,6 +99,7 @@ const char* const kApps[] = {
     "pcl_live_cluster_eval",
     "pcl_live_cluster_synthetic",
     "pcl_live_cluster_render",
+    "pcl_live_cluster_live",
 #ifdef PLC_HAVE_MCL_MPI // optional: built with PLC_WITH_MPI
     "pcl_live_cluster_mcl_mpi",
 #endif
