@@ -93,12 +93,16 @@ if [[ " $phases " == *" tsan "* ]]; then
     -DCMAKE_SHARED_LINKER_FLAGS=-fsanitize=thread
   # The two suites spawn these apps (std::system), so they are built too.
   phase "tsan build" cmake --build build/tsan -j2 --target test_live_clustering test_markov_clustering \
-    test_incremental_markov_clustering \
+    test_incremental_markov_clustering test_live_app \
     pcl_live_cluster_sequence pcl_live_cluster_mcl
   # Every tier of the two suites but realdata (the kitchen run: the same
   # threads as the synthetic sequences, on 20 times the frames). Tests of the
   # targets not built here carry no label and are left out by -L.
   # Not the three accuracy sweeps against mcl: they run MCL on one thread.
+  # Of test_live_app, the frame slot between the camera's thread and the
+  # pipeline (LatestFrameSlot.*): the others render their synthetic frames
+  # in-process with OpenCV's parallel_for_ on TBB's uninstrumented threads,
+  # which TSan reports as races on the images.
   phase "tsan tests" ctest --test-dir build/tsan --output-on-failure -j2 -L 'unit|app|slow' \
-    -E '^MarkovClusteringReference\.(RandomGraphs|SelectionAndRecovery|CooccurrenceLikeGraphs)$'
+    -E '^(MarkovClusteringReference\.(RandomGraphs|SelectionAndRecovery|CooccurrenceLikeGraphs)|RgbdKeyframeSourceStream\..*|ReplayFrameStream\..*|LiveApp\..*)$'
 fi
