@@ -26,6 +26,9 @@ set(PCL_LIVE_CLUSTER_PCL_COMPONENTS common io search kdtree octree features filt
 # visualization: only the visualization component uses it, linked privately.
 find_package(PCL 1.13 REQUIRED COMPONENTS ${PCL_LIVE_CLUSTER_PCL_COMPONENTS} visualization)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs video videoio features2d)
+# rgbd (contrib, libopencv-contrib-dev): the front end's odometry for RGB-D
+# input without poses, linked privately (its header names no cv::rgbd type).
+find_package(OpenCV 4 REQUIRED COMPONENTS rgbd)
 find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED) # the checkpoint's CRC-32 (sequence component)
 # The D * S product of medoid-shift dominates the keyframe stage. Debian's
@@ -143,6 +146,7 @@ file(GLOB PLC_FRONTEND_SOURCES CONFIGURE_DEPENDS ${PLC_SRC}/frontend/src/*.cpp)
 plc_add_library(plc_frontend frontend frontend ${PLC_FRONTEND_SOURCES})
 target_link_libraries(plc_frontend PUBLIC plc_keyframe
   pcl_io opencv_imgcodecs opencv_video opencv_features2d)
+target_link_libraries(plc_frontend PRIVATE opencv_rgbd)
 # The corner detector's per-pixel eigenvalue loop vectorises only when sqrt
 # need not set errno (its argument is a sum of squares, never negative).
 set_source_files_properties(${PLC_SRC}/frontend/src/feature_detection.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)

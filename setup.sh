@@ -7,7 +7,7 @@
 set -euo pipefail
 cd "$(dirname "$0")"
 
-packages=(cmake g++ make pkg-config libpcl-dev libopencv-dev libgtest-dev libbenchmark-dev
+packages=(cmake g++ make pkg-config libpcl-dev libopencv-dev libopencv-contrib-dev libgtest-dev libbenchmark-dev
           libopenblas-serial-dev zlib1g-dev mcl xvfb xauth pcl-tools time
           clang libclang-rt-14-dev # clang: the ASan/UBSan + libFuzzer tree of run_tests.sh
           dpkg-dev # dpkg-shlibdeps: the Depends of the .deb (cpack -G DEB)

@@ -23,6 +23,43 @@ RgbdKeyframeSource::RgbdKeyframeSource (std::unique_ptr<RgbdSequence> sequence,
 , degradation_ (degradation)
 {}
 
+void
+RgbdKeyframeSource::setOdometry (OdometryMode mode,
+                                 const RgbdOdometryParameters& params)
+{
+  odometry_mode_ = mode;
+  odometry_params_ = params;
+  odometry_.reset();
+}
+
+bool
+RgbdKeyframeSource::poseFrame (RgbdFrame& frame, std::string& why)
+{
+  TrajectoryEntry entry;
+  entry.frame = frame.name;
+  entry.has_truth = frame.has_pose;
+  entry.truth = frame.camera_to_world;
+  const bool estimate = odometry_mode_ == OdometryMode::On ||
+                        (odometry_mode_ == OdometryMode::Auto && !frame.has_pose);
+  if (estimate) {
+    if (!odometry_)
+      odometry_.reset (new RgbdOdometry (odometry_params_));
+    Eigen::Isometry3d pose;
+    if (!odometry_->track (frame.bgr, frame.depth_m, frame.K, pose, &why))
+      return false;
+    frame.camera_to_world = pose;
+  }
+  else if (!frame.has_pose) {
+    why = seq_->directory() +
+          ": the sequence has no poses (no frame-*.pose.txt / groundtruth.txt) "
+          "and the odometry is off";
+    return false;
+  }
+  entry.pose = frame.camera_to_world;
+  trajectory_.push_back (entry);
+  return true;
+}
+
 std::string
 RgbdKeyframeSource::describe() const
 {
@@ -42,6 +79,18 @@ RgbdKeyframeSource::next (Keyframe<PointT>& kf, std::string& stem, std::string* 
       degradeDepth (frame.depth_m, degradation_, frame_ - 1);
     TrackerKeyframe tkf;
     std::string why;
+    if (!poseFrame (frame, why)) {
+      if (odometry_mode_ == OdometryMode::Off) {
+        if (error)
+          *error = why;
+        return false;
+      }
+      pcl::console::print_warn (
+          "%s: frame skipped (%s)\n", frame.name.c_str(), why.c_str());
+      ++refused_;
+      last_refusal_ = frame.name + ": " + why;
+      continue;
+    }
     const auto status = tracker_.processFrame (frame, &tkf, &why);
     if (status == FeatureTracker::FrameStatus::Invalid) {
       pcl::console::print_warn (

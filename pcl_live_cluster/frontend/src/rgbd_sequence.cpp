@@ -436,6 +436,15 @@ SevenScenesSequence::open (const std::string& dir, std::string* error)
       continue; // not a frame number std::stol can hold
     seq->frames_.push_back ({stem, std::stol (digits), suffix});
   }
+  seq->has_poses_ = false;
+  for (const auto& e : fs::directory_iterator (p, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind ("frame-", 0) == 0 && name.size() > 9 &&
+        name.compare (name.size() - 9, 9, ".pose.txt") == 0) {
+      seq->has_poses_ = true;
+      break;
+    }
+  }
   if (seq->frames_.empty()) {
     fail (error, method, dir + ": no frame-XXXXXX.color.png or .color.jpg files");
     return nullptr;
@@ -471,8 +480,11 @@ SevenScenesSequence::read (std::size_t i, RgbdFrame& frame, std::string* error) 
                    f,
                    error))
     return false;
-  if (!readPoseMatrixFile (base.string() + ".pose.txt", f.camera_to_world, error))
+  // A folder with poses needs one for every frame: none is made up.
+  if (has_poses_ &&
+      !readPoseMatrixFile (base.string() + ".pose.txt", f.camera_to_world, error))
     return false;
+  f.has_pose = has_poses_;
   f.K = K_;
   f.timestamp = frames_[i].number / 30.0;
   f.name = frames_[i].stem;
@@ -498,9 +510,11 @@ TumSequence::open (const std::string& dir, const Options& options, std::string* 
   const fs::path p (dir);
   std::vector<TimedEntry> rgb, depth, gt;
   std::vector<std::vector<double>> gt_values;
+  const bool has_poses = fs::exists (p / "groundtruth.txt", ec);
   if (!readTumList ((p / "rgb.txt").string(), 2, rgb, nullptr, error) ||
       !readTumList ((p / "depth.txt").string(), 2, depth, nullptr, error) ||
-      !readTumList ((p / "groundtruth.txt").string(), 8, gt, &gt_values, error))
+      (has_poses &&
+       !readTumList ((p / "groundtruth.txt").string(), 8, gt, &gt_values, error)))
     return nullptr;
   for (std::size_t k = 0; k < gt_values.size(); ++k)
     if (gt_values[k].size() != 7) {
@@ -514,6 +528,7 @@ TumSequence::open (const std::string& dir, const Options& options, std::string* 
 
   std::unique_ptr<TumSequence> seq (new TumSequence);
   seq->dir_ = dir;
+  seq->has_poses_ = has_poses;
   if (options.K.valid())
     seq->K_ = options.K;
   else if (fs::exists (p / "camera-intrinsics.txt", ec)) {
@@ -580,6 +595,17 @@ TumSequence::open (const std::string& dir, const Options& options, std::string* 
   for (std::size_t r = 0; r < rgb.size(); ++r) {
     if (rgb_to_depth[r] == std::string::npos)
       continue;
+    if (!has_poses) {
+      Association a;
+      a.t_rgb = rgb[r].t;
+      a.t_depth = depth[rgb_to_depth[r]].t;
+      a.t_pose = std::numeric_limits<double>::quiet_NaN();
+      a.rgb = rgb[r].value;
+      a.depth = depth[rgb_to_depth[r]].value;
+      a.pose.setIdentity();
+      seq->frames_.push_back (a);
+      continue;
+    }
     const std::size_t g = nearest (gt_t, rgb[r].t);
     if (g == std::string::npos ||
         std::abs (gt_t[g] - rgb[r].t) > options.max_time_difference)
@@ -609,7 +635,8 @@ TumSequence::open (const std::string& dir, const Options& options, std::string* 
   if (seq->frames_.empty()) {
     fail (error,
           method,
-          dir + ": no colour image has a depth image and a pose within " +
+          dir + ": no colour image has a depth image" +
+              (has_poses ? " and a pose" : "") + " within " +
               std::to_string (options.max_time_difference) + " s");
     return nullptr;
   }
@@ -635,6 +662,7 @@ TumSequence::read (std::size_t i, RgbdFrame& frame, std::string* error) const
                    error))
     return false;
   f.camera_to_world = a.pose;
+  f.has_pose = has_poses_;
   f.K = K_;
   f.timestamp = a.t_rgb;
   std::ostringstream s;

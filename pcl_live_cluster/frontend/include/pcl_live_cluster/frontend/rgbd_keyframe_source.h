@@ -10,12 +10,14 @@
 
 #include <pcl_live_cluster/frontend/depth_degradation.h>
 #include <pcl_live_cluster/frontend/feature_tracker.h>
+#include <pcl_live_cluster/frontend/rgbd_odometry.h>
 #include <pcl_live_cluster/frontend/rgbd_sequence.h>
 #include <pcl_live_cluster/keyframe/keyframe.h>
 
 #include <cstddef>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace pcl {
 namespace live_cluster {
@@ -29,10 +31,35 @@ namespace live_cluster {
  * organized RGB-D frame in world coordinates (viewpoint = pose) and the
  * indices are the features' points (written at their pixels), what the dense
  * and LCCP keyframe stages need; it lives only as long as the keyframe.
- * Frames the tracker refuses are skipped with a warning (pcl::console). */
+ * Frames the tracker refuses are skipped with a warning (pcl::console).
+ *
+ * Frames without a pose (RgbdFrame::has_pose false: a sequence without pose
+ * files) get one from RgbdOdometry before tracking (setOdometry); a frame the
+ * odometry refuses is skipped with a warning and counted, never given a
+ * pose made up. */
 class RgbdKeyframeSource {
 public:
   using PointT = pcl::PointXYZRGBL;
+
+  /** \brief When the front end estimates the poses. */
+  enum class OdometryMode {
+    /** For the frames without a pose (default). */
+    Auto,
+    /** For every frame; a pose read from the sequence is kept as ground
+     * truth (trajectory ()). */
+    On,
+    /** Never: a frame without a pose is an error. */
+    Off
+  };
+
+  /** \brief One frame the odometry or the sequence gave a pose: its name, the
+   * pose tracked with, and the sequence's pose when it has one. */
+  struct TrajectoryEntry {
+    std::string frame;
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    bool has_truth = false;
+    Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
+  };
 
   /** \param[in] sequence the frames (opened, e.g. with RgbdSequence::open)
    * \param[in] params the front end's parameters
@@ -51,6 +78,25 @@ public:
    * given, says which frame and why; it is left as it was at the end). */
   bool
   next (Keyframe<PointT>& kf, std::string& stem, std::string* error = nullptr);
+
+  /** \brief When and with which parameters the poses are estimated; before
+   * the first next (). */
+  void
+  setOdometry (OdometryMode mode,
+               const RgbdOdometryParameters& params = RgbdOdometryParameters());
+
+  /** \brief The odometry (its counters), nullptr when it has not run. */
+  const RgbdOdometry*
+  odometry () const
+  {
+    return odometry_.get();
+  }
+  /** \brief Every frame tracked so far, in order (refused ones left out). */
+  const std::vector<TrajectoryEntry>&
+  trajectory () const
+  {
+    return trajectory_;
+  }
 
   /** \brief "N RGB-D frames (TUM layout)" or "(7-Scenes layout)". */
   std::string
@@ -74,7 +120,8 @@ public:
   {
     return frame_;
   }
-  /** \brief Frames the front end refused, and the last reason. */
+  /** \brief Frames the front end refused (the odometry's refusals
+   * included), and the last reason. */
   std::size_t
   framesRefused () const
   {
@@ -117,6 +164,15 @@ private:
   FrameStatistics keyframe_stats_;
   std::string keyframe_frame_, last_refusal_, keyframe_mask_;
   std::size_t refused_ = 0, without_depth_ = 0;
+  OdometryMode odometry_mode_ = OdometryMode::Auto;
+  RgbdOdometryParameters odometry_params_;
+  std::unique_ptr<RgbdOdometry> odometry_;
+  std::vector<TrajectoryEntry> trajectory_;
+
+  /** Gives \a frame its pose (the odometry's, or the sequence's); false
+   * with \a why when the frame has none. */
+  bool
+  poseFrame (RgbdFrame& frame, std::string& why);
 };
 } // namespace live_cluster
 } // namespace pcl

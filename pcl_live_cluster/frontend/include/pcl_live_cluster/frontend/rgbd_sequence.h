@@ -6,13 +6,15 @@
  *
  *  - Microsoft 7-Scenes: frame-XXXXXX.color.png or .color.jpg (8-bit RGB),
  * frame-XXXXXX.depth.png (16-bit millimetres, 0 and 65535 = invalid),
- * frame-XXXXXX.pose.txt (4x4 camera-to-world, row-major, metres) and
- * camera-intrinsics.txt (3x3 K) in one folder. Frames are taken in the order of their
+ * frame-XXXXXX.pose.txt (4x4 camera-to-world, row-major, metres; none at all
+ * for a sequence without poses) and camera-intrinsics.txt (3x3 K) in one
+ * folder. Frames are taken in the order of their
  * numbers, which need not start at 0 nor be contiguous. Timestamps are frame number /
  * 30 s (the Kinect's rate).
  *
  *  - TUM RGB-D benchmark: rgb.txt, depth.txt ("t path" lines) and
- *    groundtruth.txt ("t tx ty tz qx qy qz qw" lines); '#' lines are comments;
+ *    groundtruth.txt ("t tx ty tz qx qy qz qw" lines; absent for a sequence
+ *    without poses); '#' lines are comments;
  *    depth PNGs are 16-bit with 5000 units per metre, 0 = invalid. Colour and
  *    depth are associated one-to-one by nearest timestamp (greedy, smallest
  *    difference first, as TUM's associate.py), then each pair gets the pose
@@ -52,6 +54,10 @@ struct RgbdFrame {
   cv::Mat depth_m;
   /** Camera-to-world transform (camera frame: X right, Y down, Z forward). */
   Eigen::Isometry3d camera_to_world = Eigen::Isometry3d::Identity();
+  /** True when camera_to_world was read from the sequence's files; false for
+   * a sequence without poses (camera_to_world is then identity until
+   * RgbdOdometry sets it). */
+  bool has_pose = false;
   /** Intrinsics of the colour image (depth is assumed registered to it). */
   PinholeIntrinsics K;
   /** Seconds. */
@@ -168,6 +174,15 @@ public:
   virtual Layout
   layout () const = 0;
 
+  /** \brief False when the folder has no poses at all (7-Scenes: no
+   * frame-*.pose.txt; TUM: no groundtruth.txt): its frames come with has_pose
+   * = false. A 7-Scenes folder with some poses needs one for every frame. */
+  bool
+  hasPoses () const
+  {
+    return has_poses_;
+  }
+
   /** \brief Intrinsics used for every frame. */
   const PinholeIntrinsics&
   intrinsics () const
@@ -184,6 +199,7 @@ public:
 protected:
   std::string dir_;
   PinholeIntrinsics K_;
+  bool has_poses_ = true;
 };
 
 /** \brief 7-Scenes layout (see file comment). */
