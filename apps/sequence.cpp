@@ -130,6 +130,13 @@ printHelp (const char* name)
       "detected on their image\n"
       "    -write_keyframes DIR : also write the RGB-D keyframes as PCD + PNG "
       "(re-readable as INPUT)\n"
+      "    -odometry auto|on|off : RGB-D input: estimate the camera poses "
+      "(RgbdOdometry);\n"
+      "                           auto (default): where the sequence has none; on: "
+      "always,\n"
+      "                           with the ATE against the sequence's poses; off: "
+      "never\n"
+      "                           (a sequence without poses is then an error)\n"
       "    -degrade SPEC        : RGB-D input: degrade each depth image as real "
       "sensors do, for testing;\n"
       "                           SPEC is STEP[+STEP...] of grid:N (every Nth row and "
@@ -352,9 +359,12 @@ public:
               const plc::FeatureTrackerParameters& params,
               const std::string& write_dir,
               const SourceNeeds& needs,
-              const plc::DepthDegradation& degradation)
+              const plc::DepthDegradation& degradation,
+              plc::RgbdKeyframeSource::OdometryMode odometry)
   : source_ (std::move (seq), params, write_dir, needs.organized, degradation)
-  {}
+  {
+    source_.setOdometry (odometry);
+  }
   std::string
   describe () const override
   {
@@ -610,8 +620,30 @@ openRgbdSource (int argc, char** argv, const Run& run)
   if (!degradation.empty())
     print_info ("Depth degraded as %s (a sensor-realism test)\n",
                 degradation.describe().c_str());
+  std::string odometry = "auto";
+  parse_argument (argc, argv, "-odometry", odometry);
+  using Mode = plc::RgbdKeyframeSource::OdometryMode;
+  Mode mode = Mode::Auto;
+  if (odometry == "on")
+    mode = Mode::On;
+  else if (odometry == "off")
+    mode = Mode::Off;
+  else if (odometry != "auto") {
+    print_error ("-odometry needs auto, on or off, not %s\n", odometry.c_str());
+    return nullptr;
+  }
+  if (!seq->hasPoses() && mode == Mode::Off) {
+    print_error ("%s: the sequence has no poses (no frame-*.pose.txt / "
+                 "groundtruth.txt) and -odometry is off\n",
+                 o.input.c_str());
+    return nullptr;
+  }
+  if (mode == Mode::On || !seq->hasPoses())
+    print_info ("Camera poses: RGB-D odometry (%s)\n",
+                seq->hasPoses() ? "-odometry on; the sequence's poses kept for the ATE"
+                                : "the sequence has none");
   return std::make_unique<RgbdSource> (
-      std::move (seq), params, o.write_dir, run.needs, degradation);
+      std::move (seq), params, o.write_dir, run.needs, degradation, mode);
 }
 
 /** The input: a folder of keyframe PCDs, else an RGB-D sequence. */
@@ -840,6 +872,10 @@ recordKeyframe (Run& run,
 {
   plc::TrajectoryRow pose;
   pose.keyframe = run.stats.index;
+  if (run.rgbd_source)
+    pose.frame = run.rgbd_source->keyframeFrameName();
+  else
+    pose.frame = stem;
   pose.centre = kf.cloud->sensor_origin_.head<3>();
   pose.orientation = kf.cloud->sensor_orientation_;
   run.output.addTrajectory (pose);
@@ -1063,6 +1099,41 @@ emptyMapReason (const Run& run, std::size_t features_seen)
          (st.last_shortfall.empty() ? "" : "; " + st.last_shortfall);
 }
 
+/** The odometry's line of the summary: frames tracked, refused and
+ * re-anchored, and the ATE where the sequence has poses. */
+void
+printOdometry (const Run& run)
+{
+  const plc::RgbdKeyframeSource* rgbd = run.rgbd_source;
+  if (!rgbd || !rgbd->odometry())
+    return;
+  const plc::RgbdOdometry& odometry = *rgbd->odometry();
+  print_info ("Odometry: ");
+  print_value ("%zu", odometry.framesTracked() - odometry.framesRefused());
+  print_info (" frames tracked, ");
+  print_value ("%zu", odometry.framesRefused());
+  print_info (" refused (skipped%s%s), ",
+              odometry.framesRefused() ? "; last: " : "",
+              odometry.framesRefused() ? rgbd->lastRefusal().c_str() : "");
+  print_value ("%zu", odometry.framesReanchored());
+  print_info (" re-anchored, %zu odometry keyframes", odometry.keyframes());
+  std::vector<Eigen::Isometry3d> estimated, truth;
+  for (const auto& e : rgbd->trajectory())
+    if (e.has_truth) {
+      estimated.push_back (e.pose);
+      truth.push_back (e.truth);
+    }
+  if (estimated.size() >= 3 && estimated.size() == rgbd->trajectory().size()) {
+    double worst = 0.0;
+    const double ate = plc::absoluteTrajectoryError (estimated, truth, &worst);
+    print_info ("; ATE against the sequence's poses ");
+    print_value ("%.2f", 100.0 * ate);
+    print_info (
+        " cm RMSE (max %.2f cm) over %zu frames", 100.0 * worst, estimated.size());
+  }
+  print_info ("\n");
+}
+
 /** The run's last line(s): what it did and where it wrote it. */
 void
 printSummary (const Run& run,
@@ -1094,6 +1165,7 @@ printSummary (const Run& run,
   print_value ("%s", (run.out / "map.pcd").c_str());
   print_info (
       ", %s, %s\n", (run.out / "keyframes").c_str(), (run.out / "timings.csv").c_str());
+  printOdometry (run);
   if (!run.masks)
     return;
   // Skipped keyframes are counted here, each was named in a warning.

@@ -474,10 +474,11 @@ TEST (RgbdSequenceTum, BadInput)
   EXPECT_FALSE (RgbdSequence::open (dir.string(), &error));
   EXPECT_NE (error.find ("quaternion"), std::string::npos) << error;
 
+  // No groundtruth.txt: a sequence without poses (RgbdOdometry estimates them).
   fs::remove (gt);
-  EXPECT_FALSE (RgbdSequence::open (dir.string(), &error));
-  EXPECT_NE (error.find ("groundtruth.txt"), std::string::npos) << error;
-  EXPECT_NE (error.find ("does not exist"), std::string::npos) << error;
+  const auto unposed = RgbdSequence::open (dir.string(), &error);
+  ASSERT_TRUE (unposed) << error;
+  EXPECT_FALSE (unposed->hasPoses());
 
   writeText (gt, "1.0 1 2 3 0 0 0 1\n");
   writeText (dir / "rgb.txt", "abc rgb/0.png\n");

@@ -104,6 +104,7 @@ TEST (RunOutput, WriterRowsRoundTripAndAResumedRunAddsRows)
     w.addGlobal (g);
     plc::TrajectoryRow t;
     t.keyframe = 0;
+    t.frame = "frame-000300";
     t.centre = Eigen::Vector3f (0.1f, 0.2f, 0.3f);
     t.orientation = Eigen::Quaternionf (0.5f, 0.5f, -0.5f, 0.5f);
     w.addTrajectory (t);
@@ -120,8 +121,25 @@ TEST (RunOutput, WriterRowsRoundTripAndAResumedRunAddsRows)
              "type,index,keyframes,features,edges,clusters,ms,graph_ms,stability\n"
              "keyframe,0,1,300,,4,12.5,,\nglobal,0,1,250,1000,5,3.25,0.5,0.875\n");
   EXPECT_EQ (plc_test::readFile (dir / "trajectory.csv"),
-             "keyframe,tx,ty,tz,qw,qx,qy,qz\n0,0.100000001,0.200000003,0.300000012,0.5,"
-             "0.5,-0.5,0.5\n");
+             "keyframe,frame,tx,ty,tz,qw,qx,qy,qz\n0,frame-000300,0.100000001,"
+             "0.200000003,0.300000012,0.5,0.5,-0.5,0.5\n");
+  {
+    std::vector<plc::TrajectoryRow> rows;
+    ASSERT_TRUE (
+        plc::readTrajectoryRows ((dir / "trajectory.csv").string(), rows, &error))
+        << error;
+    ASSERT_EQ (rows.size(), 1u);
+    EXPECT_EQ (rows[0].frame, "frame-000300");
+    EXPECT_FLOAT_EQ (rows[0].centre.y(), 0.2f);
+    // A file of before the frame column is still read.
+    writeText (dir / "tr_old.csv", "keyframe,tx,ty,tz,qw,qx,qy,qz\n3,1,2,3,1,0,0,0\n");
+    ASSERT_TRUE (plc::readTrajectoryRows ((dir / "tr_old.csv").string(), rows, &error))
+        << error;
+    ASSERT_EQ (rows.size(), 1u);
+    EXPECT_EQ (rows[0].keyframe, 3u);
+    EXPECT_TRUE (rows[0].frame.empty());
+    EXPECT_FLOAT_EQ (rows[0].centre.z(), 3.0f);
+  }
   {
     // A resumed run appends and continues the global index.
     plc::RunOutputWriter w;

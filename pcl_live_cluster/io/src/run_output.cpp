@@ -14,7 +14,19 @@ const char* const kMapHeader = "feature_id,x,y,z,cluster";
 const char* const kKeyframeHeader = "feature_id,cluster";
 const char* const kTimingsHeader =
     "type,index,keyframes,features,edges,clusters,ms,graph_ms,stability";
-const char* const kTrajectoryHeader = "keyframe,tx,ty,tz,qw,qx,qy,qz";
+const char* const kTrajectoryHeader = "keyframe,frame,tx,ty,tz,qw,qx,qy,qz";
+/** trajectory.csv before the frame column: still read. */
+const char* const kTrajectoryHeaderWithoutFrame = "keyframe,tx,ty,tz,qw,qx,qy,qz";
+
+/** The first line of \a path ("" when it cannot be read). */
+std::string
+firstLine (const std::string& path)
+{
+  std::ifstream in (path);
+  std::string line;
+  std::getline (in, line);
+  return line;
+}
 const char* const kFrontendHeader =
     "keyframe,frame,features,depth_valid_pct,tracks_in,lost_flow,lost_border,lost_"
     "depth,lost_reprojection,lost_3d,detection_wanted,detected,corners,corners_no_"
@@ -254,17 +266,24 @@ readTrajectoryRows (const std::string& path,
                     std::string* error)
 {
   rows.clear();
+  const bool with_frame =
+      splitCsvLine (firstLine (path)) != splitCsvLine (kTrajectoryHeaderWithoutFrame);
   return readRows (
       path,
-      kTrajectoryHeader,
-      [&rows] (const std::vector<std::string>& f) {
+      with_frame ? kTrajectoryHeader : kTrajectoryHeaderWithoutFrame,
+      [&rows, with_frame] (const std::vector<std::string>& f) {
         TrajectoryRow r;
         float w, x, y, z;
-        if (f.size() != 8 || !parseCsvCount (f[0], r.keyframe) ||
-            !parseFloat (f[1], r.centre.x()) || !parseFloat (f[2], r.centre.y()) ||
-            !parseFloat (f[3], r.centre.z()) || !parseFloat (f[4], w) ||
-            !parseFloat (f[5], x) || !parseFloat (f[6], y) || !parseFloat (f[7], z))
+        const std::size_t o = with_frame ? 1 : 0;
+        if (f.size() != 8 + o || !parseCsvCount (f[0], r.keyframe) ||
+            (with_frame && f[1].empty()) || !parseFloat (f[1 + o], r.centre.x()) ||
+            !parseFloat (f[2 + o], r.centre.y()) ||
+            !parseFloat (f[3 + o], r.centre.z()) || !parseFloat (f[4 + o], w) ||
+            !parseFloat (f[5 + o], x) || !parseFloat (f[6 + o], y) ||
+            !parseFloat (f[7 + o], z))
           return false;
+        if (with_frame)
+          r.frame = f[1];
         r.orientation = Eigen::Quaternionf (w, x, y, z);
         rows.push_back (r);
         return true;
@@ -328,6 +347,10 @@ RunOutputWriter::open (const std::string& dir,
     if (!resume)
       frontend_ << kFrontendHeader << "\n";
   }
+  // A resumed run of before the frame column goes on without it.
+  trajectory_frame_ =
+      !resume || splitCsvLine (firstLine ((out / "trajectory.csv").string())) !=
+                     splitCsvLine (kTrajectoryHeaderWithoutFrame);
   trajectory_.open ((out / "trajectory.csv").string(), mode);
   if (!resume)
     trajectory_ << kTrajectoryHeader << "\n";
@@ -363,9 +386,11 @@ void
 RunOutputWriter::addTrajectory (const TrajectoryRow& r)
 {
   const Eigen::Quaternionf& q = r.orientation;
-  trajectory_ << r.keyframe << "," << r.centre[0] << "," << r.centre[1] << ","
-              << r.centre[2] << "," << q.w() << "," << q.x() << "," << q.y() << ","
-              << q.z() << "\n"
+  trajectory_ << r.keyframe << ",";
+  if (trajectory_frame_)
+    trajectory_ << (r.frame.empty() ? "-" : r.frame) << ",";
+  trajectory_ << r.centre[0] << "," << r.centre[1] << "," << r.centre[2] << "," << q.w()
+              << "," << q.x() << "," << q.y() << "," << q.z() << "\n"
               << std::flush;
 }
 

@@ -100,10 +100,14 @@ readTimings (const std::string& path,
 std::size_t
 countGlobalTimingRows (const std::string& path);
 
-/** \brief One row of trajectory.csv: the camera of a keyframe (centre and
- * camera-to-world rotation, the keyframe PCD's VIEWPOINT). */
+/** \brief One row of trajectory.csv (keyframe,frame,tx,ty,tz,qw,qx,qy,qz):
+ * the camera of a keyframe (centre and camera-to-world rotation, the keyframe
+ * PCD's VIEWPOINT) and the name of its source frame (e.g. frame-000300; "-"
+ * where the input has no frames, e.g. keyframe PCDs). Files written before
+ * the frame column (keyframe,tx,...) are read with \a frame empty. */
 struct TrajectoryRow {
   std::size_t keyframe = 0;
+  std::string frame;
   Eigen::Vector3f centre = Eigen::Vector3f::Zero();
   Eigen::Quaternionf orientation = Eigen::Quaternionf::Identity();
 };
@@ -177,6 +181,7 @@ public:
 private:
   std::mutex timings_mutex_;
   std::ofstream timings_, trajectory_, frontend_;
+  bool trajectory_frame_ = true; // the file has the frame column
   std::size_t global_runs_ = 0;
 };
 
