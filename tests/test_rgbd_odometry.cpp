@@ -11,6 +11,7 @@
 #include <pcl_live_cluster/evaluation/synthetic_scene.h>
 #include <pcl_live_cluster/frontend/rgbd_keyframe_source.h>
 #include <pcl_live_cluster/frontend/rgbd_odometry.h>
+#include <pcl_live_cluster/io/run_output.h>
 #include <pcl_live_cluster/sequence/live_clustering.h>
 
 #include <filesystem>
@@ -308,4 +309,49 @@ TEST (RgbdOdometryRealData, OtherSensorsWithoutPoses)
   EXPECT_EQ (refused, 0u);
   EXPECT_LE (odometryAte (sun3d, plc::RgbdOdometryParameters(), &refused), 0.08);
   EXPECT_EQ (refused, 0u);
+}
+
+TEST (OdometryApp, SequenceWithoutPosesRunsAndOffIsAnError)
+{
+  const Sweep s = writeSweep ("odometry_app", plc::CameraPath::TopDown, 30);
+  const fs::path out = s.unposed.parent_path() / "out";
+  const fs::path log = s.unposed.parent_path() / "log.txt";
+  EXPECT_NE (
+      plc_test::runApp ("pcl_live_cluster_sequence",
+                        s.unposed.string() + " -o " + out.string() + " -odometry off",
+                        log),
+      0);
+  std::string text = plc_test::readFile (log);
+  EXPECT_NE (text.find (s.unposed.string() + ": the sequence has no poses"),
+             std::string::npos)
+      << text;
+  EXPECT_NE (plc_test::runApp ("pcl_live_cluster_sequence",
+                               s.unposed.string() + " -o " + out.string() +
+                                   " -odometry sometimes",
+                               log),
+             0);
+  ASSERT_EQ (plc_test::runApp ("pcl_live_cluster_sequence",
+                               s.unposed.string() + " -o " + out.string(),
+                               log),
+             0)
+      << plc_test::readFile (log);
+  text = plc_test::readFile (log);
+  EXPECT_NE (text.find ("Odometry: 30 frames tracked, 0 refused"), std::string::npos)
+      << text;
+  std::vector<plc::TrajectoryRow> rows;
+  std::string error;
+  ASSERT_TRUE (
+      plc::readTrajectoryRows ((out / "trajectory.csv").string(), rows, &error))
+      << error;
+  ASSERT_GE (rows.size(), 2u);
+  EXPECT_EQ (rows[0].frame, "frame-000000");
+  // On the posed copy with -odometry on: the ATE against its poses.
+  ASSERT_EQ (
+      plc_test::runApp ("pcl_live_cluster_sequence",
+                        s.posed.string() + " -o " + out.string() + " -odometry on",
+                        log),
+      0)
+      << plc_test::readFile (log);
+  text = plc_test::readFile (log);
+  EXPECT_NE (text.find ("ATE against the sequence's poses"), std::string::npos) << text;
 }

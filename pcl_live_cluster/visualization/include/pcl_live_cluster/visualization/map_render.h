@@ -72,7 +72,8 @@ renderMap (const pcl::PointCloud<pcl::PointXYZRGBL>& map,
            const std::string& png_path,
            std::string* error = nullptr);
 
-/** \brief Reads `trajectory.csv` (header `keyframe,tx,ty,tz,qw,qx,qy,qz`,
+/** \brief Reads `trajectory.csv` (header `keyframe,frame,tx,ty,tz,qw,qx,qy,qz`,
+ * or without the frame column in older runs;
  * camera-to-world, metres) as written by pcl_live_cluster_sequence, through
  * the run output's reader (readTrajectoryRows, io/run_output.h); a
  * non-finite pose or a zero quaternion is refused, poses come sorted by
