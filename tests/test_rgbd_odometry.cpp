@@ -294,9 +294,9 @@ TEST (RgbdOdometryRealData, KitchenLongWithoutPoses)
   PLC_REQUIRE_SHARED_DATA (kitchen, "7scenes-kitchen-long");
   std::size_t refused = 0;
   const double ate = odometryAte (kitchen, plc::RgbdOdometryParameters(), &refused);
-  // The target is 3 cm; measured 4.6 cm (docs/experiments.md): this
+  // The target is 3 cm; measured 3.09 cm (docs/experiments.md): this
   // bound guards against regressions until the drift is brought down.
-  EXPECT_LE (ate, 0.05) << "ATE " << ate << " m";
+  EXPECT_LE (ate, 0.035) << "ATE " << ate << " m";
   EXPECT_EQ (refused, 0u);
 }
 
@@ -307,7 +307,7 @@ TEST (RgbdOdometryRealData, OtherSensorsWithoutPoses)
   std::size_t refused = 0;
   EXPECT_LE (odometryAte (box, plc::RgbdOdometryParameters(), &refused), 0.01);
   EXPECT_EQ (refused, 0u);
-  EXPECT_LE (odometryAte (sun3d, plc::RgbdOdometryParameters(), &refused), 0.08);
+  EXPECT_LE (odometryAte (sun3d, plc::RgbdOdometryParameters(), &refused), 0.05);
   EXPECT_EQ (refused, 0u);
 }
 

@@ -207,7 +207,15 @@ RgbdOdometry::track (const cv::Mat& bgr,
       break;
     }
     case RgbdOdometryParameters::Method::FastIcp: {
-      d.odometry = cv::rgbd::FastICPOdometry::create (k, params_.max_depth_diff);
+      // OpenCV's bilateral smoothing (sigma 0.04 m, 4.5 px, 7 x 7) is sized
+      // for full resolution.
+      d.odometry = cv::rgbd::FastICPOdometry::create (
+          k,
+          params_.max_depth_diff,
+          static_cast<float> (30.0 * kDegree),
+          0.04f,
+          static_cast<float> (std::max (1, params_.smoothing_kernel)) / 2.0f,
+          std::max (1, params_.smoothing_kernel));
       break;
     }
     case RgbdOdometryParameters::Method::Rgbd: {

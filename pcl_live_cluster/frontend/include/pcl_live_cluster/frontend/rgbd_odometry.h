@@ -37,16 +37,20 @@ struct RgbdOdometryParameters {
   float max_depth = 8.0f;
   /** Largest depth difference of a correspondence, metres (OpenCV: 0.07). */
   float max_depth_diff = 0.07f;
-  /** Share of the points the geometric term samples (OpenCV: 0.07). */
+  /** Share of the points the geometric term of Icp / RgbdIcp samples
+   * (OpenCV: 0.07). */
   double max_points_part = 0.07;
+  /** FastIcp: the bilateral filter's kernel, pixels (odd; 1: none; OpenCV:
+   * 7, for full resolution). */
+  int smoothing_kernel = 1;
   /** A new odometry keyframe (the reference of the following frames) when the
    * camera is this far from the current one (metres, degrees) or fewer than
    * \a keyframe_overlap of its points still align with it: frame-to-keyframe
    * odometry drifts less than frame-to-frame. These are not the clustering's
    * keyframes (FeatureTrackerParameters). */
-  double keyframe_translation = 0.1;
-  double keyframe_rotation_deg = 10.0;
-  double keyframe_overlap = 0.7;
+  double keyframe_translation = 0.3;
+  double keyframe_rotation_deg = 20.0;
+  double keyframe_overlap = 0.5;
   /** The check of an estimate. Refused when OpenCV does not converge or its
    * transform from the reference exceeds \a max_translation / \a
    * max_rotation_deg; when the camera would have moved more than \a
