@@ -116,9 +116,9 @@ printHelp (const char* name)
       "0.05,5)\n"
       "%s"
       "    -delay_ms D          : (tests) wait D ms on every frame, a slow pipeline\n"
-      "  The camera's frames have no pose: until odometry is plugged into the front "
-      "end, a camera run\n"
-      "  stops at the first frame saying so.\n",
+      "  The camera's frames have no pose: the front end estimates them with RGB-D\n"
+      "  odometry (frames it refuses are skipped and counted, never given a made-up "
+      "pose).\n",
       plc_apps::keyframeOptionsHelp());
 }
 
@@ -337,8 +337,8 @@ openSource (LiveRun& run, std::unique_ptr<plc::RgbdFrameStream> stream)
   auto wrapped = std::make_unique<RunStream> (
       std::move (stream), run.o.max_frames, run.o.delay_ms);
   run.stream = wrapped.get();
-  // Frames without a pose (a camera): the pose estimator goes here
-  // (RgbdKeyframeSource::setPoseEstimator); without one the source refuses.
+  // Frames without a pose (a camera, a folder without pose files) get theirs
+  // from the front end's RGB-D odometry (RgbdKeyframeSource::OdometryMode::Auto).
   run.source = std::make_unique<plc::RgbdKeyframeSource> (
       std::move (wrapped), params, "", run.organized);
   return true;
@@ -451,6 +451,7 @@ recordKeyframe (LiveRun& run,
   const std::size_t index = run.stats.keyframes;
   plc::TrajectoryRow pose;
   pose.keyframe = index;
+  pose.frame = run.source->keyframeFrameName();
   pose.centre = kf.cloud->sensor_origin_.head<3>();
   pose.orientation = kf.cloud->sensor_orientation_;
   run.output.addTrajectory (pose);
@@ -601,6 +602,17 @@ printSummary (const LiveRun& run, std::size_t features, std::size_t clusters, do
   print_info (" (map.pcd, map_features.csv, keyframes/, timings.csv, trajectory.csv, "
               "frontend.csv%s)\n",
               run.stats.pngs ? ", render/overlay-*.png" : "");
+  if (const plc::RgbdOdometry* odometry = run.source->odometry()) {
+    print_info ("Odometry: ");
+    print_value ("%zu", odometry->framesTracked() - odometry->framesRefused());
+    print_info (" frames tracked, ");
+    print_value ("%zu", odometry->framesRefused());
+    print_info (" refused (skipped%s%s), ",
+                odometry->framesRefused() ? "; last: " : "",
+                odometry->framesRefused() ? run.source->lastRefusal().c_str() : "");
+    print_value ("%zu", odometry->framesReanchored());
+    print_info (" re-anchored\n");
+  }
 }
 } // namespace
 

@@ -252,6 +252,7 @@ TEST (RgbdKeyframeSourceStream, FramesWithoutAPoseAreRefusedUnlessAnEstimatorGiv
     plc::RgbdKeyframeSource source (
         std::make_unique<PoselessStream> (plc::RgbdSequence::open (dir, &error)),
         params);
+    source.setOdometry (plc::RgbdKeyframeSource::OdometryMode::Off);
     EXPECT_EQ (countKeyframes (source, error), 0u);
     EXPECT_NE (error.find ("no camera pose"), std::string::npos) << error;
     EXPECT_NE (error.find ("frame-000000"), std::string::npos) << error;
@@ -459,6 +460,57 @@ TEST (LiveApp, MaxFramesStopsTheRun)
       frameCounts (plc_test::readFile (log_file), received, processed, dropped));
   EXPECT_EQ (processed, 5);
   EXPECT_EQ (dropped, 0);
+}
+
+// A camera gives no pose: the front end's odometry estimates them. Here a
+// replayed folder without its pose files stands in for the camera: 40 frames
+// over the sweep (the 12 of sweep () move 10 cm a frame, beyond the
+// odometry's check).
+TEST (LiveApp, FramesWithoutPosesAreTrackedByTheOdometry)
+{
+  const fs::path poseless = sweep() / "poseless", out = sweep() / "poseless_out",
+                 log_file = sweep() / "poseless.log";
+  plc::PinholeIntrinsics K = plc::syntheticDefaultIntrinsics();
+  K.fx *= 0.5;
+  K.fy *= 0.5;
+  K.cx = 159.5;
+  K.cy = 119.5;
+  plc::SyntheticRenderOptions options;
+  options.width = 320;
+  options.height = 240;
+  std::string error;
+  ASSERT_TRUE (
+      plc::writeSyntheticSequence (plc::SyntheticScene(),
+                                   plc::makeCameraPath (plc::CameraPath::Sweep, 40),
+                                   K,
+                                   poseless.string(),
+                                   &error,
+                                   options))
+      << error;
+  std::size_t poses = 0;
+  for (const auto& e : fs::directory_iterator (poseless))
+    if (e.path().filename().string().find (".pose.txt") != std::string::npos) {
+      fs::remove (e.path());
+      ++poses;
+    }
+  ASSERT_EQ (poses, 40u);
+  EXPECT_EQ (plc_test::runApp ("pcl_live_cluster_live",
+                               poseless.string() + " -o " + out.string() +
+                                   " -fps 0 -max_features 150",
+                               log_file,
+                               "env -u DISPLAY"),
+             0)
+      << plc_test::readFile (log_file);
+  const std::string log = plc_test::readFile (log_file);
+  EXPECT_NE (log.find ("Odometry: "), std::string::npos) << log;
+  EXPECT_NE (log.find (" 0 refused"), std::string::npos) << log;
+  long received = -1, processed = -1, dropped = -1;
+  ASSERT_TRUE (frameCounts (log, received, processed, dropped));
+  EXPECT_EQ (processed, received);
+  // trajectory.csv names each keyframe's source frame.
+  const std::string trajectory = plc_test::readFile (out / "trajectory.csv");
+  EXPECT_EQ (trajectory.rfind ("keyframe,frame,", 0), 0u) << trajectory;
+  EXPECT_NE (trajectory.find ("frame-000000"), std::string::npos) << trajectory;
 }
 
 // Ctrl-C (SIGINT) ends a run at the next frame, with its whole run output.

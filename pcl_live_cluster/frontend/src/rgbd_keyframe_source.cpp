@@ -33,6 +33,44 @@ RgbdKeyframeSource::RgbdKeyframeSource (std::unique_ptr<RgbdFrameStream> stream,
 , organized_ (organized)
 , degradation_ (degradation)
 {}
+void
+RgbdKeyframeSource::setOdometry (OdometryMode mode,
+                                 const RgbdOdometryParameters& params)
+{
+  odometry_mode_ = mode;
+  odometry_params_ = params;
+  odometry_.reset();
+}
+
+bool
+RgbdKeyframeSource::poseFrame (RgbdFrame& frame, std::string& why)
+{
+  TrajectoryEntry entry;
+  entry.frame = frame.name;
+  entry.has_truth = frame.has_pose;
+  entry.truth = frame.camera_to_world;
+  const bool estimate = odometry_mode_ == OdometryMode::On ||
+                        (odometry_mode_ == OdometryMode::Auto && !frame.has_pose);
+  if (estimate) {
+    if (!odometry_)
+      odometry_.reset (new RgbdOdometry (odometry_params_));
+    Eigen::Isometry3d pose;
+    if (!odometry_->track (frame.bgr, frame.depth_m, frame.K, pose, &why))
+      return false;
+    frame.camera_to_world = pose;
+  }
+  else if (!frame.has_pose) {
+    why = seq_ ? seq_->directory() +
+                     ": the sequence has no poses (no frame-*.pose.txt / "
+                     "groundtruth.txt) and the odometry is off"
+               : frame.name + ": no camera pose (" + stream_->describe() +
+                     " gives none), the odometry is off and no pose estimator is set";
+    return false;
+  }
+  entry.pose = frame.camera_to_world;
+  trajectory_.push_back (entry);
+  return true;
+}
 
 std::string
 RgbdKeyframeSource::describe() const
@@ -61,16 +99,15 @@ RgbdKeyframeSource::next (Keyframe<PointT>& kf, std::string& stem, std::string* 
     RgbdFrame frame;
     if (!readFrame (frame, error))
       return false;
-    if (stream_ && !stream_->hasPoses()) {
-      // Poses are never made up: without an estimator the run stops here.
-      if (!pose_estimator_) {
-        if (error)
-          *error = frame.name + ": no camera pose (" + stream_->describe() +
-                   " gives none) and no pose estimator is set: the front end needs "
-                   "each frame's pose";
-        return false;
-      }
-      std::string why;
+    if (stream_ && !stream_->hasPoses())
+      frame.has_pose = false; // a camera: whatever the frame carries is no pose
+    if (!degradation_.empty())
+      degradeDepth (frame.depth_m, degradation_, frame_ - 1);
+    TrackerKeyframe tkf;
+    std::string why;
+    if (!frame.has_pose && pose_estimator_) {
+      // The caller's estimator instead of the odometry. Poses are never made
+      // up: a frame it fails on is skipped.
       if (!pose_estimator_ (frame, &why)) {
         pcl::console::print_warn (
             "%s: frame skipped (no pose: %s)\n", frame.name.c_str(), why.c_str());
@@ -78,11 +115,23 @@ RgbdKeyframeSource::next (Keyframe<PointT>& kf, std::string& stem, std::string* 
         last_refusal_ = frame.name + ": no pose: " + why;
         continue;
       }
+      TrajectoryEntry entry;
+      entry.frame = frame.name;
+      entry.pose = frame.camera_to_world;
+      trajectory_.push_back (entry);
     }
-    if (!degradation_.empty())
-      degradeDepth (frame.depth_m, degradation_, frame_ - 1);
-    TrackerKeyframe tkf;
-    std::string why;
+    else if (!poseFrame (frame, why)) {
+      if (odometry_mode_ == OdometryMode::Off) {
+        if (error)
+          *error = why;
+        return false;
+      }
+      pcl::console::print_warn (
+          "%s: frame skipped (%s)\n", frame.name.c_str(), why.c_str());
+      ++refused_;
+      last_refusal_ = frame.name + ": " + why;
+      continue;
+    }
     const auto status = tracker_.processFrame (frame, &tkf, &why);
     if (status == FeatureTracker::FrameStatus::Invalid) {
       pcl::console::print_warn (

@@ -11,6 +11,7 @@
 #include <pcl_live_cluster/frontend/depth_degradation.h>
 #include <pcl_live_cluster/frontend/feature_tracker.h>
 #include <pcl_live_cluster/frontend/rgbd_frame_stream.h>
+#include <pcl_live_cluster/frontend/rgbd_odometry.h>
 #include <pcl_live_cluster/frontend/rgbd_sequence.h>
 #include <pcl_live_cluster/keyframe/keyframe.h>
 
@@ -19,6 +20,7 @@
 #include <memory>
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace pcl {
 namespace live_cluster {
@@ -32,10 +34,35 @@ namespace live_cluster {
  * organized RGB-D frame in world coordinates (viewpoint = pose) and the
  * indices are the features' points (written at their pixels), what the dense
  * and LCCP keyframe stages need; it lives only as long as the keyframe.
- * Frames the tracker refuses are skipped with a warning (pcl::console). */
+ * Frames the tracker refuses are skipped with a warning (pcl::console).
+ *
+ * Frames without a pose (RgbdFrame::has_pose false: a sequence without pose
+ * files) get one from RgbdOdometry before tracking (setOdometry); a frame the
+ * odometry refuses is skipped with a warning and counted, never given a
+ * pose made up. */
 class RgbdKeyframeSource {
 public:
   using PointT = pcl::PointXYZRGBL;
+
+  /** \brief When the front end estimates the poses. */
+  enum class OdometryMode {
+    /** For the frames without a pose (default). */
+    Auto,
+    /** For every frame; a pose read from the sequence is kept as ground
+     * truth (trajectory ()). */
+    On,
+    /** Never: a frame without a pose is an error. */
+    Off
+  };
+
+  /** \brief One frame the odometry or the sequence gave a pose: its name, the
+   * pose tracked with, and the sequence's pose when it has one. */
+  struct TrajectoryEntry {
+    std::string frame;
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    bool has_truth = false;
+    Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
+  };
 
   /** \param[in] sequence the frames (opened, e.g. with RgbdSequence::open)
    * \param[in] params the front end's parameters
@@ -50,10 +77,10 @@ public:
                       const DepthDegradation& degradation = DepthDegradation());
 
   /** \brief The same over any stream of frames (a replay, a live camera:
-   * RgbdFrameStream); the other parameters as above. A stream whose frames
-   * have no pose (RgbdFrameStream::hasPoses) needs a pose estimator
-   * (setPoseEstimator): without one, next () refuses the first frame and
-   * says so. */
+   * RgbdFrameStream); the other parameters as above. The frames of a stream
+   * without poses (RgbdFrameStream::hasPoses false) get theirs as those of a
+   * sequence without pose files: from the odometry (setOdometry) or from a
+   * pose estimator of the caller's (setPoseEstimator). */
   RgbdKeyframeSource (std::unique_ptr<RgbdFrameStream> stream,
                       const FeatureTrackerParameters& params,
                       const std::string& keyframe_dir = "",
@@ -65,8 +92,8 @@ public:
    * a warning and counted in framesRefused, as a frame the tracker refuses). */
   using PoseEstimator = std::function<bool (RgbdFrame& frame, std::string* why)>;
 
-  /** \brief Plugs in the pose estimator for a stream without poses (called on
-   * every frame of such a stream before tracking; unused otherwise). */
+  /** \brief Plugs in a pose estimator of the caller's, used instead of the
+   * odometry on every frame without a pose (before tracking). */
   void
   setPoseEstimator (PoseEstimator estimator)
   {
@@ -86,6 +113,25 @@ public:
    * given, says which frame and why; it is left as it was at the end). */
   bool
   next (Keyframe<PointT>& kf, std::string& stem, std::string* error = nullptr);
+
+  /** \brief When and with which parameters the poses are estimated; before
+   * the first next (). */
+  void
+  setOdometry (OdometryMode mode,
+               const RgbdOdometryParameters& params = RgbdOdometryParameters());
+
+  /** \brief The odometry (its counters), nullptr when it has not run. */
+  const RgbdOdometry*
+  odometry () const
+  {
+    return odometry_.get();
+  }
+  /** \brief Every frame tracked so far, in order (refused ones left out). */
+  const std::vector<TrajectoryEntry>&
+  trajectory () const
+  {
+    return trajectory_;
+  }
 
   /** \brief "N RGB-D frames (TUM layout)" or "(7-Scenes layout)". */
   std::string
@@ -109,7 +155,8 @@ public:
   {
     return frame_;
   }
-  /** \brief Frames the front end refused, and the last reason. */
+  /** \brief Frames the front end refused (the odometry's refusals
+   * included), and the last reason. */
   std::size_t
   framesRefused () const
   {
@@ -159,6 +206,15 @@ private:
   FrameStatistics keyframe_stats_;
   std::string keyframe_frame_, last_refusal_, keyframe_mask_;
   std::size_t refused_ = 0, without_depth_ = 0;
+  OdometryMode odometry_mode_ = OdometryMode::Auto;
+  RgbdOdometryParameters odometry_params_;
+  std::unique_ptr<RgbdOdometry> odometry_;
+  std::vector<TrajectoryEntry> trajectory_;
+
+  /** Gives \a frame its pose (the odometry's, or the sequence's); false
+   * with \a why when the frame has none. */
+  bool
+  poseFrame (RgbdFrame& frame, std::string& why);
 };
 } // namespace live_cluster
 } // namespace pcl
