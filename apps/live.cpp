@@ -115,6 +115,10 @@ printHelp (const char* name)
       "    -keyframe_motion T,R : new keyframe after T metres or R degrees (default "
       "0.05,5)\n"
       "%s"
+      "    -odometry auto|on|off : camera poses by RGB-D odometry: for frames without "
+      "one (auto,\n"
+      "                           default), always (on), never (off: such frames are "
+      "an error)\n"
       "    -delay_ms D          : (tests) wait D ms on every frame, a slow pipeline\n"
       "  The camera's frames have no pose: the front end estimates them with RGB-D\n"
       "  odometry (frames it refuses are skipped and counted, never given a made-up "
@@ -124,7 +128,8 @@ printHelp (const char* name)
 
 /** The command line. */
 struct LiveOptions {
-  std::string device, device_id, input, out, schedule = "latest", motion;
+  std::string device, device_id, input, out, schedule = "latest", motion,
+                                             odometry = "auto";
   double fps = -1.0, inflation = 2.0;
   int max_frames = -1, png_every = -1, min_obs = 2, max_features = 300, delay_ms = 0;
   bool no_window = false;
@@ -147,6 +152,7 @@ parseOptions (int argc, char** argv, LiveOptions& o)
   parse_argument (argc, argv, "-max_features", o.max_features);
   parse_argument (argc, argv, "-keyframe_motion", o.motion);
   parse_argument (argc, argv, "-delay_ms", o.delay_ms);
+  parse_argument (argc, argv, "-odometry", o.odometry);
   o.no_window = find_switch (argc, argv, "-no_window");
   if (!o.device.empty() && o.device != "openni2") {
     print_error ("-device must be openni2, not %s\n", o.device.c_str());
@@ -159,6 +165,10 @@ parseOptions (int argc, char** argv, LiveOptions& o)
   }
   if (o.out.empty()) {
     print_error ("Need -o OUTDIR.\n");
+    return false;
+  }
+  if (o.odometry != "auto" && o.odometry != "on" && o.odometry != "off") {
+    print_error ("-odometry needs auto, on or off, not %s\n", o.odometry.c_str());
     return false;
   }
   if (o.schedule != "ordered" && o.schedule != "latest") {
@@ -341,6 +351,10 @@ openSource (LiveRun& run, std::unique_ptr<plc::RgbdFrameStream> stream)
   // from the front end's RGB-D odometry (RgbdKeyframeSource::OdometryMode::Auto).
   run.source = std::make_unique<plc::RgbdKeyframeSource> (
       std::move (wrapped), params, "", run.organized);
+  using Mode = plc::RgbdKeyframeSource::OdometryMode;
+  run.source->setOdometry (run.o.odometry == "on"    ? Mode::On
+                           : run.o.odometry == "off" ? Mode::Off
+                                                     : Mode::Auto);
   return true;
 }
 
