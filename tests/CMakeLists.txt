@@ -17,7 +17,8 @@ target_compile_definitions(plc_test_support INTERFACE
 #   realdata  reads ../shared/data (mOSD, kitchen, realsense-box ...);
 #   slow      accuracy sweeps on generated data (70 graphs against mcl, the
 #             degradation sweep, whole synthetic sequences, the masks'
-#             fusion figures, the incremental stage against from scratch);
+#             fusion figures, the incremental stage against from scratch,
+#             the odometry's accuracy on synthetic paths);
 #   app       runs the built programs (exit codes, messages, files);
 #   unit      everything else;
 #   package   the installed package and the .deb (at the end of this file).
@@ -42,7 +43,9 @@ set(PLC_SLOW_TESTS
   SyntheticScene.BackProjectedDepth* KeyframeApp.BigUnorganizedCloudIsSubsampledAndClustered
   IncrementalMarkovClustering.AStreamStaysCloseToFromScratchMclAtEveryCheckpoint
   MaskSequenceApp.NoisyMasksFuse* MaskSequenceApp.MergedNeighboursAreSeparated*
-  LiveClusteringIncremental.LiveRunsRecluster* HardTabletop.EveryKindRenders*)
+  LiveClusteringIncremental.LiveRunsRecluster* HardTabletop.EveryKindRenders*
+  RgbdOdometry.SyntheticSequenceWithoutPosesClustersAsThePosedRun
+  RgbdOdometry.OdometryOnKeepsTheGivenPosesAsTruth)
 set(PLC_APP_TESTS *App*.* *.*App* CrashSafety.* InputBounds.*)
 
 file(GLOB PLC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)

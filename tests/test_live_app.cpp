@@ -463,9 +463,9 @@ TEST (LiveApp, MaxFramesStopsTheRun)
 }
 
 // A camera gives no pose: the front end's odometry estimates them. Here a
-// replayed folder without its pose files stands in for the camera: 40 frames
-// over the sweep (the 12 of sweep () move 10 cm a frame, beyond the
-// odometry's check).
+// replayed folder without its pose files stands in for the camera: 24 frames
+// over the sweep (the 12 of sweep () move 10 cm a frame, at the odometry's
+// limit).
 TEST (LiveApp, FramesWithoutPosesAreTrackedByTheOdometry)
 {
   const fs::path poseless = sweep() / "poseless", out = sweep() / "poseless_out",
@@ -481,7 +481,7 @@ TEST (LiveApp, FramesWithoutPosesAreTrackedByTheOdometry)
   std::string error;
   ASSERT_TRUE (
       plc::writeSyntheticSequence (plc::SyntheticScene(),
-                                   plc::makeCameraPath (plc::CameraPath::Sweep, 40),
+                                   plc::makeCameraPath (plc::CameraPath::Sweep, 24),
                                    K,
                                    poseless.string(),
                                    &error,
@@ -493,7 +493,7 @@ TEST (LiveApp, FramesWithoutPosesAreTrackedByTheOdometry)
       fs::remove (e.path());
       ++poses;
     }
-  ASSERT_EQ (poses, 40u);
+  ASSERT_EQ (poses, 24u);
   EXPECT_EQ (plc_test::runApp ("pcl_live_cluster_live",
                                poseless.string() + " -o " + out.string() +
                                    " -fps 0 -max_features 150",

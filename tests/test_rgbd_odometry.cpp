@@ -313,7 +313,7 @@ TEST (RgbdOdometryRealData, OtherSensorsWithoutPoses)
 
 TEST (OdometryApp, SequenceWithoutPosesRunsAndOffIsAnError)
 {
-  const Sweep s = writeSweep ("odometry_app", plc::CameraPath::TopDown, 30);
+  const Sweep s = writeSweep ("odometry_app", plc::CameraPath::TopDown, 20);
   const fs::path out = s.unposed.parent_path() / "out";
   const fs::path log = s.unposed.parent_path() / "log.txt";
   EXPECT_NE (
@@ -336,7 +336,7 @@ TEST (OdometryApp, SequenceWithoutPosesRunsAndOffIsAnError)
              0)
       << plc_test::readFile (log);
   text = plc_test::readFile (log);
-  EXPECT_NE (text.find ("Odometry: 30 frames tracked, 0 refused"), std::string::npos)
+  EXPECT_NE (text.find ("Odometry: 20 frames tracked, 0 refused"), std::string::npos)
       << text;
   std::vector<plc::TrajectoryRow> rows;
   std::string error;
