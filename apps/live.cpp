@@ -19,6 +19,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "keyframe_options.h"
+#include "odometry_summary.h"
 #include <pcl_live_cluster/frontend/openni2_frame_stream.h>
 #include <pcl_live_cluster/frontend/replay_frame_stream.h>
 #include <pcl_live_cluster/frontend/rgbd_frame_stream.h>
@@ -616,17 +617,7 @@ printSummary (const LiveRun& run, std::size_t features, std::size_t clusters, do
   print_info (" (map.pcd, map_features.csv, keyframes/, timings.csv, trajectory.csv, "
               "frontend.csv%s)\n",
               run.stats.pngs ? ", render/overlay-*.png" : "");
-  if (const plc::RgbdOdometry* odometry = run.source->odometry()) {
-    print_info ("Odometry: ");
-    print_value ("%zu", odometry->framesTracked() - odometry->framesRefused());
-    print_info (" frames tracked, ");
-    print_value ("%zu", odometry->framesRefused());
-    print_info (" refused (skipped%s%s), ",
-                odometry->framesRefused() ? "; last: " : "",
-                odometry->framesRefused() ? run.source->lastRefusal().c_str() : "");
-    print_value ("%zu", odometry->framesReanchored());
-    print_info (" re-anchored\n");
-  }
+  plc_apps::printOdometry (run.source.get());
 }
 } // namespace
 

@@ -25,6 +25,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "keyframe_options.h"
+#include "odometry_summary.h"
 #include <pcl_live_cluster/frontend/depth_degradation.h>
 #include <pcl_live_cluster/frontend/feature_detection.h>
 #include <pcl_live_cluster/frontend/feature_tracker.h>
@@ -1099,41 +1100,6 @@ emptyMapReason (const Run& run, std::size_t features_seen)
          (st.last_shortfall.empty() ? "" : "; " + st.last_shortfall);
 }
 
-/** The odometry's line of the summary: frames tracked, refused and
- * re-anchored, and the ATE where the sequence has poses. */
-void
-printOdometry (const Run& run)
-{
-  const plc::RgbdKeyframeSource* rgbd = run.rgbd_source;
-  if (!rgbd || !rgbd->odometry())
-    return;
-  const plc::RgbdOdometry& odometry = *rgbd->odometry();
-  print_info ("Odometry: ");
-  print_value ("%zu", odometry.framesTracked() - odometry.framesRefused());
-  print_info (" frames tracked, ");
-  print_value ("%zu", odometry.framesRefused());
-  print_info (" refused (skipped%s%s), ",
-              odometry.framesRefused() ? "; last: " : "",
-              odometry.framesRefused() ? rgbd->lastRefusal().c_str() : "");
-  print_value ("%zu", odometry.framesReanchored());
-  print_info (" re-anchored, %zu odometry keyframes", odometry.keyframes());
-  std::vector<Eigen::Isometry3d> estimated, truth;
-  for (const auto& e : rgbd->trajectory())
-    if (e.has_truth) {
-      estimated.push_back (e.pose);
-      truth.push_back (e.truth);
-    }
-  if (estimated.size() >= 3 && estimated.size() == rgbd->trajectory().size()) {
-    double worst = 0.0;
-    const double ate = plc::absoluteTrajectoryError (estimated, truth, &worst);
-    print_info ("; ATE against the sequence's poses ");
-    print_value ("%.2f", 100.0 * ate);
-    print_info (
-        " cm RMSE (max %.2f cm) over %zu frames", 100.0 * worst, estimated.size());
-  }
-  print_info ("\n");
-}
-
 /** The run's last line(s): what it did and where it wrote it. */
 void
 printSummary (const Run& run,
@@ -1165,7 +1131,7 @@ printSummary (const Run& run,
   print_value ("%s", (run.out / "map.pcd").c_str());
   print_info (
       ", %s, %s\n", (run.out / "keyframes").c_str(), (run.out / "timings.csv").c_str());
-  printOdometry (run);
+  plc_apps::printOdometry (run.rgbd_source);
   if (!run.masks)
     return;
   // Skipped keyframes are counted here, each was named in a warning.
