@@ -20,6 +20,17 @@
 
 namespace pcl {
 namespace live_cluster {
+namespace detail {
+/** \brief Distance of point \a p to \a centre (m). */
+template <typename PointT>
+inline float
+rangeTo (const PointT& p, const Eigen::Vector3f& centre)
+{
+  const float dx = p.x - centre.x(), dy = p.y - centre.y(), dz = p.z - centre.z();
+  return std::sqrt (dx * dx + dy * dy + dz * dz);
+}
+} // namespace detail
+
 /** \brief The large planes of an organized \a cloud (a table, a floor, walls),
  * each as the points of its grid components: RANSAC (fixed seed, 300
  * iterations on about 20000 points) for a plane whose inliers, within
@@ -64,14 +75,21 @@ findLargePlanes (const pcl::PointCloud<PointT>& cloud,
         std::max<std::size_t> (1, rest.size() / std::max<std::size_t> (1, sample_size));
     for (std::size_t k = 0; k < rest.size(); k += stride)
       sample.push_back (rest[k]);
+    // The sample as plain coordinates with each point's range to the camera
+    // centre: the 300 hypotheses score it without a square root or Eigen
+    // temporaries (a fifth of the time in Release, far less under ASan).
+    struct Scored {
+      float x, y, z, range;
+    };
+    std::vector<Scored> scored (sample.size());
+    for (std::size_t k = 0; k < sample.size(); ++k) {
+      const auto& p = cloud[sample[k]];
+      scored[k] = {p.x, p.y, p.z, detail::rangeTo (p, centre)};
+    }
     std::uniform_int_distribution<std::size_t> pick (0, sample.size() - 1);
     Eigen::Vector3f best_n = Eigen::Vector3f::Zero();
     float best_d = 0.0f;
     std::size_t best_count = 0;
-    const auto inlier = [&] (std::size_t i, const Eigen::Vector3f& n, float d) {
-      const Eigen::Vector3f p = cloud[i].getVector3fMap();
-      return std::abs (n.dot (p) + d) <= tolerance * (p - centre).norm();
-    };
     for (int it = 0; it < 300; ++it) {
       const Eigen::Vector3f a = cloud[sample[pick (rng)]].getVector3fMap(),
                             b = cloud[sample[pick (rng)]].getVector3fMap(),
@@ -81,9 +99,12 @@ findLargePlanes (const pcl::PointCloud<PointT>& cloud,
         continue;
       n.normalize();
       const float d = -n.dot (a);
+      const float nx = n.x(), ny = n.y(), nz = n.z();
       std::size_t count = 0;
-      for (const auto i : sample)
-        count += inlier (i, n, d) ? 1u : 0u;
+      for (const Scored& q : scored)
+        count += std::abs (nx * q.x + ny * q.y + nz * q.z + d) <= tolerance * q.range
+                     ? 1u
+                     : 0u;
       if (count > best_count) {
         best_count = count;
         best_n = n;
@@ -95,7 +116,9 @@ findLargePlanes (const pcl::PointCloud<PointT>& cloud,
     std::vector<char> in (cloud.size(), 0);
     std::size_t total = 0;
     for (const auto i : rest)
-      if (inlier (i, best_n, best_d)) {
+      if (std::abs (best_n.x() * cloud[i].x + best_n.y() * cloud[i].y +
+                    best_n.z() * cloud[i].z + best_d) <=
+          tolerance * detail::rangeTo (cloud[i], centre)) {
         in[i] = 1;
         ++total;
       }
