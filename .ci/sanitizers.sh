@@ -52,7 +52,9 @@ common=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DPCL_LIVE_CLUSTER_BUILD_BENCH=OFF
         -DPCL_LIVE_CLUSTER_PACKAGE_TEST=OFF -DPLC_WITH_MPI=OFF -DCMAKE_UNITY_BUILD=ON)
 
 if [[ " $phases " == *" asan "* ]]; then
-  san="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
+  # ubsan_ignore.txt: UBSan in our code only, not in the Eigen/PCL/OpenCV
+  # headers' templates (which it keeps from being inlined: tests ran 5-50x slower).
+  san="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -fsanitize-ignorelist=${ci_dir}/ubsan_ignore.txt"
   # -gline-tables-only: the reports keep file:line, the test TUs compile
   # about a fifth faster than with full -g.
   phase "asan configure" cmake -S . -B build/asan "${common[@]}" \
