@@ -5,6 +5,7 @@
  * BMVC 2010, Figures 3 and 4).
  */
 #include <pcl/common/io.h>
+#include <pcl/common/point_tests.h>
 #include <pcl/console/parse.h>
 #include <pcl/console/print.h>
 #include <pcl/console/time.h>
@@ -13,10 +14,13 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <pcl_live_cluster/evaluation/frame_fixtures.h>
+#include <pcl_live_cluster/evaluation/frame_views.h>
 #include <pcl_live_cluster/evaluation/synthetic_masks.h>
 #include <pcl_live_cluster/evaluation/synthetic_scene.h>
 #include <pcl_live_cluster/io/keyframe_io.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -32,7 +36,9 @@ printHelp (const char* name)
 {
   print_error ("Syntax is: %s keyframe out.pcd <options>\n"
                "       or: %s sequence OUTDIR <options>\n"
-               "       or: %s rewrite in.pcd out.pcd <rewrite options>\n",
+               "       or: %s rewrite in.pcd out.pcd <rewrite options>\n"
+               "       or: %s views in.pcd OUTDIR <views options>\n",
+               name,
                name,
                name,
                name);
@@ -78,6 +84,14 @@ printHelp (const char* name)
       "12 cm stereo rig)\n"
       "    -strip_colour: write FIELDS x y z only;  -black : rgb 0 on every point\n"
       "    -unorganize  : drop the points without depth, height 1\n"
+      "  views in.pcd OUTDIR : a labelled organized frame (e.g. mOSD) seen from nearby "
+      "poses, as a posed\n"
+      "                     7-Scenes sequence with its true ids (label.png: the table "
+      "1, objects L / 10):\n"
+      "    -frames N    : poses (default 24)\n"
+      "    -extent M    : length of the camera's arc, m (default 0.3), looking at the "
+      "frame's median depth\n"
+      "    -masks SPEC  : also write frame-NNNNNN.mask.png, as for sequence\n"
       "    -seed S      : noise and grain seed (default 1)\n");
 }
 
@@ -196,6 +210,81 @@ writeSequence (const plc::SyntheticScene& scene,
   return true;
 }
 } // namespace
+
+/** `views in.pcd OUTDIR`: frame_views.h on a file. */
+int
+views (int argc, char** argv)
+{
+  const std::vector<int> pcds = parse_file_extension_argument (argc, argv, ".pcd");
+  if (pcds.size() != 1 || argc < 4) {
+    print_error ("views needs an input .pcd file and an output folder.\n");
+    return -1;
+  }
+  const std::string in_path = argv[pcds[0]], dir = argv[3];
+  int frames = 24;
+  double extent = 0.3;
+  std::string mask_spec;
+  parse_argument (argc, argv, "-frames", frames);
+  parse_argument (argc, argv, "-extent", extent);
+  parse_argument (argc, argv, "-masks", mask_spec);
+  if (frames < 1 || frames > 10000 || !(extent >= 0.0 && extent <= 10.0)) {
+    print_error ("-frames 1..10000, -extent 0..10 m.\n");
+    return -1;
+  }
+  plc::MaskSpoiling spoiling;
+  std::string error;
+  if (!mask_spec.empty() && !plc::parseMaskSpoiling (mask_spec, spoiling, &error)) {
+    print_error ("-masks %s: %s\n", mask_spec.c_str(), error.c_str());
+    return -1;
+  }
+  pcl::PointCloud<pcl::PointXYZRGBL> cloud;
+  plc::KeyframeFileInfo info;
+  if (!plc::loadKeyframePCD (in_path, cloud, info, error)) {
+    print_error ("%s\n", error.c_str());
+    return -1;
+  }
+  TicToc tt;
+  tt.tic();
+  std::vector<float> z;
+  for (const auto& p : cloud)
+    if (pcl::isXYZFinite (p))
+      z.push_back (std::abs (p.z));
+  if (z.empty()) {
+    print_error ("%s: no point has finite coordinates\n", in_path.c_str());
+    return -1;
+  }
+  std::nth_element (z.begin(), z.begin() + z.size() / 2, z.end());
+  plc::FrameViewsInfo written;
+  if (!plc::writeOrganizedFrameViews (
+          cloud,
+          plc::makeFrameViewPath (
+              static_cast<std::size_t> (frames), extent, z[z.size() / 2]),
+          dir,
+          &written,
+          &error)) {
+    print_error ("%s: %s\n", in_path.c_str(), error.c_str());
+    return -1;
+  }
+  print_info ("Wrote ");
+  print_value ("%s", dir.c_str());
+  print_info (
+      " [%zu views of %s along %g m in %g ms; %.0f %% of the pixels with depth]\n",
+      written.frames,
+      in_path.c_str(),
+      extent,
+      tt.toc(),
+      100.0 * written.mean_coverage);
+  if (!mask_spec.empty()) {
+    plc::SyntheticMaskCounts counts;
+    if (!plc::writeSyntheticMasks (dir, spoiling, &counts, &error)) {
+      print_error ("%s\n", error.c_str());
+      return -1;
+    }
+    print_info (
+        "Wrote %zu instance masks (%s)\n", counts.written, spoiling.describe().c_str());
+  }
+  return 0;
+}
 
 /** `rewrite in.pcd out.pcd`: frame_fixtures.h on a file. */
 int
@@ -391,8 +480,11 @@ main (int argc, char** argv)
   o.target = argv[2];
   if (o.mode == "rewrite")
     return rewrite (argc, argv);
+  if (o.mode == "views")
+    return views (argc, argv);
   if (o.mode != "keyframe" && o.mode != "sequence") {
-    print_error ("Unknown mode '%s': use keyframe or sequence.\n", o.mode.c_str());
+    print_error ("Unknown mode '%s': use keyframe, sequence, rewrite or views.\n",
+                 o.mode.c_str());
     return -1;
   }
   if (!parseRenderOptions (argc, argv, o))

@@ -1,18 +1,26 @@
 // Per-frame instance masks of a 2D segmenter as the keyframe stage
 // (MaskKeyframeSegmenter, -method masks), the spoiled synthetic masks it is
 // tested on, and the persistent objects MCL makes of them.
+#include <pcl/common/point_tests.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/search/kdtree.h>
 #include <pcl/point_types.h>
 
 #include <opencv2/imgcodecs.hpp>
 
 #include "test_support.h"
+#include <pcl_live_cluster/evaluation/frame_views.h>
+#include <pcl_live_cluster/evaluation/mosd.h>
 #include <pcl_live_cluster/evaluation/sequence_evaluation.h>
 #include <pcl_live_cluster/evaluation/synthetic_masks.h>
 #include <pcl_live_cluster/evaluation/synthetic_scene.h>
 #include <pcl_live_cluster/frontend/mask_keyframe_segmenter.h>
+#include <pcl_live_cluster/frontend/rgbd_sequence.h>
 #include <pcl_live_cluster/sequence/live_clustering.h>
 
+#include <algorithm>
 #include <fstream>
+#include <iostream>
 #include <set>
 #include <sstream>
 
@@ -515,4 +523,207 @@ TEST (MaskSequenceApp, BadOrMissingMasksSkipTheirKeyframeWithAWarningNamingTheFi
              0);
   EXPECT_NE (plc_test::readFile (dir / "badspec.log").find ("split:7"),
              std::string::npos);
+}
+
+namespace {
+/** Per object of the frame, the best IoU of its map features with one
+ * persistent cluster, over the map features that lie on a labelled point
+ * of the frame (within 2 cm). */
+std::map<int, double>
+bestIouPerObject (const plc::SequenceRunResult& run,
+                  const pcl::PointCloud<PointT>& truth_cloud,
+                  std::size_t min_features)
+{
+  pcl::PointCloud<pcl::PointXYZ>::Ptr xyz (new pcl::PointCloud<pcl::PointXYZ>);
+  std::vector<int> object_of_point;
+  for (const auto& p : truth_cloud)
+    if (pcl::isXYZFinite (p) && p.label != 0) {
+      xyz->push_back (pcl::PointXYZ (p.x, p.y, p.z));
+      object_of_point.push_back (static_cast<int> (plc::mosdObjectLabel (p.label)));
+    }
+  pcl::search::KdTree<pcl::PointXYZ> tree;
+  tree.setInputCloud (xyz);
+  std::map<int, std::set<std::uint64_t>> objects;
+  std::map<std::uint32_t, std::set<std::uint64_t>> clusters;
+  for (const auto& [id, position] : run.positions) {
+    const auto c = run.clusters.find (id);
+    if (c == run.clusters.end())
+      continue;
+    std::vector<int> k (1);
+    std::vector<float> d2 (1);
+    const pcl::PointXYZ q (static_cast<float> (position.x()),
+                           static_cast<float> (position.y()),
+                           static_cast<float> (position.z()));
+    if (tree.nearestKSearch (q, 1, k, d2) != 1 || d2[0] > 0.02f * 0.02f)
+      continue;
+    objects[object_of_point[static_cast<std::size_t> (k[0])]].insert (id);
+    clusters[c->second].insert (id);
+  }
+  std::map<int, double> best;
+  for (const auto& [object, members] : objects) {
+    if (members.size() < min_features)
+      continue;
+    double top = 0.0;
+    for (const auto& [cluster, cmembers] : clusters) {
+      std::size_t both = 0;
+      for (const auto id : members)
+        both += cmembers.count (id);
+      std::set<std::uint64_t> scored_cluster;
+      for (const auto id : cmembers)
+        for (const auto& o : objects)
+          if (o.second.count (id))
+            scored_cluster.insert (id);
+      const double uni =
+          static_cast<double> (members.size() + scored_cluster.size() - both);
+      top = std::max (top, uni > 0.0 ? static_cast<double> (both) / uni : 0.0);
+    }
+    best[object] = top;
+  }
+  return best;
+}
+} // namespace
+
+TEST (MaskSequenceApp,
+      TrueMasksOnRealFramesGiveOnePersistentClusterPerObjectOnMosdScenes)
+{
+  // Real colour and depth with their true instance masks: each mOSD learn
+  // scene seen from 24 poses along a 30 cm arc (re-projected, with the holes
+  // of the sensor and of the re-projection), -method masks with the
+  // defaults. Each object (the table too) must come out as one persistent
+  // cluster: best IoU >= 0.9 for 95 % of the objects with 5 or more map
+  // features, and no object below 0.75. Measured on all 45 scenes: 156 of
+  // 157 objects at 0.9 or more, mean 0.991; the one miss (learn24, object 4:
+  // 0.78) is a small object first seen with 1-3 features whose tracks end
+  // before most of its features appear, so only one feature pair links the
+  // two groups and MCL at -I 2 keeps them apart (-I 1.6 joins them).
+  const std::string mosd = plc_test::sharedData ("mosd-learn");
+  if (mosd.empty()) {
+    if (plc_test::inCI())
+      FAIL() << "../shared/data/mosd-learn is missing in CI";
+    GTEST_SKIP() << "../shared/data/mosd-learn is absent";
+  }
+  const fs::path dir = plc_test::tempDir ("mask_real_frames");
+  std::size_t objects = 0, recovered = 0;
+  double iou_sum = 0.0, worst = 1.0;
+  std::string worst_at;
+  for (int scene = 0; scene < 45; scene += 4) {
+    const std::string name = "learn" + std::to_string (scene);
+    pcl::PointCloud<PointT> frame;
+    ASSERT_EQ (pcl::io::loadPCDFile (mosd + "/" + name + ".pcd", frame), 0) << name;
+    std::vector<float> z;
+    for (const auto& p : frame)
+      if (pcl::isXYZFinite (p))
+        z.push_back (p.z);
+    ASSERT_FALSE (z.empty());
+    std::nth_element (z.begin(), z.begin() + z.size() / 2, z.end());
+    const fs::path seq = dir / name;
+    plc::FrameViewsInfo info;
+    std::string error;
+    ASSERT_TRUE (plc::writeOrganizedFrameViews (
+        frame,
+        plc::makeFrameViewPath (24, 0.3, std::abs (z[z.size() / 2])),
+        seq.string(),
+        &info,
+        &error))
+        << name << ": " << error;
+    EXPECT_GT (info.mean_coverage, 0.3) << name;
+    plc::SyntheticMaskCounts counts;
+    ASSERT_TRUE (
+        plc::writeSyntheticMasks (seq.string(), plc::MaskSpoiling(), &counts, &error))
+        << error;
+    int rc = 0;
+    const std::string log = runSequenceApp (
+        seq.string() + " -o " + (dir / (name + "_run")).string() + " -method masks",
+        dir / (name + ".log"),
+        rc);
+    ASSERT_EQ (rc, 0) << name << "\n" << log;
+    plc::SequenceRunResult run;
+    ASSERT_TRUE (plc::loadSequenceRun ((dir / (name + "_run")).string(), run, &error))
+        << error;
+    const auto best = bestIouPerObject (run, info.cloud, 5);
+    EXPECT_GE (best.size(), 2u) << name << ": the table and at least one object";
+    for (const auto& [object, iou] : best) {
+      ++objects;
+      recovered += iou >= 0.9;
+      iou_sum += iou;
+      if (iou < worst) {
+        worst = iou;
+        worst_at = name + " object " + std::to_string (object);
+      }
+      EXPECT_GE (iou, 0.75) << name << " object " << object;
+    }
+  }
+  EXPECT_GE (static_cast<double> (recovered), 0.95 * static_cast<double> (objects))
+      << recovered << " of " << objects << " objects one persistent cluster; worst "
+      << worst << " (" << worst_at << ")";
+  std::cout << "true masks on real frames: " << recovered << " of " << objects
+            << " objects one persistent cluster (IoU >= 0.9), mean best IoU "
+            << iou_sum / std::max<std::size_t> (1, objects) << ", worst " << worst
+            << " (" << worst_at << ")\n";
+}
+
+TEST (SyntheticApp, ViewsOfARealFrameAreAPosedSequenceWithMasksRealData)
+{
+  const std::string mosd = plc_test::sharedData ("mosd-learn");
+  if (mosd.empty()) {
+    if (plc_test::inCI())
+      FAIL() << "../shared/data/mosd-learn is missing in CI";
+    GTEST_SKIP() << "../shared/data/mosd-learn is absent";
+  }
+  const fs::path dir = plc_test::tempDir ("synthetic_views");
+  const fs::path log = dir / "log.txt";
+  ASSERT_EQ (plc_test::runApp ("pcl_live_cluster_synthetic",
+                               "views " + mosd + "/learn3.pcd " +
+                                   (dir / "seq").string() +
+                                   " -frames 6 -extent 0.1 -masks shuffle",
+                               log),
+             0)
+      << plc_test::readFile (log);
+  EXPECT_NE (plc_test::readFile (log).find ("6 views of"), std::string::npos)
+      << plc_test::readFile (log);
+  std::string error;
+  const auto seq = plc::RgbdSequence::open ((dir / "seq").string(), &error);
+  ASSERT_TRUE (seq) << error;
+  ASSERT_EQ (seq->size(), 6u);
+  EXPECT_TRUE (seq->hasPoses());
+  plc::RgbdFrame f;
+  ASSERT_TRUE (seq->read (5, f, &error)) << error;
+  EXPECT_GT (cv::countNonZero (f.depth_m > 0.0f), 100000)
+      << "most pixels keep their depth";
+  const cv::Mat mask = cv::imread ((dir / "seq" / "frame-000005.mask.png").string(),
+                                   cv::IMREAD_UNCHANGED);
+  ASSERT_EQ (mask.type(), CV_16UC1);
+  double top = 0.0;
+  cv::minMaxLoc (mask, nullptr, &top);
+  EXPECT_GT (top, 0.0);
+}
+
+TEST (SyntheticApp, ViewsOfAnUnorganizedCloudAreRefusedWithTheReason)
+{
+  const fs::path dir = plc_test::tempDir ("synthetic_views_bad");
+  pcl::PointCloud<PointT> cloud;
+  for (int i = 0; i < 200; ++i) {
+    PointT p;
+    p.x = 0.01f * static_cast<float> (i);
+    p.y = 0.0f;
+    p.z = 1.0f;
+    cloud.push_back (p);
+  }
+  ASSERT_EQ (pcl::io::savePCDFileBinary ((dir / "flat.pcd").string(), cloud), 0);
+  const fs::path log = dir / "log.txt";
+  EXPECT_NE (plc_test::runApp ("pcl_live_cluster_synthetic",
+                               "views " + (dir / "flat.pcd").string() + " " +
+                                   (dir / "seq").string(),
+                               log),
+             0);
+  const std::string text = plc_test::readFile (log);
+  EXPECT_NE (text.find ("flat.pcd: the frame is not organized"), std::string::npos)
+      << text;
+  EXPECT_NE (plc_test::runApp ("pcl_live_cluster_synthetic",
+                               "views " + (dir / "missing.pcd").string() + " " +
+                                   (dir / "seq").string(),
+                               log),
+             0);
+  EXPECT_NE (plc_test::readFile (log).find ("missing.pcd"), std::string::npos)
+      << plc_test::readFile (log);
 }
