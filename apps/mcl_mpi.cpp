@@ -446,121 +446,6 @@ nearFloatBoundary (double d, double bound)
   return (0.5 * (fd + up) - d) <= bound || (d - 0.5 * (fd + down)) <= bound;
 }
 
-// ------------------------------------------------------------ interpretation
-int
-findRoot (std::vector<int>& parent, int x)
-{
-  while (parent[x] != x) {
-    parent[x] = parent[parent[x]];
-    x = parent[x];
-  }
-  return x;
-}
-
-/** Reads clusters off the limit matrix: interpret () of
- * markov_clustering.cpp (mcl's interpretation, overlap "cut"). */
-std::vector<std::vector<int>>
-interpret (int n,
-           const std::vector<Index>& outer,
-           const std::vector<int>& inner,
-           const std::vector<float>& val)
-{
-  using Scalar = float;
-  std::vector<int> dag_outer (n + 1, 0);
-  std::vector<int> dag_rows;
-  std::vector<char> attractor (n, 0);
-  std::vector<int> col_rows;
-  std::vector<Scalar> col_vals;
-  for (int j = 0; j < n; ++j) {
-    Scalar self (0), mx (0);
-    for (Index p = outer[j]; p < outer[j + 1]; ++p) {
-      if (inner[p] == j)
-        self = val[p];
-      mx = std::max (mx, val[p]);
-    }
-    const double s = self, M = mx;
-    const double thr = s < M ? 0.999 * s + 0.001 * M : s / 1.01;
-    col_rows.clear();
-    col_vals.clear();
-    double sum = 0.0;
-    for (Index p = outer[j]; p < outer[j + 1]; ++p)
-      if (static_cast<double> (val[p]) >= thr) {
-        col_rows.push_back (inner[p]);
-        col_vals.push_back (val[p]);
-        sum += val[p];
-      }
-    const double floor_value = 1.0 / (static_cast<double> (col_rows.size()) + 1.0);
-    for (std::size_t t = 0; t < col_rows.size(); ++t) {
-      if (sum > 0.0 && col_vals[t] / sum < floor_value)
-        continue;
-      dag_rows.push_back (col_rows[t]);
-      if (col_rows[t] == j)
-        attractor[j] = 1;
-    }
-    dag_outer[j + 1] = static_cast<int> (dag_rows.size());
-  }
-
-  std::vector<int> parent (n);
-  std::iota (parent.begin(), parent.end(), 0);
-  for (int j = 0; j < n; ++j) {
-    if (!attractor[j])
-      continue;
-    for (int p = dag_outer[j]; p < dag_outer[j + 1]; ++p) {
-      const int i = dag_rows[p];
-      if (attractor[i]) {
-        const int a = findRoot (parent, i), b = findRoot (parent, j);
-        if (a != b)
-          parent[std::max (a, b)] = std::min (a, b);
-      }
-    }
-  }
-  std::vector<int> cluster_of (n, -1);
-  std::vector<std::vector<int>> clusters;
-  for (int j = 0; j < n; ++j) {
-    if (!attractor[j])
-      continue;
-    const int r = findRoot (parent, j);
-    if (cluster_of[r] < 0) {
-      cluster_of[r] = static_cast<int> (clusters.size());
-      clusters.emplace_back();
-    }
-    cluster_of[j] = cluster_of[r];
-  }
-
-  std::vector<int> stack;
-  std::vector<int> visited_stamp (n, -1);
-  for (int j = 0; j < n; ++j) {
-    if (attractor[j]) {
-      clusters[cluster_of[j]].push_back (j);
-      continue;
-    }
-    int best = -1;
-    stack.assign (1, j);
-    visited_stamp[j] = j;
-    while (!stack.empty()) {
-      const int x = stack.back();
-      stack.pop_back();
-      for (int p = dag_outer[x]; p < dag_outer[x + 1]; ++p) {
-        const int i = dag_rows[p];
-        if (visited_stamp[i] == j)
-          continue;
-        visited_stamp[i] = j;
-        if (attractor[i]) {
-          if (best < 0 || cluster_of[i] < best)
-            best = cluster_of[i];
-        }
-        else
-          stack.push_back (i);
-      }
-    }
-    if (best >= 0)
-      clusters[best].push_back (j);
-    else
-      clusters.push_back ({j});
-  }
-  return clusters;
-}
-
 // ------------------------------------------------------------ the distributed MCL
 struct Stats {
   int iterations = 0;
@@ -1050,7 +935,8 @@ gatherClusters (const Blocks& cols1d, Index n, const LocalColumns& m)
     std::vector<Index> all_outer (n + 1, 0);
     for (Index j = 0; j < n; ++j)
       all_outer[j + 1] = all_outer[j] + all_lengths[j];
-    clusters = interpret (static_cast<int> (n), all_outer, rows, vals);
+    clusters = pcl::live_cluster::interpretMclLimit (
+        static_cast<int> (n), all_outer.data(), rows.data(), vals.data());
     pcl::live_cluster::sortClusters (clusters);
   }
   return clusters;

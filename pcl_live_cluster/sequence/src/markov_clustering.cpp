@@ -976,129 +976,9 @@ private:
   std::vector<Workspace> work_;
 };
 
-/** Union-find over attractors. */
-int
-findRoot (std::vector<int>& parent, int x)
-{
-  while (parent[x] != x) {
-    parent[x] = parent[parent[x]];
-    x = parent[x];
-  }
-  return x;
-}
-
 /** Eigen view of the limit matrix, in original node numbers. */
 template <typename Scalar>
 using Matrix = Eigen::SparseMatrix<Scalar, Eigen::ColMajor, int>;
-
-/** Reads clusters off the limit matrix (mcl's interpretation, overlap "cut"). */
-template <typename Scalar>
-std::vector<std::vector<int>>
-interpret (const Matrix<Scalar>& m)
-{
-  const int n = static_cast<int> (m.cols());
-  const int* outer = m.outerIndexPtr();
-  const int* inner = m.innerIndexPtr();
-  const Scalar* val = m.valuePtr();
-
-  // The "DAG": per column, the entries close to its loop or maximum value.
-  std::vector<int> dag_outer (n + 1, 0);
-  std::vector<int> dag_rows;
-  std::vector<char> attractor (n, 0);
-  std::vector<int> col_rows;
-  std::vector<Scalar> col_vals;
-  for (int j = 0; j < n; ++j) {
-    Scalar self (0), mx (0);
-    for (int p = outer[j]; p < outer[j + 1]; ++p) {
-      if (inner[p] == j)
-        self = val[p];
-      mx = std::max (mx, val[p]);
-    }
-    const double s = self, M = mx;
-    const double thr = s < M ? 0.999 * s + 0.001 * M : s / 1.01;
-    col_rows.clear();
-    col_vals.clear();
-    double sum = 0.0;
-    for (int p = outer[j]; p < outer[j + 1]; ++p)
-      if (static_cast<double> (val[p]) >= thr) {
-        col_rows.push_back (inner[p]);
-        col_vals.push_back (val[p]);
-        sum += val[p];
-      }
-    const double floor_value = 1.0 / (static_cast<double> (col_rows.size()) + 1.0);
-    for (std::size_t t = 0; t < col_rows.size(); ++t) {
-      if (sum > 0.0 && col_vals[t] / sum < floor_value)
-        continue;
-      dag_rows.push_back (col_rows[t]);
-      if (col_rows[t] == j)
-        attractor[j] = 1;
-    }
-    dag_outer[j + 1] = static_cast<int> (dag_rows.size());
-  }
-
-  // Attractor systems: connected components of attractors.
-  std::vector<int> parent (n);
-  std::iota (parent.begin(), parent.end(), 0);
-  for (int j = 0; j < n; ++j) {
-    if (!attractor[j])
-      continue;
-    for (int p = dag_outer[j]; p < dag_outer[j + 1]; ++p) {
-      const int i = dag_rows[p];
-      if (attractor[i]) {
-        const int a = findRoot (parent, i), b = findRoot (parent, j);
-        if (a != b)
-          parent[std::max (a, b)] = std::min (a, b);
-      }
-    }
-  }
-  // Cluster ids in order of the smallest attractor of each system.
-  std::vector<int> cluster_of (n, -1);
-  std::vector<std::vector<int>> clusters;
-  for (int j = 0; j < n; ++j) {
-    if (!attractor[j])
-      continue;
-    const int r = findRoot (parent, j);
-    if (cluster_of[r] < 0) {
-      cluster_of[r] = static_cast<int> (clusters.size());
-      clusters.emplace_back();
-    }
-    cluster_of[j] = cluster_of[r];
-  }
-
-  // Every other node joins the first (lowest id) system it flows to.
-  std::vector<int> stack;
-  std::vector<int> visited_stamp (n, -1);
-  for (int j = 0; j < n; ++j) {
-    if (attractor[j]) {
-      clusters[cluster_of[j]].push_back (j);
-      continue;
-    }
-    int best = -1;
-    stack.assign (1, j);
-    visited_stamp[j] = j;
-    while (!stack.empty()) {
-      const int x = stack.back();
-      stack.pop_back();
-      for (int p = dag_outer[x]; p < dag_outer[x + 1]; ++p) {
-        const int i = dag_rows[p];
-        if (visited_stamp[i] == j)
-          continue;
-        visited_stamp[i] = j;
-        if (attractor[i]) {
-          if (best < 0 || cluster_of[i] < best)
-            best = cluster_of[i];
-        }
-        else
-          stack.push_back (i);
-      }
-    }
-    if (best >= 0)
-      clusters[best].push_back (j);
-    else
-      clusters.push_back ({j});
-  }
-  return clusters;
-}
 
 /** Accumulator position of every node: nodes joined by strong edges get
  * neighbouring positions (a greedy maximum-weight traversal, like Prim's
@@ -1334,7 +1214,8 @@ runMcl (Csc<Scalar>& start,
     }
     outer[j + 1] = static_cast<int> (pos);
   }
-  clusters = interpret (limit);
+  clusters = interpretMclLimit (
+      n, limit.outerIndexPtr(), limit.innerIndexPtr(), limit.valuePtr());
   interpret_seconds = secondsSince (t1);
   return it;
 }
@@ -1354,6 +1235,138 @@ sortClusters (std::vector<std::vector<int>>& clusters)
                  return false;
                return a.front() < b.front();
              });
+}
+
+namespace {
+/** Union-find over attractors. */
+int
+findRoot (std::vector<int>& parent, int x)
+{
+  while (parent[x] != x) {
+    parent[x] = parent[parent[x]];
+    x = parent[x];
+  }
+  return x;
+}
+
+template <typename OuterIndex>
+std::vector<std::vector<int>>
+interpretLimit (int n, const OuterIndex* outer, const int* inner, const float* val)
+{
+  using Scalar = float;
+  // The "DAG": per column, the entries close to its loop or maximum value.
+  std::vector<int> dag_outer (n + 1, 0);
+  std::vector<int> dag_rows;
+  std::vector<char> attractor (n, 0);
+  std::vector<int> col_rows;
+  std::vector<Scalar> col_vals;
+  for (int j = 0; j < n; ++j) {
+    Scalar self (0), mx (0);
+    for (OuterIndex p = outer[j]; p < outer[j + 1]; ++p) {
+      if (inner[p] == j)
+        self = val[p];
+      mx = std::max (mx, val[p]);
+    }
+    const double s = self, M = mx;
+    const double thr = s < M ? 0.999 * s + 0.001 * M : s / 1.01;
+    col_rows.clear();
+    col_vals.clear();
+    double sum = 0.0;
+    for (OuterIndex p = outer[j]; p < outer[j + 1]; ++p)
+      if (static_cast<double> (val[p]) >= thr) {
+        col_rows.push_back (inner[p]);
+        col_vals.push_back (val[p]);
+        sum += val[p];
+      }
+    const double floor_value = 1.0 / (static_cast<double> (col_rows.size()) + 1.0);
+    for (std::size_t t = 0; t < col_rows.size(); ++t) {
+      if (sum > 0.0 && col_vals[t] / sum < floor_value)
+        continue;
+      dag_rows.push_back (col_rows[t]);
+      if (col_rows[t] == j)
+        attractor[j] = 1;
+    }
+    dag_outer[j + 1] = static_cast<int> (dag_rows.size());
+  }
+
+  // Attractor systems: connected components of attractors.
+  std::vector<int> parent (n);
+  std::iota (parent.begin(), parent.end(), 0);
+  for (int j = 0; j < n; ++j) {
+    if (!attractor[j])
+      continue;
+    for (int p = dag_outer[j]; p < dag_outer[j + 1]; ++p) {
+      const int i = dag_rows[p];
+      if (attractor[i]) {
+        const int a = findRoot (parent, i), b = findRoot (parent, j);
+        if (a != b)
+          parent[std::max (a, b)] = std::min (a, b);
+      }
+    }
+  }
+  // Cluster ids in order of the smallest attractor of each system.
+  std::vector<int> cluster_of (n, -1);
+  std::vector<std::vector<int>> clusters;
+  for (int j = 0; j < n; ++j) {
+    if (!attractor[j])
+      continue;
+    const int r = findRoot (parent, j);
+    if (cluster_of[r] < 0) {
+      cluster_of[r] = static_cast<int> (clusters.size());
+      clusters.emplace_back();
+    }
+    cluster_of[j] = cluster_of[r];
+  }
+
+  // Every other node joins the first (lowest id) system it flows to.
+  std::vector<int> stack;
+  std::vector<int> visited_stamp (n, -1);
+  for (int j = 0; j < n; ++j) {
+    if (attractor[j]) {
+      clusters[cluster_of[j]].push_back (j);
+      continue;
+    }
+    int best = -1;
+    stack.assign (1, j);
+    visited_stamp[j] = j;
+    while (!stack.empty()) {
+      const int x = stack.back();
+      stack.pop_back();
+      for (int p = dag_outer[x]; p < dag_outer[x + 1]; ++p) {
+        const int i = dag_rows[p];
+        if (visited_stamp[i] == j)
+          continue;
+        visited_stamp[i] = j;
+        if (attractor[i]) {
+          if (best < 0 || cluster_of[i] < best)
+            best = cluster_of[i];
+        }
+        else
+          stack.push_back (i);
+      }
+    }
+    if (best >= 0)
+      clusters[best].push_back (j);
+    else
+      clusters.push_back ({j});
+  }
+  return clusters;
+}
+} // namespace
+
+std::vector<std::vector<int>>
+interpretMclLimit (int n, const int* outer, const int* inner, const float* values)
+{
+  return interpretLimit (n, outer, inner, values);
+}
+
+std::vector<std::vector<int>>
+interpretMclLimit (int n,
+                   const std::int64_t* outer,
+                   const int* inner,
+                   const float* values)
+{
+  return interpretLimit (n, outer, inner, values);
 }
 
 namespace {

@@ -18,6 +18,7 @@
 
 #include <Eigen/SparseCore>
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -216,6 +217,23 @@ sortClusters (std::vector<std::vector<int>>& clusters);
  */
 int
 fitWeightsToSinglePrecision (Eigen::SparseMatrix<double>& adjacency);
+
+/** \brief Reads the clusters off MCL's limit matrix, as mcl does
+ * (interpretation with overlap "cut"): per column, the entries within 0.1 %
+ * of its loop (or maximum) value that hold at least 1 / (k + 1) of their sum
+ * form a flow graph; the nodes whose column keeps their loop are attractors;
+ * attractors joined in it are one cluster (numbered by their smallest node);
+ * every other node joins the lowest-numbered cluster it flows to, or is a
+ * singleton. The limit is given as \a n compressed columns: column j's rows
+ * \a inner and \a values at [outer[j], outer[j + 1]). Shared by
+ * MarkovClustering and pcl_live_cluster_mcl_mpi (32- and 64-bit offsets). */
+std::vector<std::vector<int>>
+interpretMclLimit (int n, const int* outer, const int* inner, const float* values);
+std::vector<std::vector<int>>
+interpretMclLimit (int n,
+                   const std::int64_t* outer,
+                   const int* inner,
+                   const float* values);
 
 } // namespace live_cluster
 } // namespace pcl
