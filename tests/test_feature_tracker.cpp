@@ -259,7 +259,7 @@ TEST (FeatureTracker, SyntheticPlaneKeepsIdsAndWorldPositions)
   EXPECT_GT (multi, 200u);
   EXPECT_GT (long_tracks, 100u);
   EXPECT_LT (worst, 0.01);
-  // Ids are sequential from 0 and every created feature got one.
+  // Every created feature got one id.
   EXPECT_EQ (tracker.nextId(), first_truth.size());
 }
 
@@ -380,30 +380,41 @@ TEST (FeatureTracker, DetectsOnlyWhereDepthIsValidAndPatchFits)
                  7.0 - 1.0);
 }
 
-TEST (FeatureTracker, RefillsWithNewSequentialIds)
+TEST (FeatureTracker, RefillsWithIdsOfTheirBirthFrameAndPixel)
 {
   const PlaneScene scene;
   FeatureTracker tracker;
   // Large sideways motion: features leave the image, new ones replace them.
-  std::uint64_t prev_next = 0;
+  std::uint64_t prev_created = 0;
+  std::set<std::uint64_t> ids;
   for (int k = 0; k < 12; ++k) {
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     T.translation().x() = 0.06 * k; // ~16 px per frame, every frame a keyframe
     TrackerKeyframe kf;
-    ASSERT_EQ (tracker.processFrame (scene.render (T, k), &kf),
-               FeatureTracker::FrameStatus::Keyframe);
+    const RgbdFrame f = scene.render (T, k);
+    ASSERT_EQ (tracker.processFrame (f, &kf), FeatureTracker::FrameStatus::Keyframe);
     EXPECT_GE (kf.size(), 250u);
     EXPECT_LE (kf.size(), 300u);
-    EXPECT_GE (tracker.nextId(), prev_next);
+    const std::uint64_t frame_pixels =
+        static_cast<std::uint64_t> (f.bgr.cols) * f.bgr.rows;
+    std::size_t born_here = 0;
     for (std::size_t i = 0; i < kf.size(); ++i) {
-      EXPECT_LT (kf.ids[i], tracker.nextId());
-      // Features created at this frame are in their first keyframe.
-      if (kf.ids[i] >= prev_next) {
+      ids.insert (kf.ids[i]);
+      // The id is the birth frame and pixel: features created at this frame
+      // are in their first keyframe, at the pixel their id names.
+      EXPECT_LE (kf.ids[i] / frame_pixels, static_cast<std::uint64_t> (k));
+      if (kf.ids[i] / frame_pixels == static_cast<std::uint64_t> (k)) {
+        ++born_here;
         EXPECT_EQ (kf.keyframe_counts[i], 1u);
+        EXPECT_EQ (kf.ids[i], featureIdAt (k, kf.pixels[i], f.bgr.cols, f.bgr.rows));
       }
+      else
+        EXPECT_GE (kf.keyframe_counts[i], 2u);
     }
-    prev_next = tracker.nextId();
+    EXPECT_EQ (born_here, tracker.nextId() - prev_created);
+    prev_created = tracker.nextId();
   }
+  EXPECT_EQ (ids.size(), tracker.nextId()) << "one id per feature created";
   EXPECT_GT (tracker.nextId(), 350u); // ~8 features leave per frame
   EXPECT_LT (tracker.nextId(), 600u); // but the others keep their ids
   EXPECT_EQ (tracker.keyframeCount(), 12u);

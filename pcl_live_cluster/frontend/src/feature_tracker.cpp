@@ -300,14 +300,26 @@ FeatureTracker::detect (const cv::Mat& gray,
         cv::TermCriteria (cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 10, 0.03));
 
   const Eigen::Isometry3d& T = frame.camera_to_world;
+  // A new feature's id is its birth frame and pixel (featureIdAt), not a
+  // running count: a count shifts every later id by one as soon as one track
+  // is kept in one run and dropped in another (millimetres of pose apart),
+  // so that the same id names other corners in two runs of one sequence.
+  std::vector<std::uint64_t> frame_ids;
   for (const auto& c : corners) {
     if (!insidePatchBorder (c, W, H))
       continue;
     const float d = depthAt (frame.depth_m, c);
     if (d <= 0.0f)
       continue;
+    const std::uint64_t id = featureIdAt (frame_count_, c, W, H);
+    // Two corners rounding to one pixel (only with min_distance < 1 px):
+    // the weaker one is dropped, ids stay unique.
+    if (std::find (frame_ids.begin(), frame_ids.end(), id) != frame_ids.end())
+      continue;
+    frame_ids.push_back (id);
     FeatureTrack t;
-    t.id = next_id_++;
+    t.id = id;
+    ++next_id_;
     t.pixel = c;
     t.depth = d;
     t.world_first = T * backProjectPixel (frame.K, c.x, c.y, d);

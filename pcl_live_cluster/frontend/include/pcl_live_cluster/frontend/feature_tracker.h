@@ -48,6 +48,7 @@
 #include <pcl_live_cluster/frontend/rgbd_sequence.h>
 #include <pcl_live_cluster/keyframe/pinhole_intrinsics.h>
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -157,8 +158,31 @@ struct FeatureTrackerParameters {
   double keyframe_rotation_deg = 5.0;
 };
 
+/** \brief Id of a feature born in frame \a frame (processFrame call, 0-based)
+ * at pixel \a pixel of a \a width x \a height image: frame x width x height +
+ * row x width + column, the pixel rounded. Two runs over one sequence give a
+ * corner the same id whenever both detect it in the same frame, whatever
+ * happened to other tracks before: with a running count, one track kept in
+ * one run and dropped in the other (a pose a millimetre apart) renumbers every
+ * later feature, and ids stop naming the same corners (docs/experiments.md,
+ * "persistent clusters under millimetres of pose"). Ids are unique because
+ * new corners are at least min_distance (>= 1 px) apart; they exceed 32 bits
+ * after 2^32 / (width x height) frames (about 14000 at 640 x 480), so the
+ * label field of a keyframe cloud (low 32 bits) is unique only below that:
+ * TrackerKeyframe::ids and .features.txt hold the full id. */
+inline std::uint64_t
+featureIdAt (std::size_t frame, const cv::Point2f& pixel, int width, int height)
+{
+  const long x = std::lround (pixel.x), y = std::lround (pixel.y);
+  return static_cast<std::uint64_t> (frame) * static_cast<std::uint64_t> (width) *
+             static_cast<std::uint64_t> (height) +
+         static_cast<std::uint64_t> (y) * static_cast<std::uint64_t> (width) +
+         static_cast<std::uint64_t> (x);
+}
+
 /** \brief One live feature track. */
 struct FeatureTrack {
+  /** featureIdAt (first_frame, first pixel, image size). */
   std::uint64_t id = 0;
   /** Pixel in the current frame. */
   cv::Point2f pixel;
@@ -326,7 +350,7 @@ public:
   {
     return keyframe_count_;
   }
-  /** \brief The id the next new feature gets (= number of features created). */
+  /** \brief Number of features created (ids are featureIdAt, not a count). */
   std::uint64_t
   nextId () const
   {
