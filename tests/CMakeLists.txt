@@ -45,6 +45,7 @@ set(PLC_SLOW_TESTS
   MaskSequenceApp.NoisyMasksFuse* MaskSequenceApp.MergedNeighboursAreSeparated*
   LiveClusteringIncremental.LiveRunsRecluster* HardTabletop.EveryKindRenders*
   RgbdOdometry.SyntheticSequenceWithoutPosesClustersAsThePosedRun
+  RgbdOdometry.MillimetresOfPoseNoiseKeepThePersistentClusters
   RgbdOdometry.OdometryOnKeepsTheGivenPosesAsTruth)
 set(PLC_APP_TESTS *App*.* *.*App* CrashSafety.* InputBounds.*)
 

@@ -1,6 +1,7 @@
 // RgbdOdometry (frontend): RGB-D input without poses. The poses it estimates
 // on synthetic and real sequences (ATE), the clusters a run on them gives
-// against the posed run, a refused estimate said, counted and recovered from,
+// against the posed run (and against a run with millimetres of pose noise),
+// a refused estimate said, counted and recovered from,
 // and a folder without poses with the odometry off.
 #include <gtest/gtest.h>
 
@@ -14,8 +15,13 @@
 #include <pcl_live_cluster/io/run_output.h>
 #include <pcl_live_cluster/sequence/live_clustering.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iostream>
 #include <map>
+#include <random>
 #include <set>
 
 namespace fs = std::filesystem;
@@ -89,10 +95,60 @@ odometryAte (const fs::path& dir,
   return plc::absoluteTrajectoryError (estimated, truth);
 }
 
-/** Persistent clusters (feature id -> cluster) of a reproducible run of the
- * front end and LiveClustering over \a dir. */
-std::map<std::uint64_t, std::uint32_t>
-clusterRun (const fs::path& dir, std::size_t* odometry_frames = nullptr)
+/** A copy of the posed sequence \a posed in \a out whose every pose has
+ * noise added: a translation of \a metres (normal, per axis metres / sqrt 3)
+ * and a rotation of \a degrees (normal) about a random axis, seeded. */
+void
+writeNoisyPoses (const fs::path& posed,
+                 const fs::path& out,
+                 double metres,
+                 double degrees,
+                 unsigned seed)
+{
+  fs::create_directories (out);
+  std::mt19937 rng (seed);
+  std::normal_distribution<double> normal (0.0, 1.0);
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator (posed))
+    files.push_back (e.path());
+  std::sort (files.begin(), files.end()); // the same noise for the same frame
+  for (const auto& f : files) {
+    const std::string name = f.filename().string();
+    if (name.size() < 9 || name.compare (name.size() - 9, 9, ".pose.txt") != 0) {
+      fs::create_symlink (fs::absolute (f), out / name);
+      continue;
+    }
+    std::ifstream is (f);
+    Eigen::Matrix4d m;
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c)
+        is >> m (r, c);
+    ASSERT_TRUE (is) << f;
+    const Eigen::Vector3d axis (normal (rng), normal (rng), normal (rng));
+    const Eigen::Vector3d shift (normal (rng), normal (rng), normal (rng));
+    const double angle = degrees * M_PI / 180.0 * normal (rng);
+    m.topLeftCorner<3, 3>() =
+        Eigen::AngleAxisd (angle, axis.normalized()).toRotationMatrix() *
+        m.topLeftCorner<3, 3>();
+    m.topRightCorner<3, 1>() += metres / std::sqrt (3.0) * shift;
+    std::ofstream os (out / name);
+    os.precision (17);
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c)
+        os << m (r, c) << (c < 3 ? " " : "\n");
+  }
+}
+
+/** A reproducible run of the front end and LiveClustering over a sequence:
+ * the persistent clusters (feature id -> cluster) and the map positions. */
+struct ClusterRun {
+  std::map<std::uint64_t, std::uint32_t> labels;
+  std::map<std::uint64_t, Eigen::Vector3d> positions;
+  std::size_t odometry_frames = 0;
+};
+
+ClusterRun
+clusterRun (const fs::path& dir)
 {
   plc::RgbdKeyframeSource source (open (dir), plc::FeatureTrackerParameters());
   plc::LiveClustering<pcl::PointXYZRGBL> live;
@@ -103,11 +159,39 @@ clusterRun (const fs::path& dir, std::size_t* odometry_frames = nullptr)
     EXPECT_TRUE (live.addKeyframe (kf));
   EXPECT_TRUE (error.empty()) << error;
   live.flush();
-  if (odometry_frames)
-    *odometry_frames = source.odometry() ? source.odometry()->framesTracked() : 0;
+  ClusterRun run;
+  run.odometry_frames = source.odometry() ? source.odometry()->framesTracked() : 0;
   const auto result = live.clusterLabels();
-  const auto& labels = result->labels;
-  return {labels.begin(), labels.end()};
+  run.labels = {result->labels.begin(), result->labels.end()};
+  for (const auto& e : live.mapFeatures())
+    run.positions[e.first] = e.second.position();
+  return run;
+}
+
+/** ARI of two runs' persistent clusters on the features both have (matched
+ * by id), with the shared count; fails the test when they share fewer than
+ * half of \a a's features. */
+double
+agreement (const ClusterRun& a, const ClusterRun& b, const std::string& what)
+{
+  std::vector<std::int64_t> la, lb;
+  for (const auto& e : a.labels) {
+    const auto it = b.labels.find (e.first);
+    if (it == b.labels.end())
+      continue;
+    la.push_back (e.second);
+    lb.push_back (it->second);
+  }
+  EXPECT_GT (la.size(), a.labels.size() / 2)
+      << what << ": " << la.size() << " shared features of " << a.labels.size();
+  if (la.empty())
+    return 0.0;
+  const double ari = plc::adjustedRandIndex (la, lb);
+  std::set<std::int64_t> ca (la.begin(), la.end()), cb (lb.begin(), lb.end());
+  std::cout << what << ": ARI " << ari << " on " << la.size() << " shared features of "
+            << a.labels.size() << " / " << b.labels.size() << "; clusters " << ca.size()
+            << " / " << cb.size() << std::endl;
+  return ari;
 }
 } // namespace
 
@@ -147,33 +231,46 @@ TEST (RgbdOdometry, ReadersAcceptAFolderWithoutPoses)
 
 TEST (RgbdOdometry, SyntheticSequenceWithoutPosesClustersAsThePosedRun)
 {
-  // TopDown: on Sweep, Orbit and Dolly the agreement is 0.63-0.87, as low as
-  // between the posed run and one whose poses have 1 mm / 0.05 deg of noise
-  // added (0.55-0.85, docs/experiments.md): the clusters, not the odometry,
-  // are what differs there.
-  const Sweep s = writeSweep ("odometry_synthetic", plc::CameraPath::TopDown, 60);
-  // The poses: ATE after rigid alignment.
-  const double ate = odometryAte (s.posed, plc::RgbdOdometryParameters());
-  EXPECT_LT (ate, 0.01) << "ATE " << ate << " m";
-  // The persistent clusters, on the features both runs have.
-  std::size_t odometry_frames = 0;
-  const auto posed = clusterRun (s.posed);
-  const auto unposed = clusterRun (s.unposed, &odometry_frames);
-  EXPECT_EQ (odometry_frames, 60u);
-  std::vector<std::int64_t> a, b;
-  for (const auto& e : posed) {
-    const auto it = unposed.find (e.first);
-    if (it == unposed.end())
-      continue;
-    a.push_back (e.second);
-    b.push_back (it->second);
+  // Measured ARI: TopDown 0.94, Orbit 0.97, Dolly 0.96 (Sweep 0.98), since
+  // feature ids are their birth frame and pixel (FeatureTracker); with a
+  // running count the same id named other corners in the two runs and
+  // Orbit gave 0.74 (docs/experiments.md).
+  for (const plc::CameraPath path :
+       {plc::CameraPath::TopDown, plc::CameraPath::Orbit, plc::CameraPath::Dolly}) {
+    const std::string name = plc::cameraPathName (path);
+    const Sweep s = writeSweep ("odometry_synthetic_" + name, path, 60);
+    // The poses: ATE after rigid alignment.
+    const double ate = odometryAte (s.posed, plc::RgbdOdometryParameters());
+    EXPECT_LT (ate, 0.01) << name << ": ATE " << ate << " m";
+    // The persistent clusters, on the features both runs have.
+    const ClusterRun posed = clusterRun (s.posed), unposed = clusterRun (s.unposed);
+    EXPECT_EQ (unposed.odometry_frames, 60u) << name;
+    EXPECT_GE (agreement (posed, unposed, name + ", without poses vs posed"), 0.9);
   }
-  ASSERT_GT (a.size(), posed.size() / 2)
-      << a.size() << " shared features of " << posed.size();
-  std::set<std::int64_t> ca (a.begin(), a.end()), cb (b.begin(), b.end());
-  EXPECT_GE (plc::adjustedRandIndex (a, b), 0.9)
-      << "on " << a.size() << " shared features of " << posed.size() << " / "
-      << unposed.size() << "; clusters " << ca.size() << " / " << cb.size();
+}
+
+TEST (RgbdOdometry, MillimetresOfPoseNoiseKeepThePersistentClusters)
+{
+  // 1 mm / 0.05 deg of noise on every pose: a few tracks are kept in one run
+  // and dropped in the other. Ids of the birth frame and pixel still name the
+  // same corners in both runs, so the clusters can be compared by id (with a
+  // running count, 91 of 521 shared ids were corners over 1 cm apart and the
+  // ARI was 0.75).
+  const Sweep s = writeSweep ("odometry_pose_noise", plc::CameraPath::Orbit, 60);
+  const fs::path noisy = s.posed.parent_path() / "noisy";
+  writeNoisyPoses (s.posed, noisy, 0.001, 0.05, 7);
+  const ClusterRun posed = clusterRun (s.posed), moved = clusterRun (noisy);
+  std::size_t shared = 0, apart = 0;
+  for (const auto& e : posed.positions) {
+    const auto it = moved.positions.find (e.first);
+    if (it == moved.positions.end())
+      continue;
+    ++shared;
+    apart += (e.second - it->second).norm() > 0.01;
+  }
+  EXPECT_GT (shared, posed.positions.size() * 9 / 10);
+  EXPECT_EQ (apart, 0u) << "of " << shared << " ids in both runs";
+  EXPECT_GE (agreement (posed, moved, "orbit, 1 mm of pose noise vs posed"), 0.9);
 }
 
 TEST (RgbdOdometry, RefusedEstimateIsSaidCountedAndRecovered)
