@@ -20,6 +20,7 @@
 
 #include "keyframe_options.h"
 #include "odometry_summary.h"
+#include "run_rows.h"
 #include <pcl_live_cluster/frontend/openni2_frame_stream.h>
 #include <pcl_live_cluster/frontend/replay_frame_stream.h>
 #include <pcl_live_cluster/frontend/rgbd_frame_stream.h>
@@ -379,19 +380,7 @@ prepareOutput (LiveRun& run)
     print_error ("%s\n", why.c_str());
     return false;
   }
-  plc::RunOutputWriter& output = run.output;
-  run.live.setResultCallback ([&output] (const plc::SequenceClusteringResult& r) {
-    plc::TimingRow row;
-    row.type = plc::TimingRow::Type::Global;
-    row.keyframes = r.keyframes;
-    row.features = r.features;
-    row.edges = r.edges;
-    row.clusters = r.clusters;
-    row.ms = r.mcl_ms;
-    row.graph_ms = r.graph_ms;
-    row.stability = r.stability;
-    output.addGlobal (row);
-  });
+  plc_apps::writeGlobalRows (run.live, run.output);
   return true;
 }
 
@@ -479,24 +468,8 @@ recordKeyframe (LiveRun& run,
   run.output.addKeyframe (
       index, report.features.size(), report.clusters.size(), report.timings.total_ms);
   const plc::FrameStatistics& s = run.source->keyframeStatistics();
-  plc::FrontendRow row;
-  row.keyframe = index;
-  row.frame = run.source->keyframeFrameName();
-  row.features = report.features.size();
-  row.depth_valid_pct = std::lround (100.0 * s.depth_valid_fraction);
-  row.tracks_in = s.tracks_in;
-  row.lost_flow = s.lost_flow;
-  row.lost_border = s.lost_border;
-  row.lost_depth = s.lost_depth;
-  row.lost_reprojection = s.lost_reprojection;
-  row.lost_3d = s.lost_3d;
-  row.detection_wanted = s.detection_wanted;
-  row.detected = s.detected;
-  row.corners = s.corners;
-  row.corners_no_depth = s.corners_no_depth;
-  row.corners_depth_step = s.corners_depth_step;
-  row.corners_near_tracks = s.corners_near_tracks;
-  run.output.addFrontend (row);
+  run.output.addFrontend (plc_apps::frontendRow (
+      index, run.source->keyframeFrameName(), report.features.size(), s));
   return true;
 }
 
@@ -548,41 +521,14 @@ writeMap (LiveRun& run, std::size_t& features, std::size_t& clusters)
   run.output.flush();
   const auto result = run.live.clusterLabels();
   const auto map = run.live.mapFeatures();
-  std::vector<std::uint64_t> ids;
-  for (const auto& e : result->labels)
-    ids.push_back (e.first);
-  std::sort (ids.begin(), ids.end());
   pcl::PointCloud<PointT> cloud;
-  std::vector<plc::MapFeatureRow> rows;
+  if (!plc_apps::writeMapFiles (run.out, *result, map, cloud))
+    return false;
   std::set<std::uint32_t> labels;
-  for (const auto id : ids) {
-    const auto it = map.find (id);
-    if (it == map.end())
-      continue;
-    PointT p;
-    p.getVector3fMap() = it->second.position().cast<float>();
-    p.r = it->second.r;
-    p.g = it->second.g;
-    p.b = it->second.b;
-    p.a = 255;
-    p.label = result->labels.at (id);
-    cloud.push_back (p);
-    rows.push_back ({id, it->second.position(), p.label});
+  for (const auto& p : cloud)
     labels.insert (p.label);
-  }
   features = cloud.size();
   clusters = labels.size();
-  std::string why;
-  if (!plc::writeMapFeatures ((run.out / "map_features.csv").string(), rows, &why)) {
-    print_error ("%s\n", why.c_str());
-    return false;
-  }
-  const std::string path = (run.out / "map.pcd").string();
-  if ((cloud.empty() ? pcl::io::savePCDFileASCII (path, cloud)
-                     : pcl::io::savePCDFileBinary (path, cloud)) < 0) {
-    print_error ("%s: cannot write\n", path.c_str());
-    return false;
-  }
   return true;
 }
 

@@ -26,6 +26,7 @@
 
 #include "keyframe_options.h"
 #include "odometry_summary.h"
+#include "run_rows.h"
 #include <pcl_live_cluster/frontend/depth_degradation.h>
 #include <pcl_live_cluster/frontend/feature_detection.h>
 #include <pcl_live_cluster/frontend/feature_tracker.h>
@@ -707,19 +708,7 @@ prepareOutput (Run& run)
     print_error ("%s\n", why.c_str());
     return false;
   }
-  plc::RunOutputWriter& output = run.output;
-  run.live.setResultCallback ([&output] (const plc::SequenceClusteringResult& r) {
-    plc::TimingRow row;
-    row.type = plc::TimingRow::Type::Global;
-    row.keyframes = r.keyframes;
-    row.features = r.features;
-    row.edges = r.edges;
-    row.clusters = r.clusters;
-    row.ms = r.mcl_ms;
-    row.graph_ms = r.graph_ms;
-    row.stability = r.stability;
-    output.addGlobal (row);
-  });
+  plc_apps::writeGlobalRows (run.live, run.output);
   return true;
 }
 
@@ -781,24 +770,8 @@ recordFrontEnd (Run& run, const plc::KeyframeReport& report)
   run.stats.organized_ms += rgbd.organizedMs();
   const plc::FrameStatistics& fs_ = rgbd.keyframeStatistics();
   const std::size_t n = report.features.size();
-  plc::FrontendRow row;
-  row.keyframe = run.stats.index;
-  row.frame = rgbd.keyframeFrameName();
-  row.features = n;
-  row.depth_valid_pct = std::lround (100.0 * fs_.depth_valid_fraction);
-  row.tracks_in = fs_.tracks_in;
-  row.lost_flow = fs_.lost_flow;
-  row.lost_border = fs_.lost_border;
-  row.lost_depth = fs_.lost_depth;
-  row.lost_reprojection = fs_.lost_reprojection;
-  row.lost_3d = fs_.lost_3d;
-  row.detection_wanted = fs_.detection_wanted;
-  row.detected = fs_.detected;
-  row.corners = fs_.corners;
-  row.corners_no_depth = fs_.corners_no_depth;
-  row.corners_depth_step = fs_.corners_depth_step;
-  row.corners_near_tracks = fs_.corners_near_tracks;
-  run.output.addFrontend (row);
+  run.output.addFrontend (
+      plc_apps::frontendRow (run.stats.index, rgbd.keyframeFrameName(), n, fs_));
   if (n < kFewFeatures) {
     const std::string why = fs_.shortfallReason();
     print_warn ("[keyframe %zu] %s: only %zu features%s%s\n",
@@ -997,36 +970,8 @@ writeMap (Run& run,
           const std::unordered_map<std::uint64_t, plc::MapFeature>& map,
           pcl::PointCloud<PointT>& cloud)
 {
-  std::vector<std::uint64_t> ids;
-  for (const auto& e : result.labels)
-    ids.push_back (e.first);
-  std::sort (ids.begin(), ids.end());
-  std::vector<plc::MapFeatureRow> rows;
-  for (const auto id : ids) {
-    const auto it = map.find (id);
-    if (it == map.end())
-      continue;
-    PointT p;
-    p.getVector3fMap() = it->second.position().cast<float>();
-    p.r = it->second.r;
-    p.g = it->second.g;
-    p.b = it->second.b;
-    p.a = 255;
-    p.label = result.labels.at (id);
-    cloud.push_back (p);
-    rows.push_back ({id, it->second.position(), result.labels.at (id)});
-  }
-  std::string why;
-  if (!plc::writeMapFeatures ((run.out / "map_features.csv").string(), rows, &why)) {
-    print_error ("%s\n", why.c_str());
+  if (!plc_apps::writeMapFiles (run.out, result, map, cloud))
     return false;
-  }
-  const std::string map_path = (run.out / "map.pcd").string();
-  if ((cloud.empty() ? pcl::io::savePCDFileASCII (map_path, cloud)
-                     : pcl::io::savePCDFileBinary (map_path, cloud)) < 0) {
-    print_error ("%s: cannot write\n", map_path.c_str());
-    return false;
-  }
   if (!run.o.abc_path.empty()) {
     std::ofstream abc (run.o.abc_path);
     if (!abc || !plc::writeAbc (run.live.graph(), abc)) {
