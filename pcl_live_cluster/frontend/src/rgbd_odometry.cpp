@@ -301,6 +301,11 @@ RgbdOdometry::track (const cv::Mat& bgr,
     try {
       // rt: dst_p = rt * src_p with the frame as source, the reference as
       // destination, i.e. camera-to-reference; initialised at the last pose.
+      // FastICPOdometry (opencv_contrib 4.6) ignores the initial transform:
+      // it starts at the reference's pose and covers the whole motion since
+      // the keyframe in its fixed iterations. Refining its result to
+      // convergence changes the error of 8-frame pairs of the shared
+      // sequences by under 0.1 mm (docs/experiments.md, "the ATE target").
       converged = d.odometry->compute (
           current.frame, ref_frame, rt, toCv (ref.pose.inverse() * last_pose));
     }

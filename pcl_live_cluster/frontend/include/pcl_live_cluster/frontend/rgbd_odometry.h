@@ -72,7 +72,8 @@ struct RgbdOdometryParameters {
 /** \brief Frame-to-keyframe RGB-D odometry.
  *
  * Each frame's pose is estimated against the current odometry keyframe
- * (cv::rgbd, initialised at the last pose), checked (see
+ * (cv::rgbd, initialised at the last pose; FastIcp, whose OpenCV
+ * implementation ignores the initial transform, at the keyframe's), checked (see
  * RgbdOdometryParameters), and the keyframe replaced when the camera has
  * moved far enough from it. An estimate the check refuses is retried against
  * the previous frame and then the earlier keyframes nearest to the last pose
