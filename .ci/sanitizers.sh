@@ -100,11 +100,12 @@ if [[ " $phases " == *" tsan "* ]]; then
   # Every tier of the two suites but realdata (the kitchen run: the same
   # threads as the synthetic sequences, on 20 times the frames). Tests of the
   # targets not built here carry no label and are left out by -L.
-  # Not the three accuracy sweeps against mcl: they run MCL on one thread.
+  # Not the three accuracy sweeps against mcl, nor the incremental stage's
+  # 90-keyframe sweep against from-scratch MCL: they run MCL on one thread.
   # Of test_live_app, the frame slot between the camera's thread and the
   # pipeline (LatestFrameSlot.*): the others render their synthetic frames
   # in-process with OpenCV's parallel_for_ on TBB's uninstrumented threads,
   # which TSan reports as races on the images.
   phase "tsan tests" ctest --test-dir build/tsan --output-on-failure -j2 -L 'unit|app|slow' \
-    -E '^(MarkovClusteringReference\.(RandomGraphs|SelectionAndRecovery|CooccurrenceLikeGraphs)|RgbdKeyframeSourceStream\..*|ReplayFrameStream\..*|LiveApp\..*)$'
+    -E '^(MarkovClusteringReference\.(RandomGraphs|SelectionAndRecovery|CooccurrenceLikeGraphs)|IncrementalMarkovClustering\.AStreamStaysCloseToFromScratchMclAtEveryCheckpoint|RgbdKeyframeSourceStream\..*|ReplayFrameStream\..*|LiveApp\..*)$'
 fi
