@@ -22,36 +22,11 @@ namespace fs = std::filesystem;
 using namespace pcl::live_cluster;
 
 namespace {
-/** Removes the scratch folders when the test program ends. */
-std::vector<fs::path>&
-scratchFolders ()
-{
-  static std::vector<fs::path> folders;
-  return folders;
-}
-
-struct ScratchCleanup : ::testing::Environment {
-  void
-  TearDown () override
-  {
-    std::error_code ec;
-    for (const auto& p : scratchFolders())
-      fs::remove_all (p, ec);
-  }
-};
-::testing::Environment* const scratch_cleanup =
-    ::testing::AddGlobalTestEnvironment (new ScratchCleanup);
-
+/** A fresh, empty folder per test, removed when the program ends. */
 fs::path
 scratch (const std::string& name)
 {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  fs::path p = fs::temp_directory_path() / ("plc_ft_" + std::to_string (::getpid()) +
-                                            "_" + info->name() + "_" + name);
-  fs::remove_all (p);
-  fs::create_directories (p);
-  scratchFolders().push_back (p);
-  return p;
+  return plc_test::scratchDir ("plc_ft", name);
 }
 
 /** A textured plane z = plane_z (world) rendered by ray casting + cv::remap. */

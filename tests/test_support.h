@@ -88,6 +88,43 @@ tempDir (const std::string& name)
   std::filesystem::create_directories (p);
   return p;
 }
+/** Scratch folders of this test program (scratchDir), removed when it ends. */
+inline std::vector<std::filesystem::path>&
+scratchFolders ()
+{
+  static std::vector<std::filesystem::path> folders;
+  return folders;
+}
+
+/** Removes the scratch folders after the last test (a global environment,
+ * registered once per program before main). */
+struct ScratchCleanup : ::testing::Environment {
+  void
+  TearDown () override
+  {
+    std::error_code ec;
+    for (const auto& p : scratchFolders())
+      std::filesystem::remove_all (p, ec);
+  }
+};
+inline ::testing::Environment* const scratch_cleanup =
+    ::testing::AddGlobalTestEnvironment (new ScratchCleanup);
+
+/** A fresh, empty folder for the running test,
+ * temp/<prefix>_<pid>_<test>_<name>, removed when the test program ends. */
+inline std::filesystem::path
+scratchDir (const std::string& prefix, const std::string& name)
+{
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::filesystem::path p = std::filesystem::temp_directory_path() /
+                            (prefix + "_" + std::to_string (::getpid()) + "_" +
+                             (info ? info->name() : "none") + "_" + name);
+  std::filesystem::remove_all (p);
+  std::filesystem::create_directories (p);
+  scratchFolders().push_back (p);
+  return p;
+}
+
 /** Runs the reference `mcl --abc -I 2` and pcl_live_cluster_mcl on the same
  * abc graph and expects the same set of clusters. Fails in CI without mcl,
  * records a skip elsewhere. */
