@@ -18,6 +18,7 @@
 #include <opencv2/highgui.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "keep_freed_memory.h"
 #include "keyframe_options.h"
 #include "odometry_summary.h"
 #include "run_rows.h"
@@ -577,6 +578,7 @@ main (int argc, char** argv)
     printHelp (argv[0]);
     return argc < 2 ? -1 : 0;
   }
+  pcl_live_cluster_apps::keepFreedMemory(); // the graph after every keyframe
   std::signal (SIGINT, onInterrupt);
   LiveRun run;
   if (!parseOptions (argc, argv, run.o) || !configurePipeline (argc, argv, run))

@@ -8,13 +8,10 @@
 #include <pcl/console/print.h>
 #include <pcl/console/time.h>
 
+#include "keep_freed_memory.h"
 #include "mcl_options.h"
 #include <pcl_live_cluster/io/abc_graph_io.h>
 #include <pcl_live_cluster/sequence/markov_clustering.h>
-
-#if defined(__GLIBC__) || defined(__linux__)
-#include <malloc.h>
-#endif
 
 #include <algorithm>
 #include <cerrno>
@@ -135,14 +132,9 @@ run (int argc, char** argv)
 int
 main (int argc, char** argv)
 {
-#if defined(M_MMAP_THRESHOLD) && defined(M_TRIM_THRESHOLD)
-  // Keep freed memory for reuse instead of returning it to the kernel: the
-  // reader's and the set-up's arrays are freed before the iterations
-  // allocate theirs, and a fresh page costs a fault (on virtual machines
-  // several microseconds each, thousands of them per run).
-  mallopt (M_MMAP_THRESHOLD, 32 << 20);
-  mallopt (M_TRIM_THRESHOLD, 1 << 30);
-#endif
+  // The reader's and the set-up's arrays are freed before the iterations
+  // allocate theirs: reused, their pages fault once.
+  pcl_live_cluster_apps::keepFreedMemory();
   try {
     return run (argc, argv);
   }

@@ -24,6 +24,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "keep_freed_memory.h"
 #include "keyframe_options.h"
 #include "odometry_summary.h"
 #include "run_rows.h"
@@ -1162,6 +1163,7 @@ main (int argc, char** argv)
     printHelp (argv[0]);
     return argc < 2 ? -1 : 0;
   }
+  pcl_live_cluster_apps::keepFreedMemory(); // the graph after every keyframe
   Run run;
   if (!parseRunOptions (argc, argv, run.o) || !configureKeyframeStage (argc, argv, run))
     return -1;

@@ -14,6 +14,7 @@
  */
 #include <pcl/common/time.h>
 
+#include "../apps/keep_freed_memory.h"
 #include <benchmark/benchmark.h>
 #include <pcl_live_cluster/evaluation/clustering_metrics.h>
 #include <pcl_live_cluster/evaluation/keyframe_stream.h>
@@ -61,15 +62,23 @@ runStream (const std::vector<StreamKeyframe>& stream, int refresh, int check)
   IncrementalMarkovClustering inc;
   inc.setParameters (g_params);
   IncrementalMarkovClustering full;
-  std::printf ("keyframe,features,edges,update,region_nodes,update_ms,full_ms,ari\n");
+  std::printf (
+      "keyframe,features,edges,update,region_nodes,graph_ms,update_ms,full_ms,ari\n");
   double sum_update = 0.0, max_update = 0.0, sum_full = 0.0, min_ari = 1.0;
+  // What the caller waits for after a keyframe: the graph, then the update
+  // (a region, or the whole graph when the region is too large); the
+  // scheduled refresh runs on a thread of its own in LiveClustering.
+  double sum_latency = 0.0, max_latency = 0.0, sum_graph = 0.0, max_graph = 0.0;
+  int latencies = 0, fallbacks = 0;
   int full_runs = 0, updates = 0, checks = 0;
   std::vector<std::vector<std::uint64_t>> previous_full;
   std::vector<std::uint64_t> previous_ids;
   double min_consecutive = 1.0;
   for (std::size_t k = 0; k < stream.size(); ++k) {
     acc.addKeyframe (stream[k].ids, stream[k].labels);
+    pcl::StopWatch graph_watch;
     const CooccurrenceGraph g = acc.graph();
+    const double graph_ms = graph_watch.getTime();
     std::unordered_set<std::uint64_t> changed (stream[k].ids.begin(),
                                                stream[k].ids.end());
     IncrementalMarkovReport rep;
@@ -85,6 +94,16 @@ runStream (const std::vector<StreamKeyframe>& stream, int refresh, int check)
       sum_update += rep.ms;
       max_update = std::max (max_update, rep.ms);
       ++updates;
+    }
+    if (!refresh_now && k > 0) {
+      const double latency = graph_ms + rep.ms;
+      sum_latency += latency;
+      max_latency = std::max (max_latency, latency);
+      sum_graph += graph_ms;
+      max_graph = std::max (max_graph, graph_ms);
+      ++latencies;
+      if (rep.full)
+        ++fallbacks;
     }
     double full_ms = -1.0, a = -2.0;
     if (check > 0 &&
@@ -104,12 +123,15 @@ runStream (const std::vector<StreamKeyframe>& stream, int refresh, int check)
       min_ari = std::min (min_ari, a);
       ++checks;
     }
-    std::printf ("%zu,%zu,%zu,%s,%zu,%.1f,%.1f,%.4f\n",
+    std::printf ("%zu,%zu,%zu,%s,%zu,%.1f,%.1f,%.1f,%.4f\n",
                  k,
                  g.ids.size(),
                  static_cast<std::size_t> (g.probabilities.nonZeros()) / 2,
-                 rep.full ? "full" : "region",
+                 refresh_now ? "refresh"
+                 : rep.full  ? "full"
+                             : "region",
                  rep.region_nodes,
+                 graph_ms,
                  rep.ms,
                  full_ms,
                  a);
@@ -128,6 +150,15 @@ runStream (const std::vector<StreamKeyframe>& stream, int refresh, int check)
                min_ari,
                checks,
                min_consecutive);
+  std::printf ("# latency after a keyframe (graph + update, %d keyframes, %d of them "
+               "whole-graph fallbacks): mean %.1f ms, max %.1f ms; graph alone mean "
+               "%.1f ms, max %.1f ms\n",
+               latencies,
+               fallbacks,
+               latencies ? sum_latency / latencies : 0.0,
+               max_latency,
+               latencies ? sum_graph / latencies : 0.0,
+               max_graph);
   return 0;
 }
 
@@ -189,6 +220,8 @@ BENCHMARK (BM_IncrementalUpdate)->Unit (benchmark::kMillisecond);
 int
 main (int argc, char** argv)
 {
+  // As pcl_live_cluster_sequence and _live: freed pages kept for reuse.
+  pcl_live_cluster_apps::keepFreedMemory();
   std::string replay;
   int stream_keyframes = 0, refresh = 20, check = 10;
   unsigned int seed = 1;

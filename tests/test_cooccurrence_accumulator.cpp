@@ -119,12 +119,17 @@ expectWellFormed (const CooccurrenceGraph& g)
   EXPECT_EQ (std::adjacent_find (g.ids.begin(), g.ids.end()), g.ids.end());
   const Eigen::SparseMatrix<double> t = g.probabilities.transpose();
   EXPECT_EQ ((g.probabilities - t).norm(), 0.0);
-  for (Eigen::Index c = 0; c < g.probabilities.outerSize(); ++c)
+  EXPECT_TRUE (g.probabilities.isCompressed());
+  for (Eigen::Index c = 0; c < g.probabilities.outerSize(); ++c) {
+    Eigen::Index previous_row = -1; // Eigen's products assume ascending rows
     for (Eigen::SparseMatrix<double>::InnerIterator it (g.probabilities, c); it; ++it) {
+      EXPECT_GT (it.row(), previous_row);
+      previous_row = it.row();
       EXPECT_NE (it.row(), it.col());
       EXPECT_GT (it.value(), 0.0);
       EXPECT_LE (it.value(), 1.0);
     }
+  }
 }
 
 /** Brute-force reference of the counts. */
@@ -496,6 +501,12 @@ TEST (CooccurrenceAccumulator, SaveLoadRoundTrip)
   randomSequence (acc, nullptr, 20, 700, 50, 12u);
   randomSequence (loaded, nullptr, 20, 700, 50, 12u);
   EXPECT_TRUE (loaded.sameState (acc));
+  // the graph too: load rebuilds the lists of pairs that co-occurred
+  const CooccurrenceGraph c = acc.graph(), d = loaded.graph();
+  expectWellFormed (d);
+  EXPECT_EQ (c.ids, d.ids);
+  EXPECT_EQ (c.probabilities.nonZeros(), d.probabilities.nonZeros());
+  EXPECT_EQ ((c.probabilities - d.probabilities).norm(), 0.0);
 
   // save is deterministic: same history, same bytes
   const std::string again = scratchDir() + "/roundtrip2.plcc";

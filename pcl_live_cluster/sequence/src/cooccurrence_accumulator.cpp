@@ -449,7 +449,8 @@ CooccurrenceAccumulator::pairTableBytes() const
 {
   std::size_t bytes = 0;
   for (const NeighbourTable& t : tables_)
-    bytes += t.slots.capacity() * sizeof (Slot);
+    bytes += t.slots.capacity() * sizeof (Slot) +
+             t.edges.capacity() * sizeof (std::uint32_t);
   return bytes;
 }
 
@@ -559,8 +560,8 @@ CooccurrenceAccumulator::addKeyframe (const std::vector<std::uint64_t>& ids,
       if (inserted)
         ++result.new_pairs;
       ++s.co_observations;
-      if (kept[j].label == label)
-        ++s.co_occurrences;
+      if (kept[j].label == label && s.co_occurrences++ == 0)
+        table.edges.push_back (kept[j].index);
     }
   }
   num_pairs_ += result.new_pairs;
@@ -586,22 +587,60 @@ CooccurrenceAccumulator::graph() const
     g.ids[r] = ids_[reliable[r]];
   }
 
-  std::vector<Eigen::Triplet<double>> triplets;
+  // Compressed columns built directly (no triplets, no sort) from the
+  // tables' edge lists, not from every slot: most co-observed pairs never
+  // co-occur. Each node's entries are gathered as its row, then transposed by
+  // counting, which leaves every column's rows ascending. The graph is built
+  // after every keyframe, so this is on the global stage's latency path.
+  const std::size_t n = g.ids.size();
+  struct Edge {
+    int u, v;
+    double p;
+  };
+  std::vector<Edge> edges;
+  std::vector<Eigen::Index> degree (n + 1, 0);
   for (std::uint32_t a = 0; a < tables_.size(); ++a) {
-    if (node[a] < 0)
+    const int u = node[a];
+    if (u < 0)
       continue;
-    for (const Slot& s : tables_[a].slots) {
-      if (s.neighbour == EMPTY_SLOT || s.co_occurrences == 0 || node[s.neighbour] < 0)
+    const NeighbourTable& table = tables_[a];
+    for (const std::uint32_t b : table.edges) {
+      const int v = node[b];
+      if (v < 0)
         continue;
-      const double p = static_cast<double> (s.co_occurrences) / s.co_observations;
-      triplets.emplace_back (node[a], node[s.neighbour], p);
-      triplets.emplace_back (node[s.neighbour], node[a], p);
+      const Slot& s = *table.find (b);
+      edges.push_back (
+          {u, v, static_cast<double> (s.co_occurrences) / s.co_observations});
+      ++degree[static_cast<std::size_t> (u) + 1];
+      ++degree[static_cast<std::size_t> (v) + 1];
     }
   }
-  const Eigen::Index n = static_cast<Eigen::Index> (g.ids.size());
-  g.probabilities.resize (n, n);
-  g.probabilities.setFromTriplets (triplets.begin(), triplets.end());
-  g.probabilities.makeCompressed();
+  for (std::size_t r = 0; r < n; ++r)
+    degree[r + 1] += degree[r];
+  const std::size_t nnz = static_cast<std::size_t> (degree[n]);
+  // Rows: (column, p) of each node, in table order.
+  std::vector<std::pair<int, double>> rows (nnz);
+  std::vector<Eigen::Index> fill (degree.begin(), degree.end() - 1);
+  for (const Edge& e : edges) {
+    rows[static_cast<std::size_t> (fill[static_cast<std::size_t> (e.u)]++)] = {e.v,
+                                                                               e.p};
+    rows[static_cast<std::size_t> (fill[static_cast<std::size_t> (e.v)]++)] = {e.u,
+                                                                               e.p};
+  }
+  auto& P = g.probabilities;
+  P.resize (static_cast<Eigen::Index> (n), static_cast<Eigen::Index> (n));
+  P.resizeNonZeros (static_cast<Eigen::Index> (nnz));
+  std::copy (degree.begin(),
+             degree.end(),
+             P.outerIndexPtr()); // symmetric: column c has as many entries as row c
+  std::copy (degree.begin(), degree.end() - 1, fill.begin());
+  for (std::size_t r = 0; r < n; ++r)
+    for (Eigen::Index q = degree[r]; q < degree[r + 1]; ++q) {
+      const auto& e = rows[static_cast<std::size_t> (q)];
+      const Eigen::Index at = fill[static_cast<std::size_t> (e.first)]++;
+      P.innerIndexPtr()[at] = static_cast<int> (r);
+      P.valuePtr()[at] = e.second;
+    }
   return g;
 }
 
@@ -899,6 +938,8 @@ CooccurrenceAccumulator::load (const std::string& path, std::string* error)
         Slot& s = table.findOrInsert (b, inserted);
         s.co_observations = co_obs;
         s.co_occurrences = co_occ;
+        if (co_occ != 0)
+          table.edges.push_back (b);
       }
     }
     if (pairs != N) {

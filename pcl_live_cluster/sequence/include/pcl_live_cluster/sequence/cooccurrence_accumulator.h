@@ -306,7 +306,8 @@ public:
     return ids_;
   }
 
-  /** \brief Bytes held by the pair tables (slots allocated, used or not). */
+  /** \brief Bytes held by the pair tables (slots allocated, used or not,
+   * and the lists of pairs that co-occurred). */
   std::size_t
   pairTableBytes () const;
   /** \brief Estimate of all heap bytes held by the state: pair tables,
@@ -333,6 +334,10 @@ private:
     std::vector<Slot> slots; // capacity: 0 or a power of two
     std::uint32_t size = 0;
     std::uint32_t shift = 32; // 32 - log2 (capacity)
+    /** Neighbours whose pair has co-occurred at least once, in the order
+     * they first did: graph () visits these instead of every slot (most
+     * co-observed pairs never co-occur). */
+    std::vector<std::uint32_t> edges;
 
     Slot*
     find (std::uint32_t neighbour);
