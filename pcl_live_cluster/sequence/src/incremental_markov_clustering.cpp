@@ -201,23 +201,35 @@ IncrementalMarkovClustering::update (const CooccurrenceGraph& graph,
       params_.max_region_fraction * static_cast<double> (n))
     return clusterAll (graph, report);
 
-  // The subgraph the region induces.
+  // The subgraph the region induces, in compressed columns directly: region
+  // nodes are ascending, so each column's rows stay ascending.
   std::vector<int> local (n, -1);
   for (std::size_t k = 0; k < region.size(); ++k)
     local[region[k]] = static_cast<int> (k);
-  std::vector<Eigen::Triplet<double>> triplets;
-  for (std::size_t k = 0; k < region.size(); ++k)
+  const Eigen::Index rn = static_cast<Eigen::Index> (region.size());
+  std::vector<int> sub_outer (region.size() + 1, 0), sub_rows;
+  std::vector<double> sub_values;
+  for (std::size_t k = 0; k < region.size(); ++k) {
     for (Eigen::SparseMatrix<double>::InnerIterator it (
              P, static_cast<Eigen::Index> (region[k]));
          it;
          ++it) {
       const int r = local[static_cast<std::size_t> (it.row())];
-      if (r >= 0)
-        triplets.emplace_back (r, static_cast<int> (k), it.value());
+      if (r >= 0) {
+        sub_rows.push_back (r);
+        sub_values.push_back (it.value());
+      }
     }
-  Eigen::SparseMatrix<double> sub (static_cast<Eigen::Index> (region.size()),
-                                   static_cast<Eigen::Index> (region.size()));
-  sub.setFromTriplets (triplets.begin(), triplets.end());
+    sub_outer[k + 1] = static_cast<int> (sub_rows.size());
+  }
+  const Eigen::SparseMatrix<double> sub =
+      Eigen::Map<const Eigen::SparseMatrix<double>> (
+          rn,
+          rn,
+          static_cast<Eigen::Index> (sub_rows.size()),
+          sub_outer.data(),
+          sub_rows.data(),
+          sub_values.data());
 
   MarkovClustering mcl;
   mcl.setParameters (params_.mcl);

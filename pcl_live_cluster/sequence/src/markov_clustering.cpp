@@ -539,6 +539,7 @@ private:
     , kept (n)
     , dropped (n)
     , keys (n)
+    , kept_at (n, -1)
     , tb ((n + 3) / 4 + 1)
     , mark ((n + 3) / 4, 0)
     {}
@@ -550,7 +551,8 @@ private:
     std::vector<int> kept;    // indices into touched / x surviving pruning
     std::vector<int> dropped; // removed by pruning or selection
     std::vector<std::uint64_t>
-        keys; // (original row, index) of the kept entries, for sorting
+        keys;                 // (original row, index) of the kept entries, for sorting
+    std::vector<int> kept_at; // original row -> kept index; -1 between columns
     std::vector<std::tuple<double, int, int>> order;
     bool emptied = false; // the last column lost all its entries
     std::vector<int> tb;  // accumulator blocks in use; written one past the last
@@ -911,11 +913,34 @@ private:
 
     // Output in ascending original row order: the next expansion sums its
     // terms in that order, as mcl does.
+    // Columns that fill a good part of their span of original rows (the
+    // dense ones of the first iterations) are ordered by one scan of that
+    // span instead of a sort.
     std::uint64_t* keys = ws.keys.data();
-    for (std::size_t u = 0; u < nk; ++u)
-      keys[u] = (static_cast<std::uint64_t> (node_of[touched[kept[u]]]) << 32) |
-                static_cast<std::uint32_t> (kept[u]);
-    std::sort (keys, keys + nk);
+    int lo = std::numeric_limits<int>::max(), hi = -1;
+    for (std::size_t u = 0; u < nk; ++u) {
+      const int o = node_of[touched[kept[u]]];
+      lo = std::min (lo, o);
+      hi = std::max (hi, o);
+    }
+    if (nk > 64 && static_cast<std::size_t> (hi - lo + 1) <= 8 * nk) {
+      int* kept_at = ws.kept_at.data();
+      for (std::size_t u = 0; u < nk; ++u)
+        kept_at[node_of[touched[kept[u]]]] = kept[u];
+      std::size_t w = 0;
+      for (int o = lo; o <= hi; ++o)
+        if (kept_at[o] >= 0) {
+          keys[w++] = (static_cast<std::uint64_t> (o) << 32) |
+                      static_cast<std::uint32_t> (kept_at[o]);
+          kept_at[o] = -1;
+        }
+    }
+    else {
+      for (std::size_t u = 0; u < nk; ++u)
+        keys[u] = (static_cast<std::uint64_t> (node_of[touched[kept[u]]]) << 32) |
+                  static_cast<std::uint32_t> (kept[u]);
+      std::sort (keys, keys + nk);
+    }
     const std::size_t cnt = nk ? nk : 1;
     int* r = rows_out.grow (cnt);
     Scalar* v = vals_out.grow (cnt);
