@@ -10,6 +10,13 @@
 #include <pcl_live_cluster/sequence/live_clustering.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <thread>
+#if defined(__linux__)
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+#endif
 #include <set>
 
 using namespace pcl::live_cluster;
@@ -327,3 +334,26 @@ TEST (LiveClusteringIncremental, FullUpdateGivesTheFromScratchPartition)
   const auto live_clusters = clustersOf (result->labels);
   EXPECT_DOUBLE_EQ (adjustedRandIndex (live_clusters, scratch.clusters(), g.ids), 1.0);
 }
+
+#if defined(__linux__)
+TEST (LiveClusteringIncremental, TheRefreshThreadYieldsToTheUpdatesAndNothingElse)
+{
+  // The from-scratch refresh lowers its own thread's priority only: the
+  // caller's thread (and the worker making a keyframe's labels) keep theirs.
+  const auto niceOf = [] {
+    errno = 0;
+    return getpriority (PRIO_PROCESS, static_cast<id_t> (syscall (SYS_gettid)));
+  };
+  const int before = niceOf();
+  int inside = before;
+  bool lowered = false;
+  std::thread t ([&] {
+    lowered = pcl::live_cluster::detail::yieldToForegroundThreads();
+    inside = niceOf();
+  });
+  t.join();
+  EXPECT_TRUE (lowered);
+  EXPECT_EQ (inside, 19);
+  EXPECT_EQ (niceOf(), before);
+}
+#endif

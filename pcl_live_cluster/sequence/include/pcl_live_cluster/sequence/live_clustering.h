@@ -27,6 +27,19 @@
 
 namespace pcl {
 namespace live_cluster {
+namespace detail {
+/** Lowers the calling thread's scheduling priority (Linux: nice 19 for the
+ * thread alone); false where the platform cannot. LiveClustering's
+ * from-scratch refresh calls it so that it never delays the region updates
+ * that make a keyframe's labels, on the same core. */
+bool
+yieldToForegroundThreads ();
+} // namespace detail
+} // namespace live_cluster
+} // namespace pcl
+
+namespace pcl {
+namespace live_cluster {
 /** \brief One result of the global stage. */
 struct SequenceClusteringResult {
   /** Feature id -> persistent cluster id (features in the global stage only). */

@@ -267,6 +267,7 @@ template <typename PointT>
 void
 LiveClustering<PointT>::refresher()
 {
+  detail::yieldToForegroundThreads();
   for (;;) {
     std::shared_ptr<const CooccurrenceGraph> graph;
     IncrementalMarkovParameters params;
