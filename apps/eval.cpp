@@ -279,6 +279,12 @@ printHelp (const char* name)
       "instead of\n"
       "                        -sparse_sigma of the range of dGeom (default 0, the "
       "range)\n"
+      "    -sparse_geom_knn K -sparse_geom_quantile Q -sparse_geom_factor F "
+      "-sparse_geom_local 0|1 :\n"
+      "                        sparse row: sigma_Geom = F x the Q quantile of each "
+      "feature's dGeom to\n"
+      "                        its K-th nearest feature (local 1: one such sigma per "
+      "feature; K 0: off)\n"
       "    -sparse_select aic|cost|assoc|costliest|pointcost -sparse_threshold F "
       "-sparse_small F -sparse_beta B :\n"
       "                        level choice of the sparse row (threshold: merge cost "
@@ -568,6 +574,16 @@ public:
     parse_argument (argc, argv, "-sparse_sigma", sigma);
     parse_argument (argc, argv, "-sparse_sigma_geom", sigma_geom);
     kc_.setGeometrySigma (sigma_geom);
+    {
+      const plc::KeyframeClusteringParameters& p = kc_.getParameters();
+      int knn = p.geom_neighbours, local = p.geom_local_scale ? 1 : 0;
+      float quantile = p.geom_neighbour_quantile, factor = p.geom_neighbour_factor;
+      parse_argument (argc, argv, "-sparse_geom_knn", knn);
+      parse_argument (argc, argv, "-sparse_geom_quantile", quantile);
+      parse_argument (argc, argv, "-sparse_geom_factor", factor);
+      parse_argument (argc, argv, "-sparse_geom_local", local);
+      kc_.setGeometryNeighbourScale (knn, quantile, factor, local != 0);
+    }
     parse_argument (argc, argv, "-sparse_beta", beta);
     parse_argument (argc, argv, "-sparse_select", select);
     parse_argument (argc, argv, "-sparse_threshold", threshold);
@@ -590,7 +606,8 @@ public:
     parse_argument (argc, argv, "-sparse_dump_levels", levels_path);
     if (!levels_path.empty()) {
       levels_out_.open (levels_path);
-      levels_out_ << "scene level k residual aic linkage association chosen ari\n";
+      levels_out_ << "scene level k residual aic linkage association chosen ari merged "
+                     "smaller\n";
     }
     return true;
   }
@@ -638,7 +655,7 @@ public:
                   << level.association << ' ' << (l == agglomeration.chosen_level)
                   << ' '
                   << score (kc_.getClustersAtLevel (l), *s.features, s.truth, 0.0).ari
-                  << '\n';
+                  << ' ' << level.merged_size << ' ' << level.smaller_size << '\n';
     }
   }
 

@@ -130,6 +130,11 @@ keyframeOptionsHelp ()
          "-sigma of its\n"
          "                       range (default 0, i.e. the range; 0.1 holds sparse "
          "mode on whole frames)\n"
+         "    -geom_knn K -geom_quantile Q -geom_factor F -geom_local 0|1 :\n"
+         "                       sigma of dGeom = F x the Q quantile of each feature's "
+         "dGeom to its K-th\n"
+         "                       nearest feature (local 1: one per feature; K 0, the "
+         "default: off)\n"
          "    -min_association F: sparse and dense: association below which merging "
          "stops (by -method:\n"
          "                       sparse 1e-5, dense 0.5)\n"
@@ -172,13 +177,23 @@ applyKeyframeOptions (int argc,
   parse_argument (argc, argv, "-beta", beta);
   parse_argument (argc, argv, "-sigma", sigma);
   parse_argument (argc, argv, "-sigma_geom", sigma_geom);
+  const pcl::live_cluster::KeyframeClusteringParameters& current = kc.getParameters();
+  int knn = current.geom_neighbours, local = current.geom_local_scale ? 1 : 0;
+  float quantile = current.geom_neighbour_quantile,
+        factor = current.geom_neighbour_factor;
+  parse_argument (argc, argv, "-geom_knn", knn);
+  parse_argument (argc, argv, "-geom_quantile", quantile);
+  parse_argument (argc, argv, "-geom_factor", factor);
+  parse_argument (argc, argv, "-geom_local", local);
   parse_argument (argc, argv, "-min_association", min_association);
   parse_argument (argc, argv, "-patch", patch);
   parse_argument (argc, argv, "-bins", bins);
   if (!(alpha >= 0.0f) || !(beta >= 0.0) || !(sigma > 0.0f) || !(sigma_geom >= 0.0f) ||
+      knn < 0 || !(quantile >= 0.0f) || !(quantile <= 1.0f) || !(factor > 0.0f) ||
       !(min_association >= 0.0) || patch < 1 || bins < 1 || bins > 256) {
     print_error ("Invalid keyframe parameters: alpha >= 0, beta >= 0, sigma > 0, "
-                 "sigma_geom >= 0, "
+                 "sigma_geom >= 0, geom_knn >= 0, 0 <= geom_quantile <= 1, "
+                 "geom_factor > 0, "
                  "min_association >= 0, patch >= 1, "
                  "1 <= bins <= 256.\n");
     return false;
@@ -187,6 +202,7 @@ applyKeyframeOptions (int argc,
   kc.setBeta (beta);
   kc.setSigmaFraction (sigma);
   kc.setGeometrySigma (sigma_geom);
+  kc.setGeometryNeighbourScale (knn, quantile, factor, local != 0);
   kc.setMinAssociation (min_association);
   kc.setPatchSize (patch);
   kc.setBinsPerChannel (bins);

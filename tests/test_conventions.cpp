@@ -98,12 +98,17 @@ TEST (KeyframeClusteringParameters, PresetsHoldTheDocumentedValues)
     EXPECT_EQ (p.min_association, 0.1);
     EXPECT_EQ (p.small_cluster_fraction, 0.0);
     EXPECT_EQ (p.point_cost, 1.0);
+    EXPECT_EQ (p.sigma_geom, 0.0f);
+    EXPECT_EQ (p.geom_neighbours, 0);
+    EXPECT_FALSE (p.geom_local_scale);
     EXPECT_EQ (p.max_features, 5000u);
     EXPECT_FALSE (p.use_depth_edges);
   }
   const auto sparse = plc::KeyframeClusteringParameters::sparse();
   EXPECT_EQ (sparse.alpha, 10.0f);
   EXPECT_EQ (sparse.sigma_fraction, 0.175f);
+  EXPECT_EQ (sparse.sigma_geom, 0.0f);
+  EXPECT_EQ (sparse.geom_neighbours, 0);
   EXPECT_EQ (sparse.level_selection, plc::LevelSelection::CostliestMerge);
   EXPECT_EQ (sparse.min_association, 1e-5);
   EXPECT_EQ (sparse.beta, 5.0);

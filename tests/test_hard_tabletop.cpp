@@ -5,10 +5,13 @@
 #include <gtest/gtest.h>
 
 #include "test_support.h"
+#include <pcl_live_cluster/evaluation/clustering_metrics.h>
 #include <pcl_live_cluster/evaluation/mosd.h>
 #include <pcl_live_cluster/evaluation/synthetic_scene.h>
 #include <pcl_live_cluster/frontend/depth_degradation.h>
+#include <pcl_live_cluster/frontend/feature_detection.h>
 #include <pcl_live_cluster/io/keyframe_io.h>
+#include <pcl_live_cluster/keyframe/keyframe_clustering.h>
 #include <pcl_live_cluster/keyframe/min_max_cut_agglomeration.h>
 
 #include <cmath>
@@ -94,6 +97,53 @@ TEST (HardTabletop, EveryKindRendersAnOrganizedMosdSceneOfItsContent)
   ASSERT_TRUE (plc::renderHardTabletop (
       plc::HardTabletopKind::Stacked, 2, b, plc::DepthDegradation()));
   EXPECT_FALSE (sameCloud (a, b));
+}
+
+// Sparse mode on scenes of 5-20 objects it was not tuned on: sigma_Geom from
+// the features' neighbourhoods (an option) against sigma_Geom from the range
+// of dGeom (the default), which weighs geometry less the wider the features
+// spread (docs/experiments.md, 2026-12-17, "sparse sigma_Geom from the
+// features' neighbourhoods": 0.616 against 0.485 on the 40 scenes of `eval
+// mosd -synthetic 40`).
+TEST (HardTabletop, SparseModeSigmaGeomFromNeighbourhoodsHoldsOnManyObjects)
+{
+  plc::DepthDegradation degradation;
+  ASSERT_TRUE (plc::parseDepthDegradation ("noise:0.0028+blobs:0.05", degradation));
+  std::map<std::string, double> mean;
+  int scenes = 0;
+  for (const auto kind : plc::allHardTabletopKinds())
+    for (std::uint32_t seed = 1; seed <= 3; ++seed) {
+      Cloud::Ptr cloud (new Cloud);
+      ASSERT_TRUE (plc::renderHardTabletop (kind, seed, *cloud, degradation));
+      pcl::IndicesPtr features (new pcl::Indices (
+          plc::detectOrganizedFeatures (*cloud, plc::FeatureDetectionParameters())));
+      ++scenes;
+      for (const std::string method : {"neighbours", "range"}) {
+        plc::KeyframeClustering<pcl::PointXYZRGBL> kc (
+            plc::KeyframeClusteringParameters::sparse());
+        if (method == "neighbours")
+          kc.setGeometryNeighbourScale (7, 0.6f, 1.75f);
+        kc.setInputCloud (cloud);
+        kc.setIndices (features);
+        std::vector<pcl::PointIndices> clusters;
+        ASSERT_TRUE (kc.extract (clusters));
+        std::vector<std::int64_t> truth, found;
+        for (std::size_t c = 0; c < clusters.size(); ++c)
+          for (const auto i : clusters[c].indices) {
+            truth.push_back (plc::mosdObjectLabel ((*cloud)[i].label));
+            found.push_back (static_cast<std::int64_t> (c));
+          }
+        mean[method] += plc::adjustedRandIndex (truth, found);
+      }
+    }
+  for (auto& [method, ari] : mean) {
+    ari /= scenes;
+    std::cout << "sparse mode, sigma_Geom from the " << method << ": mean ARI " << ari
+              << " over " << scenes << " hard tabletops\n";
+  }
+  // Measured 0.729 against 0.552 on these 12.
+  EXPECT_GT (mean["neighbours"], 0.68);
+  EXPECT_GT (mean["neighbours"], mean["range"] + 0.1);
 }
 
 TEST (MosdSceneContent, ReadsTheLearnCategoriesOnMosdScenes)

@@ -172,6 +172,74 @@ TEST (Similarity, SigmaIsFractionOfRangeAndDIsMinusLogS)
   EXPECT_NEAR (z.distance (0, 1), 10.0f * 0.04f / (z.sigma_geom * z.sigma_geom), 1e-4);
 }
 
+TEST (Similarity, SigmaGeomFromTheFeaturesNeighbourhoods)
+{
+  // dGeom: (0,1) 0.1, (0,2) 0.3, (0,3) 0.9, (1,2) 0.2, (1,3) 0.8, (2,3) 0.6.
+  Eigen::MatrixXf d_geom (4, 4);
+  d_geom << 0, 0.1f, 0.3f, 0.9f, 0.1f, 0, 0.2f, 0.8f, 0.3f, 0.2f, 0, 0.6f, 0.9f, 0.8f,
+      0.6f, 0;
+  const Eigen::MatrixXf d_geom2 = d_geom.array().square().matrix();
+  const Eigen::MatrixXf d_rgb = Eigen::MatrixXf::Zero (4, 4);
+  plc::SimilarityParameters p;
+  p.geom_neighbours = 1;
+  p.geom_neighbour_quantile = 0.5f;
+  p.geom_neighbour_factor = 2.0f;
+  // Nearest neighbours 0.1, 0.1, 0.2, 0.6: the median (rank 2 of 0..3) is 0.2.
+  auto s = plc::computePairwiseSimilarity (d_rgb, d_geom2, p);
+  EXPECT_NEAR (s.sigma_geom, 0.4f, 1e-6);
+  EXPECT_NEAR (s.distance (2, 3), 10.0f * 0.36f / 0.16f, 1e-4);
+  EXPECT_NEAR (s.similarity (0, 1), std::exp (-10.0f * 0.01f / 0.16f), 1e-6);
+  p.geom_neighbour_quantile = 1.0f; // the largest: 0.6
+  EXPECT_NEAR (
+      plc::computePairwiseSimilarity (d_rgb, d_geom2, p).sigma_geom, 1.2f, 1e-6);
+  p.geom_neighbours = 2; // 2nd neighbours 0.3, 0.2, 0.3, 0.8; the smallest 0.2
+  p.geom_neighbour_quantile = 0.0f;
+  EXPECT_NEAR (
+      plc::computePairwiseSimilarity (d_rgb, d_geom2, p).sigma_geom, 0.4f, 1e-6);
+  p.geom_neighbours = 50; // clamped to the 3 other features: 0.9, 0.8, 0.6, 0.9
+  EXPECT_NEAR (
+      plc::computePairwiseSimilarity (d_rgb, d_geom2, p).sigma_geom, 1.2f, 1e-6);
+  // A fixed sigma_Geom takes precedence; without neighbours, the range.
+  p.sigma_geom = 0.25f;
+  EXPECT_FLOAT_EQ (plc::computePairwiseSimilarity (d_rgb, d_geom2, p).sigma_geom,
+                   0.25f);
+  p.sigma_geom = 0.0f;
+  p.geom_neighbours = 0;
+  EXPECT_NEAR (plc::computePairwiseSimilarity (d_rgb, d_geom2, p).sigma_geom,
+               p.sigma_fraction * (0.9f - 0.1f),
+               1e-6);
+  // The scale does not see far features: a fifth feature far from the others
+  // (dGeom 1.5-1.8) widens the range 2x, the neighbour-based sigma (smallest
+  // nearest-neighbour distance) stays.
+  Eigen::MatrixXf wide = Eigen::MatrixXf::Zero (5, 5);
+  wide.topLeftCorner (4, 4) = d_geom;
+  for (int i = 0; i < 4; ++i)
+    wide (i, 4) = wide (4, i) = 1.5f + 0.1f * static_cast<float> (i);
+  const Eigen::MatrixXf wide2 = wide.array().square().matrix();
+  p.geom_neighbours = 1;
+  p.geom_neighbour_quantile = 0.0f;
+  p.geom_neighbour_factor = 1.0f;
+  EXPECT_NEAR (
+      plc::computePairwiseSimilarity (d_rgb, d_geom2, p).sigma_geom, 0.1f, 1e-6);
+  EXPECT_NEAR (plc::computePairwiseSimilarity (Eigen::MatrixXf::Zero (5, 5), wide2, p)
+                   .sigma_geom,
+               0.1f,
+               1e-6);
+  // Local scaling: sigma_i = factor x the i-th feature's own k-th neighbour
+  // distance, D = alpha dGeom^2 / (sigma_i sigma_j); the reported sigma is
+  // their median.
+  p.geom_neighbour_factor = 2.0f;
+  p.geom_local_scale = true;
+  s = plc::computePairwiseSimilarity (d_rgb, d_geom2, p);
+  // sigma_i: 0.2, 0.2, 0.4, 1.2
+  EXPECT_NEAR (s.sigma_geom, 0.4f, 1e-6);
+  EXPECT_NEAR (s.distance (0, 1), 10.0f * 0.01f / (0.2f * 0.2f), 1e-4);
+  EXPECT_NEAR (s.distance (2, 3), 10.0f * 0.36f / (0.4f * 1.2f), 1e-4);
+  EXPECT_NEAR (s.distance (3, 2), s.distance (2, 3), 1e-5);
+  EXPECT_FLOAT_EQ (s.distance (1, 1), 0.0f);
+  EXPECT_NEAR (s.similarity (0, 3), std::exp (-10.0f * 0.81f / (0.2f * 1.2f)), 1e-6);
+}
+
 TEST (MedoidShift, HandWorkedMatrix)
 {
   // Points on a line at 0, 1, 2 and 10; D = squared distance, S = exp(-D / 10).

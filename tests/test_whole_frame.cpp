@@ -335,6 +335,21 @@ TEST (KeyframeApp, BigUnorganizedCloudIsSubsampledAndClustered)
       all, scan, [] (std::uint32_t l) { return static_cast<std::int64_t> (l); });
   std::cout << "unorganized scan, every point: ARI " << ari << std::endl;
   EXPECT_GT (ari, 0.3);
+  // sigma_Geom from the features' neighbourhoods follows the sample's
+  // spacing: measured 0.477 (the default, from the range of dGeom, 0.417;
+  // -sigma_geom 0.1 0.099: a fixed sigma splits the sparsely sampled surfaces).
+  const Cloud by_neighbours =
+      runKeyframe (dir / "scan.pcd",
+                   "-label_all -geom_knn 7 -geom_quantile 0.6 -geom_factor 1.75",
+                   dir,
+                   "neighbours",
+                   &log);
+  const double ari_neighbours = perPointAri (by_neighbours, scan, [] (std::uint32_t l) {
+    return static_cast<std::int64_t> (l);
+  });
+  std::cout << "unorganized scan, sigma_Geom from neighbours: ARI " << ari_neighbours
+            << std::endl;
+  EXPECT_GT (ari_neighbours, 0.42);
   // Without colour (FIELDS x y z) too.
   pcl::PointCloud<pcl::PointXYZ> xyz;
   pcl::copyPointCloud (scan, xyz);
@@ -434,8 +449,11 @@ TEST (WholeFrame, BackgroundAndStereoNoiseOnMosdScenes)
             cropped, plc::FixtureConvention::Keep, 3.5f, v == 2 ? 0.004f : 0.0f);
       pcl::IndicesPtr features (
           new pcl::Indices (plc::detectOrganizedFeatures (*cloud, detection)));
-      for (const std::string method :
-           {"dense", "sparse", "dense, no plane join", "sparse, sigma_Geom 0.1"}) {
+      for (const std::string method : {"dense",
+                                       "sparse",
+                                       "dense, no plane join",
+                                       "sparse, sigma_Geom from neighbours",
+                                       "sparse, sigma_Geom 0.1"}) {
         if (method == "dense, no plane join" && v == 2)
           continue;
         plc::KeyframeClustering<PointT> kc;
@@ -450,6 +468,8 @@ TEST (WholeFrame, BackgroundAndStereoNoiseOnMosdScenes)
         }
         if (method == "sparse, sigma_Geom 0.1")
           kc.setGeometrySigma (0.1f);
+        if (method == "sparse, sigma_Geom from neighbours")
+          kc.setGeometryNeighbourScale (7, 0.6f, 1.75f);
         kc.setInputCloud (cloud);
         kc.setIndices (features);
         std::vector<pcl::PointIndices> clusters;
@@ -490,19 +510,30 @@ TEST (WholeFrame, BackgroundAndStereoNoiseOnMosdScenes)
               << values.size() << " scenes" << std::endl;
   }
   // Issue 17's target, within 0.02 of cropped (all 45 scenes in
-  // docs/experiments.md, 2026-12-17, "whole frames: the table's plane ..."):
-  // met by dense mode (0.931 / 0.932 / 0.916), not by sparse mode (0.794 /
-  // 0.605 / 0.610; with setGeometrySigma (0.1), an option: 0.796 / 0.757 /
-  // 0.747). Measured on every 5th scene: dense 0.937 / 0.932 / 0.947 (before
-  // the plane test 0.88 / 0.84 / 0.86), sparse 0.81 / 0.62 / 0.62, sparse with
-  // sigma_Geom 0.1 0.823 / 0.706 / 0.711: sparse mode's level choice (the
-  // costliest merge) falls between the background and the objects.
+  // docs/experiments.md, 2026-12-17, "whole frames: the table's plane ..."
+  // and "sparse sigma_Geom from the features' neighbourhoods"): met by dense
+  // mode (0.931 / 0.932 / 0.916), not by sparse mode (0.794 / 0.605 / 0.610);
+  // met by two options of sparse mode: sigma_Geom from the features' 7th
+  // neighbours (setGeometryNeighbourScale (7, 0.6, 1.75)) 0.796 / 0.776 /
+  // 0.786, and nearly by sigma_Geom 0.1 0.796 / 0.757 / 0.747. Measured on
+  // every 5th scene: dense 0.937 / 0.932 / 0.947 (before the plane test 0.88
+  // / 0.84 / 0.86), sparse 0.814 / 0.620 / 0.619, from neighbours 0.796 /
+  // 0.705 / 0.717, sigma_Geom 0.1 0.823 / 0.706 / 0.711: on these 9 scenes
+  // sparse mode's level choice (the costliest merge) falls between the
+  // background and the objects more often than on the 45.
   EXPECT_GT (mean["dense walls"], mean["dense cropped"] - 0.03);
   EXPECT_GT (mean["dense walls+stereo"], mean["dense cropped"] - 0.03);
   EXPECT_GT (mean["dense walls"], 0.9);
   EXPECT_GT (mean["dense walls+stereo"], 0.9);
   EXPECT_GT (mean["sparse walls"], mean["sparse cropped"] - 0.25);
   EXPECT_GT (mean["sparse walls+stereo"], mean["sparse cropped"] - 0.25);
+  const std::string neighbours = "sparse, sigma_Geom from neighbours ";
+  const double margin = all ? 0.03 : 0.12;
+  EXPECT_GT (mean[neighbours + "walls"], mean[neighbours + "cropped"] - margin);
+  EXPECT_GT (mean[neighbours + "walls+stereo"], mean[neighbours + "cropped"] - margin);
+  EXPECT_GT (mean[neighbours + "cropped"], mean["sparse cropped"] - 0.03);
+  EXPECT_GT (mean[neighbours + "walls"], mean["sparse walls"] + 0.05);
+  EXPECT_GT (mean[neighbours + "walls+stereo"], mean["sparse walls+stereo"] + 0.05);
   const std::string fixed = "sparse, sigma_Geom 0.1 ";
   EXPECT_GT (mean[fixed + "walls"], mean[fixed + "cropped"] - 0.15);
   EXPECT_GT (mean[fixed + "walls+stereo"], mean[fixed + "cropped"] - 0.15);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <utility>
+#include <vector>
 
 namespace pcl {
 namespace live_cluster {
@@ -25,6 +26,39 @@ pairExtremes (const Eigen::Ref<const Eigen::MatrixXf>& m)
     hi = std::max (hi, tail.maxCoeff());
   }
   return {lo, hi};
+}
+
+// dGeom from each feature to its k-th nearest other feature (k clamped to
+// n - 1), from the squared distances of Eq. 1.
+Eigen::VectorXf
+neighbourDistances (const Eigen::Ref<const Eigen::MatrixXf>& d_geom2, int k)
+{
+  const Eigen::Index n = d_geom2.rows();
+  Eigen::VectorXf out = Eigen::VectorXf::Zero (n);
+  if (n < 2)
+    return out;
+  const Eigen::Index kth = std::min<Eigen::Index> (std::max (k, 1), n - 1);
+  std::vector<float> column (static_cast<std::size_t> (n));
+  for (Eigen::Index j = 0; j < n; ++j) {
+    Eigen::Map<Eigen::VectorXf> (column.data(), n) = d_geom2.col (j);
+    // The feature itself (0 on the diagonal) is the 0-th.
+    column[static_cast<std::size_t> (j)] = -1.0f;
+    std::nth_element (column.begin(), column.begin() + kth, column.end());
+    out (j) = std::sqrt (std::max (column[static_cast<std::size_t> (kth)], 0.0f));
+  }
+  return out;
+}
+
+// The q quantile of v (nearest rank).
+float
+quantile (Eigen::VectorXf v, float q)
+{
+  if (v.size() == 0)
+    return 0.0f;
+  const auto rank = static_cast<Eigen::Index> (
+      std::lround (std::clamp (q, 0.0f, 1.0f) * static_cast<float> (v.size() - 1)));
+  std::nth_element (v.data(), v.data() + rank, v.data() + v.size());
+  return v (rank);
 }
 } // namespace
 
@@ -51,13 +85,39 @@ computePairwiseSimilarity (const Eigen::Ref<const Eigen::MatrixXf>& d_rgb,
   const auto rgb = pairExtremes (d_rgb);
   out.sigma_rgb = params.sigma_fraction * (rgb.second - rgb.first);
   // sqrt is monotonic: the range of dGeom comes from the extremes of dGeom^2.
-  const auto geom = pairExtremes (d_geom2);
-  out.sigma_geom =
-      params.sigma_geom > 0.0f
-          ? params.sigma_geom
-          : params.sigma_fraction * (std::sqrt (geom.second) - std::sqrt (geom.first));
   const float w_rgb =
       out.sigma_rgb > 0.0f ? 1.0f / (out.sigma_rgb * out.sigma_rgb) : 0.0f;
+  const bool neighbours = params.sigma_geom <= 0.0f && params.geom_neighbours > 0;
+  if (neighbours && params.geom_local_scale) {
+    // sigma_i = factor x the feature's k-th neighbour distance; a feature whose
+    // k-th neighbour coincides with it (duplicated points) takes the median.
+    Eigen::VectorXf local = params.geom_neighbour_factor *
+                            neighbourDistances (d_geom2, params.geom_neighbours);
+    out.sigma_geom = quantile (local, 0.5f);
+    if (out.sigma_geom > 0.0f) {
+      local = (local.array() > 0.0f).select (local, out.sigma_geom);
+      const Eigen::VectorXf inv = local.cwiseInverse();
+      // Written column by column: distance may alias d_geom2.
+      for (Eigen::Index j = 0; j < distance.cols(); ++j)
+        distance.col (j) =
+            w_rgb * d_rgb.col (j).array().square().matrix() +
+            (params.alpha * inv (j)) * (inv.array() * d_geom2.col (j).array()).matrix();
+      distance.diagonal().setZero();
+      similarityFromDistance (distance, similarity);
+      return out;
+    }
+  }
+  else if (neighbours)
+    out.sigma_geom = params.geom_neighbour_factor *
+                     quantile (neighbourDistances (d_geom2, params.geom_neighbours),
+                               params.geom_neighbour_quantile);
+  else {
+    const auto geom = pairExtremes (d_geom2);
+    out.sigma_geom = params.sigma_geom > 0.0f
+                         ? params.sigma_geom
+                         : params.sigma_fraction *
+                               (std::sqrt (geom.second) - std::sqrt (geom.first));
+  }
   const float w_geom =
       out.sigma_geom > 0.0f ? params.alpha / (out.sigma_geom * out.sigma_geom) : 0.0f;
   distance = w_rgb * d_rgb.array().square().matrix() + w_geom * d_geom2;

@@ -22,6 +22,25 @@ struct SimilarityParameters {
    * the image: a frame cropped to a table and the same frame with walls and
    * a floor around it get different sigmas for the same objects. */
   float sigma_geom = 0.0f;
+  /** When positive (and sigma_geom is 0), sigma_Geom comes from the features'
+   * neighbourhoods instead of the range: geom_neighbour_factor x the
+   * geom_neighbour_quantile quantile over features of the dGeom to each
+   * feature's k-th nearest feature, k = geom_neighbours (not in the paper;
+   * default 0: off). It follows how densely the features sample the surfaces,
+   * not how far the frame extends: walls and a floor around a table add far
+   * pairs to the range but leave the objects' neighbourhoods as they were. */
+  int geom_neighbours = 0;
+  /** Quantile of the k-th neighbour distances (0: the smallest, 1: the
+   * largest; default 0.5, the median). */
+  float geom_neighbour_quantile = 0.5f;
+  /** sigma_Geom in units of that quantile (default 1.5). */
+  float geom_neighbour_factor = 1.5f;
+  /** With geom_neighbours > 0: a sigma per feature, sigma_i =
+   * geom_neighbour_factor x the dGeom to its own k-th nearest feature, and
+   * alpha dGeom^2 / (sigma_i sigma_j) in D (the local scaling of Zelnik-Manor
+   * and Perona, "Self-tuning spectral clustering", NIPS 2004), instead of one
+   * sigma for the keyframe (default false). */
+  bool geom_local_scale = false;
 };
 
 /** \brief The pairwise matrices of one keyframe, computed once. */
@@ -41,7 +60,9 @@ struct PairwiseSimilarity {
   float sigma_geom = 0.0f;
 };
 
-/** \brief sigma_RGB and sigma_Geom as computed for one keyframe. */
+/** \brief sigma_RGB and sigma_Geom as computed for one keyframe (with
+ * SimilarityParameters::geom_local_scale, sigma_Geom is the median of the
+ * features' own sigmas). */
 struct SimilarityScales {
   float sigma_rgb = 0.0f;
   float sigma_geom = 0.0f;

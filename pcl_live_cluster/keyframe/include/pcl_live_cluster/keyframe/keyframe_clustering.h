@@ -239,6 +239,24 @@ public:
     return params_.sigma_geom;
   }
 
+  /** \brief Sets sigma_Geom from the features' neighbourhoods: \a factor x the
+   * \a quantile of each feature's dGeom to its \a k-th nearest feature, or
+   * with \a local one such sigma per feature (k 0, the default: off; used
+   * only while setGeometrySigma is 0; see SimilarityParameters::geom_neighbours). */
+  void
+  setGeometryNeighbourScale (int k, float quantile, float factor, bool local = false)
+  {
+    params_.geom_neighbours = k;
+    params_.geom_neighbour_quantile = quantile;
+    params_.geom_neighbour_factor = factor;
+    params_.geom_local_scale = local;
+  }
+  int
+  getGeometryNeighbours () const
+  {
+    return params_.geom_neighbours;
+  }
+
   /** \brief Sets the side of the square patch in pixels (paper: 15). */
   void
   setPatchSize (int pixels)

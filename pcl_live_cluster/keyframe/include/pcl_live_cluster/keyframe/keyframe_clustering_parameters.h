@@ -41,6 +41,16 @@ struct KeyframeClusteringParameters {
    * unorganized scan 0.42 -> 0.10 per point, the 7-Scenes kitchen 14 -> 37
    * persistent clusters; docs/experiments.md, 2026-12-17): an option. */
   float sigma_geom = 0.0f;
+  /** When positive (and sigma_geom is 0): sigma_Geom from each feature's
+   * geom_neighbours-th nearest feature (SimilarityParameters::geom_neighbours;
+   * not in the paper; default 0: off). */
+  int geom_neighbours = 0;
+  /** SimilarityParameters::geom_neighbour_quantile (default 0.5). */
+  float geom_neighbour_quantile = 0.5f;
+  /** SimilarityParameters::geom_neighbour_factor (default 1.5). */
+  float geom_neighbour_factor = 1.5f;
+  /** SimilarityParameters::geom_local_scale (default false). */
+  bool geom_local_scale = false;
   /** How the level of the merge hierarchy is chosen (paper: the AIC of
    * Eqs. 3, 4; the others are the project's, see LevelSelection). */
   LevelSelection level_selection = LevelSelection::Aic;
@@ -80,7 +90,11 @@ struct KeyframeClusteringParameters {
    * {3, 5, 10, 20, 30} x sigma {0.1 ... 0.3} x min_association
    * {1e-9 ... 1e-3}: mean ARI 0.79 with 7.0 clusters per scene, against 0.13
    * for the paper's defaults; cross-validated 0.78 / 0.79 (README, "Sparse
-   * mode"). Neighbouring values stay within 0.025 of it. */
+   * mode"). Neighbouring values stay within 0.025 of it. sigma_Geom from the
+   * features' neighbourhoods (geom_neighbours 7, quantile 0.6, factor 1.75)
+   * holds on whole frames and many-object scenes but splits densely sampled
+   * objects: an option (docs/experiments.md, 2026-12-17, "sparse sigma_Geom
+   * from the features' neighbourhoods"). */
   static KeyframeClusteringParameters
   sparse ()
   {
@@ -132,6 +146,10 @@ struct KeyframeClusteringParameters {
     s.alpha = alpha;
     s.sigma_fraction = sigma_fraction;
     s.sigma_geom = sigma_geom;
+    s.geom_neighbours = geom_neighbours;
+    s.geom_neighbour_quantile = geom_neighbour_quantile;
+    s.geom_neighbour_factor = geom_neighbour_factor;
+    s.geom_local_scale = geom_local_scale;
     return s;
   }
   /** \brief The fields of the level choice (min_max_cut_agglomeration.h). */

@@ -43,13 +43,16 @@ KeyframeClustering<PointT>::extract (std::vector<pcl::PointIndices>& clusters)
   const LevelSelectionParameters selection = params_.selection();
   if (!histogram.valid() || !(params_.sigma_fraction > 0.0f) ||
       !(params_.sigma_geom >= 0.0f) || !std::isfinite (params_.sigma_geom) ||
-      !(params_.alpha >= 0.0f) || !std::isfinite (params_.beta) ||
-      !(params_.merge_cost_fraction >= 0.0) ||
+      params_.geom_neighbours < 0 || !(params_.geom_neighbour_quantile >= 0.0f) ||
+      !(params_.geom_neighbour_quantile <= 1.0f) ||
+      !(params_.geom_neighbour_factor > 0.0f) ||
+      !std::isfinite (params_.geom_neighbour_factor) || !(params_.alpha >= 0.0f) ||
+      !std::isfinite (params_.beta) || !(params_.merge_cost_fraction >= 0.0) ||
       !std::isfinite (params_.min_association) ||
       !(params_.small_cluster_fraction >= 0.0) ||
       !(params_.small_cluster_fraction <= 1.0)) {
     PCL_ERROR ("[pcl::live_cluster::%s::extract] Invalid parameters (patch %d, bins "
-               "%d, sigma %g, sigma_geom %g, "
+               "%d, sigma %g, sigma_geom %g, neighbours %d quantile %g factor %g, "
                "alpha %g, beta %g, merge cost %g, min association %g, small cluster "
                "fraction %g)!\n",
                getClassName().c_str(),
@@ -57,6 +60,9 @@ KeyframeClustering<PointT>::extract (std::vector<pcl::PointIndices>& clusters)
                params_.bins_per_channel,
                params_.sigma_fraction,
                params_.sigma_geom,
+               params_.geom_neighbours,
+               params_.geom_neighbour_quantile,
+               params_.geom_neighbour_factor,
                params_.alpha,
                params_.beta,
                params_.merge_cost_fraction,
