@@ -84,7 +84,6 @@ computePairwiseSimilarity (const Eigen::Ref<const Eigen::MatrixXf>& d_rgb,
   SimilarityScales out;
   const auto rgb = pairExtremes (d_rgb);
   out.sigma_rgb = params.sigma_fraction * (rgb.second - rgb.first);
-  // sqrt is monotonic: the range of dGeom comes from the extremes of dGeom^2.
   const float w_rgb =
       out.sigma_rgb > 0.0f ? 1.0f / (out.sigma_rgb * out.sigma_rgb) : 0.0f;
   const bool neighbours = params.sigma_geom <= 0.0f && params.geom_neighbours > 0;
@@ -112,6 +111,7 @@ computePairwiseSimilarity (const Eigen::Ref<const Eigen::MatrixXf>& d_rgb,
                      quantile (neighbourDistances (d_geom2, params.geom_neighbours),
                                params.geom_neighbour_quantile);
   else {
+    // sqrt is monotonic: the range of dGeom comes from the extremes of dGeom^2.
     const auto geom = pairExtremes (d_geom2);
     out.sigma_geom = params.sigma_geom > 0.0f
                          ? params.sigma_geom
