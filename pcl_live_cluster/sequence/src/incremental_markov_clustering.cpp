@@ -201,35 +201,25 @@ IncrementalMarkovClustering::update (const CooccurrenceGraph& graph,
       params_.max_region_fraction * static_cast<double> (n))
     return clusterAll (graph, report);
 
-  // The subgraph the region induces, in compressed columns directly: region
-  // nodes are ascending, so each column's rows stay ascending.
+  // The subgraph the region induces, filled column by column in order
+  // (region nodes are ascending, so each column's rows stay ascending).
   std::vector<int> local (n, -1);
   for (std::size_t k = 0; k < region.size(); ++k)
     local[region[k]] = static_cast<int> (k);
   const Eigen::Index rn = static_cast<Eigen::Index> (region.size());
-  std::vector<int> sub_outer (region.size() + 1, 0), sub_rows;
-  std::vector<double> sub_values;
-  for (std::size_t k = 0; k < region.size(); ++k) {
+  Eigen::SparseMatrix<double> sub (rn, rn);
+  for (Eigen::Index k = 0; k < rn; ++k) {
+    sub.startVec (k);
     for (Eigen::SparseMatrix<double>::InnerIterator it (
-             P, static_cast<Eigen::Index> (region[k]));
+             P, static_cast<Eigen::Index> (region[static_cast<std::size_t> (k)]));
          it;
          ++it) {
       const int r = local[static_cast<std::size_t> (it.row())];
-      if (r >= 0) {
-        sub_rows.push_back (r);
-        sub_values.push_back (it.value());
-      }
+      if (r >= 0)
+        sub.insertBack (r, k) = it.value();
     }
-    sub_outer[k + 1] = static_cast<int> (sub_rows.size());
   }
-  const Eigen::SparseMatrix<double> sub =
-      Eigen::Map<const Eigen::SparseMatrix<double>> (
-          rn,
-          rn,
-          static_cast<Eigen::Index> (sub_rows.size()),
-          sub_outer.data(),
-          sub_rows.data(),
-          sub_values.data());
+  sub.finalize();
 
   MarkovClustering mcl;
   mcl.setParameters (params_.mcl);

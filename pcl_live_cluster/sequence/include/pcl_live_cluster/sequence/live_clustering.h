@@ -35,11 +35,7 @@ namespace detail {
 bool
 yieldToForegroundThreads ();
 } // namespace detail
-} // namespace live_cluster
-} // namespace pcl
 
-namespace pcl {
-namespace live_cluster {
 /** \brief One result of the global stage. */
 struct SequenceClusteringResult {
   /** Feature id -> persistent cluster id (features in the global stage only). */
